@@ -1,0 +1,4 @@
+//! Benchmark models shared by the marths FMUs and the master: FMI-free, plain Rust.
+//! Each module implements one section of ../shared/BENCHMARK.md.
+
+pub mod data;

@@ -1,0 +1,219 @@
+//! The safe side of the layer: what an FMU crate implements ([`Model`]) and what it is given
+//! ([`Values`], [`Context`]). No `unsafe` and no FMI C types appear here.
+//!
+//! Life cycle as the layer drives it (FMI 2.0 co-simulation):
+//! - `fmi2Instantiate` -> [`Model::instantiate`]; the layer fills [`Values`] with start values.
+//! - `fmi2Set*` while instantiated / in initialization mode writes parameters and inputs.
+//! - The first `fmi2Get*` in initialization mode and `fmi2ExitInitializationMode` call
+//!   [`Model::initialize`] (again, if something was set since): read the parameters, build
+//!   the model, write the initial outputs. An `Err` here is the "clear error at
+//!   initialization" the issues ask for.
+//! - `fmi2DoStep(t, h)` -> [`Model::do_step`]: advance from `t` to `t + h`, write outputs.
+//! - `fmi2GetFMUstate`/`fmi2SerializeFMUstate` -> [`Model::save_state`] (the layer stores the
+//!   [`Values`] itself); restore -> [`Model::load_state`], also into a fresh instance.
+//! - `fmi2Reset` drops the model and instantiates it again.
+
+use std::path::PathBuf;
+
+use crate::variables::{Value, Var, VarType};
+
+/// Static description of an FMU: what modelDescription.xml says about it.
+#[derive(Clone, Debug)]
+pub struct FmuSpec {
+    /// `modelName` attribute.
+    pub model_name: String,
+    /// `modelIdentifier`: the binary's file name without extension.
+    pub model_identifier: String,
+    pub description: String,
+    pub version: String,
+    /// All variables; value references must be 0..n, each once.
+    pub variables: Vec<Var>,
+    /// `canHandleVariableCommunicationStepSize`.
+    pub variable_step: bool,
+    /// DefaultExperiment: start, stop, step (stepSize defaults to 1/1024).
+    pub default_start: f64,
+    pub default_stop: f64,
+    pub default_step: f64,
+}
+
+impl FmuSpec {
+    /// A spec with the suite's defaults: version 0.1, variable step allowed,
+    /// DefaultExperiment 0..10 s with stepSize 1/1024 s.
+    pub fn new(model_identifier: &str, description: &str, variables: Vec<Var>) -> FmuSpec {
+        FmuSpec {
+            model_name: model_identifier.to_string(),
+            model_identifier: model_identifier.to_string(),
+            description: description.to_string(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            variables,
+            variable_step: true,
+            default_start: 0.0,
+            default_stop: 10.0,
+            default_step: 1.0 / 1024.0,
+        }
+    }
+}
+
+/// How bad an error is: `Error` leaves the instance resettable, `Fatal` does not.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Severity {
+    Error,
+    Fatal,
+}
+
+/// An error a model returns; the layer logs `message` and returns fmi2Error / fmi2Fatal.
+/// Messages name the cause and the remedy ("record file X: line 3 is not a number; ...").
+#[derive(Clone, Debug, PartialEq)]
+pub struct Error {
+    pub severity: Severity,
+    pub message: String,
+}
+
+impl Error {
+    /// An fmi2Error with this message.
+    pub fn new(message: impl Into<String>) -> Error {
+        Error { severity: Severity::Error, message: message.into() }
+    }
+    /// An fmi2Fatal with this message (the instance cannot be used again).
+    pub fn fatal(message: impl Into<String>) -> Error {
+        Error { severity: Severity::Fatal, message: message.into() }
+    }
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+impl std::error::Error for Error {}
+impl From<String> for Error {
+    fn from(m: String) -> Error {
+        Error::new(m)
+    }
+}
+impl From<&str> for Error {
+    fn from(m: &str) -> Error {
+        Error::new(m)
+    }
+}
+
+/// Result of a model call.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Current values of all variables, indexed by value reference. Typed accessors panic only on a
+/// programming error of the model (wrong type for a vr); the layer's panic guard turns that into
+/// fmi2Error, and the model's own tests catch it first.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Values {
+    values: Vec<Value>,
+}
+
+impl Values {
+    /// Start values of a table (zero of the type where none is given).
+    pub fn from_spec(spec: &FmuSpec) -> Values {
+        let mut values = vec![Value::Real(0.0); spec.variables.len()];
+        for v in &spec.variables {
+            values[v.vr as usize] = v.start.clone().unwrap_or_else(|| Value::zero(v.ty));
+        }
+        Values { values }
+    }
+    /// The raw value of `vr` (any type), or None if there is no such variable.
+    pub fn get(&self, vr: u32) -> Option<&Value> {
+        self.values.get(vr as usize)
+    }
+    /// Replace the raw value of `vr`; the caller (the layer) has checked type and causality.
+    pub fn put(&mut self, vr: u32, v: Value) {
+        self.values[vr as usize] = v;
+    }
+    /// Real value of `vr`.
+    pub fn real(&self, vr: u32) -> f64 {
+        match &self.values[vr as usize] {
+            Value::Real(x) => *x,
+            other => panic!("variable {vr} is {:?}, not Real", other.var_type()),
+        }
+    }
+    /// Integer value of `vr`.
+    pub fn integer(&self, vr: u32) -> i32 {
+        match &self.values[vr as usize] {
+            Value::Integer(x) => *x,
+            other => panic!("variable {vr} is {:?}, not Integer", other.var_type()),
+        }
+    }
+    /// Boolean value of `vr`.
+    pub fn boolean(&self, vr: u32) -> bool {
+        match &self.values[vr as usize] {
+            Value::Boolean(x) => *x,
+            other => panic!("variable {vr} is {:?}, not Boolean", other.var_type()),
+        }
+    }
+    /// String value of `vr`.
+    pub fn string(&self, vr: u32) -> &str {
+        match &self.values[vr as usize] {
+            Value::String(x) => x,
+            other => panic!("variable {vr} is {:?}, not String", other.var_type()),
+        }
+    }
+    fn check(&self, vr: u32, ty: VarType) {
+        let have = self.values[vr as usize].var_type();
+        assert!(have == ty, "variable {vr} is {have:?}, not {ty:?}");
+    }
+    /// Write a Real (outputs and locals are written by the model this way).
+    pub fn set_real(&mut self, vr: u32, x: f64) {
+        self.check(vr, VarType::Real);
+        self.values[vr as usize] = Value::Real(x);
+    }
+    /// Write an Integer.
+    pub fn set_integer(&mut self, vr: u32, x: i32) {
+        self.check(vr, VarType::Integer);
+        self.values[vr as usize] = Value::Integer(x);
+    }
+    /// Write a Boolean.
+    pub fn set_boolean(&mut self, vr: u32, x: bool) {
+        self.check(vr, VarType::Boolean);
+        self.values[vr as usize] = Value::Boolean(x);
+    }
+    /// Write a String.
+    pub fn set_string(&mut self, vr: u32, x: &str) {
+        self.check(vr, VarType::String);
+        self.values[vr as usize] = Value::String(x.to_string());
+    }
+}
+
+/// What a model may use of its environment: instance name, resources directory, experiment
+/// start time, and the host's logger.
+pub struct Context {
+    pub instance_name: String,
+    /// `resources/` of the unpacked FMU, from fmuResourceLocation (None if the host gave none).
+    pub resource_dir: Option<PathBuf>,
+    /// tStart of fmi2SetupExperiment (0 if it was not called).
+    pub start_time: f64,
+    pub(crate) logger: crate::logger::Logger,
+}
+
+impl Context {
+    /// Log an informational message (category `logInfo`), shown if debug logging is on.
+    pub fn log_info(&self, message: &str) {
+        self.logger.log_ok(&self.instance_name, "logInfo", message);
+    }
+    /// Log a warning (fmi2Warning, category `logWarning`); always passed to the host.
+    pub fn log_warning(&self, message: &str) {
+        self.logger.log_warning(&self.instance_name, "logWarning", message);
+    }
+}
+
+/// What an FMU crate implements once; `export_fmu!(Type)` emits the FMI 2.0 C ABI for it.
+pub trait Model: Sized + Send + 'static {
+    /// The variable table and identity of the FMU (called once; the layer caches it).
+    fn spec() -> FmuSpec;
+    /// Create an instance (cheap; heavy work belongs in `initialize`).
+    fn instantiate(ctx: &Context) -> Result<Self>;
+    /// Read parameters from `vars`, build the model, write initial outputs.
+    /// Called at the end of initialization (and before outputs are read during it).
+    fn initialize(&mut self, vars: &mut Values, ctx: &Context) -> Result<()>;
+    /// Advance from communication point `time` by `step` (> 0) and write the outputs.
+    fn do_step(&mut self, vars: &mut Values, time: f64, step: f64, ctx: &Context) -> Result<()>;
+    /// The model's internal state as bytes without pointers ([`crate::state::encode`]).
+    fn save_state(&self) -> Result<Vec<u8>>;
+    /// Restore bytes from `save_state` (possibly of another instance of the same FMU).
+    fn load_state(&mut self, bytes: &[u8], ctx: &Context) -> Result<()>;
+}
