@@ -1,0 +1,1 @@
+//! Virtual camera, calibration and trackers.
