@@ -1,0 +1,301 @@
+//! One FMI 2.0 co-simulation instance with a safe API (FMI 2.0 sections 2.1 and 4.2).
+//!
+//! Every call checks the returned fmi2Status: fmi2OK and fmi2Warning succeed, anything else
+//! is a [`CallError`] naming the instance, the call and the status, with the FMU's last log
+//! messages. After fmi2Fatal the instance is not called again, not even fmi2FreeInstance,
+//! as the standard requires. Otherwise dropping it calls fmi2Terminate (when initialised and
+//! not yet terminated) and fmi2FreeInstance.
+
+use std::ffi::{c_void, CStr, CString};
+use std::sync::Arc;
+
+use super::ffi::{self, CallbackFunctions, Component};
+use super::logger::{self, LogRecord, LogSink};
+use super::Fmu;
+
+/// A failed FMI call.
+#[derive(Clone, Debug)]
+pub struct CallError {
+    pub instance: String,
+    pub call: &'static str,
+    pub status: ffi::Status,
+    pub log: Vec<LogRecord>,
+}
+
+impl std::fmt::Display for CallError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} returned {} for instance {:?}", self.call, ffi::status_name(self.status), self.instance)?;
+        if self.log.is_empty() {
+            write!(f, " (the FMU logged nothing)")
+        } else {
+            write!(f, "; the FMU logged:")?;
+            for r in &self.log {
+                write!(f, "\n    {r}")?;
+            }
+            Ok(())
+        }
+    }
+}
+
+impl std::error::Error for CallError {}
+
+/// Where an instance is in the FMI 2.0 co-simulation state machine (as far as Drop needs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Phase {
+    Instantiated,
+    Initialized,
+    Terminated,
+    Fatal,
+}
+
+/// A live FMI 2.0 CS instance.
+pub struct Instance {
+    comp: Component,
+    pub name: String,
+    phase: Phase,
+    // The FMU may keep pointers to these for its lifetime: boxed, freed after fmi2FreeInstance.
+    _callbacks: Box<CallbackFunctions>,
+    sink: Box<LogSink>,
+    pub fmu: Arc<Fmu>,
+}
+
+unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut c_void {
+    extern "C" {
+        fn calloc(n: usize, size: usize) -> *mut c_void;
+    }
+    // SAFETY: plain C calloc.
+    unsafe { calloc(n, size) }
+}
+
+unsafe extern "C" fn free_memory(p: *mut c_void) {
+    extern "C" {
+        fn free(p: *mut c_void);
+    }
+    // SAFETY: plain C free; the FMU passes back what `allocate` gave it (or null).
+    unsafe { free(p) }
+}
+
+fn cstring(s: &str, what: &str) -> Result<CString, String> {
+    CString::new(s).map_err(|_| format!("{what} {s:?} contains a NUL character"))
+}
+
+impl Instance {
+    /// fmi2Instantiate as co-simulation, passing the GUID of modelDescription.xml (the FMU
+    /// refuses a mismatch) and the resources URI. `echo_log` prints the FMU's warnings and
+    /// errors to stderr as they come; `debug_logging` asks the FMU for all its messages.
+    pub fn new(fmu: Arc<Fmu>, name: &str, echo_log: bool, debug_logging: bool) -> Result<Instance, String> {
+        let sink = Box::new(LogSink::new(name, echo_log));
+        let callbacks = Box::new(CallbackFunctions {
+            logger: logger::c_logger(),
+            allocate_memory: allocate,
+            free_memory,
+            step_finished: None,
+            component_environment: &*sink as *const LogSink as *mut c_void,
+        });
+        let c_name = cstring(name, "instance name")?;
+        let c_guid = cstring(&fmu.description.guid, "GUID")?;
+        let c_uri = cstring(&fmu.resource_uri(), "resource location")?;
+        // SAFETY: all pointers are valid NUL-terminated strings / a live callbacks struct that
+        // outlives the instance (boxed in it).
+        let comp = unsafe {
+            (fmu.functions.instantiate)(
+                c_name.as_ptr(),
+                ffi::FMI2_COSIMULATION,
+                c_guid.as_ptr(),
+                c_uri.as_ptr(),
+                &*callbacks,
+                ffi::FMI2_FALSE,
+                if debug_logging { ffi::FMI2_TRUE } else { ffi::FMI2_FALSE },
+            )
+        };
+        if comp.is_null() {
+            let log: Vec<String> = sink.drain().iter().map(|r| format!("\n    {r}")).collect();
+            return Err(format!(
+                "fmi2Instantiate of {:?} from {} returned NULL: the FMU refused to start (a GUID {} that does not match its binary, or an error it logged){}",
+                name,
+                fmu.source.display(),
+                fmu.description.guid,
+                if log.is_empty() { " (it logged nothing)".to_string() } else { format!("; it logged:{}", log.concat()) }
+            ));
+        }
+        Ok(Instance { comp, name: name.to_string(), phase: Phase::Instantiated, _callbacks: callbacks, sink, fmu })
+    }
+
+    fn check(&mut self, call: &'static str, status: ffi::Status) -> Result<(), CallError> {
+        if status == ffi::OK || status == ffi::WARNING {
+            return Ok(());
+        }
+        if status == ffi::FATAL {
+            self.phase = Phase::Fatal;
+        }
+        Err(CallError { instance: self.name.clone(), call, status, log: self.sink.drain() })
+    }
+
+    /// Messages the FMU logged since the last error (oldest first).
+    pub fn log(&self) -> Vec<LogRecord> {
+        self.sink.recent()
+    }
+
+    fn alive(&self, call: &'static str) -> Result<(), CallError> {
+        if self.phase == Phase::Fatal {
+            Err(CallError { instance: self.name.clone(), call, status: ffi::FATAL, log: vec![] })
+        } else {
+            Ok(())
+        }
+    }
+
+    /// fmi2SetupExperiment(tolerance undefined, start, stop if given).
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), CallError> {
+        self.alive("fmi2SetupExperiment")?;
+        // SAFETY: live component.
+        let s = unsafe {
+            (self.fmu.functions.setup_experiment)(
+                self.comp,
+                ffi::FMI2_FALSE,
+                0.0,
+                start,
+                if stop.is_some() { ffi::FMI2_TRUE } else { ffi::FMI2_FALSE },
+                stop.unwrap_or(0.0),
+            )
+        };
+        self.check("fmi2SetupExperiment", s)
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Result<(), CallError> {
+        self.alive("fmi2EnterInitializationMode")?;
+        // SAFETY: live component.
+        let s = unsafe { (self.fmu.functions.enter_initialization_mode)(self.comp) };
+        self.check("fmi2EnterInitializationMode", s)
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Result<(), CallError> {
+        self.alive("fmi2ExitInitializationMode")?;
+        // SAFETY: live component.
+        let s = unsafe { (self.fmu.functions.exit_initialization_mode)(self.comp) };
+        self.check("fmi2ExitInitializationMode", s)?;
+        self.phase = Phase::Initialized;
+        Ok(())
+    }
+
+    /// fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true).
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
+        self.alive("fmi2DoStep")?;
+        // SAFETY: live component.
+        let s = unsafe { (self.fmu.functions.do_step)(self.comp, t, h, ffi::FMI2_TRUE) };
+        self.check("fmi2DoStep", s)
+    }
+
+    pub fn terminate(&mut self) -> Result<(), CallError> {
+        self.alive("fmi2Terminate")?;
+        // SAFETY: live component.
+        let s = unsafe { (self.fmu.functions.terminate)(self.comp) };
+        self.phase = Phase::Terminated;
+        self.check("fmi2Terminate", s)
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), CallError> {
+        assert_eq!(vrs.len(), out.len());
+        self.alive("fmi2GetReal")?;
+        // SAFETY: both slices have vrs.len() elements.
+        let s = unsafe { (self.fmu.functions.get_real)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        self.check("fmi2GetReal", s)
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), CallError> {
+        assert_eq!(vrs.len(), values.len());
+        self.alive("fmi2SetReal")?;
+        // SAFETY: both slices have vrs.len() elements.
+        let s = unsafe { (self.fmu.functions.set_real)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        self.check("fmi2SetReal", s)
+    }
+
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), CallError> {
+        assert_eq!(vrs.len(), out.len());
+        self.alive("fmi2GetInteger")?;
+        // SAFETY: both slices have vrs.len() elements.
+        let s = unsafe { (self.fmu.functions.get_integer)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        self.check("fmi2GetInteger", s)
+    }
+
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), CallError> {
+        assert_eq!(vrs.len(), values.len());
+        self.alive("fmi2SetInteger")?;
+        // SAFETY: both slices have vrs.len() elements.
+        let s = unsafe { (self.fmu.functions.set_integer)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        self.check("fmi2SetInteger", s)
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Result<(), CallError> {
+        assert_eq!(vrs.len(), out.len());
+        self.alive("fmi2GetBoolean")?;
+        let mut raw = vec![ffi::FMI2_FALSE; vrs.len()];
+        // SAFETY: both buffers have vrs.len() elements.
+        let s = unsafe { (self.fmu.functions.get_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) };
+        self.check("fmi2GetBoolean", s)?;
+        for (o, r) in out.iter_mut().zip(raw) {
+            *o = r != ffi::FMI2_FALSE;
+        }
+        Ok(())
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), CallError> {
+        assert_eq!(vrs.len(), values.len());
+        self.alive("fmi2SetBoolean")?;
+        let raw: Vec<ffi::Boolean> = values.iter().map(|&b| if b { ffi::FMI2_TRUE } else { ffi::FMI2_FALSE }).collect();
+        // SAFETY: both buffers have vrs.len() elements.
+        let s = unsafe { (self.fmu.functions.set_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_ptr()) };
+        self.check("fmi2SetBoolean", s)
+    }
+
+    /// fmi2GetString; the FMU's strings are copied before the next call can invalidate them.
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, CallError> {
+        self.alive("fmi2GetString")?;
+        let mut raw: Vec<ffi::FmiString> = vec![std::ptr::null(); vrs.len()];
+        // SAFETY: both buffers have vrs.len() elements.
+        let s = unsafe { (self.fmu.functions.get_string)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) };
+        self.check("fmi2GetString", s)?;
+        Ok(raw
+            .into_iter()
+            .map(|p| if p.is_null() { String::new() } else { unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned() })
+            .collect())
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), CallError> {
+        assert_eq!(vrs.len(), values.len());
+        self.alive("fmi2SetString")?;
+        let owned: Vec<CString> = values
+            .iter()
+            .map(|v| CString::new(*v).unwrap_or_else(|_| CString::new(v.replace('\0', "")).unwrap_or_default()))
+            .collect();
+        let ptrs: Vec<ffi::FmiString> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: both buffers have vrs.len() elements; the strings live through the call.
+        let s = unsafe { (self.fmu.functions.set_string)(self.comp, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) };
+        self.check("fmi2SetString", s)
+    }
+
+    /// Set one value of any type.
+    pub fn set_value(&mut self, vr: u32, v: &super::Value) -> Result<(), CallError> {
+        use super::Value;
+        match v {
+            Value::Real(x) => self.set_real(&[vr], &[*x]),
+            Value::Integer(i) => self.set_integer(&[vr], &[*i]),
+            Value::Boolean(b) => self.set_boolean(&[vr], &[*b]),
+            Value::String(s) => self.set_string(&[vr], &[s.as_str()]),
+        }
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        if self.phase == Phase::Fatal {
+            return; // FMI 2.0: no call of any kind after fmi2Fatal
+        }
+        // SAFETY: live component, freed exactly once.
+        unsafe {
+            if self.phase == Phase::Initialized {
+                (self.fmu.functions.terminate)(self.comp);
+            }
+            (self.fmu.functions.free_instance)(self.comp);
+        }
+    }
+}

@@ -1,0 +1,112 @@
+//! Typed values of FMI 2.0 scalar variables, and the rule for reading one from text
+//! (`--set NAME=VALUE`, SSP parameter values): Real as a decimal number, Integer and
+//! Enumeration as an integer, Boolean as `true`/`false`/`1`/`0`, String as is.
+
+use model_description::{ScalarVariable, VariableKind};
+
+/// The base type of a variable as the master moves it (Enumeration travels as Integer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl VarType {
+    /// The type of a modelDescription variable.
+    pub fn of(v: &ScalarVariable) -> VarType {
+        match v.kind {
+            VariableKind::Real(_) => VarType::Real,
+            VariableKind::Integer(_) | VariableKind::Enumeration(_) => VarType::Integer,
+            VariableKind::Boolean(_) => VarType::Boolean,
+            VariableKind::String(_) => VarType::String,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
+        }
+    }
+}
+
+/// One value of a scalar variable.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+impl Value {
+    pub fn var_type(&self) -> VarType {
+        match self {
+            Value::Real(_) => VarType::Real,
+            Value::Integer(_) => VarType::Integer,
+            Value::Boolean(_) => VarType::Boolean,
+            Value::String(_) => VarType::String,
+        }
+    }
+
+    /// Parse `text` as a value of type `ty`; the error says what was expected.
+    pub fn parse(ty: VarType, text: &str) -> Result<Value, String> {
+        let t = text.trim();
+        match ty {
+            VarType::Real => match t.parse::<f64>() {
+                Ok(x) if x.is_finite() => Ok(Value::Real(x)),
+                _ => Err(format!("{text:?} is not a finite Real number")),
+            },
+            VarType::Integer => t
+                .parse::<i32>()
+                .map(Value::Integer)
+                .map_err(|_| format!("{text:?} is not an Integer (32-bit)")),
+            VarType::Boolean => match t {
+                "true" | "1" => Ok(Value::Boolean(true)),
+                "false" | "0" => Ok(Value::Boolean(false)),
+                _ => Err(format!("{text:?} is not a Boolean (true, false, 1 or 0)")),
+            },
+            VarType::String => Ok(Value::String(text.to_string())),
+        }
+    }
+
+    /// The value as a number for recording (Boolean as 0/1); None for strings.
+    pub fn as_f64(&self) -> Option<f64> {
+        match self {
+            Value::Real(x) => Some(*x),
+            Value::Integer(i) => Some(*i as f64),
+            Value::Boolean(b) => Some(if *b { 1.0 } else { 0.0 }),
+            Value::String(_) => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Real(x) => write!(f, "{x}"),
+            Value::Integer(i) => write!(f, "{i}"),
+            Value::Boolean(b) => write!(f, "{b}"),
+            Value::String(s) => f.write_str(s),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_each_type_and_rejects_bad_text() {
+        assert_eq!(Value::parse(VarType::Real, " 0.8 ").unwrap(), Value::Real(0.8));
+        assert!(Value::parse(VarType::Real, "nan").unwrap_err().contains("finite"));
+        assert_eq!(Value::parse(VarType::Integer, "3").unwrap(), Value::Integer(3));
+        assert!(Value::parse(VarType::Integer, "3.5").is_err());
+        assert_eq!(Value::parse(VarType::Boolean, "1").unwrap(), Value::Boolean(true));
+        assert!(Value::parse(VarType::Boolean, "yes").is_err());
+        assert_eq!(Value::parse(VarType::String, "kobe").unwrap(), Value::String("kobe".into()));
+    }
+}

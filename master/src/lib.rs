@@ -1,0 +1,5 @@
+//! The marths master: load FMI 2.0 co-simulation FMUs, connect them from an SSP 1.0 system,
+//! step them at a fixed communication step, record, evaluate the v-maRTHS indices J1..J10
+//! (BENCHMARK.md "Evaluation criteria"), plot, and run batches.
+
+pub mod fmu;
