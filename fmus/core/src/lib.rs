@@ -2,3 +2,4 @@
 //! Each module implements one section of ../shared/BENCHMARK.md.
 
 pub mod data;
+pub mod transform;
