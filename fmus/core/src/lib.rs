@@ -2,4 +2,8 @@
 //! Each module implements one section of ../shared/BENCHMARK.md.
 
 pub mod data;
+pub mod force_model;
+pub mod identified_plant;
+pub mod lti;
+pub mod noise;
 pub mod transform;
