@@ -1,7 +1,98 @@
-//! The host's logger (placeholder until the C ABI lands).
-#[derive(Clone, Default)]
-pub struct Logger;
+//! Logging to the host through fmi2CallbackLogger.
+//!
+//! The message is formatted in Rust and passed as the *format string* with every `%` doubled
+//! and no variadic arguments: a host that printf-expands it shows the text, and a host that
+//! cannot expand varargs (fmpy) shows it too. Interior NULs are replaced. Errors and warnings
+//! always reach the host; `logInfo`/`logCalls` only after fmi2SetDebugLogging turned them on.
+
+use std::ffi::CString;
+
+use crate::c_types::{Fmi2CallbackLogger, Fmi2ComponentEnvironment, Fmi2Status};
+
+/// Log categories the suite's FMUs declare in modelDescription.xml.
+pub const CATEGORIES: &[(&str, &str)] = &[
+    ("logStatusWarning", "warnings"),
+    ("logStatusError", "errors: illegal calls, bad arguments, failed steps"),
+    ("logStatusFatal", "fatal errors"),
+    ("logInfo", "informational messages of the model"),
+    ("logCalls", "every FMI call (debug)"),
+];
+
+/// The host's logger and the debug-logging switches.
+#[derive(Clone)]
+pub struct Logger {
+    callback: Fmi2CallbackLogger,
+    env: Fmi2ComponentEnvironment,
+    pub(crate) debug: bool,
+    /// Categories switched on by fmi2SetDebugLogging (empty = all of them).
+    pub(crate) enabled: Vec<String>,
+}
+
+// The host's environment pointer is opaque to us and only handed back to the host's callback;
+// FMI 2.0 lets an instance be used from any one thread at a time.
+unsafe impl Send for Logger {}
+
+impl Default for Logger {
+    fn default() -> Logger {
+        Logger { callback: None, env: std::ptr::null_mut(), debug: false, enabled: Vec::new() }
+    }
+}
+
+/// `%` doubled, NUL replaced: text safe to pass as a printf format with no arguments.
+pub fn escape_format(message: &str) -> CString {
+    let s = message.replace('%', "%%").replace('\0', "\\0");
+    CString::new(s).expect("NULs were replaced")
+}
+
 impl Logger {
-    pub fn log_ok(&self, _instance: &str, _category: &str, _message: &str) {}
-    pub fn log_warning(&self, _instance: &str, _category: &str, _message: &str) {}
+    pub(crate) fn new(callback: Fmi2CallbackLogger, env: Fmi2ComponentEnvironment, debug: bool) -> Logger {
+        Logger { callback, env, debug, enabled: Vec::new() }
+    }
+
+    fn category_on(&self, category: &str) -> bool {
+        self.debug && (self.enabled.is_empty() || self.enabled.iter().any(|c| c == category))
+    }
+
+    /// Pass one message to the host (if it gave a logger).
+    pub fn log(&self, instance: &str, status: Fmi2Status, category: &str, message: &str) {
+        let Some(cb) = self.callback else { return };
+        let name = escape_format(instance);
+        let cat = escape_format(category);
+        let msg = escape_format(message);
+        // SAFETY: a host-provided fmi2CallbackLogger, called with valid NUL-terminated strings
+        // and a format that has no conversion specifications left (every % is doubled).
+        unsafe { cb(self.env, name.as_ptr(), status, cat.as_ptr(), msg.as_ptr()) };
+    }
+
+    /// An informational message, if debug logging is on for `category`.
+    pub fn log_ok(&self, instance: &str, category: &str, message: &str) {
+        if self.category_on(category) {
+            self.log(instance, Fmi2Status::Ok, category, message);
+        }
+    }
+
+    /// A warning (always passed on).
+    pub fn log_warning(&self, instance: &str, category: &str, message: &str) {
+        self.log(instance, Fmi2Status::Warning, category, message);
+    }
+
+    /// An error (always passed on).
+    pub fn log_error(&self, instance: &str, message: &str) {
+        self.log(instance, Fmi2Status::Error, "logStatusError", message);
+    }
+
+    /// A fatal error (always passed on).
+    pub fn log_fatal(&self, instance: &str, message: &str) {
+        self.log(instance, Fmi2Status::Fatal, "logStatusFatal", message);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percent_is_doubled_and_nul_replaced() {
+        assert_eq!(escape_format("100 % of %s\0x").to_str().unwrap(), "100 %% of %%s\\0x");
+    }
 }

@@ -34,6 +34,8 @@ pub struct FmuSpec {
     pub default_start: f64,
     pub default_stop: f64,
     pub default_step: f64,
+    /// Largest communication step accepted by fmi2DoStep [s]; longer ones are an error.
+    pub max_step: f64,
 }
 
 impl FmuSpec {
@@ -50,6 +52,7 @@ impl FmuSpec {
             default_start: 0.0,
             default_stop: 10.0,
             default_step: 1.0 / 1024.0,
+            max_step: 3600.0,
         }
     }
 }

@@ -1,1 +1,162 @@
-//! The oscillator FMU.
+//! The layer's test FMU: a damped oscillator with an exact, analytic step.
+//!
+//! x'' + 2 zeta omega x' + omega^2 x = omega^2 u, u the input (held constant over a step), with
+//! 0 <= zeta < 1. With y = x - u the step from t to t + h is the free response
+//! y(h) = e^{-zeta omega h} (y0 cos(wd h) + (v0 + zeta omega y0)/wd sin(wd h)),
+//! wd = omega sqrt(1 - zeta^2), and v(h) its derivative; so with u = 0 the FMU reproduces
+//! the analytic solution from (x0, v0) at every communication point, whatever the step.
+//!
+//! It exercises every base type (Integer `steps`, Boolean `moving`, String `label`) and has two
+//! fault parameters for the layer's tests: `panic_at` (a panic inside fmi2DoStep once t passes
+//! it) and `fail_at` (an ordinary model error).
+
+use marths_fmi2::{state, Context, Error, FmuSpec, Model, Result, Values, Var};
+use serde::{Deserialize, Serialize};
+
+pub const OMEGA: u32 = 0;
+pub const ZETA: u32 = 1;
+pub const X0: u32 = 2;
+pub const V0: u32 = 3;
+pub const U: u32 = 4;
+pub const X: u32 = 5;
+pub const V: u32 = 6;
+pub const STEPS: u32 = 7;
+pub const MOVING: u32 = 8;
+pub const LABEL: u32 = 9;
+pub const LABEL_OUT: u32 = 10;
+pub const PANIC_AT: u32 = 11;
+pub const FAIL_AT: u32 = 12;
+pub const GAIN: u32 = 13;
+
+/// The oscillator's state.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Oscillator {
+    x: f64,
+    v: f64,
+    steps: i32,
+}
+
+/// One exact step of the free response of y'' + 2 zeta omega y' + omega^2 y = 0.
+pub fn free_response(omega: f64, zeta: f64, y0: f64, v0: f64, h: f64) -> (f64, f64) {
+    let wd = omega * (1.0 - zeta * zeta).sqrt();
+    let s = zeta * omega;
+    let e = (-s * h).exp();
+    let (sn, cs) = (wd * h).sin_cos();
+    let b = (v0 + s * y0) / wd;
+    let y = e * (y0 * cs + b * sn);
+    let v = e * (-s * (y0 * cs + b * sn) + (-y0 * wd * sn + b * wd * cs));
+    (y, v)
+}
+
+impl Oscillator {
+    fn outputs(&self, vars: &mut Values) {
+        vars.set_real(X, self.x);
+        vars.set_real(V, self.v);
+        vars.set_integer(STEPS, self.steps);
+        vars.set_boolean(MOVING, self.v.abs() > 1e-12);
+        let label = format!("{}#{}", vars.string(LABEL), self.steps);
+        vars.set_string(LABEL_OUT, &label);
+    }
+}
+
+impl Model for Oscillator {
+    fn spec() -> FmuSpec {
+        let mut s = FmuSpec::new(
+            "oscillator",
+            "Damped oscillator with an exact step (test FMU of the marths FMI layer)",
+            vec![
+                Var::real(OMEGA, "omega").parameter().start(2.0 * std::f64::consts::PI).unit("rad/s").min(1e-6).doc("natural circular frequency"),
+                Var::real(ZETA, "zeta").parameter().start(0.05).unit("1").min(0.0).max(0.999).doc("damping ratio"),
+                Var::real(X0, "x0").parameter().start(1.0).unit("m").doc("initial displacement"),
+                Var::real(V0, "v0").parameter().start(0.0).unit("m/s").doc("initial velocity"),
+                Var::real(U, "u").input().start(0.0).unit("m").doc("equilibrium displacement (held over a step)"),
+                Var::real(X, "x").output().unit("m").doc("displacement"),
+                Var::real(V, "v").output().unit("m/s").doc("velocity"),
+                Var::integer(STEPS, "steps").output().doc("number of steps taken"),
+                Var::boolean(MOVING, "moving").output().doc("velocity is not zero"),
+                Var::string(LABEL, "label").parameter().start("osc").doc("a name echoed in label_out"),
+                Var::string(LABEL_OUT, "label_out").output().doc("label#steps"),
+                Var::real(PANIC_AT, "panic_at").parameter().start(-1.0).unit("s").doc("test fault: panic in fmi2DoStep once t >= panic_at (negative: never)"),
+                Var::real(FAIL_AT, "fail_at").parameter().start(-1.0).unit("s").doc("test fault: fmi2Error from fmi2DoStep once t >= fail_at (negative: never)"),
+                Var::real(GAIN, "gain").parameter().tunable().start(1.0).unit("1").doc("tunable output gain (scales nothing but itself; exercises tunable sets)"),
+            ],
+        );
+        s.default_stop = 2.0;
+        s
+    }
+
+    fn instantiate(_ctx: &Context) -> Result<Self> {
+        Ok(Oscillator::default())
+    }
+
+    fn initialize(&mut self, vars: &mut Values, _ctx: &Context) -> Result<()> {
+        self.x = vars.real(X0);
+        self.v = vars.real(V0);
+        self.steps = 0;
+        self.outputs(vars);
+        Ok(())
+    }
+
+    fn do_step(&mut self, vars: &mut Values, time: f64, step: f64, _ctx: &Context) -> Result<()> {
+        let panic_at = vars.real(PANIC_AT);
+        if panic_at >= 0.0 && time >= panic_at {
+            panic!("test fault: panic_at = {panic_at} reached at t = {time}");
+        }
+        let fail_at = vars.real(FAIL_AT);
+        if fail_at >= 0.0 && time >= fail_at {
+            return Err(Error::new(format!("test fault: fail_at = {fail_at} reached at t = {time}")));
+        }
+        let u = vars.real(U);
+        let (y, v) = free_response(vars.real(OMEGA), vars.real(ZETA), self.x - u, self.v, step);
+        self.x = y + u;
+        self.v = v;
+        self.steps += 1;
+        self.outputs(vars);
+        Ok(())
+    }
+
+    fn save_state(&self) -> Result<Vec<u8>> {
+        state::encode(self)
+    }
+
+    fn load_state(&mut self, bytes: &[u8], _ctx: &Context) -> Result<()> {
+        *self = state::decode(bytes)?;
+        Ok(())
+    }
+}
+
+marths_fmi2::export_fmu!(Oscillator);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn steps_compose_to_the_analytic_solution() {
+        let (w, z) = (3.0, 0.1);
+        let (mut y, mut v) = (1.0, 0.5);
+        for _ in 0..1000 {
+            (y, v) = free_response(w, z, y, v, 1e-3);
+        }
+        let (ya, va) = free_response(w, z, 1.0, 0.5, 1.0);
+        assert!((y - ya).abs() < 1e-12 && (v - va).abs() < 1e-12);
+        // the free response satisfies the ODE: check with a finite difference
+        let e = 1e-5;
+        let (y1, _) = free_response(w, z, 1.0, 0.5, 0.3 - e);
+        let (y2, _) = free_response(w, z, 1.0, 0.5, 0.3);
+        let (y3, _) = free_response(w, z, 1.0, 0.5, 0.3 + e);
+        let acc = (y3 - 2.0 * y2 + y1) / (e * e);
+        let vel = (y3 - y1) / (2.0 * e);
+        assert!((acc + 2.0 * z * w * vel + w * w * y2).abs() < 1e-4);
+    }
+
+    #[test]
+    fn model_description_is_generated_and_valid() {
+        let d = marths_fmi2::describe::model_description(&Oscillator::spec()).unwrap();
+        let problems = model_description::validate::validate(&d);
+        assert!(problems.is_empty(), "{problems:?}");
+        let xml = d.to_xml().unwrap();
+        let back = model_description::ModelDescription::from_xml(&xml).unwrap();
+        assert_eq!(back, d, "read back differs");
+    }
+}

@@ -1,0 +1,265 @@
+//! FmuSpec -> modelDescription.xml: the one place the variable table becomes XML.
+//!
+//! Rules applied (FMI 2.0 section 2.2.7/2.2.8): `initial` is written explicitly except for
+//! inputs; start values only where initial is exact/approx and for inputs; every output appears
+//! once in ModelStructure/Outputs with `dependencies=""` (the layer recomputes outputs only in
+//! initialization and fmi2DoStep, so no output changes when an input is set: no direct
+//! feedthrough); InitialUnknowns holds the outputs with initial approx/calculated and the
+//! calculated parameters. Units come from a table of SI exponents; the GUID from the content.
+
+use std::collections::BTreeSet;
+
+use model_description as md;
+
+use crate::model::FmuSpec;
+use crate::variables::{Causality, Initial, Value, Var, VarType, Variability};
+
+/// SI base-unit exponents (kg, m, s, rad) and factor of the units the suite uses.
+fn base_unit(name: &str) -> Option<md::BaseUnit> {
+    let (kg, m, s, rad, factor) = match name {
+        "m" => (0, 1, 0, 0, None),
+        "mm" => (0, 1, 0, 0, Some(1e-3)),
+        "s" => (0, 0, 1, 0, None),
+        "Hz" => (0, 0, -1, 0, None),
+        "rad" => (0, 0, 0, 1, None),
+        "kg" => (1, 0, 0, 0, None),
+        "N" => (1, 1, -2, 0, None),
+        "N.m" => (1, 2, -2, 0, None),
+        "m/s" => (0, 1, -1, 0, None),
+        "m/s2" => (0, 1, -2, 0, None),
+        "rad/s" => (0, 0, -1, 1, None),
+        "kg/m3" => (1, -3, 0, 0, None),
+        "N/m" => (1, 0, -2, 0, None),
+        "V" => return Some(md::BaseUnit { kg: 1, m: 2, s: -3, a: -1, ..Default::default() }),
+        "1" | "px" => (0, 0, 0, 0, None),
+        _ => return None,
+    };
+    Some(md::BaseUnit { kg, m, s, rad, factor, ..Default::default() })
+}
+
+fn causality(c: Causality) -> md::Causality {
+    match c {
+        Causality::Parameter => md::Causality::Parameter,
+        Causality::CalculatedParameter => md::Causality::CalculatedParameter,
+        Causality::Input => md::Causality::Input,
+        Causality::Output => md::Causality::Output,
+        Causality::Local => md::Causality::Local,
+        Causality::Independent => md::Causality::Independent,
+    }
+}
+
+fn variability(v: Variability) -> md::Variability {
+    match v {
+        Variability::Constant => md::Variability::Constant,
+        Variability::Fixed => md::Variability::Fixed,
+        Variability::Tunable => md::Variability::Tunable,
+        Variability::Discrete => md::Variability::Discrete,
+        Variability::Continuous => md::Variability::Continuous,
+    }
+}
+
+/// The `initial` the layer uses for a variable: explicit, else the standard's default.
+pub fn effective_initial(v: &Var) -> Option<Initial> {
+    if let Some(i) = v.initial {
+        return Some(i);
+    }
+    match (v.causality, v.variability) {
+        (Causality::Input, _) | (Causality::Independent, _) => None,
+        (_, Variability::Constant) | (Causality::Parameter, _) => Some(Initial::Exact),
+        _ => Some(Initial::Calculated),
+    }
+}
+
+fn scalar(v: &Var) -> md::ScalarVariable {
+    let initial = effective_initial(v);
+    let with_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
+        || v.causality == Causality::Input;
+    let start = if with_start { v.start.clone().or(Some(Value::zero(v.ty))) } else { None };
+    let kind = match v.ty {
+        VarType::Real => md::VariableKind::Real(md::RealType {
+            unit: v.unit.clone(),
+            min: v.min,
+            max: v.max,
+            start: start.map(|s| match s {
+                Value::Real(x) => x,
+                _ => f64::NAN,
+            }),
+            ..Default::default()
+        }),
+        VarType::Integer => md::VariableKind::Integer(md::IntegerType {
+            min: v.min.map(|x| x as i32),
+            max: v.max.map(|x| x as i32),
+            start: start.map(|s| match s {
+                Value::Integer(x) => x,
+                _ => 0,
+            }),
+            ..Default::default()
+        }),
+        VarType::Boolean => md::VariableKind::Boolean(md::BooleanType {
+            start: start.map(|s| matches!(s, Value::Boolean(true))),
+            ..Default::default()
+        }),
+        VarType::String => md::VariableKind::String(md::StringType {
+            start: start.map(|s| match s {
+                Value::String(x) => x,
+                _ => String::new(),
+            }),
+            ..Default::default()
+        }),
+    };
+    md::ScalarVariable {
+        name: v.name.clone(),
+        value_reference: v.vr,
+        description: (!v.description.is_empty()).then(|| v.description.clone()),
+        causality: causality(v.causality),
+        variability: Some(variability(v.variability)),
+        initial: match v.causality {
+            Causality::Input | Causality::Independent => None,
+            _ => initial.map(|i| match i {
+                Initial::Exact => md::Initial::Exact,
+                Initial::Approx => md::Initial::Approx,
+                Initial::Calculated => md::Initial::Calculated,
+            }),
+        },
+        kind,
+    }
+}
+
+/// Check the table: dense unique value references, start types that match, unique names.
+pub fn check_spec(spec: &FmuSpec) -> Result<(), String> {
+    let mut seen = vec![false; spec.variables.len()];
+    let mut names = BTreeSet::new();
+    for v in &spec.variables {
+        let i = v.vr as usize;
+        if i >= seen.len() || seen[i] {
+            return Err(format!(
+                "{}: value reference {} of {:?} is not unique in 0..{}",
+                spec.model_identifier,
+                v.vr,
+                v.name,
+                seen.len()
+            ));
+        }
+        seen[i] = true;
+        if !names.insert(v.name.as_str()) {
+            return Err(format!("{}: variable name {:?} twice", spec.model_identifier, v.name));
+        }
+        if let Some(s) = &v.start {
+            if s.var_type() != v.ty {
+                return Err(format!("{}: start of {:?} is not {:?}", spec.model_identifier, v.name, v.ty));
+            }
+        }
+        if let Some(u) = &v.unit {
+            if base_unit(u).is_none() {
+                return Err(format!("{}: unit {u:?} of {:?} is not in the unit table", spec.model_identifier, v.name));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The modelDescription of an FMU spec, GUID included.
+pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String> {
+    check_spec(spec)?;
+    let variables: Vec<md::ScalarVariable> = spec.variables.iter().map(scalar).collect();
+    let units: BTreeSet<String> = spec.variables.iter().filter_map(|v| v.unit.clone()).collect();
+    let unknown = |i: usize| md::Unknown {
+        index: i as u32 + 1,
+        dependencies: Some(String::new()),
+        dependencies_kind: Some(String::new()),
+    };
+    let outputs: Vec<md::Unknown> = spec
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, _)| unknown(i))
+        .collect();
+    let initial_unknowns: Vec<md::Unknown> = spec
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| {
+            (v.causality == Causality::Output
+                && matches!(effective_initial(v), Some(Initial::Approx | Initial::Calculated)))
+                || v.causality == Causality::CalculatedParameter
+        })
+        .map(|(i, _)| md::Unknown { index: i as u32 + 1, dependencies: None, dependencies_kind: None })
+        .collect();
+    let mut d = md::ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: spec.model_name.clone(),
+        guid: String::new(),
+        description: Some(spec.description.clone()),
+        version: Some(spec.version.clone()),
+        generation_tool: Some(format!("marths {}", env!("CARGO_PKG_VERSION"))),
+        variable_naming_convention: Some("flat".into()),
+        number_of_event_indicators: Some(0),
+        co_simulation: Some(md::CoSimulation {
+            model_identifier: spec.model_identifier.clone(),
+            can_handle_variable_communication_step_size: spec.variable_step,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            ..Default::default()
+        }),
+        unit_definitions: (!units.is_empty()).then(|| md::UnitDefinitions {
+            units: units
+                .iter()
+                .map(|u| md::Unit { name: u.clone(), base_unit: base_unit(u) })
+                .collect(),
+        }),
+        log_categories: Some(md::LogCategories {
+            categories: crate::logger::CATEGORIES
+                .iter()
+                .map(|(n, d)| md::Category { name: n.to_string(), description: Some(d.to_string()) })
+                .collect(),
+        }),
+        default_experiment: Some(md::DefaultExperiment {
+            start_time: Some(spec.default_start),
+            stop_time: Some(spec.default_stop),
+            tolerance: None,
+            step_size: Some(spec.default_step),
+        }),
+        model_variables: md::ModelVariables { variables },
+        model_structure: md::ModelStructure {
+            outputs: (!outputs.is_empty()).then_some(md::Unknowns { unknowns: outputs }),
+            derivatives: None,
+            initial_unknowns: (!initial_unknowns.is_empty())
+                .then_some(md::Unknowns { unknowns: initial_unknowns }),
+        },
+        ..Default::default()
+    };
+    md::content_guid(&mut d).map_err(|e| e.to_string())?;
+    Ok(d)
+}
+
+/// A spec with everything the layer derives from it, built once per FMU type.
+pub struct Described {
+    pub spec: FmuSpec,
+    pub xml: String,
+    pub guid: String,
+    /// NUL-terminated modelDescription.xml, served by `marthsModelDescription()`.
+    pub xml_c: std::ffi::CString,
+    /// Position in `spec.variables` of each value reference.
+    by_vr: Vec<usize>,
+}
+
+impl Described {
+    /// Describe a spec; an inconsistent table is a programming error caught by each FMU's tests.
+    pub fn new(spec: FmuSpec) -> Result<Described, String> {
+        let d = model_description(&spec)?;
+        let xml = d.to_xml().map_err(|e| e.to_string())?;
+        let xml_c = std::ffi::CString::new(xml.clone()).map_err(|e| e.to_string())?;
+        let mut by_vr = vec![0; spec.variables.len()];
+        for (i, v) in spec.variables.iter().enumerate() {
+            by_vr[v.vr as usize] = i;
+        }
+        Ok(Described { spec, guid: d.guid, xml, xml_c, by_vr })
+    }
+
+    /// The variable with value reference `vr`.
+    pub fn var(&self, vr: u32) -> Option<&Var> {
+        self.by_vr.get(vr as usize).map(|&i| &self.spec.variables[i])
+    }
+}

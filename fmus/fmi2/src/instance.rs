@@ -1,0 +1,341 @@
+//! One FMU instance and the safe half of every fmi2* call: the state machine, argument checks,
+//! the set rules of FMI 2.0 (which causality and variability may be set in which state),
+//! initialization on demand, stepping and FMU state snapshots. `ffi.rs` only converts pointers.
+
+use std::ffi::CString;
+
+use crate::c_types::Fmi2Status;
+use crate::describe::Described;
+use crate::model::{Context, Error, Model, Severity, Values};
+use crate::state_machine::{Call, State};
+use crate::variables::{Causality, Value, VarType, Variability};
+
+/// A snapshot of an instance (fmi2GetFMUstate); serialized as postcard bytes without pointers.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
+pub struct Snapshot {
+    pub guid: String,
+    pub state: State,
+    pub time: f64,
+    pub needs_init: bool,
+    pub values: Values,
+    pub model: Vec<u8>,
+}
+
+/// An instance as the layer holds it behind the fmi2Component pointer.
+pub struct Instance<M: Model> {
+    pub(crate) d: &'static Described,
+    pub(crate) model: M,
+    pub(crate) values: Values,
+    pub(crate) state: State,
+    pub(crate) ctx: Context,
+    /// Current communication point.
+    pub(crate) time: f64,
+    /// Parameters or inputs changed since the last `Model::initialize` (before stepping).
+    pub(crate) needs_init: bool,
+    /// Buffers behind the pointers fmi2GetString returned (valid until the next call).
+    pub(crate) strings: Vec<CString>,
+    pub(crate) last_step: Fmi2Status,
+}
+
+/// Result of a checked call: Err carries the status to return (already logged).
+pub type CallResult<T = ()> = std::result::Result<T, Fmi2Status>;
+
+fn status_of(e: &Error) -> Fmi2Status {
+    match e.severity {
+        Severity::Error => Fmi2Status::Error,
+        Severity::Fatal => Fmi2Status::Fatal,
+    }
+}
+
+impl<M: Model> Instance<M> {
+    /// Instantiate the model; start values from the table.
+    pub fn new(d: &'static Described, ctx: Context) -> std::result::Result<Self, Error> {
+        let model = M::instantiate(&ctx)?;
+        Ok(Instance {
+            d,
+            model,
+            values: Values::from_spec(&d.spec),
+            state: State::Instantiated,
+            ctx,
+            time: 0.0,
+            needs_init: true,
+            strings: Vec::new(),
+            last_step: Fmi2Status::Ok,
+        })
+    }
+
+    /// Status of the last fmi2DoStep (fmi2GetStatus, fmi2DoStepStatus).
+    pub fn last_step_status(&self) -> Fmi2Status {
+        self.last_step
+    }
+    /// The last communication point (fmi2GetRealStatus, fmi2LastSuccessfulTime).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Whether fmi2Terminate was called (fmi2GetBooleanStatus, fmi2Terminated).
+    pub fn is_terminated(&self) -> bool {
+        self.state == State::Terminated
+    }
+
+    /// Log an error and return fmi2Error (the instance stays in its state).
+    pub fn error(&self, message: &str) -> Fmi2Status {
+        self.ctx.logger.log_error(&self.ctx.instance_name, message);
+        Fmi2Status::Error
+    }
+
+    /// Log a model error; a fatal one moves the instance to the fatal state.
+    fn model_error(&mut self, call: &str, e: &Error) -> Fmi2Status {
+        let msg = format!("{call}: {}", e.message);
+        if e.severity == Severity::Fatal {
+            self.state = State::Fatal;
+            self.ctx.logger.log_fatal(&self.ctx.instance_name, &msg);
+        } else {
+            self.ctx.logger.log_error(&self.ctx.instance_name, &msg);
+        }
+        status_of(e)
+    }
+
+    /// Check that `call` is legal in the current state; log which call in which state if not.
+    pub fn allow(&self, call: Call, name: &str) -> CallResult {
+        if self.state == State::Fatal {
+            self.ctx.logger.log_fatal(
+                &self.ctx.instance_name,
+                &format!("{name}: the instance is in the fatal state; free it"),
+            );
+            return Err(Fmi2Status::Fatal);
+        }
+        if call.legal_in(self.state) {
+            self.ctx.logger.log_ok(&self.ctx.instance_name, "logCalls", name);
+            Ok(())
+        } else {
+            Err(self.error(&format!(
+                "{name} is not allowed in state {} (FMI 2.0 co-simulation state machine)",
+                self.state.name()
+            )))
+        }
+    }
+
+    /// Look up a value reference of the expected type.
+    fn var_of(&self, vr: u32, ty: VarType, name: &str) -> CallResult<&'static crate::Var> {
+        match self.d.var(vr) {
+            None => Err(self.error(&format!("{name}: unknown value reference {vr}"))),
+            Some(v) if v.ty != ty => Err(self.error(&format!(
+                "{name}: value reference {vr} ({:?}) is {:?}, not {ty:?}",
+                v.name, v.ty
+            ))),
+            Some(v) => Ok(v),
+        }
+    }
+
+    /// Initialize the model if parameters changed since it was last initialized.
+    fn ensure_initialized(&mut self, name: &str) -> CallResult {
+        if self.needs_init && matches!(self.state, State::InitializationMode) {
+            if let Err(e) = self.model.initialize(&mut self.values, &self.ctx) {
+                return Err(self.model_error(name, &e));
+            }
+            self.needs_init = false;
+        }
+        Ok(())
+    }
+
+    /// fmi2Get{Real,Integer,Boolean,String}: values of `vrs` of type `ty`.
+    pub fn get(&mut self, vrs: &[u32], ty: VarType, name: &str) -> CallResult<Vec<Value>> {
+        self.allow(Call::Get, name)?;
+        for &vr in vrs {
+            self.var_of(vr, ty, name)?;
+        }
+        self.ensure_initialized(name)?;
+        Ok(vrs.iter().map(|&vr| self.values.get(vr).expect("checked").clone()).collect())
+    }
+
+    /// fmi2Set*: check every value first (type, causality/variability vs state, finiteness,
+    /// bounds), then apply all of them, so a refused call changes nothing.
+    pub fn set(&mut self, vrs: &[u32], values: Vec<Value>, name: &str) -> CallResult {
+        self.allow(Call::Set, name)?;
+        for (&vr, value) in vrs.iter().zip(&values) {
+            let v = self.var_of(vr, value.var_type(), name)?;
+            let settable = match (v.causality, v.variability, self.state) {
+                (Causality::Input, _, _) => true,
+                (Causality::Parameter, Variability::Tunable, _) => true,
+                (Causality::Parameter, _, State::Instantiated | State::InitializationMode) => true,
+                _ => false,
+            };
+            if !settable {
+                let why = match v.causality {
+                    Causality::Parameter => "a fixed parameter can only be set before initialization ends",
+                    Causality::Output => "it is an output, computed by the FMU",
+                    Causality::CalculatedParameter => "it is a calculated parameter",
+                    _ => "it is not an input or a parameter",
+                };
+                return Err(self.error(&format!(
+                    "{name}: cannot set {:?} (value reference {vr}) in state {}: {why}",
+                    v.name,
+                    self.state.name()
+                )));
+            }
+            let x = match value {
+                Value::Real(x) => Some(*x),
+                Value::Integer(i) => Some(*i as f64),
+                _ => None,
+            };
+            if let Some(x) = x {
+                if !x.is_finite() {
+                    return Err(self.error(&format!(
+                        "{name}: {x} for {:?} rejected: values must be finite numbers",
+                        v.name
+                    )));
+                }
+                if v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m) {
+                    return Err(self.error(&format!(
+                        "{name}: {x} for {:?} is outside [{}, {}]",
+                        v.name,
+                        v.min.unwrap_or(f64::NEG_INFINITY),
+                        v.max.unwrap_or(f64::INFINITY)
+                    )));
+                }
+            }
+        }
+        for (&vr, value) in vrs.iter().zip(values) {
+            self.values.put(vr, value);
+        }
+        if matches!(self.state, State::Instantiated | State::InitializationMode) {
+            self.needs_init = true;
+        }
+        Ok(())
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
+        self.allow(Call::SetupExperiment, "fmi2SetupExperiment")?;
+        if !start.is_finite() || stop.is_some_and(|s| !s.is_finite() || s < start) {
+            return Err(self.error(&format!(
+                "fmi2SetupExperiment: startTime {start} / stopTime {stop:?} must be finite with stop >= start"
+            )));
+        }
+        self.time = start;
+        self.ctx.start_time = start;
+        Ok(())
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization(&mut self) -> CallResult {
+        self.allow(Call::EnterInitializationMode, "fmi2EnterInitializationMode")?;
+        self.state = State::InitializationMode;
+        self.needs_init = true;
+        Ok(())
+    }
+
+    /// fmi2ExitInitializationMode: the model is initialized with the final parameters.
+    pub fn exit_initialization(&mut self) -> CallResult {
+        self.allow(Call::ExitInitializationMode, "fmi2ExitInitializationMode")?;
+        self.ensure_initialized("fmi2ExitInitializationMode")?;
+        self.state = State::StepComplete;
+        Ok(())
+    }
+
+    /// fmi2DoStep from `t` by `h`.
+    pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
+        self.allow(Call::DoStep, "fmi2DoStep")?;
+        let max = self.d.spec.max_step;
+        if !h.is_finite() || h <= 0.0 || h > max || t + h <= t {
+            return Err(self.error(&format!(
+                "fmi2DoStep: communicationStepSize {h} must be positive, finite, at most {max} s \
+                 and large enough to advance time {t}"
+            )));
+        }
+        if !t.is_finite() || (t - self.time).abs() > 1e-9 * (1.0 + self.time.abs()) {
+            return Err(self.error(&format!(
+                "fmi2DoStep: currentCommunicationPoint {t} is not the last communication point \
+                 {}; steps must follow each other (or restore an FMU state first)",
+                self.time
+            )));
+        }
+        match self.model.do_step(&mut self.values, t, h, &self.ctx) {
+            Ok(()) => {
+                self.time = t + h;
+                self.last_step = Fmi2Status::Ok;
+                Ok(())
+            }
+            Err(e) => {
+                let s = self.model_error(&format!("fmi2DoStep at t = {t} s"), &e);
+                if self.state != State::Fatal {
+                    self.state = State::Error;
+                }
+                self.last_step = s;
+                Err(s)
+            }
+        }
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> CallResult {
+        self.allow(Call::Terminate, "fmi2Terminate")?;
+        self.state = State::Terminated;
+        Ok(())
+    }
+
+    /// fmi2Reset: a fresh model with start values, as after fmi2Instantiate.
+    pub fn reset(&mut self) -> CallResult {
+        self.allow(Call::Reset, "fmi2Reset")?;
+        match M::instantiate(&self.ctx) {
+            Ok(m) => {
+                self.model = m;
+                self.values = Values::from_spec(&self.d.spec);
+                self.state = State::Instantiated;
+                self.time = 0.0;
+                self.ctx.start_time = 0.0;
+                self.needs_init = true;
+                Ok(())
+            }
+            Err(e) => Err(self.model_error("fmi2Reset", &e)),
+        }
+    }
+
+    /// fmi2GetFMUstate: a snapshot of everything that changes.
+    pub fn snapshot(&self) -> CallResult<Snapshot> {
+        self.allow(Call::GetFmuState, "fmi2GetFMUstate")?;
+        let model = self.model.save_state().map_err(|e| self.error(&format!("fmi2GetFMUstate: {e}")))?;
+        Ok(Snapshot {
+            guid: self.d.guid.clone(),
+            state: self.state,
+            time: self.time,
+            needs_init: self.needs_init,
+            values: self.values.clone(),
+            model,
+        })
+    }
+
+    /// fmi2SetFMUstate: restore a snapshot of this FMU (also one made by another instance).
+    pub fn restore(&mut self, s: &Snapshot) -> CallResult {
+        self.allow(Call::SetFmuState, "fmi2SetFMUstate")?;
+        if s.guid != self.d.guid {
+            return Err(self.error("fmi2SetFMUstate: the state belongs to another FMU (GUID differs)"));
+        }
+        if let Err(e) = self.model.load_state(&s.model, &self.ctx) {
+            return Err(self.model_error("fmi2SetFMUstate", &e));
+        }
+        self.values = s.values.clone();
+        self.state = s.state;
+        self.time = s.time;
+        self.needs_init = s.needs_init;
+        Ok(())
+    }
+}
+
+/// Serialized bytes of a snapshot: a magic tag, then postcard.
+pub const STATE_MAGIC: &[u8; 8] = b"MARTHS\x01\x00";
+
+/// Encode a snapshot for fmi2SerializeFMUstate.
+pub fn encode_snapshot(s: &Snapshot) -> std::result::Result<Vec<u8>, String> {
+    let mut out = STATE_MAGIC.to_vec();
+    out.extend(postcard::to_stdvec(s).map_err(|e| e.to_string())?);
+    Ok(out)
+}
+
+/// Decode bytes of [`encode_snapshot`]; anything else is refused with the reason.
+pub fn decode_snapshot(bytes: &[u8]) -> std::result::Result<Snapshot, String> {
+    let body = bytes
+        .strip_prefix(STATE_MAGIC.as_slice())
+        .ok_or("the bytes are not a serialized marths FMU state")?;
+    postcard::from_bytes(body).map_err(|e| format!("the serialized FMU state is corrupt: {e}"))
+}

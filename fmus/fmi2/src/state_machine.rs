@@ -1,0 +1,123 @@
+//! The FMI 2.0 co-simulation state machine (standard section 4.2.4), as bit masks of the states
+//! in which each call is allowed, after the Reference FMUs' `fmi2Functions.c`.
+
+/// States of a co-simulation slave.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[repr(u32)]
+pub enum State {
+    Instantiated = 1 << 0,
+    InitializationMode = 1 << 1,
+    StepComplete = 1 << 2,
+    StepInProgress = 1 << 3,
+    StepFailed = 1 << 4,
+    StepCanceled = 1 << 5,
+    Terminated = 1 << 6,
+    Error = 1 << 7,
+    Fatal = 1 << 8,
+}
+
+impl State {
+    /// The standard's name of the state, for log messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            State::Instantiated => "instantiated",
+            State::InitializationMode => "initializationMode",
+            State::StepComplete => "stepComplete",
+            State::StepInProgress => "stepInProgress",
+            State::StepFailed => "stepFailed",
+            State::StepCanceled => "stepCanceled",
+            State::Terminated => "terminated",
+            State::Error => "error",
+            State::Fatal => "fatal",
+        }
+    }
+}
+
+const INST: u32 = State::Instantiated as u32;
+const INIT: u32 = State::InitializationMode as u32;
+const COMPLETE: u32 = State::StepComplete as u32;
+const IN_PROGRESS: u32 = State::StepInProgress as u32;
+const FAILED: u32 = State::StepFailed as u32;
+const CANCELED: u32 = State::StepCanceled as u32;
+const TERMINATED: u32 = State::Terminated as u32;
+const ERROR: u32 = State::Error as u32;
+
+/// Every state but fatal.
+const ANY: u32 = INST | INIT | COMPLETE | IN_PROGRESS | FAILED | CANCELED | TERMINATED | ERROR;
+
+/// Calls that depend on the state, with the states in which the standard allows them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Call {
+    FreeInstance,
+    SetDebugLogging,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    Get,
+    Set,
+    GetFmuState,
+    SetFmuState,
+    FreeFmuState,
+    SerializedFmuStateSize,
+    SerializeFmuState,
+    DeSerializeFmuState,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+}
+
+impl Call {
+    /// Bit mask of the states in which the call is legal.
+    pub fn allowed(self) -> u32 {
+        match self {
+            Call::FreeInstance | Call::Reset => ANY & !IN_PROGRESS,
+            Call::SetDebugLogging => ANY,
+            Call::SetupExperiment | Call::EnterInitializationMode => INST,
+            Call::ExitInitializationMode => INIT,
+            Call::Terminate => COMPLETE | FAILED,
+            Call::Get | Call::GetDirectionalDerivative => {
+                INIT | COMPLETE | FAILED | CANCELED | TERMINATED | ERROR
+            }
+            Call::Set | Call::SetRealInputDerivatives => INST | INIT | COMPLETE,
+            Call::GetFmuState
+            | Call::SetFmuState
+            | Call::FreeFmuState
+            | Call::SerializedFmuStateSize
+            | Call::SerializeFmuState
+            | Call::DeSerializeFmuState => ANY & !IN_PROGRESS,
+            Call::GetRealOutputDerivatives => COMPLETE | FAILED | CANCELED | TERMINATED | ERROR,
+            Call::DoStep => COMPLETE,
+            Call::CancelStep => IN_PROGRESS,
+            Call::GetStatus => COMPLETE | IN_PROGRESS | FAILED | TERMINATED,
+        }
+    }
+
+    /// Whether the call is legal in `state`.
+    pub fn legal_in(self, state: State) -> bool {
+        self.allowed() & state as u32 != 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_matches_the_standard_on_key_cases() {
+        assert!(!Call::DoStep.legal_in(State::Instantiated));
+        assert!(!Call::DoStep.legal_in(State::InitializationMode));
+        assert!(Call::DoStep.legal_in(State::StepComplete));
+        assert!(!Call::EnterInitializationMode.legal_in(State::InitializationMode));
+        assert!(!Call::Get.legal_in(State::Instantiated));
+        assert!(Call::Set.legal_in(State::Instantiated));
+        assert!(!Call::Set.legal_in(State::Terminated));
+        assert!(Call::FreeInstance.legal_in(State::Error));
+        assert!(!Call::FreeInstance.legal_in(State::Fatal));
+        assert!(!Call::Terminate.legal_in(State::Instantiated));
+    }
+}
