@@ -2,4 +2,8 @@
 //! step them at a fixed communication step, record, evaluate the v-maRTHS indices J1..J10
 //! (BENCHMARK.md "Evaluation criteria"), plot, and run batches.
 
+pub mod cosim;
 pub mod fmu;
+pub mod ssp;
+pub mod system;
+mod xml;

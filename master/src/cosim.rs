@@ -1,0 +1,361 @@
+//! Fixed-step co-simulation of a [`System`] (FMI 2.0 section 4.2.2, the master's loop).
+//!
+//! Communication points t_n = t0 + n h (computed, never accumulated), n = 0..N with
+//! N = floor((t_stop - t0) / h + 1e-9). Initialization: fmi2SetupExperiment(t0, t_stop),
+//! parameters and input start values set, fmi2EnterInitializationMode and
+//! fmi2ExitInitializationMode on every instance in execution order, outputs read at t0.
+//! Each step:
+//! - Gauss-Seidel (default): for each instance in execution order, set its connected inputs
+//!   from the latest outputs, fmi2DoStep(t_n, h), read its outputs; an upstream instance's new
+//!   outputs reach a downstream one in the same step, a feedback connection one step later.
+//! - Jacobi: set every instance's inputs from the outputs at t_n, step all, read all.
+//!
+//! One row is recorded at t0 and after every step: time, then every Real/Integer/Boolean
+//! output of every component in .ssd order and variable order (Boolean as 0/1). A failing
+//! call stops the run; the rows recorded so far are kept and the error says which instance,
+//! which call, at what time.
+
+use std::time::{Duration, Instant};
+
+use model_description::Causality;
+
+use crate::fmu::instance::CallError;
+use crate::fmu::{Instance, VarType};
+use crate::system::System;
+
+/// How results columns are named.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Naming {
+    /// `INSTANCE.VARIABLE` (systems).
+    Prefixed,
+    /// `VARIABLE` (a single FMU, as `fmpy simulate` writes).
+    Plain,
+}
+
+/// Settings of one simulation run.
+pub struct Config<'a> {
+    pub start: f64,
+    pub stop: f64,
+    pub step: f64,
+    pub jacobi: bool,
+    /// Pace the steps to the wall clock.
+    pub realtime: bool,
+    pub naming: Naming,
+    /// Print the FMUs' warnings and errors to stderr as they come.
+    pub echo_log: bool,
+    /// Called after each step with the number of steps done.
+    pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
+}
+
+/// Recorded results: `columns[0]` is `time`; `data` is row-major.
+#[derive(Clone, Debug, Default)]
+pub struct Recording {
+    pub columns: Vec<String>,
+    pub data: Vec<f64>,
+}
+
+impl Recording {
+    pub fn rows(&self) -> usize {
+        if self.columns.is_empty() {
+            0
+        } else {
+            self.data.len() / self.columns.len()
+        }
+    }
+    /// One column by name.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.columns.iter().position(|c| c == name)?;
+        let n = self.columns.len();
+        Some(self.data.iter().skip(j).step_by(n).copied().collect())
+    }
+    /// Write CSV: a header line, then one line per row, numbers in Rust's shortest
+    /// round-trip form (ryu), so that the file reads back bit for bit.
+    pub fn write_csv(&self, path: &std::path::Path) -> Result<(), String> {
+        use std::io::Write;
+        let f = std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+        let mut buf = ryu::Buffer::new();
+        let err = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
+        writeln!(w, "{}", self.columns.join(",")).map_err(err)?;
+        for row in self.data.chunks(self.columns.len().max(1)) {
+            for (j, x) in row.iter().enumerate() {
+                if j > 0 {
+                    w.write_all(b",").map_err(err)?;
+                }
+                w.write_all(buf.format(*x).as_bytes()).map_err(err)?;
+            }
+            w.write_all(b"\n").map_err(err)?;
+        }
+        w.flush().map_err(err)
+    }
+}
+
+/// Real-time pacing report.
+#[derive(Clone, Debug, Default)]
+pub struct Pacing {
+    /// Steps that finished after their wall-clock deadline.
+    pub overruns: u64,
+    /// The worst lateness.
+    pub max_late_s: f64,
+}
+
+/// What a run produced: the rows up to the end or to the failing step.
+pub struct Outcome {
+    pub recording: Recording,
+    /// The mid-run error, if the run stopped early.
+    pub error: Option<String>,
+    pub wall_s: f64,
+    pub steps: u64,
+    pub pacing: Option<Pacing>,
+}
+
+/// Number of steps of a run from `start` to `stop` with step `h`.
+pub fn step_count(start: f64, stop: f64, h: f64) -> u64 {
+    (((stop - start) / h) + 1e-9).floor().max(0.0) as u64
+}
+
+/// Values moved for one instance: which outputs to read, which inputs to set from where.
+#[derive(Default)]
+struct Io {
+    out_real: Vec<u32>,
+    out_int: Vec<u32>,
+    out_bool: Vec<u32>,
+    out_str: Vec<u32>,
+    real: Vec<f64>,
+    int: Vec<i32>,
+    boolean: Vec<bool>,
+    string: Vec<String>,
+    /// (input vr, source instance, slot in the source's output vector) per type
+    in_real: Vec<(u32, usize, usize)>,
+    in_int: Vec<(u32, usize, usize)>,
+    in_bool: Vec<(u32, usize, usize)>,
+    in_str: Vec<(u32, usize, usize)>,
+    /// recorded outputs: (type, slot)
+    rec: Vec<(VarType, usize)>,
+}
+
+fn slot(list: &mut Vec<u32>, vr: u32) -> usize {
+    match list.iter().position(|&v| v == vr) {
+        Some(i) => i,
+        None => {
+            list.push(vr);
+            list.len() - 1
+        }
+    }
+}
+
+fn call_error(sys: &System, i: usize, e: CallError, at: &str) -> String {
+    format!("instance {:?} ({}): {} at {at}: {e}", sys.components[i].name, sys.components[i].fmu.source.display(), e.call)
+}
+
+/// Run `sys` with `cfg`. An error before the first step (instantiation, parameters,
+/// initialization) is `Err`; an error while stepping ends the run with `Outcome::error`.
+pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
+    if !(cfg.step > 0.0) || !cfg.step.is_finite() {
+        return Err(format!("step size {} must be a positive number", cfg.step));
+    }
+    if !(cfg.stop >= cfg.start) {
+        return Err(format!("stop time {} is before start time {}", cfg.stop, cfg.start));
+    }
+    let n = sys.components.len();
+    let mut io: Vec<Io> = (0..n).map(|_| Io::default()).collect();
+    let mut columns = vec!["time".to_string()];
+    for (i, c) in sys.components.iter().enumerate() {
+        for v in c.fmu.variables_with(Causality::Output) {
+            let ty = VarType::of(v);
+            let vr = v.value_reference;
+            let io = &mut io[i];
+            let s = match ty {
+                VarType::Real => slot(&mut io.out_real, vr),
+                VarType::Integer => slot(&mut io.out_int, vr),
+                VarType::Boolean => slot(&mut io.out_bool, vr),
+                VarType::String => {
+                    slot(&mut io.out_str, vr);
+                    continue;
+                }
+            };
+            io.rec.push((ty, s));
+            columns.push(match cfg.naming {
+                Naming::Prefixed => format!("{}.{}", c.name, v.name),
+                Naming::Plain => v.name.clone(),
+            });
+        }
+    }
+    for l in &sys.links {
+        let s = match l.ty {
+            VarType::Real => slot(&mut io[l.from].out_real, l.from_vr),
+            VarType::Integer => slot(&mut io[l.from].out_int, l.from_vr),
+            VarType::Boolean => slot(&mut io[l.from].out_bool, l.from_vr),
+            VarType::String => slot(&mut io[l.from].out_str, l.from_vr),
+        };
+        let target = &mut io[l.to];
+        match l.ty {
+            VarType::Real => target.in_real.push((l.to_vr, l.from, s)),
+            VarType::Integer => target.in_int.push((l.to_vr, l.from, s)),
+            VarType::Boolean => target.in_bool.push((l.to_vr, l.from, s)),
+            VarType::String => target.in_str.push((l.to_vr, l.from, s)),
+        }
+    }
+    for x in io.iter_mut() {
+        x.real = vec![0.0; x.out_real.len()];
+        x.int = vec![0; x.out_int.len()];
+        x.boolean = vec![false; x.out_bool.len()];
+        x.string = vec![String::new(); x.out_str.len()];
+    }
+
+    // Instantiate in .ssd order, initialize in execution order.
+    let mut inst: Vec<Instance> = Vec::with_capacity(n);
+    for c in &sys.components {
+        let mut i = Instance::new(c.fmu.clone(), &c.name, cfg.echo_log, false)?;
+        let at = "setup";
+        i.setup_experiment(cfg.start, Some(cfg.stop)).map_err(|e| format!("instance {:?}: {e} ({at})", c.name))?;
+        for (vr, name, value) in &c.parameters {
+            i.set_value(*vr, value).map_err(|e| format!("instance {:?}: setting {name} = {value}: {e}", c.name))?;
+        }
+        inst.push(i);
+    }
+    let t0 = format!("initialization (t = {} s)", cfg.start);
+    for &i in &sys.order {
+        inst[i].enter_initialization_mode().map_err(|e| call_error(sys, i, e, &t0))?;
+    }
+    for &i in &sys.order {
+        inst[i].exit_initialization_mode().map_err(|e| call_error(sys, i, e, &t0))?;
+    }
+    for &i in &sys.order {
+        read_outputs(&mut inst[i], &mut io[i]).map_err(|e| call_error(sys, i, e, &t0))?;
+    }
+
+    let steps = step_count(cfg.start, cfg.stop, cfg.step);
+    let width = columns.len();
+    let mut rec = Recording { columns, data: Vec::with_capacity(width * (steps as usize + 1)) };
+    record(&mut rec, cfg.start, &io);
+    let begin = Instant::now();
+    let mut pacing = cfg.realtime.then(Pacing::default);
+    let mut error = None;
+    let mut done = 0;
+    'steps: for k in 0..steps {
+        let t = cfg.start + k as f64 * cfg.step;
+        let at = format!("t = {t} s (step {k}, h = {} s)", cfg.step);
+        if cfg.jacobi {
+            for &i in &sys.order {
+                if let Err(e) = set_inputs(&mut inst[i], &io, i) {
+                    error = Some(call_error(sys, i, e, &at));
+                    break 'steps;
+                }
+            }
+            for &i in &sys.order {
+                if let Err(e) = inst[i].do_step(t, cfg.step) {
+                    error = Some(call_error(sys, i, e, &at));
+                    break 'steps;
+                }
+            }
+            for &i in &sys.order {
+                if let Err(e) = read_outputs(&mut inst[i], &mut io[i]) {
+                    error = Some(call_error(sys, i, e, &at));
+                    break 'steps;
+                }
+            }
+        } else {
+            for &i in &sys.order {
+                let r = set_inputs(&mut inst[i], &io, i)
+                    .and_then(|_| inst[i].do_step(t, cfg.step))
+                    .and_then(|_| read_outputs(&mut inst[i], &mut io[i]));
+                if let Err(e) = r {
+                    error = Some(call_error(sys, i, e, &at));
+                    break 'steps;
+                }
+            }
+        }
+        done = k + 1;
+        record(&mut rec, cfg.start + done as f64 * cfg.step, &io);
+        if let Some(p) = cfg.progress {
+            p(done);
+        }
+        if let Some(p) = pacing.as_mut() {
+            let deadline = Duration::from_secs_f64(done as f64 * cfg.step);
+            let now = begin.elapsed();
+            if now < deadline {
+                std::thread::sleep(deadline - now);
+            } else {
+                p.overruns += 1;
+                p.max_late_s = p.max_late_s.max((now - deadline).as_secs_f64());
+            }
+        }
+    }
+    if let Some(e) = error.as_mut() {
+        e.push_str(&format!(
+            "\nthe run stopped; {} rows up to t = {} s are kept",
+            rec.rows(),
+            cfg.start + done as f64 * cfg.step
+        ));
+    }
+    Ok(Outcome { recording: rec, error, wall_s: begin.elapsed().as_secs_f64(), steps: done, pacing })
+}
+
+fn read_outputs(inst: &mut Instance, io: &mut Io) -> Result<(), CallError> {
+    if !io.out_real.is_empty() {
+        inst.get_real(&io.out_real, &mut io.real)?;
+    }
+    if !io.out_int.is_empty() {
+        inst.get_integer(&io.out_int, &mut io.int)?;
+    }
+    if !io.out_bool.is_empty() {
+        inst.get_boolean(&io.out_bool, &mut io.boolean)?;
+    }
+    if !io.out_str.is_empty() {
+        io.string = inst.get_string(&io.out_str)?;
+    }
+    Ok(())
+}
+
+fn set_inputs(inst: &mut Instance, io: &[Io], i: usize) -> Result<(), CallError> {
+    let me = &io[i];
+    if !me.in_real.is_empty() {
+        let vrs: Vec<u32> = me.in_real.iter().map(|x| x.0).collect();
+        let vals: Vec<f64> = me.in_real.iter().map(|&(_, f, s)| io[f].real[s]).collect();
+        inst.set_real(&vrs, &vals)?;
+    }
+    if !me.in_int.is_empty() {
+        let vrs: Vec<u32> = me.in_int.iter().map(|x| x.0).collect();
+        let vals: Vec<i32> = me.in_int.iter().map(|&(_, f, s)| io[f].int[s]).collect();
+        inst.set_integer(&vrs, &vals)?;
+    }
+    if !me.in_bool.is_empty() {
+        let vrs: Vec<u32> = me.in_bool.iter().map(|x| x.0).collect();
+        let vals: Vec<bool> = me.in_bool.iter().map(|&(_, f, s)| io[f].boolean[s]).collect();
+        inst.set_boolean(&vrs, &vals)?;
+    }
+    if !me.in_str.is_empty() {
+        let vrs: Vec<u32> = me.in_str.iter().map(|x| x.0).collect();
+        let vals: Vec<&str> = me.in_str.iter().map(|&(_, f, s)| io[f].string[s].as_str()).collect();
+        inst.set_string(&vrs, &vals)?;
+    }
+    Ok(())
+}
+
+fn record(rec: &mut Recording, t: f64, io: &[Io]) {
+    rec.data.push(t);
+    for x in io {
+        for &(ty, s) in &x.rec {
+            rec.data.push(match ty {
+                VarType::Real => x.real[s],
+                VarType::Integer => x.int[s] as f64,
+                VarType::Boolean => f64::from(u8::from(x.boolean[s])),
+                VarType::String => f64::NAN,
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_count_uses_t0_plus_n_h() {
+        assert_eq!(step_count(0.0, 1.0, 1.0 / 1024.0), 1024);
+        assert_eq!(step_count(0.0, 41.18, 1.0 / 1024.0), 42168);
+        assert_eq!(step_count(0.0, 0.3, 0.1), 3); // 0.3/0.1 = 2.9999999999999996
+        assert_eq!(step_count(1.0, 1.0, 0.1), 0);
+    }
+}

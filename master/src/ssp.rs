@@ -1,0 +1,278 @@
+//! Reading an SSP 1.0 System Structure Description (`.ssd`) or an SSP archive (`.ssp`, a zip
+//! holding `SystemStructure.ssd` and the FMUs it names).
+//!
+//! The subset read (enough for other SSP tools to read the shipped systems, and for the
+//! master to run any flat system of FMUs):
+//! - `ssd:System` with `ssd:Elements` of `ssd:Component` (`name`, `source` = FMU path relative
+//!   to the .ssd, or to the archive root in an .ssp; `type` absent or
+//!   `application/x-fmu-sharedlibrary`); nested systems are refused with a clear error;
+//! - `ssd:Connectors` of each component (`name`, `kind`, optional `ssc:Real|Integer|Boolean|
+//!   String` type), checked against the FMU's modelDescription;
+//! - `ssd:Connections` between component connectors (`startElement`, `startConnector`,
+//!   `endElement`, `endConnector`); connections to the system's own connectors are refused;
+//! - `ssd:ParameterBindings` / `ssd:ParameterBinding` with inline `ssd:ParameterValues` /
+//!   `ssv:ParameterSet` or a `source` file (`.ssv`), values as `ssv:Real|Integer|Boolean|String`
+//!   `value` attributes; a binding `prefix` is prepended to each parameter name.
+//! - `ssd:DefaultExperiment` `startTime` / `stopTime`.
+
+use std::path::{Path, PathBuf};
+
+use crate::fmu::{archive, Value, VarType};
+use crate::xml::{self, Element};
+
+/// A component (one FMU instance) of the system.
+#[derive(Clone, Debug)]
+pub struct Component {
+    pub name: String,
+    /// FMU path, resolved against the .ssd's directory (or the unpacked .ssp).
+    pub source: PathBuf,
+    pub connectors: Vec<Connector>,
+    /// Parameter values from the bindings, in file order (variable name, value).
+    pub parameters: Vec<(String, Value)>,
+}
+
+/// A declared connector of a component.
+#[derive(Clone, Debug)]
+pub struct Connector {
+    pub name: String,
+    pub kind: String,
+    pub ty: Option<VarType>,
+}
+
+/// `start.connector -> end.connector`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Connection {
+    pub start_element: String,
+    pub start_connector: String,
+    pub end_element: String,
+    pub end_connector: String,
+}
+
+/// A system read from an .ssd (or .ssp).
+#[derive(Debug)]
+pub struct SystemDescription {
+    pub name: String,
+    pub file: PathBuf,
+    pub components: Vec<Component>,
+    pub connections: Vec<Connection>,
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    /// Keeps an unpacked .ssp alive while its FMUs are loaded.
+    pub unpacked: Option<tempfile::TempDir>,
+}
+
+fn type_of(e: &Element) -> Option<VarType> {
+    e.children.iter().find_map(|c| match c.name.as_str() {
+        "Real" => Some(VarType::Real),
+        "Integer" | "Enumeration" => Some(VarType::Integer),
+        "Boolean" => Some(VarType::Boolean),
+        "String" => Some(VarType::String),
+        _ => None,
+    })
+}
+
+fn parse_value(p: &Element, file: &str) -> Result<Value, String> {
+    let name = p.attr("name").unwrap_or("?");
+    for c in &p.children {
+        let ty = match c.name.as_str() {
+            "Real" => VarType::Real,
+            "Integer" => VarType::Integer,
+            "Boolean" => VarType::Boolean,
+            "String" => VarType::String,
+            "Enumeration" => {
+                return Err(format!("{file}: parameter {name:?} is an ssv:Enumeration; give its integer value as ssv:Integer instead"))
+            }
+            _ => continue,
+        };
+        let v = c.attr("value").ok_or_else(|| format!("{file}: parameter {name:?} has no value attribute"))?;
+        return Value::parse(ty, v).map_err(|e| format!("{file}: parameter {name:?}: {e}"));
+    }
+    Err(format!("{file}: parameter {name:?} has no ssv:Real/Integer/Boolean/String value"))
+}
+
+fn parameter_set(set: &Element, prefix: &str, file: &str, out: &mut Vec<(String, Value)>) -> Result<(), String> {
+    if let Some(params) = set.child("Parameters") {
+        for p in params.all("Parameter") {
+            let name = p.attr("name").ok_or_else(|| format!("{file}: an ssv:Parameter has no name"))?;
+            out.push((format!("{prefix}{name}"), parse_value(p, file)?));
+        }
+    }
+    Ok(())
+}
+
+fn read_text(path: &Path) -> Result<String, String> {
+    std::fs::read_to_string(path).map_err(|e| format!("cannot read {} ({e})", path.display()))
+}
+
+/// Read an `.ssd` file or an `.ssp` archive.
+pub fn read(path: &Path) -> Result<SystemDescription, String> {
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ssp")) {
+        let dir = archive::extract(path, archive::Limits::default())?;
+        let ssd = dir.path().join("SystemStructure.ssd");
+        if !ssd.is_file() {
+            return Err(format!("{} has no SystemStructure.ssd at its root; it is not an SSP archive", path.display()));
+        }
+        let mut sys = read_ssd(&ssd, dir.path())?;
+        sys.file = path.to_path_buf();
+        sys.unpacked = Some(dir);
+        return Ok(sys);
+    }
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    read_ssd(path, &base)
+}
+
+fn read_ssd(path: &Path, base: &Path) -> Result<SystemDescription, String> {
+    let file = path.display().to_string();
+    let root = xml::parse(&read_text(path)?).map_err(|e| format!("{file}: {e}"))?;
+    if root.name != "SystemStructureDescription" {
+        return Err(format!("{file}: root element is <{}>, not <ssd:SystemStructureDescription>; not an SSP 1.0 file", root.name));
+    }
+    let system = root.child("System").ok_or_else(|| format!("{file}: no <ssd:System>"))?;
+    let mut components = Vec::new();
+    if let Some(elements) = system.child("Elements") {
+        for e in &elements.children {
+            match e.name.as_str() {
+                "Component" => {}
+                "System" => return Err(format!("{file}: nested systems are not supported; flatten the system into one ssd:System")),
+                other => return Err(format!("{file}: element <{other}> is not supported; only ssd:Component")),
+            }
+            let name = e.attr("name").ok_or_else(|| format!("{file}: a component has no name"))?.to_string();
+            if let Some(t) = e.attr("type") {
+                if t != "application/x-fmu-sharedlibrary" {
+                    return Err(format!("{file}: component {name:?} has type {t:?}; only FMUs (application/x-fmu-sharedlibrary) are supported"));
+                }
+            }
+            let src = e.attr("source").ok_or_else(|| format!("{file}: component {name:?} has no source (the FMU path)"))?;
+            let src = src.strip_prefix("file:").map(|s| s.trim_start_matches("//")).unwrap_or(src);
+            let source = if Path::new(src).is_absolute() { PathBuf::from(src) } else { base.join(src) };
+            let mut connectors = Vec::new();
+            if let Some(cs) = e.child("Connectors") {
+                for c in cs.all("Connector") {
+                    connectors.push(Connector {
+                        name: c.attr("name").ok_or_else(|| format!("{file}: a connector of {name:?} has no name"))?.to_string(),
+                        kind: c.attr("kind").unwrap_or("").to_string(),
+                        ty: type_of(c),
+                    });
+                }
+            }
+            let mut parameters = Vec::new();
+            if let Some(bs) = e.child("ParameterBindings") {
+                for b in bs.all("ParameterBinding") {
+                    let prefix = b.attr("prefix").unwrap_or("");
+                    if let Some(src) = b.attr("source") {
+                        let p = base.join(src);
+                        let pfile = p.display().to_string();
+                        let doc = xml::parse(&read_text(&p)?).map_err(|e| format!("{pfile}: {e}"))?;
+                        parameter_set(&doc, prefix, &pfile, &mut parameters)?;
+                    } else if let Some(vals) = b.child("ParameterValues") {
+                        for set in vals.all("ParameterSet") {
+                            parameter_set(set, prefix, &file, &mut parameters)?;
+                        }
+                    }
+                }
+            }
+            components.push(Component { name, source, connectors, parameters });
+        }
+    }
+    let mut connections = Vec::new();
+    if let Some(cs) = system.child("Connections") {
+        for c in cs.all("Connection") {
+            let get = |k: &str| c.attr(k).map(str::to_string);
+            let (Some(se), Some(ee)) = (get("startElement"), get("endElement")) else {
+                return Err(format!(
+                    "{file}: a connection to the system's own connectors ({} -> {}) is not supported; connect components directly",
+                    c.attr("startConnector").unwrap_or("?"),
+                    c.attr("endConnector").unwrap_or("?")
+                ));
+            };
+            let sc = get("startConnector").ok_or_else(|| format!("{file}: a connection from {se} has no startConnector"))?;
+            let ec = get("endConnector").ok_or_else(|| format!("{file}: a connection to {ee} has no endConnector"))?;
+            connections.push(Connection { start_element: se, start_connector: sc, end_element: ee, end_connector: ec });
+        }
+    }
+    let de = root.child("DefaultExperiment").or_else(|| system.child("DefaultExperiment"));
+    let num = |k: &str| -> Result<Option<f64>, String> {
+        match de.and_then(|d| d.attr(k)) {
+            None => Ok(None),
+            Some(v) => v.parse().map(Some).map_err(|_| format!("{file}: DefaultExperiment {k}={v:?} is not a number")),
+        }
+    };
+    Ok(SystemDescription {
+        name: system.attr("name").or(root.attr("name")).unwrap_or("system").to_string(),
+        file: path.to_path_buf(),
+        components,
+        connections,
+        start_time: num("startTime")?,
+        stop_time: num("stopTime")?,
+        unpacked: None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SSD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="t"
+  xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+  xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+  xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues">
+  <ssd:System name="loop">
+    <ssd:Elements>
+      <ssd:Component name="a" type="application/x-fmu-sharedlibrary" source="fmus/lag.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="u" kind="input"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="y" kind="output"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+        <ssd:ParameterBindings>
+          <ssd:ParameterBinding>
+            <ssd:ParameterValues>
+              <ssv:ParameterSet version="1.0" name="a">
+                <ssv:Parameters>
+                  <ssv:Parameter name="k"><ssv:Real value="3.5"/></ssv:Parameter>
+                  <ssv:Parameter name="label"><ssv:String value="first &amp; best"/></ssv:Parameter>
+                </ssv:Parameters>
+              </ssv:ParameterSet>
+            </ssd:ParameterValues>
+          </ssd:ParameterBinding>
+        </ssd:ParameterBindings>
+      </ssd:Component>
+      <ssd:Component name="b" source="fmus/lag.fmu"/>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="a" startConnector="y" endElement="b" endConnector="u"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="2.5"/>
+</ssd:SystemStructureDescription>"#;
+
+    #[test]
+    fn reads_components_connections_and_parameters() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("t.ssd");
+        std::fs::write(&p, SSD).unwrap();
+        let s = read(&p).unwrap();
+        assert_eq!(s.name, "loop");
+        assert_eq!(s.components.len(), 2);
+        assert_eq!(s.components[0].source, d.path().join("fmus/lag.fmu"));
+        assert_eq!(s.components[0].connectors[0].ty, Some(VarType::Real));
+        assert_eq!(
+            s.components[0].parameters,
+            vec![("k".into(), Value::Real(3.5)), ("label".into(), Value::String("first & best".into()))]
+        );
+        assert_eq!(s.connections[0].end_connector, "u");
+        assert_eq!(s.stop_time, Some(2.5));
+    }
+
+    #[test]
+    fn refuses_what_it_cannot_read() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("t.ssd");
+        std::fs::write(&p, SSD.replace("<ssv:Real value=\"3.5\"/>", "<ssv:Real value=\"fast\"/>")).unwrap();
+        assert!(read(&p).unwrap_err().contains("\"k\""));
+        std::fs::write(&p, SSD.replace("startElement=\"a\" ", "")).unwrap();
+        assert!(read(&p).unwrap_err().contains("system's own connectors"));
+        std::fs::write(&p, "<fmiModelDescription/>").unwrap();
+        assert!(read(&p).unwrap_err().contains("not an SSP 1.0 file"));
+    }
+}

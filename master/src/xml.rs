@@ -1,0 +1,79 @@
+//! A small element tree read with quick-xml, namespace prefixes dropped (`ssd:Component` is
+//! `Component`), for reading SSP files whose prefixes vary between tools.
+
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::Reader;
+
+/// One XML element: local name, attributes (local names), child elements.
+#[derive(Clone, Debug, Default)]
+pub struct Element {
+    pub name: String,
+    pub attrs: Vec<(String, String)>,
+    pub children: Vec<Element>,
+}
+
+impl Element {
+    /// Value of an attribute by local name.
+    pub fn attr(&self, name: &str) -> Option<&str> {
+        self.attrs.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str())
+    }
+    /// Child elements with this local name.
+    pub fn all<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Element> + 'a {
+        self.children.iter().filter(move |c| c.name == name)
+    }
+    /// The first child with this local name.
+    pub fn child(&self, name: &str) -> Option<&Element> {
+        self.children.iter().find(|c| c.name == name)
+    }
+}
+
+fn local(q: &[u8]) -> String {
+    let s = String::from_utf8_lossy(q);
+    match s.rfind(':') {
+        Some(i) => s[i + 1..].to_string(),
+        None => s.into_owned(),
+    }
+}
+
+fn element(start: &BytesStart) -> Result<Element, String> {
+    let mut attrs = Vec::new();
+    for a in start.attributes() {
+        let a = a.map_err(|e| format!("bad attribute: {e}"))?;
+        let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
+        if key.starts_with("xmlns") {
+            continue;
+        }
+        let value = a.unescape_value().map_err(|e| format!("bad attribute value: {e}"))?.into_owned();
+        attrs.push((local(key.as_bytes()), value));
+    }
+    Ok(Element { name: local(start.name().as_ref()), attrs, children: Vec::new() })
+}
+
+/// Parse a document into its root element (text content is ignored).
+pub fn parse(text: &str) -> Result<Element, String> {
+    let mut reader = Reader::from_str(text);
+    let mut stack: Vec<Element> = Vec::new();
+    loop {
+        let pos = reader.buffer_position();
+        match reader.read_event() {
+            Ok(Event::Start(s)) => stack.push(element(&s)?),
+            Ok(Event::Empty(s)) => {
+                let e = element(&s)?;
+                match stack.last_mut() {
+                    Some(p) => p.children.push(e),
+                    None => return Ok(e),
+                }
+            }
+            Ok(Event::End(_)) => {
+                let e = stack.pop().ok_or("unbalanced end tag")?;
+                match stack.last_mut() {
+                    Some(p) => p.children.push(e),
+                    None => return Ok(e),
+                }
+            }
+            Ok(Event::Eof) => return Err("the document ends before its root element is closed".into()),
+            Ok(_) => {}
+            Err(e) => return Err(format!("XML error at byte {pos}: {e}")),
+        }
+    }
+}
