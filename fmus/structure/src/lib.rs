@@ -1,1 +1,17 @@
-//! The structure FMU.
+//! The structure FMU of marths: the v-maRTHS reference structure and numerical substructure
+//! under a ground motion (../shared/BENCHMARK.md "Reference structure", "Substructuring",
+//! "Ground motions"). The numerical cores are FMI-free modules; [`fmu`] adapts them to FMI 2.0.
+
+pub mod bay;
+pub mod fmu;
+pub mod ground_motion;
+pub mod mat5;
+pub mod modal;
+pub mod newmark;
+pub mod reference;
+pub mod simulation;
+pub mod substructure;
+
+pub use fmu::Structure;
+
+// marths_fmi2::export_fmu!(Structure);
