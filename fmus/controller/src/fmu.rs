@@ -1,0 +1,243 @@
+//! The controller FMU: [`Tracking`] behind the marths FMI 2.0 layer (the controller interface
+//! of the suite: targets from the structure, measured strokes and camera pose from the plant;
+//! commands, actuator targets, estimates and command voltages out).
+//!
+//! `feedback = actuators`: the node estimate `x_est`, `theta_est` is the exact actuator -> frame
+//! transform of the estimated strokes; `feedback = camera` (the seed's configuration): it is the
+//! camera-tracked pose `x_camera`, `theta_camera`. The stroke loop runs on the Kalman estimate
+//! of the measured strokes in both.
+//!
+//! Errors (fmi2Error with the cause and the remedy): unknown `mode`/`feedback`, bad gains or
+//! covariances (from the designs), a communication step other than 1/1024 s (the controller is
+//! discretised there), non-finite inputs (named), estimates that no coupler pose can give.
+
+use marths_core::data::BenchmarkDir;
+use marths_core::identified_plant::{IdentifiedPlant, SAMPLE_TIME};
+use marths_core::transform::{actuators_mm_to_frame, Frame};
+use marths_fmi2::{state, Context, Error, FmuSpec, Model, Result, Values, Var};
+use serde::{Deserialize, Serialize};
+
+use crate::improved::ImprovedWeights;
+use crate::kalman::benchmark_sensor_std;
+use crate::pi::{SEED_KI, SEED_KP};
+use crate::tracking::{Config, Mode, Tracking, DEFAULT_Q};
+use crate::voltage::{command_voltage, exceeds_limit};
+
+pub const MODE: u32 = 0;
+pub const FEEDBACK: u32 = 1;
+pub const Q: u32 = 2;
+pub const SENSOR_STD: u32 = 3;
+pub const KP1: u32 = 4;
+pub const KI1: u32 = 5;
+pub const KP2: u32 = 6;
+pub const KI2: u32 = 7;
+pub const U_MAX: u32 = 8;
+pub const RHO_FF: u32 = 9;
+pub const RHO_FB: u32 = 10;
+pub const Q_INT: u32 = 11;
+pub const X_TARGET: u32 = 12;
+pub const THETA_TARGET: u32 = 13;
+pub const STROKE1_MEAS: u32 = 14;
+pub const STROKE2_MEAS: u32 = 15;
+pub const X_CAMERA: u32 = 16;
+pub const THETA_CAMERA: u32 = 17;
+pub const U1: u32 = 18;
+pub const U2: u32 = 19;
+pub const STROKE1_TARGET: u32 = 20;
+pub const STROKE2_TARGET: u32 = 21;
+pub const STROKE1_EST: u32 = 22;
+pub const STROKE2_EST: u32 = 23;
+pub const X_EST: u32 = 24;
+pub const THETA_EST: u32 = 25;
+pub const V1: u32 = 26;
+pub const V2: u32 = 27;
+pub const V_EXCEEDED: u32 = 28;
+
+/// Where the node estimate comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Feedback {
+    Actuators,
+    Camera,
+}
+
+impl Feedback {
+    pub fn parse(s: &str) -> std::result::Result<Feedback, String> {
+        match s {
+            "actuators" => Ok(Feedback::Actuators),
+            "camera" => Ok(Feedback::Camera),
+            other => Err(format!("controller feedback {other:?} is unknown; use actuators or camera")),
+        }
+    }
+}
+
+/// The controller FMU's model.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Controller {
+    tracking: Option<Tracking>,
+    feedback: Option<Feedback>,
+}
+
+fn config(vars: &Values) -> std::result::Result<Config, String> {
+    let s = vars.real(SENSOR_STD);
+    Ok(Config {
+        mode: Mode::parse(vars.string(MODE))?,
+        q: vars.real(Q),
+        sensor_std: [s, s],
+        kp: [vars.real(KP1), vars.real(KP2)],
+        ki: [vars.real(KI1), vars.real(KI2)],
+        u_max: vars.real(U_MAX),
+        improved: ImprovedWeights {
+            rho_ff: vars.real(RHO_FF),
+            rho_fb: vars.real(RHO_FB),
+            q_int: vars.real(Q_INT),
+        },
+    })
+}
+
+fn finite(vars: &Values, vrs: &[(u32, &str)]) -> Result<()> {
+    for &(vr, name) in vrs {
+        let v = vars.real(vr);
+        if !v.is_finite() {
+            return Err(Error::new(format!(
+                "input {name} = {v} is not a finite number; check the FMU connected to it"
+            )));
+        }
+    }
+    Ok(())
+}
+
+impl Controller {
+    fn write_outputs(
+        &self,
+        vars: &mut Values,
+        u: [f64; 2],
+        target: [f64; 2],
+        est: [f64; 2],
+    ) -> Result<()> {
+        let node = match self.feedback {
+            Some(Feedback::Camera) => Frame { x: vars.real(X_CAMERA), theta: vars.real(THETA_CAMERA) },
+            _ => actuators_mm_to_frame(est).map_err(|e| {
+                Error::new(format!("estimated strokes {est:?} mm give no coupler pose: {e}"))
+            })?,
+        };
+        let v = command_voltage(u);
+        vars.set_real(U1, u[0]);
+        vars.set_real(U2, u[1]);
+        vars.set_real(STROKE1_TARGET, target[0]);
+        vars.set_real(STROKE2_TARGET, target[1]);
+        vars.set_real(STROKE1_EST, est[0]);
+        vars.set_real(STROKE2_EST, est[1]);
+        vars.set_real(X_EST, node.x);
+        vars.set_real(THETA_EST, node.theta);
+        vars.set_real(V1, v[0]);
+        vars.set_real(V2, v[1]);
+        vars.set_boolean(V_EXCEEDED, exceeds_limit(v));
+        Ok(())
+    }
+}
+
+impl Model for Controller {
+    fn spec() -> FmuSpec {
+        let std = benchmark_sensor_std();
+        let defaults = ImprovedWeights::default();
+        let mut s = FmuSpec::new(
+            "controller",
+            "v-maRTHS tracking controller: coupler transforms, Kalman stroke estimator, the seed's MIMO PI (seed-pi) or model-following feedforward + LQI (improved)",
+            vec![
+                Var::string(MODE, "mode").parameter().start("seed-pi").doc("command law: seed-pi (the seed study's MIMO PI) or improved (model-following feedforward + LQI feedback)"),
+                Var::string(FEEDBACK, "feedback").parameter().start("actuators").doc("source of x_est/theta_est: actuators (transform of the estimated strokes) or camera (x_camera/theta_camera)"),
+                Var::real(Q, "q").parameter().start(DEFAULT_Q).unit("mm2").min(0.0).doc("Kalman process noise covariance, Q = q I on the balanced plant states"),
+                Var::real(SENSOR_STD, "sensor_std").parameter().start(std).unit("mm").min(0.0).doc("sensor noise std of each measured stroke, R = sensor_std^2 I"),
+                Var::real(KP1, "kp1").parameter().start(SEED_KP[0]).unit("1").min(0.0).doc("seed-pi proportional gain, actuator 1"),
+                Var::real(KI1, "ki1").parameter().start(SEED_KI[0]).unit("1/s").min(0.0).doc("seed-pi integral gain, actuator 1"),
+                Var::real(KP2, "kp2").parameter().start(SEED_KP[1]).unit("1").min(0.0).doc("seed-pi proportional gain, actuator 2"),
+                Var::real(KI2, "ki2").parameter().start(SEED_KI[1]).unit("1/s").min(0.0).doc("seed-pi integral gain, actuator 2"),
+                Var::real(U_MAX, "u_max").parameter().start(50.0).unit("mm").doc("command limit (actuator stroke); anti-windup acts here"),
+                Var::real(RHO_FF, "rho_ff").parameter().start(defaults.rho_ff).unit("1").doc("improved: input weight of the feedforward model loop (output weight 1)"),
+                Var::real(RHO_FB, "rho_fb").parameter().start(defaults.rho_fb).unit("1").doc("improved: input weight of the LQI feedback"),
+                Var::real(Q_INT, "q_int").parameter().start(defaults.q_int).unit("1").min(0.0).doc("improved: weight of the integrated stroke deviation in the LQI feedback"),
+                Var::real(X_TARGET, "x_target").input().start(0.0).unit("m").doc("target node displacement (structure x27)"),
+                Var::real(THETA_TARGET, "theta_target").input().start(0.0).unit("rad").doc("target node rotation, counterclockwise (structure theta21)"),
+                Var::real(STROKE1_MEAS, "stroke1_meas").input().start(0.0).unit("mm").doc("measured stroke of actuator 1 (noisy)"),
+                Var::real(STROKE2_MEAS, "stroke2_meas").input().start(0.0).unit("mm").doc("measured stroke of actuator 2 (noisy)"),
+                Var::real(X_CAMERA, "x_camera").input().start(0.0).unit("m").doc("camera-tracked node displacement (feedback = camera)"),
+                Var::real(THETA_CAMERA, "theta_camera").input().start(0.0).unit("rad").doc("camera-tracked node rotation (feedback = camera)"),
+                Var::real(U1, "u1").output().unit("mm").doc("command of actuator 1"),
+                Var::real(U2, "u2").output().unit("mm").doc("command of actuator 2"),
+                Var::real(STROKE1_TARGET, "stroke1_target").output().unit("mm").doc("actuator 1 target (exact frame -> actuator transform)"),
+                Var::real(STROKE2_TARGET, "stroke2_target").output().unit("mm").doc("actuator 2 target (exact frame -> actuator transform)"),
+                Var::real(STROKE1_EST, "stroke1_est").output().unit("mm").doc("Kalman estimate of stroke 1 at the end of the step"),
+                Var::real(STROKE2_EST, "stroke2_est").output().unit("mm").doc("Kalman estimate of stroke 2 at the end of the step"),
+                Var::real(X_EST, "x_est").output().unit("m").doc("estimated node displacement (see feedback)"),
+                Var::real(THETA_EST, "theta_est").output().unit("rad").doc("estimated node rotation, counterclockwise (see feedback)"),
+                Var::real(V1, "V1").output().unit("V").doc("command voltage of actuator 1"),
+                Var::real(V2, "V2").output().unit("V").doc("command voltage of actuator 2"),
+                Var::boolean(V_EXCEEDED, "V_exceeded").output().doc("|V1| or |V2| above 3.8 V (the realisability check)"),
+            ],
+        );
+        s.variable_step = false;
+        s.default_stop = 41.0;
+        s
+    }
+
+    fn instantiate(_ctx: &Context) -> Result<Self> {
+        Ok(Controller::default())
+    }
+
+    fn initialize(&mut self, vars: &mut Values, ctx: &Context) -> Result<()> {
+        let cfg = config(vars)?;
+        let feedback = Feedback::parse(vars.string(FEEDBACK))?;
+        let dir = BenchmarkDir::locate(ctx.resource_dir.as_deref())?;
+        let plant = IdentifiedPlant::load(&dir)?;
+        let tracking = Tracking::for_identified(&plant, &cfg)?;
+        self.tracking = Some(tracking);
+        self.feedback = Some(feedback);
+        let target = marths_core::transform::frame_to_actuators_mm(Frame {
+            x: vars.real(X_TARGET),
+            theta: vars.real(THETA_TARGET),
+        });
+        self.write_outputs(vars, [0.0; 2], target, [0.0; 2])
+    }
+
+    fn do_step(&mut self, vars: &mut Values, time: f64, step: f64, _ctx: &Context) -> Result<()> {
+        if (step - SAMPLE_TIME).abs() > 1e-9 * SAMPLE_TIME {
+            return Err(Error::new(format!(
+                "communication step {step} s at t = {time} s: the controller is discretised at \
+                 1/1024 s; use a step of 1/1024 s"
+            )));
+        }
+        let mut inputs = vec![
+            (X_TARGET, "x_target"),
+            (THETA_TARGET, "theta_target"),
+            (STROKE1_MEAS, "stroke1_meas"),
+            (STROKE2_MEAS, "stroke2_meas"),
+        ];
+        if self.feedback == Some(Feedback::Camera) {
+            inputs.extend([(X_CAMERA, "x_camera"), (THETA_CAMERA, "theta_camera")]);
+        }
+        finite(vars, &inputs)?;
+        let tracking = self
+            .tracking
+            .as_mut()
+            .ok_or_else(|| Error::new("controller stepped before initialization"))?;
+        let target = Frame { x: vars.real(X_TARGET), theta: vars.real(THETA_TARGET) };
+        let out = tracking.step(target, [vars.real(STROKE1_MEAS), vars.real(STROKE2_MEAS)]);
+        if out.u.iter().chain(&out.stroke_est).any(|v| !v.is_finite()) {
+            return Err(Error::new(format!(
+                "controller output is not finite at t = {time} s (u = {:?} mm); the loop \
+                 diverged: check the gains",
+                out.u
+            )));
+        }
+        self.write_outputs(vars, out.u, out.stroke_target, out.stroke_est)
+    }
+
+    fn save_state(&self) -> Result<Vec<u8>> {
+        state::encode(self)
+    }
+
+    fn load_state(&mut self, bytes: &[u8], _ctx: &Context) -> Result<()> {
+        *self = state::decode(bytes)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,179 @@
+//! Mode `improved`: model-following feedforward from the identified plant plus LQI feedback on
+//! the Kalman estimate (a two-degree-of-freedom design; BENCHMARK.md "Control plant" gives the
+//! model, "The seed study's controller" the estimator it shares).
+//!
+//! Feedforward (the plant's inverse, computed on line by its own model): a noise-free copy of the
+//! nominal discrete plant `xm[k+1] = A xm[k] + B uff[k]` runs under the cheap-control LQ servo
+//! `uff[k] = Nr r_hat[k] - Km xm[k]`, `Km` from the DARE with output weight `C'C` and input
+//! weight `rho_ff I` (`rho_ff` small: as `rho_ff -> 0` the model loop's poles go to the plant's
+//! stable transmission zeros and cancel them, so `uff` is the plant's stable inverse), and
+//! `Nr = [C (I - A + B Km)^-1 B]^-1` (unit DC gain). What remains of the model loop
+//! `T(z) = C (zI - A + B Km)^-1 B Nr` at low frequency is a delay of `tau` samples
+//! (`tau_i = -d arg T_ii / d(w h)` at `w -> 0`, computed at design time), compensated by
+//! predicting each target `tau_i - 1` samples ahead ([`crate::predict`]; the target received in
+//! step `k` is already the one for the end of the step, which is one sample of `tau`).
+//!
+//! Feedback (what the model does not know: the uncertain plant, the noise): LQI on the deviation
+//! of the estimated state from the model's, `e = x_hat[k|k] - xm[k]`, with the integrated
+//! output deviation `z[k+1] = z[k] + C e[k]`: `ufb = -Kfb [e; z]`, `Kfb` from the DARE of
+//! `([[A, 0], [C, I]], [B; 0])` with weights `diag(C'C, q_int I)` and `rho_fb I`.
+//!
+//! Command `u = uff + ufb`, clamped to the stroke limit; the integrator holds while clamped
+//! (anti-windup), and `uff` is clamped before it drives the model, so model and plant see the
+//! same feedforward.
+//!
+//! Design rules behind the defaults (no record-specific tuning): `rho_ff = 1e-6` (mm^2 of
+//! command per mm^2 of output error) puts the model loop's bandwidth near the Nyquist frequency,
+//! where only the sampling zeros limit it; `rho_fb = 1e-3` and `q_int = 0.1` give a feedback loop
+//! some ten times slower than the feedforward, fast enough to cut the model error of the
+//! uncertain trials (a 6 % shift of the 2.65 Hz pole changes the plant by ~4 % in the 2-3 Hz band
+//! of the first structural mode) several times and slow enough not to pass the sensor noise.
+
+use marths_core::lti::DiscreteStateSpace;
+use nalgebra::{Complex, DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+use crate::dare::solve_dare;
+use crate::predict::Predictor;
+
+/// Weights of the improved design (module doc).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImprovedWeights {
+    /// Input weight of the feedforward model loop (output weight 1).
+    pub rho_ff: f64,
+    /// Input weight of the LQI feedback.
+    pub rho_fb: f64,
+    /// Weight of the integrated output deviation in the LQI feedback.
+    pub q_int: f64,
+}
+
+impl Default for ImprovedWeights {
+    fn default() -> Self {
+        ImprovedWeights { rho_ff: 1e-6, rho_fb: 1e-3, q_int: 0.1 }
+    }
+}
+
+/// Degree and window of the target predictor.
+const PREDICTOR_DEGREE: usize = 2;
+const PREDICTOR_SAMPLES: usize = 5;
+
+/// Gains of the improved design.
+#[derive(Clone, Debug)]
+pub struct ImprovedDesign {
+    pub km: DMatrix<f64>,
+    pub nr: DMatrix<f64>,
+    pub kfb: DMatrix<f64>,
+    /// Low-frequency delay of the model loop per channel [samples].
+    pub tau: [f64; 2],
+}
+
+impl ImprovedDesign {
+    /// Design the gains for the (balanced) nominal model `sys`.
+    pub fn new(sys: &DiscreteStateSpace, w: ImprovedWeights) -> Result<ImprovedDesign, String> {
+        let (n, m, p) = sys.dims();
+        if m != 2 || p != 2 {
+            return Err(format!("improved controller: the plant must be 2x2, it is {p}x{m}"));
+        }
+        for (name, v) in [("rho_ff", w.rho_ff), ("rho_fb", w.rho_fb)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("improved controller: {name} = {v} must be finite and > 0"));
+            }
+        }
+        if !(w.q_int.is_finite() && w.q_int >= 0.0) {
+            return Err(format!("improved controller: q_int = {} must be finite and >= 0", w.q_int));
+        }
+        let (a, b, c) = (&sys.a, &sys.b, &sys.c);
+        let ctc = c.transpose() * c;
+        let ff = solve_dare(a, b, &ctc, &(DMatrix::identity(m, m) * w.rho_ff))
+            .map_err(|e| format!("improved controller, feedforward loop: {e}"))?;
+        let km = ff.k;
+        let acl = a - b * &km;
+        let eye = DMatrix::<f64>::identity(n, n);
+        let dc = c * (&eye - &acl).lu().solve(b).ok_or("improved controller: I - A + B Km is singular")?;
+        let nr = dc
+            .try_inverse()
+            .ok_or("improved controller: the model loop has a singular DC gain (the plant has a zero at z = 1)")?;
+        // low-frequency delay of T(z) = C (zI - Acl)^-1 B Nr
+        // (phase at 0.01 Hz over w h: the DC group delay to well below 1e-6 samples)
+        let wh = 2.0 * std::f64::consts::PI * 0.01 * sys.ts;
+        let z = Complex::from_polar(1.0, wh);
+        let zc = DMatrix::<Complex<f64>>::identity(n, n) * z - acl.map(|v| Complex::new(v, 0.0));
+        let t = c.map(|v| Complex::new(v, 0.0))
+            * zc.lu().solve(&(b * &nr).map(|v| Complex::new(v, 0.0))).ok_or("improved controller: model loop singular")?;
+        let tau = [0, 1].map(|i| -t[(i, i)].arg() / wh);
+        // LQI feedback on the augmented error system
+        let mut aa = DMatrix::<f64>::zeros(n + p, n + p);
+        aa.view_mut((0, 0), (n, n)).copy_from(a);
+        aa.view_mut((n, 0), (p, n)).copy_from(c);
+        aa.view_mut((n, n), (p, p)).fill_with_identity();
+        let mut ba = DMatrix::<f64>::zeros(n + p, m);
+        ba.view_mut((0, 0), (n, m)).copy_from(b);
+        let mut qa = DMatrix::<f64>::zeros(n + p, n + p);
+        qa.view_mut((0, 0), (n, n)).copy_from(&ctc);
+        qa.view_mut((n, n), (p, p)).copy_from(&(DMatrix::identity(p, p) * w.q_int));
+        let kfb = if w.q_int > 0.0 {
+            solve_dare(&aa, &ba, &qa, &(DMatrix::identity(m, m) * w.rho_fb))
+                .map_err(|e| format!("improved controller, LQI feedback: {e}"))?
+                .k
+        } else {
+            // no integral action: LQ on the error state only
+            let k = solve_dare(a, b, &ctc, &(DMatrix::identity(m, m) * w.rho_fb))
+                .map_err(|e| format!("improved controller, LQ feedback: {e}"))?
+                .k;
+            let mut full = DMatrix::zeros(m, n + p);
+            full.view_mut((0, 0), (m, n)).copy_from(&k);
+            full
+        };
+        Ok(ImprovedDesign { km, nr, kfb, tau })
+    }
+}
+
+/// The running improved controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Improved {
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
+    c: DMatrix<f64>,
+    km: DMatrix<f64>,
+    nr: DMatrix<f64>,
+    kfb: DMatrix<f64>,
+    xm: DVector<f64>,
+    z: DVector<f64>,
+    predictors: [Predictor; 2],
+}
+
+impl Improved {
+    /// A controller at rest for the model `sys` (the one the design was made for).
+    pub fn new(sys: &DiscreteStateSpace, d: &ImprovedDesign) -> Result<Improved, String> {
+        let pred = |i: usize| Predictor::new(PREDICTOR_DEGREE, PREDICTOR_SAMPLES, d.tau[i] - 1.0);
+        Ok(Improved {
+            a: sys.a.clone(),
+            b: sys.b.clone(),
+            c: sys.c.clone(),
+            km: d.km.clone(),
+            nr: d.nr.clone(),
+            kfb: d.kfb.clone(),
+            xm: DVector::zeros(sys.a.nrows()),
+            z: DVector::zeros(2),
+            predictors: [pred(0)?, pred(1)?],
+        })
+    }
+
+    /// One sample: stroke targets `r` [mm] for the end of the step, the filtered estimate
+    /// `x_hat[k|k]`; returns the command [mm], clamped to `+/-u_max`.
+    pub fn step(&mut self, r: [f64; 2], x_hat: &DVector<f64>, u_max: f64) -> [f64; 2] {
+        let r_hat = DVector::from_fn(2, |i, _| self.predictors[i].step(r[i]));
+        let mut uff = &self.nr * r_hat - &self.km * &self.xm;
+        uff.apply(|v| *v = v.clamp(-u_max, u_max));
+        let e = x_hat - &self.xm;
+        let n = self.xm.len();
+        let ufb = -(self.kfb.columns(0, n) * &e + self.kfb.columns(n, 2) * &self.z);
+        let unsat = &uff + ufb;
+        let u = [unsat[0].clamp(-u_max, u_max), unsat[1].clamp(-u_max, u_max)];
+        if unsat.iter().all(|v| v.abs() <= u_max) {
+            self.z += &self.c * &e;
+        }
+        self.xm = &self.a * &self.xm + &self.b * uff;
+        u
+    }
+}
