@@ -1,0 +1,24 @@
+"""Shared fixtures: the packaged FMUs (built by scripts/build-fmus, which scripts/test runs)."""
+import os
+import pathlib
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FMU_DIR = ROOT / "target" / "fmu"
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+
+SUITE = ["structure", "controller", "plant"]
+
+
+def fmu_path(name):
+    p = FMU_DIR / f"{name}.fmu"
+    if not p.exists():
+        pytest.fail(f"{p} is missing: run scripts/build-fmus first (scripts/test does)")
+    return str(p)
+
+
+@pytest.fixture
+def oscillator_fmu():
+    return fmu_path("oscillator")
