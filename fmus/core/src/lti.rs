@@ -459,20 +459,49 @@ impl DiscreteSimulator {
         &self.x
     }
 
+    /// Replace the state (length must be the number of states).
+    pub fn set_state(&mut self, x: &[f64]) -> Result<(), String> {
+        if x.len() != self.x.len() {
+            return Err(format!(
+                "state has {} entries, the system {}",
+                x.len(),
+                self.x.len()
+            ));
+        }
+        self.x.copy_from_slice(x);
+        Ok(())
+    }
+
     /// Output of the last call to [`step`](Self::step) (zeros before the first).
     pub fn output(&self) -> &DVector<f64> {
         &self.y
-    }
-
-    /// Output the state would give now with zero feedthrough input: `C x[k]`.
-    pub fn state_output(&self) -> DVector<f64> {
-        &self.sys.c * &self.x
     }
 
     /// Back to rest.
     pub fn reset(&mut self) {
         self.x.fill(0.0);
         self.y.fill(0.0);
+    }
+
+    /// One hold interval, output at its end: `x <- A x[k] + B u[k]`, then
+    /// `y = C x[k+1] + D u[k]` (returned; the input held through the interval). This is what a
+    /// co-simulation step from `t` to `t + Ts` reports at `t + Ts`; for a strictly proper system
+    /// it equals the next sample of [`step`](Self::step).
+    pub fn advance(&mut self, u: &[f64]) -> &DVector<f64> {
+        let (_, m, _) = self.sys.dims();
+        assert_eq!(
+            u.len(),
+            m,
+            "DiscreteSimulator::advance: {} inputs given, {m} expected",
+            u.len()
+        );
+        let u = nalgebra::DVectorView::from_slice(u, m);
+        self.x_next.gemv(1.0, &self.sys.a, &self.x, 0.0);
+        self.x_next.gemv(1.0, &self.sys.b, &u, 1.0);
+        std::mem::swap(&mut self.x, &mut self.x_next);
+        self.y.gemv(1.0, &self.sys.c, &self.x, 0.0);
+        self.y.gemv(1.0, &self.sys.d, &u, 1.0);
+        &self.y
     }
 
     /// One sample: `y[k] = C x[k] + D u[k]` (returned), then `x <- A x[k] + B u[k]`.

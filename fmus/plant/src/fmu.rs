@@ -1,0 +1,413 @@
+//! The `plant` FMU: a thin adapter from the FMI variables to the plant models (the interface in
+//! the project's FMU table; BENCHMARK.md "Control plant", "Substructuring").
+//!
+//! Parameters `mode` (state-space | virtual), `trial` (0 nominal, n > 0 the n-th uncertain
+//! plant), `seed` (trials and sensor noise), `noise` (sensor noise on the measured strokes).
+//! Inputs `u1`, `u2` [mm], held over the step. Outputs `stroke1_meas`, `stroke2_meas`,
+//! `stroke1`, `stroke2` [mm], `x_node` [m], `theta_node` [rad], `F27` [N], `M21`, `M29` [N.m],
+//! `load1`, `load2` [N], `x_camera` [m], `theta_camera` [rad], `frame` (0 without a camera).
+//!
+//! A communication step must be a whole number of plant samples (1/1024 s); the outputs are
+//! those at its end. A command beyond +/-50 mm or not finite is an fmi2Error and the step is
+//! not applied.
+
+use std::path::PathBuf;
+
+use marths_core::data::BenchmarkDir;
+use marths_core::identified_plant::IdentifiedPlant;
+use marths_fmi2::{Context, Error, FmuSpec, Model, Result, Values, Var};
+use serde::{Deserialize, Serialize};
+
+use crate::outputs::PlantOutputs;
+use crate::state_space::{check_commands, StateSpacePlant, STROKE_LIMIT_MM};
+
+/// Value references of the FMU's variables.
+pub mod vr {
+    pub const MODE: u32 = 0;
+    pub const TRIAL: u32 = 1;
+    pub const SEED: u32 = 2;
+    pub const NOISE: u32 = 3;
+    pub const U1: u32 = 4;
+    pub const U2: u32 = 5;
+    pub const STROKE1_MEAS: u32 = 6;
+    pub const STROKE2_MEAS: u32 = 7;
+    pub const STROKE1: u32 = 8;
+    pub const STROKE2: u32 = 9;
+    pub const X_NODE: u32 = 10;
+    pub const THETA_NODE: u32 = 11;
+    pub const F27: u32 = 12;
+    pub const M21: u32 = 13;
+    pub const M29: u32 = 14;
+    pub const LOAD1: u32 = 15;
+    pub const LOAD2: u32 = 16;
+    pub const X_CAMERA: u32 = 17;
+    pub const THETA_CAMERA: u32 = 18;
+    pub const FRAME: u32 = 19;
+}
+
+/// Default seed of the trials and the noise.
+pub const DEFAULT_SEED: i32 = 1;
+
+/// The plant's representation, parameter `mode`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Mode {
+    StateSpace,
+    Virtual,
+}
+
+impl Mode {
+    /// Parse the `mode` parameter.
+    pub fn parse(s: &str) -> std::result::Result<Mode, String> {
+        match s {
+            "state-space" => Ok(Mode::StateSpace),
+            "virtual" => Ok(Mode::Virtual),
+            other => Err(format!(
+                "plant mode {other:?} is unknown; use \"state-space\" or \"virtual\""
+            )),
+        }
+    }
+}
+
+/// Parameters the plant is built from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Params {
+    pub mode: Mode,
+    pub trial: u32,
+    pub seed: u64,
+    pub noise: bool,
+}
+
+impl Params {
+    /// Read and check the parameters.
+    pub fn read(vars: &Values) -> std::result::Result<Params, String> {
+        let mode = Mode::parse(vars.string(vr::MODE))?;
+        let trial = vars.integer(vr::TRIAL);
+        let trial = u32::try_from(trial)
+            .map_err(|_| format!("trial = {trial} is negative; use 0 (nominal plant) or n > 0"))?;
+        // every i32 is a distinct seed (negative ones too)
+        let seed = u64::from(vars.integer(vr::SEED) as u32);
+        Ok(Params {
+            mode,
+            trial,
+            seed,
+            noise: vars.boolean(vr::NOISE),
+        })
+    }
+}
+
+/// The model behind the FMU, per mode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+enum Engine {
+    StateSpace(StateSpacePlant),
+}
+
+impl Engine {
+    fn sample_time(&self) -> f64 {
+        match self {
+            Engine::StateSpace(p) => p.sample_time(),
+        }
+    }
+    fn outputs(&self) -> &PlantOutputs {
+        match self {
+            Engine::StateSpace(p) => p.outputs(),
+        }
+    }
+    fn step(&mut self, u: [f64; 2]) -> std::result::Result<(), String> {
+        match self {
+            Engine::StateSpace(p) => p.step(u).map(|_| ()),
+        }
+    }
+}
+
+/// What `save_state` stores: the parameters and the whole engine (small: the plant's matrices,
+/// its state, the noise generator and the force-model history).
+#[derive(Serialize, Deserialize)]
+struct Saved {
+    params: Params,
+    engine: Engine,
+}
+
+/// The FMU's instance.
+pub struct Plant {
+    resource_dir: Option<PathBuf>,
+    built: Option<(Params, Engine)>,
+}
+
+impl Plant {
+    /// An instance whose data come from `resource_dir` (see [`BenchmarkDir::locate`]).
+    pub fn new(resource_dir: Option<PathBuf>) -> Plant {
+        Plant {
+            resource_dir,
+            built: None,
+        }
+    }
+
+    fn build(&self, p: &Params) -> std::result::Result<Engine, String> {
+        match p.mode {
+            Mode::StateSpace => {
+                let dir = BenchmarkDir::locate(self.resource_dir.as_deref())?;
+                let nominal = IdentifiedPlant::load(&dir)?;
+                Ok(Engine::StateSpace(StateSpacePlant::new(
+                    &nominal, p.trial, p.seed, p.noise,
+                )?))
+            }
+            // TODO(virtual bay): build crate::virtual_bay::VirtualBay here once it lands.
+            Mode::Virtual => Err(
+                "plant mode \"virtual\" is not available in this build yet; \
+                                  use mode = \"state-space\""
+                    .to_string(),
+            ),
+        }
+    }
+
+    /// Read the parameters, build the plant at rest, write the outputs.
+    pub fn setup(&mut self, vars: &mut Values) -> Result<()> {
+        let p = Params::read(vars).map_err(Error::new)?;
+        let engine = self.build(&p).map_err(Error::new)?;
+        write_outputs(vars, engine.outputs());
+        self.built = Some((p, engine));
+        Ok(())
+    }
+
+    /// Advance by `step` [s] (a whole number of plant samples) with the current commands.
+    pub fn advance(&mut self, vars: &mut Values, step: f64) -> Result<()> {
+        let (_, engine) = self
+            .built
+            .as_mut()
+            .ok_or_else(|| Error::new("do_step before initialization: the plant is not built"))?;
+        let u = [vars.real(vr::U1), vars.real(vr::U2)];
+        check_commands(u).map_err(Error::new)?;
+        let ts = engine.sample_time();
+        let n = (step / ts).round();
+        if !(n >= 1.0 && (n * ts - step).abs() <= 1e-9 * step) {
+            return Err(Error::new(format!(
+                "communication step {step} s is not a whole number of plant samples \
+                 ({ts} s); use a step of n/1024 s"
+            )));
+        }
+        if n == 1.0 {
+            engine.step(u).map_err(Error::new)?;
+        } else {
+            // several samples: all or none
+            let mut trial = engine.clone();
+            for _ in 0..n as u64 {
+                trial.step(u).map_err(Error::new)?;
+            }
+            *engine = trial;
+        }
+        write_outputs(vars, engine.outputs());
+        Ok(())
+    }
+}
+
+impl Plant {
+    /// Restore a state from [`Model::save_state`] (of this or another instance).
+    pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
+        let s: Saved = marths_fmi2::state::decode(bytes)?;
+        self.built = Some((s.params, s.engine));
+        Ok(())
+    }
+}
+
+fn write_outputs(vars: &mut Values, o: &PlantOutputs) {
+    vars.set_real(vr::STROKE1_MEAS, o.stroke_meas[0]);
+    vars.set_real(vr::STROKE2_MEAS, o.stroke_meas[1]);
+    vars.set_real(vr::STROKE1, o.stroke[0]);
+    vars.set_real(vr::STROKE2, o.stroke[1]);
+    vars.set_real(vr::X_NODE, o.x_node);
+    vars.set_real(vr::THETA_NODE, o.theta_node);
+    vars.set_real(vr::F27, o.forces.f27);
+    vars.set_real(vr::M21, o.forces.m21);
+    vars.set_real(vr::M29, o.forces.m29);
+    vars.set_real(vr::LOAD1, o.load[0]);
+    vars.set_real(vr::LOAD2, o.load[1]);
+    vars.set_real(vr::X_CAMERA, o.x_camera);
+    vars.set_real(vr::THETA_CAMERA, o.theta_camera);
+    vars.set_integer(vr::FRAME, o.frame);
+}
+
+/// The variable table (the one source of modelDescription.xml).
+pub fn variables() -> Vec<Var> {
+    let out = |vr, name, unit, doc| Var::real(vr, name).output().unit(unit).doc(doc);
+    let cmd = |vr, name, doc| {
+        Var::real(vr, name)
+            .input()
+            .start(0.0)
+            .unit("mm")
+            .min(-STROKE_LIMIT_MM)
+            .max(STROKE_LIMIT_MM)
+            .doc(doc)
+    };
+    vec![
+        Var::string(vr::MODE, "mode")
+            .parameter()
+            .start("state-space")
+            .doc("plant representation: state-space (the benchmark's identified plant) | virtual (physics-engine bay)"),
+        Var::integer(vr::TRIAL, "trial")
+            .parameter()
+            .start(0)
+            .min(0.0)
+            .doc("0 = nominal plant; n > 0 = the n-th uncertain plant drawn from seed"),
+        Var::integer(vr::SEED, "seed")
+            .parameter()
+            .start(DEFAULT_SEED)
+            .doc("seed of the uncertain-plant trials and of the sensor noise"),
+        Var::boolean(vr::NOISE, "noise")
+            .parameter()
+            .start(true)
+            .doc("band-limited white noise (std 0.0124 mm) on the measured strokes"),
+        cmd(vr::U1, "u1", "command of actuator 1"),
+        cmd(vr::U2, "u2", "command of actuator 2"),
+        out(vr::STROKE1_MEAS, "stroke1_meas", "mm", "measured stroke of actuator 1 (with sensor noise)"),
+        out(vr::STROKE2_MEAS, "stroke2_meas", "mm", "measured stroke of actuator 2 (with sensor noise)"),
+        out(vr::STROKE1, "stroke1", "mm", "true stroke of actuator 1"),
+        out(vr::STROKE2, "stroke2", "mm", "true stroke of actuator 2"),
+        out(vr::X_NODE, "x_node", "m", "true horizontal displacement of the node (joint 7)"),
+        out(vr::THETA_NODE, "theta_node", "rad", "true rotation of the node, counterclockwise"),
+        out(vr::F27, "F27", "N", "feedback force of the bay on x27 (5-DOF model, true node motion)"),
+        out(vr::M21, "M21", "N.m", "feedback moment on theta21 (interface joint 7), counterclockwise"),
+        out(vr::M29, "M29", "N.m", "feedback moment on theta29 (joint 6), counterclockwise"),
+        out(vr::LOAD1, "load1", "N", "load cell of actuator 1 (positive pushing the coupler to +x)"),
+        out(vr::LOAD2, "load2", "N", "load cell of actuator 2 (positive pushing the coupler to +x)"),
+        out(vr::X_CAMERA, "x_camera", "m", "camera estimate of the node displacement (0 in state-space mode)"),
+        out(vr::THETA_CAMERA, "theta_camera", "rad", "camera estimate of the node rotation (0 in state-space mode)"),
+        Var::integer(vr::FRAME, "frame").output().doc("camera frame counter (0 in state-space mode)"),
+    ]
+}
+
+impl Model for Plant {
+    fn spec() -> FmuSpec {
+        FmuSpec::new(
+            "plant",
+            "v-maRTHS experimental substructure: servo-hydraulic actuators, frame, load cells, \
+             sensor noise (state-space: the benchmark's identified 2x2 plant)",
+            variables(),
+        )
+    }
+
+    fn instantiate(ctx: &Context) -> Result<Self> {
+        Ok(Plant::new(ctx.resource_dir.clone()))
+    }
+
+    fn initialize(&mut self, vars: &mut Values, _ctx: &Context) -> Result<()> {
+        self.setup(vars)
+    }
+
+    fn do_step(&mut self, vars: &mut Values, _time: f64, step: f64, _ctx: &Context) -> Result<()> {
+        self.advance(vars, step)
+    }
+
+    fn save_state(&self) -> Result<Vec<u8>> {
+        let (params, engine) = self
+            .built
+            .as_ref()
+            .ok_or_else(|| Error::new("no plant state before initialization"))?;
+        marths_fmi2::state::encode(&Saved {
+            params: params.clone(),
+            engine: engine.clone(),
+        })
+    }
+
+    fn load_state(&mut self, bytes: &[u8], _ctx: &Context) -> Result<()> {
+        self.restore(bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ready(noise: bool) -> (Plant, Values) {
+        let mut vars = Values::from_spec(&Plant::spec());
+        vars.set_boolean(vr::NOISE, noise);
+        let mut p = Plant::new(None);
+        p.setup(&mut vars).unwrap();
+        (p, vars)
+    }
+
+    #[test]
+    fn variable_table_is_dense() {
+        let v = variables();
+        for (i, var) in v.iter().enumerate() {
+            assert_eq!(var.vr as usize, i, "{}", var.name);
+        }
+    }
+
+    #[test]
+    fn bad_commands_are_errors_and_leave_the_plant_alone() {
+        let (mut p, mut vars) = ready(true);
+        vars.set_real(vr::U1, 3.0);
+        p.advance(&mut vars, 1.0 / 1024.0).unwrap();
+        let state = p.save_state().unwrap();
+        let outputs = vars.clone();
+        for bad in [60.0, -50.01, f64::NAN] {
+            vars.set_real(vr::U2, bad);
+            let e = p.advance(&mut vars, 1.0 / 1024.0).unwrap_err();
+            assert!(e.message.contains("u2"), "{}", e.message);
+            assert_eq!(p.save_state().unwrap(), state);
+        }
+        vars.set_real(vr::U2, outputs.real(vr::U2));
+        assert_eq!(vars, outputs, "outputs untouched");
+    }
+
+    #[test]
+    fn steps_must_be_whole_samples_and_multiples_agree() {
+        let (mut a, mut va) = ready(true);
+        let (mut b, mut vb) = ready(true);
+        va.set_real(vr::U1, 2.0);
+        vb.set_real(vr::U1, 2.0);
+        assert!(a
+            .advance(&mut va, 1.5 / 1024.0)
+            .unwrap_err()
+            .message
+            .contains("n/1024"));
+        a.advance(&mut va, 4.0 / 1024.0).unwrap();
+        for _ in 0..4 {
+            b.advance(&mut vb, 1.0 / 1024.0).unwrap();
+        }
+        assert_eq!(va, vb);
+    }
+
+    #[test]
+    fn parameters_are_checked() {
+        let mut vars = Values::from_spec(&Plant::spec());
+        vars.set_string(vr::MODE, "hydraulic");
+        assert!(Plant::new(None)
+            .setup(&mut vars)
+            .unwrap_err()
+            .message
+            .contains("state-space"));
+        let mut vars = Values::from_spec(&Plant::spec());
+        vars.set_integer(vr::TRIAL, -1);
+        assert!(Plant::new(None)
+            .setup(&mut vars)
+            .unwrap_err()
+            .message
+            .contains("negative"));
+    }
+
+    #[test]
+    fn saved_state_restores_bit_identically_in_a_fresh_instance() {
+        let (mut a, mut va) = ready(true);
+        for k in 0..50 {
+            va.set_real(vr::U1, (k as f64 * 0.1).sin() * 10.0);
+            a.advance(&mut va, 1.0 / 1024.0).unwrap();
+        }
+        let bytes = a.save_state().unwrap();
+        let mut b = Plant::new(None);
+        b.restore(&bytes).unwrap();
+        assert!(b
+            .restore(&bytes[..bytes.len() / 2])
+            .unwrap_err()
+            .message
+            .contains("corrupt"));
+        let mut vb = va.clone();
+        for k in 50..100 {
+            for (p, v) in [(&mut a, &mut va), (&mut b, &mut vb)] {
+                v.set_real(vr::U1, (k as f64 * 0.1).sin() * 10.0);
+                p.advance(v, 1.0 / 1024.0).unwrap();
+            }
+        }
+        assert_eq!(va, vb);
+    }
+}
