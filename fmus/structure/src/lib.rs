@@ -14,4 +14,4 @@ pub mod substructure;
 
 pub use fmu::Structure;
 
-// marths_fmi2::export_fmu!(Structure);
+marths_fmi2::export_fmu!(Structure);
