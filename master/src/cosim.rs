@@ -145,7 +145,7 @@ fn slot(list: &mut Vec<u32>, vr: u32) -> usize {
 }
 
 fn call_error(sys: &System, i: usize, e: CallError, at: &str) -> String {
-    format!("instance {:?} ({}): {} at {at}: {e}", sys.components[i].name, sys.components[i].fmu.source.display(), e.call)
+    format!("FMU {} ({}) at {at}: {e}", sys.components[i].name, sys.components[i].fmu.source.display())
 }
 
 /// Run `sys` with `cfg`. An error before the first step (instantiation, parameters,

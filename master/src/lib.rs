@@ -4,6 +4,11 @@
 
 pub mod cosim;
 pub mod fmu;
+pub mod indices;
+pub mod batch;
+pub mod benchmark;
+pub mod plots;
+pub mod record;
 pub mod ssp;
 pub mod system;
 mod xml;

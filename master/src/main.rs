@@ -1,1 +1,157 @@
-fn main() {}
+//! `marths`: run the v-maRTHS benchmark (`run`), any FMI 2.0 CS FMU alone (`simulate`), or a
+//! sweep of runs (`batch`). See master/README.md.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use marths::benchmark::{self, RunArgs};
+use marths::cosim::{self, Naming};
+use marths::system::System;
+use marths::{batch, plots};
+
+#[derive(Parser)]
+#[command(name = "marths", version, about = "v-maRTHS co-simulation master for FMI 2.0 co-simulation FMUs")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the closed loop of an SSP system and evaluate J1..J10 (default: El Centro x0.8,
+    /// state-space plant, 1 nominal + 3 uncertain trials).
+    Run(RunArgs),
+    /// Simulate one FMI 2.0 co-simulation FMU alone and write its outputs as CSV.
+    Simulate {
+        /// The .fmu file (or an unpacked FMU directory).
+        fmu: PathBuf,
+        /// Start time [s] (default: DefaultExperiment startTime or 0).
+        #[arg(long)]
+        start: Option<f64>,
+        /// Stop time [s] (default: DefaultExperiment stopTime or 1).
+        #[arg(long)]
+        stop: Option<f64>,
+        /// Communication step [s] (default: DefaultExperiment stepSize or 1/1024).
+        #[arg(long)]
+        step: Option<f64>,
+        /// Parameter or input start value: VARIABLE=VALUE (repeatable).
+        #[arg(long = "set", value_name = "VARIABLE=VALUE")]
+        sets: Vec<String>,
+        /// Output CSV (default: <modelIdentifier>_out.csv).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write PNG plots of the outputs into this directory.
+        #[arg(long)]
+        plots: Option<PathBuf>,
+    },
+    /// Run a sweep of `marths run`s in parallel (grid or list in a TOML file).
+    Batch {
+        /// The sweep file.
+        sweep: PathBuf,
+        /// Parallel runs (overrides `workers` of the file).
+        #[arg(long)]
+        workers: Option<usize>,
+        /// Result root (overrides `out` of the file).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the planned runs as JSON and exit.
+        #[arg(long)]
+        plan: bool,
+        /// Only write summary.csv from existing run directories.
+        #[arg(long)]
+        summarize: bool,
+    },
+}
+
+fn simulate(
+    fmu: PathBuf,
+    start: Option<f64>,
+    stop: Option<f64>,
+    step: Option<f64>,
+    sets: Vec<String>,
+    out: Option<PathBuf>,
+    plot_dir: Option<PathBuf>,
+) -> Result<(), String> {
+    let mut sys = System::single(&fmu)?;
+    let de = sys.components[0].fmu.description.default_experiment.clone().unwrap_or_default();
+    for s in &sets {
+        let (var, value) = s.split_once('=').ok_or_else(|| format!("--set {s:?}: expected VARIABLE=VALUE"))?;
+        sys.components[0].set_text(var.trim(), value).map_err(|e| format!("--set {s}: {e}"))?;
+    }
+    let start = start.or(de.start_time).unwrap_or(0.0);
+    let cfg = cosim::Config {
+        start,
+        stop: stop.or(de.stop_time).unwrap_or(start + 1.0),
+        step: step.or(de.step_size).unwrap_or(1.0 / 1024.0),
+        jacobi: false,
+        realtime: false,
+        naming: Naming::Plain,
+        echo_log: true,
+        progress: None,
+    };
+    let outcome = cosim::run(&sys, &cfg)?;
+    let path = out.unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", sys.components[0].fmu.model_identifier)));
+    outcome.recording.write_csv(&path)?;
+    if let Some(d) = plot_dir {
+        plots::write_all(&outcome.recording, &d)?;
+    }
+    match outcome.error {
+        Some(e) => Err(format!("{e}\nresults so far in {}", path.display())),
+        None => {
+            eprintln!("{} steps, {} rows written to {}", outcome.steps, outcome.recording.rows(), path.display());
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => benchmark::run(&args).map(|r| {
+            if !args.quiet {
+                print!("{}", benchmark::table(&r.report));
+                for p in &r.pacing {
+                    println!(
+                        "real-time pacing: {} overrun steps, worst {:.3} ms late",
+                        p.overruns,
+                        p.max_late_s * 1000.0
+                    );
+                }
+                println!("results in {}", args.out.display());
+            }
+        }),
+        Command::Simulate { fmu, start, stop, step, sets, out, plots } => simulate(fmu, start, stop, step, sets, out, plots),
+        Command::Batch { sweep, workers, out, plan, summarize } => (|| {
+            let mut p = batch::plan(&sweep)?;
+            if let Some(w) = workers {
+                p.workers = w.max(1);
+            }
+            if let Some(o) = out {
+                p.out = o;
+            }
+            if plan {
+                println!("{}", serde_json::to_string_pretty(&p).map_err(|e| e.to_string())?);
+                return Ok(());
+            }
+            let begin = std::time::Instant::now();
+            let summary = if summarize { batch::summarize(&p)? } else { batch::execute(&p, true)? };
+            println!(
+                "{} runs on {} workers in {:.2} s; summary in {}",
+                p.runs.len(),
+                p.workers,
+                begin.elapsed().as_secs_f64(),
+                summary.display()
+            );
+            Ok(())
+        })(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -163,6 +163,24 @@ impl System {
         })
     }
 
+    /// A system of one FMU alone (`marths simulate`), its instance named after its model
+    /// identifier.
+    pub fn single(path: &std::path::Path) -> Result<System, String> {
+        let fmu = Arc::new(Fmu::load(path)?);
+        let name = fmu.model_identifier.clone();
+        let de = fmu.description.default_experiment.clone().unwrap_or_default();
+        Ok(System {
+            name: name.clone(),
+            file: path.to_path_buf(),
+            components: vec![Component { name, fmu, parameters: Vec::new() }],
+            links: Vec::new(),
+            order: vec![0],
+            start_time: de.start_time,
+            stop_time: de.stop_time,
+            _unpacked: None,
+        })
+    }
+
     /// The component with this name; the error lists those that exist.
     pub fn component(&self, name: &str) -> Result<usize, String> {
         self.components.iter().position(|c| c.name == name).ok_or_else(|| {

@@ -1,0 +1,372 @@
+//! `marths run`: the v-maRTHS closed loop (structure -> controller -> plant, reference
+//! alongside) from an SSP system, over one nominal and several uncertain-plant trials
+//! (BENCHMARK.md "Control plant": trial k > 0 perturbs the plant, default 1 nominal + 3
+//! uncertain), with J1..J10 per trial and their mean over the uncertain trials.
+//!
+//! Option -> parameter mapping (applied before `--set`, which wins):
+//! `--plant` -> plant.mode and the default system (state-space: systems/vmarths_state_space.ssd,
+//! virtual: systems/vmarths_virtual_camera.ssd); `--feedback` -> controller.feedback;
+//! `--record`, `--scale` -> structure.* and reference.*; `--seed` -> plant.seed; trial k ->
+//! plant.trial = k.
+//!
+//! Outputs in `--out DIR`: results.csv (the nominal trial; `--save-trials` adds
+//! results_trial<k>.csv), indices.json, plots/*.png; error.txt when the run failed.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+
+use crate::cosim::{self, Naming, Recording};
+use crate::fmu::Value;
+use crate::indices::{self, Indices, Tracker};
+use crate::ssp;
+use crate::system::System;
+
+/// Communication step of the benchmark: 1/1024 s.
+pub const STEP: f64 = 1.0 / 1024.0;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PlantMode {
+    /// The identified state-space plant (BENCHMARK.md "Control plant").
+    StateSpace,
+    /// The physics-engine frame watched by the virtual camera.
+    Virtual,
+}
+
+impl PlantMode {
+    fn name(self) -> &'static str {
+        match self {
+            PlantMode::StateSpace => "state-space",
+            PlantMode::Virtual => "virtual",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Feedback {
+    /// Node motion from the measured actuator strokes (coordinate transform).
+    Actuators,
+    /// Node motion from the camera tracker.
+    Camera,
+}
+
+/// Options of `marths run` (also what `marths batch` runs and scripts/fmpy_master.py takes).
+#[derive(Clone, Debug, Args)]
+pub struct RunArgs {
+    /// SSP system (.ssd or .ssp); default: the shipped system for --plant.
+    #[arg(long)]
+    pub system: Option<PathBuf>,
+    /// Plant model (also picks the default system).
+    #[arg(long, value_enum)]
+    pub plant: Option<PlantMode>,
+    /// Node-motion feedback of the controller.
+    #[arg(long, value_enum)]
+    pub feedback: Option<Feedback>,
+    /// Ground motion: elcentro, kobe, morgan or a file path.
+    #[arg(long)]
+    pub record: Option<String>,
+    /// Ground-motion scale factor.
+    #[arg(long)]
+    pub scale: Option<f64>,
+    /// Number of trials: trial 0 is the nominal plant, 1.. uncertain plants.
+    #[arg(long, default_value_t = 4)]
+    pub trials: u32,
+    /// Seed of the plant's random draws (noise, uncertain parameters).
+    #[arg(long)]
+    pub seed: Option<i32>,
+    /// Simulated time [s]; default: the whole record.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Pace the steps to the wall clock and report overruns.
+    #[arg(long)]
+    pub realtime: bool,
+    /// Any parameter: INSTANCE.VARIABLE=VALUE (repeatable; applied last).
+    #[arg(long = "set", value_name = "INSTANCE.VARIABLE=VALUE")]
+    pub sets: Vec<String>,
+    /// Output directory.
+    #[arg(long, default_value = "results")]
+    pub out: PathBuf,
+    /// Jacobi coupling instead of Gauss-Seidel.
+    #[arg(long)]
+    pub jacobi: bool,
+    /// Also write results_trial<k>.csv for the uncertain trials.
+    #[arg(long)]
+    pub save_trials: bool,
+    /// Skip the PNG plots.
+    #[arg(long)]
+    pub no_plots: bool,
+    /// No progress bar and no table.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// One trial's indices as indices.json lists them.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct TrialIndices {
+    pub trial: u32,
+    #[serde(flatten)]
+    pub indices: Indices,
+}
+
+/// indices.json.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct Report {
+    pub trials: Vec<TrialIndices>,
+    pub mean: Indices,
+    pub tracker: Option<Tracker>,
+    pub wall_s: f64,
+    pub realtime_factor: f64,
+}
+
+/// Where the shipped systems are: $MARTHS_SYSTEMS_DIR, ./systems, or the checkout's.
+pub fn systems_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os("MARTHS_SYSTEMS_DIR") {
+        return PathBuf::from(d);
+    }
+    let mut c = vec![PathBuf::from("systems")];
+    if let Ok(exe) = std::env::current_exe() {
+        c.extend(exe.ancestors().skip(1).map(|a| a.join("systems")));
+    }
+    c.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("../systems"));
+    c.into_iter()
+        .find(|d| d.join("vmarths_state_space.ssd").is_file())
+        .unwrap_or_else(|| PathBuf::from("systems"))
+}
+
+/// The system file a run uses.
+pub fn system_file(args: &RunArgs) -> PathBuf {
+    args.system.clone().unwrap_or_else(|| {
+        systems_dir().join(match args.plant.unwrap_or(PlantMode::StateSpace) {
+            PlantMode::StateSpace => "vmarths_state_space.ssd",
+            PlantMode::Virtual => "vmarths_virtual_camera.ssd",
+        })
+    })
+}
+
+fn set(sys: &mut System, inst: &str, var: &str, value: &str) -> Result<(), String> {
+    sys.set_text(&format!("{inst}.{var}={value}"))
+}
+
+/// Load the system and apply the options (see the module doc).
+pub fn prepare(args: &RunArgs) -> Result<System, String> {
+    let file = system_file(args);
+    if !file.exists() {
+        return Err(format!(
+            "system file {} does not exist; give --system FILE or run from the checkout (MARTHS_SYSTEMS_DIR names the folder of the shipped systems)",
+            file.display()
+        ));
+    }
+    let mut sys = System::load(ssp::read(&file)?)?;
+    if let Some(p) = args.plant {
+        set(&mut sys, "plant", "mode", p.name())?;
+    }
+    if let Some(f) = args.feedback {
+        set(&mut sys, "controller", "feedback", match f {
+            Feedback::Actuators => "actuators",
+            Feedback::Camera => "camera",
+        })?;
+    }
+    for inst in ["structure", "reference"] {
+        if let Some(r) = &args.record {
+            if inst == "structure" || sys.has(inst, "record") {
+                set(&mut sys, inst, "record", r)?;
+            }
+        }
+        if let Some(s) = args.scale {
+            if inst == "structure" || sys.has(inst, "scale") {
+                set(&mut sys, inst, "scale", &s.to_string())?;
+            }
+        }
+    }
+    if let Some(s) = args.seed {
+        set(&mut sys, "plant", "seed", &s.to_string())?;
+    }
+    for s in &args.sets {
+        sys.set_text(s)?;
+    }
+    let text = |i: &str, v: &str| match sys.value_of(i, v) {
+        Some(Value::String(s)) => Some(s),
+        _ => None,
+    };
+    if text("controller", "feedback").as_deref() == Some("camera") && text("plant", "mode").as_deref() == Some("state-space") {
+        return Err("camera feedback needs the virtual plant (the state-space plant has no camera): add --plant virtual".into());
+    }
+    Ok(sys)
+}
+
+/// Simulated time of a run: --duration, the record's length, or the system's stopTime.
+pub fn duration(args: &RunArgs, sys: &System) -> Result<f64, String> {
+    if let Some(d) = args.duration {
+        return if d > 0.0 && d.is_finite() { Ok(d) } else { Err(format!("--duration {d} must be a positive number of seconds")) };
+    }
+    if let Some(Value::String(r)) = sys.value_of("structure", "record") {
+        if let Some(d) = crate::record::duration(&r) {
+            return Ok(d);
+        }
+    }
+    sys.stop_time.ok_or_else(|| "cannot tell how long the record lasts; give --duration SECONDS".to_string())
+}
+
+/// What a finished `marths run` produced.
+pub struct RunResult {
+    pub report: Report,
+    pub nominal: Recording,
+    pub pacing: Vec<cosim::Pacing>,
+}
+
+fn is_benchmark(rec: &Recording) -> bool {
+    use indices::col::*;
+    [&TARGET[..], &MEAS, &EST, &NODE_EST, &NODE_NUM, &NODE_REF, &UPPER_NUM, &UPPER_REF]
+        .iter()
+        .all(|cols| cols.iter().all(|c| rec.columns.iter().any(|x| x == c)))
+}
+
+/// Run all trials and write the outputs. An error after some results exist still writes
+/// them (and error.txt) before returning it.
+pub fn run(args: &RunArgs) -> Result<RunResult, String> {
+    let out = &args.out;
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create output directory {}: {e}", out.display()))?;
+    let _ = std::fs::remove_file(out.join("error.txt"));
+    let result = run_inner(args);
+    if let Err(e) = &result {
+        let _ = std::fs::write(out.join("error.txt"), format!("{e}\n"));
+    }
+    result
+}
+
+fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
+    let out = &args.out;
+    let mut sys = prepare(args)?;
+    let stop = duration(args, &sys)?;
+    let trials = args.trials.max(1);
+    let plant = sys.component("plant").ok();
+    if trials > 1 && !plant.is_some_and(|p| sys.components[p].fmu.index_of("trial").is_some()) {
+        return Err("--trials > 1 needs an instance `plant` with an Integer parameter `trial`; use --trials 1 for this system".into());
+    }
+    let camera = matches!(sys.value_of("plant", "mode"), Some(Value::String(m)) if m == "virtual");
+    let steps = cosim::step_count(0.0, stop, STEP);
+    let bar = if args.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(steps * trials as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} trial {msg} [{bar:40}] {percent}% {elapsed}/{duration}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    };
+    let begin = Instant::now();
+    let mut per_trial = Vec::new();
+    let mut nominal = Recording::default();
+    let mut tracker = None;
+    let mut pacing = Vec::new();
+    let mut simulated = 0.0;
+    for k in 0..trials {
+        let saved = plant.map(|p| sys.components[p].parameters.clone());
+        if let Some(p) = plant {
+            if sys.components[p].fmu.index_of("trial").is_some() {
+                sys.components[p].set_text("trial", &k.to_string())?;
+            }
+        }
+        bar.set_message(format!("{}/{trials}", k + 1));
+        let offset = k as u64 * steps;
+        let progress = |n: u64| {
+            if n % 256 == 0 {
+                bar.set_position(offset + n)
+            }
+        };
+        let cfg = cosim::Config {
+            start: sys.start_time.unwrap_or(0.0),
+            stop: sys.start_time.unwrap_or(0.0) + stop,
+            step: STEP,
+            jacobi: args.jacobi,
+            realtime: args.realtime,
+            naming: Naming::Prefixed,
+            echo_log: !args.quiet,
+            progress: Some(&progress),
+        };
+        let outcome = cosim::run(&sys, &cfg).map_err(|e| format!("trial {k}: {e}"))?;
+        if let (Some(p), Some(s)) = (plant, saved) {
+            sys.components[p].parameters = s;
+        }
+        simulated += outcome.steps as f64 * STEP;
+        let rec = outcome.recording;
+        if k == 0 || args.save_trials {
+            let name = if k == 0 { "results.csv".to_string() } else { format!("results_trial{k}.csv") };
+            rec.write_csv(&out.join(name))?;
+        }
+        if let Some(e) = outcome.error {
+            bar.finish_and_clear();
+            return Err(format!("trial {k}: {e}"));
+        }
+        if let Some(p) = outcome.pacing {
+            pacing.push(p);
+        }
+        if is_benchmark(&rec) {
+            per_trial.push(TrialIndices { trial: k, indices: indices::evaluate(&rec, 1.0 / STEP)? });
+            if k == 0 && camera {
+                tracker = Some(indices::tracker(&rec, 1.0 / STEP)?);
+            }
+        }
+        if k == 0 {
+            nominal = rec;
+        }
+    }
+    bar.finish_and_clear();
+    let wall_s = begin.elapsed().as_secs_f64();
+    let uncertain: Vec<&Indices> = per_trial.iter().filter(|t| t.trial > 0).map(|t| &t.indices).collect();
+    let mean = if uncertain.is_empty() {
+        Indices::mean(&per_trial.iter().map(|t| &t.indices).collect::<Vec<_>>())
+    } else {
+        Indices::mean(&uncertain)
+    };
+    let report = Report { trials: per_trial, mean, tracker, wall_s, realtime_factor: simulated / wall_s };
+    let json = serde_json::to_string_pretty(&report).map_err(|e| format!("cannot encode indices.json: {e}"))?;
+    std::fs::write(out.join("indices.json"), json + "\n").map_err(|e| format!("cannot write {}: {e}", out.join("indices.json").display()))?;
+    if !args.no_plots {
+        if let Err(e) = crate::plots::write_all(&nominal, &out.join("plots")) {
+            eprintln!("warning: plots not written: {e}");
+        }
+    }
+    Ok(RunResult { report, nominal, pacing })
+}
+
+/// The J table as printed by `marths run`.
+pub fn table(report: &Report) -> String {
+    const ROWS: [(&str, &str, &[&str]); 10] = [
+        ("J1", "ms", &["act1", "act2"]),
+        ("J2", "%", &["act1", "act2"]),
+        ("J3", "%", &["act1", "act2"]),
+        ("J4", "ms", &["act1", "act2"]),
+        ("J5", "%", &["x27", "th21"]),
+        ("J6", "%", &["x27", "th21"]),
+        ("J7", "%", &["x27", "th21"]),
+        ("J8", "%", &["x26", "th22", "x13", "th3"]),
+        ("J9", "%", &["x27", "th21"]),
+        ("J10", "%", &["x26", "th22", "x13", "th3"]),
+    ];
+    let mut s = format!("{:<14}", "index");
+    for t in &report.trials {
+        s += &format!("{:>11}", format!("trial {}", t.trial));
+    }
+    s += &format!("{:>11}\n", "mean");
+    for (k, (name, unit, entries)) in ROWS.iter().enumerate() {
+        for (j, e) in entries.iter().enumerate() {
+            s += &format!("{:<14}", format!("{name} {e} [{unit}]"));
+            for t in &report.trials {
+                s += &format!("{:>11.3}", t.indices.lists()[k].get(j).copied().unwrap_or(f64::NAN));
+            }
+            s += &format!("{:>11.3}\n", report.mean.lists()[k].get(j).copied().unwrap_or(f64::NAN));
+        }
+    }
+    if let Some(t) = &report.tracker {
+        s += &format!(
+            "tracker: disp RMSE {:.3} mm, disp NRMSE {:.3} %, rot NRMSE {:.3} %, delay {} samples\n",
+            t.disp_rmse_mm, t.disp_nrmse_pct, t.rot_nrmse_pct, t.delay_samples
+        );
+    }
+    s += &format!("wall {:.2} s, {:.1}x real time\n", report.wall_s, report.realtime_factor);
+    s
+}

@@ -1,0 +1,238 @@
+//! The v-maRTHS evaluation indices (BENCHMARK.md "Evaluation criteria", fs = 1024 Hz) and the
+//! camera tracker's accuracy.
+//!
+//! - delay (J1, J4): the lag r maximising sum_k a[k] b[k+r] (a = target, b = measured or
+//!   estimated), searched over |r| <= fs samples (one second), times 1000/fs in ms; positive
+//!   when b lags a. Ties go to the most negative lag (numpy's argmax of `correlate(b, a,
+//!   "full")` order).
+//! - normalised error (J2, J5, J7, J8): std(b - a) / std(a) * 100 (population std);
+//! - peak error (J3, J6, J9, J10): max|b - a| / max|a| * 100;
+//! - tracker: RMSE(camera - true), RMSE / (max(true) - min(true)) * 100, and the delay.
+//!
+//! Entry order of each index (also in master/README.md):
+//! J1..J4: [actuator 1, actuator 2]; J5..J7, J9: [x27, theta21];
+//! J8, J10: [x26 (floor 2), theta22 (joint 12), x13 (floor 3), theta3 (joint 16)].
+
+use serde::Serialize;
+
+use crate::cosim::Recording;
+
+/// Longest lag searched by [`delay_samples`], in seconds.
+pub const MAX_LAG_S: f64 = 1.0;
+
+/// Lag (in samples) that maximises the cross-correlation sum_k a[k] b[k+r], |r| <= max_lag.
+pub fn delay_samples(a: &[f64], b: &[f64], max_lag: usize) -> i64 {
+    let n = a.len().min(b.len());
+    if n == 0 {
+        return 0;
+    }
+    let l = max_lag.min(n - 1) as i64;
+    let mut best = f64::NEG_INFINITY;
+    let mut arg = 0i64;
+    for r in -l..=l {
+        let (ka, kb) = if r >= 0 { (0usize, r as usize) } else { ((-r) as usize, 0usize) };
+        let len = n - r.unsigned_abs() as usize;
+        let s: f64 = a[ka..ka + len].iter().zip(&b[kb..kb + len]).map(|(x, y)| x * y).sum();
+        if s > best {
+            best = s;
+            arg = r;
+        }
+    }
+    arg
+}
+
+/// Delay in ms at sampling rate `fs` (J1, J4).
+pub fn delay_ms(a: &[f64], b: &[f64], fs: f64) -> f64 {
+    delay_samples(a, b, (MAX_LAG_S * fs).round() as usize) as f64 * 1000.0 / fs
+}
+
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len() as f64
+}
+
+/// Population standard deviation.
+pub fn std(x: &[f64]) -> f64 {
+    let m = mean(x);
+    (x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len() as f64).sqrt()
+}
+
+/// std(b - a) / std(a) * 100.
+pub fn normalized_error(a: &[f64], b: &[f64]) -> f64 {
+    let e: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
+    std(&e) / std(a) * 100.0
+}
+
+/// max|b - a| / max|a| * 100.
+pub fn peak_error(a: &[f64], b: &[f64]) -> f64 {
+    let e = a.iter().zip(b).map(|(x, y)| (y - x).abs()).fold(0.0, f64::max);
+    e / a.iter().map(|x| x.abs()).fold(0.0, f64::max) * 100.0
+}
+
+/// Root mean square of b - a.
+pub fn rmse(a: &[f64], b: &[f64]) -> f64 {
+    (a.iter().zip(b).map(|(x, y)| (y - x) * (y - x)).sum::<f64>() / a.len() as f64).sqrt()
+}
+
+/// RMSE / (max(a) - min(a)) * 100.
+pub fn nrmse_pct(a: &[f64], b: &[f64]) -> f64 {
+    let (lo, hi) = a.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+    rmse(a, b) / (hi - lo) * 100.0
+}
+
+/// J1..J10 of one trial, each a list in the order of the module doc.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
+#[allow(non_snake_case)]
+pub struct Indices {
+    pub J1: Vec<f64>,
+    pub J2: Vec<f64>,
+    pub J3: Vec<f64>,
+    pub J4: Vec<f64>,
+    pub J5: Vec<f64>,
+    pub J6: Vec<f64>,
+    pub J7: Vec<f64>,
+    pub J8: Vec<f64>,
+    pub J9: Vec<f64>,
+    pub J10: Vec<f64>,
+}
+
+impl Indices {
+    /// The ten lists in order J1..J10.
+    pub fn lists(&self) -> [&Vec<f64>; 10] {
+        [&self.J1, &self.J2, &self.J3, &self.J4, &self.J5, &self.J6, &self.J7, &self.J8, &self.J9, &self.J10]
+    }
+    fn lists_mut(&mut self) -> [&mut Vec<f64>; 10] {
+        [
+            &mut self.J1, &mut self.J2, &mut self.J3, &mut self.J4, &mut self.J5, &mut self.J6, &mut self.J7,
+            &mut self.J8, &mut self.J9, &mut self.J10,
+        ]
+    }
+    /// Entry-wise mean of several trials.
+    pub fn mean(all: &[&Indices]) -> Indices {
+        let mut m = Indices::default();
+        if all.is_empty() {
+            return m;
+        }
+        for (k, out) in m.lists_mut().into_iter().enumerate() {
+            let len = all[0].lists()[k].len();
+            *out = (0..len).map(|j| all.iter().map(|t| t.lists()[k][j]).sum::<f64>() / all.len() as f64).collect();
+        }
+        m
+    }
+}
+
+/// The columns the indices read (names as in results.csv).
+pub mod col {
+    pub const TARGET: [&str; 2] = ["controller.stroke1_target", "controller.stroke2_target"];
+    pub const MEAS: [&str; 2] = ["plant.stroke1_meas", "plant.stroke2_meas"];
+    pub const EST: [&str; 2] = ["controller.stroke1_est", "controller.stroke2_est"];
+    pub const NODE_EST: [&str; 2] = ["controller.x_est", "controller.theta_est"];
+    pub const NODE_NUM: [&str; 2] = ["structure.x27", "structure.theta21"];
+    pub const NODE_REF: [&str; 2] = ["reference.x27", "reference.theta21"];
+    pub const UPPER_NUM: [&str; 4] = ["structure.x26", "structure.theta22", "structure.x13", "structure.theta3"];
+    pub const UPPER_REF: [&str; 4] = ["reference.x26", "reference.theta22", "reference.x13", "reference.theta3"];
+    pub const TRUE_NODE: [&str; 2] = ["plant.x_node", "plant.theta_node"];
+    pub const CAMERA: [&str; 2] = ["plant.x_camera", "plant.theta_camera"];
+}
+
+fn get(rec: &Recording, name: &str) -> Result<Vec<f64>, String> {
+    rec.column(name).ok_or_else(|| format!("results have no column {name}"))
+}
+
+fn pairs(rec: &Recording, a: &[&str], b: &[&str], f: impl Fn(&[f64], &[f64]) -> f64) -> Result<Vec<f64>, String> {
+    a.iter().zip(b).map(|(x, y)| Ok(f(&get(rec, x)?, &get(rec, y)?))).collect()
+}
+
+/// J1..J10 from a run's results (fs = 1 / step).
+pub fn evaluate(rec: &Recording, fs: f64) -> Result<Indices, String> {
+    use col::*;
+    Ok(Indices {
+        J1: pairs(rec, &TARGET, &MEAS, |a, b| delay_ms(a, b, fs))?,
+        J2: pairs(rec, &TARGET, &MEAS, normalized_error)?,
+        J3: pairs(rec, &TARGET, &MEAS, peak_error)?,
+        J4: pairs(rec, &TARGET, &EST, |a, b| delay_ms(a, b, fs))?,
+        J5: pairs(rec, &NODE_NUM, &NODE_EST, normalized_error)?,
+        J6: pairs(rec, &NODE_NUM, &NODE_EST, peak_error)?,
+        J7: pairs(rec, &NODE_REF, &NODE_EST, normalized_error)?,
+        J8: pairs(rec, &UPPER_REF, &UPPER_NUM, normalized_error)?,
+        J9: pairs(rec, &NODE_REF, &NODE_EST, peak_error)?,
+        J10: pairs(rec, &UPPER_REF, &UPPER_NUM, peak_error)?,
+    })
+}
+
+/// The camera tracker's accuracy against the true node motion.
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct Tracker {
+    pub disp_rmse_mm: f64,
+    pub disp_nrmse_pct: f64,
+    pub rot_nrmse_pct: f64,
+    pub delay_samples: i64,
+}
+
+/// Tracker accuracy from a run with the camera on.
+pub fn tracker(rec: &Recording, fs: f64) -> Result<Tracker, String> {
+    let (x, th) = (get(rec, col::TRUE_NODE[0])?, get(rec, col::TRUE_NODE[1])?);
+    let (xc, thc) = (get(rec, col::CAMERA[0])?, get(rec, col::CAMERA[1])?);
+    Ok(Tracker {
+        disp_rmse_mm: rmse(&x, &xc) * 1000.0,
+        disp_nrmse_pct: nrmse_pct(&x, &xc),
+        rot_nrmse_pct: nrmse_pct(&th, &thc),
+        delay_samples: delay_samples(&x, &xc, (MAX_LAG_S * fs).round() as usize),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn sine(n: usize, fs: f64, f: f64, delay: usize) -> Vec<f64> {
+        (0..n).map(|k| if k < delay { 0.0 } else { (2.0 * PI * f * (k - delay) as f64 / fs).sin() }).collect()
+    }
+
+    /// A sine burst under a Gaussian window, zero at both ends like a ground-motion record.
+    fn burst(n: usize, fs: f64, f: f64, delay: usize) -> Vec<f64> {
+        let mid = n as f64 / 2.0;
+        (0..n)
+            .map(|k| {
+                let t = k as f64 - delay as f64;
+                (-((t - mid) / (n as f64 / 10.0)).powi(2)).exp() * (2.0 * PI * f * t / fs).sin()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_delayed_sine_gives_its_delay() {
+        let fs = 1024.0;
+        let a = burst(4096, fs, 3.0, 0);
+        for d in [0usize, 1, 7, 20] {
+            let b = burst(4096, fs, 3.0, d);
+            assert_eq!(delay_samples(&a, &b, 1024), d as i64);
+            assert!((delay_ms(&a, &b, fs) - d as f64 * 1000.0 / fs).abs() < 1e-12);
+            // the target lagging the measurement gives a negative delay
+            assert_eq!(delay_samples(&b, &a, 1024), -(d as i64));
+        }
+    }
+
+    #[test]
+    fn errors_of_a_scaled_signal_are_hand_checkable() {
+        let a = sine(2048, 1024.0, 2.0, 0);
+        let b: Vec<f64> = a.iter().map(|x| 1.1 * x).collect();
+        // b - a = 0.1 a: both ratios are exactly 10 %
+        assert!((normalized_error(&a, &b) - 10.0).abs() < 1e-9);
+        assert!((peak_error(&a, &b) - 10.0).abs() < 1e-9);
+        // a constant offset: std of the error is 0, the peak is offset / max|a|
+        let c: Vec<f64> = a.iter().map(|x| x + 0.05).collect();
+        assert!(normalized_error(&a, &c) < 1e-9);
+        assert!((peak_error(&a, &c) - 5.0).abs() < 1e-9);
+        // rmse of a 0.05 offset is 0.05; the range of a full sine is 2
+        assert!((rmse(&a, &c) - 0.05).abs() < 1e-12);
+        assert!((nrmse_pct(&a, &c) - 2.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn mean_is_entrywise() {
+        let a = Indices { J1: vec![1.0, 2.0], ..Default::default() };
+        let b = Indices { J1: vec![3.0, 6.0], ..Default::default() };
+        assert_eq!(Indices::mean(&[&a, &b]).J1, vec![2.0, 4.0]);
+    }
+}
