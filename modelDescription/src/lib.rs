@@ -39,17 +39,25 @@ impl ModelDescription {
         let mut ser = quick_xml::se::Serializer::new(&mut body);
         ser.indent(' ', 2);
         serde::Serialize::serialize(self, ser).map_err(|e| Error::Write(e.to_string()))?;
-        Ok(format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"))
+        Ok(format!(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"
+        ))
     }
 
     /// The variable with this name.
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
-        self.model_variables.variables.iter().find(|v| v.name == name)
+        self.model_variables
+            .variables
+            .iter()
+            .find(|v| v.name == name)
     }
 
     /// Variables with the given causality, in file order.
     pub fn variables_with(&self, causality: Causality) -> impl Iterator<Item = &ScalarVariable> {
-        self.model_variables.variables.iter().filter(move |v| v.causality == causality)
+        self.model_variables
+            .variables
+            .iter()
+            .filter(move |v| v.causality == causality)
     }
 }
 
@@ -66,8 +74,10 @@ pub fn content_guid(md: &mut ModelDescription) -> Result<(), Error> {
 impl Unknown {
     /// Parsed `dependencies`: None = depends on everything, Some(empty) = on nothing.
     pub fn dependency_indices(&self) -> Option<Vec<u32>> {
-        self.dependencies
-            .as_ref()
-            .map(|d| d.split_whitespace().filter_map(|s| s.parse().ok()).collect())
+        self.dependencies.as_ref().map(|d| {
+            d.split_whitespace()
+                .filter_map(|s| s.parse().ok())
+                .collect()
+        })
     }
 }

@@ -32,7 +32,10 @@ pub fn validate(md: &ModelDescription) -> Vec<String> {
     let mut problems = Vec::new();
     let vars = &md.model_variables.variables;
     if md.fmi_version != "2.0" {
-        problems.push(format!("fmiVersion must be \"2.0\", not {:?}", md.fmi_version));
+        problems.push(format!(
+            "fmiVersion must be \"2.0\", not {:?}",
+            md.fmi_version
+        ));
     }
     if md.guid.is_empty() {
         problems.push("the guid attribute is empty".into());
@@ -52,7 +55,10 @@ pub fn validate(md: &ModelDescription) -> Vec<String> {
             problems.push(format!("variable name {:?} is not unique", v.name));
         }
         if v.name.is_empty() || v.name.chars().any(|c| c.is_control()) {
-            problems.push(format!("variable name {:?} is empty or has control characters", v.name));
+            problems.push(format!(
+                "variable name {:?} is empty or has control characters",
+                v.name
+            ));
         }
         if let Some(other) = refs.insert((v.type_name(), v.value_reference), &v.name) {
             problems.push(format!(
@@ -74,18 +80,24 @@ pub fn validate(md: &ModelDescription) -> Vec<String> {
             ));
         }
         let has_start = v.start().is_some();
-        let needs_start =
-            matches!(initial, Some(Initial::Exact | Initial::Approx)) || v.causality == Causality::Input;
+        let needs_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
+            || v.causality == Causality::Input;
         if needs_start && !has_start {
             problems.push(format!("{:?} needs a start value", v.name));
         }
         if initial == Some(Initial::Calculated) && has_start {
-            problems.push(format!("{:?} has initial=\"calculated\" and must not have a start value", v.name));
+            problems.push(format!(
+                "{:?} has initial=\"calculated\" and must not have a start value",
+                v.name
+            ));
         }
         if let VariableKind::Real(r) = &v.kind {
             if let Some(u) = &r.unit {
                 if !units.contains(u.as_str()) {
-                    problems.push(format!("unit {u:?} of {:?} is not in UnitDefinitions", v.name));
+                    problems.push(format!(
+                        "unit {u:?} of {:?} is not in UnitDefinitions",
+                        v.name
+                    ));
                 }
             }
             if let (Some(lo), Some(hi)) = (r.min, r.max) {
@@ -97,12 +109,19 @@ pub fn validate(md: &ModelDescription) -> Vec<String> {
     }
     let index_of = |i: u32| vars.get((i as usize).wrapping_sub(1));
     let listed = |u: &Option<crate::Unknowns>| -> Vec<u32> {
-        u.iter().flat_map(|u| u.unknowns.iter().map(|x| x.index)).collect()
+        u.iter()
+            .flat_map(|u| u.unknowns.iter().map(|x| x.index))
+            .collect()
     };
     let outputs: Vec<u32> = listed(&md.model_structure.outputs);
-    for i in outputs.iter().chain(listed(&md.model_structure.initial_unknowns).iter()) {
+    for i in outputs
+        .iter()
+        .chain(listed(&md.model_structure.initial_unknowns).iter())
+    {
         if index_of(*i).is_none() {
-            problems.push(format!("ModelStructure refers to index {i}, which is not a variable"));
+            problems.push(format!(
+                "ModelStructure refers to index {i}, which is not a variable"
+            ));
         }
     }
     let expected_outputs: HashSet<u32> = vars
@@ -126,7 +145,9 @@ pub fn validate(md: &ModelDescription) -> Vec<String> {
         })
         .map(|(i, _)| i as u32 + 1)
         .collect();
-    let initial: HashSet<u32> = listed(&md.model_structure.initial_unknowns).into_iter().collect();
+    let initial: HashSet<u32> = listed(&md.model_structure.initial_unknowns)
+        .into_iter()
+        .collect();
     if initial != expected_initial {
         problems.push(
             "ModelStructure/InitialUnknowns must list exactly the outputs with initial approx or \

@@ -42,7 +42,14 @@ pub const FMI2_TERMINATED: Fmi2StatusKind = 3;
 /// fmi2CallbackLogger: variadic; we always pass a ready message with `%` doubled and no
 /// arguments, so hosts that printf it and hosts that print it verbatim show the same text.
 pub type Fmi2CallbackLogger = Option<
-    unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2String, Fmi2Status, Fmi2String, Fmi2String, ...),
+    unsafe extern "C" fn(
+        Fmi2ComponentEnvironment,
+        Fmi2String,
+        Fmi2Status,
+        Fmi2String,
+        Fmi2String,
+        ...
+    ),
 >;
 pub type Fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>;
 pub type Fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(*mut c_void)>;

@@ -30,11 +30,26 @@ fn base_unit(name: &str) -> Option<md::BaseUnit> {
         "rad/s" => (0, 0, -1, 1, None),
         "kg/m3" => (1, -3, 0, 0, None),
         "N/m" => (1, 0, -2, 0, None),
-        "V" => return Some(md::BaseUnit { kg: 1, m: 2, s: -3, a: -1, ..Default::default() }),
+        "V" => {
+            return Some(md::BaseUnit {
+                kg: 1,
+                m: 2,
+                s: -3,
+                a: -1,
+                ..Default::default()
+            })
+        }
         "1" | "px" => (0, 0, 0, 0, None),
         _ => return None,
     };
-    Some(md::BaseUnit { kg, m, s, rad, factor, ..Default::default() })
+    Some(md::BaseUnit {
+        kg,
+        m,
+        s,
+        rad,
+        factor,
+        ..Default::default()
+    })
 }
 
 fn causality(c: Causality) -> md::Causality {
@@ -74,7 +89,11 @@ fn scalar(v: &Var) -> md::ScalarVariable {
     let initial = effective_initial(v);
     let with_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
         || v.causality == Causality::Input;
-    let start = if with_start { v.start.clone().or(Some(Value::zero(v.ty))) } else { None };
+    let start = if with_start {
+        v.start.clone().or(Some(Value::zero(v.ty)))
+    } else {
+        None
+    };
     let kind = match v.ty {
         VarType::Real => md::VariableKind::Real(md::RealType {
             unit: v.unit.clone(),
@@ -142,16 +161,25 @@ pub fn check_spec(spec: &FmuSpec) -> Result<(), String> {
         }
         seen[i] = true;
         if !names.insert(v.name.as_str()) {
-            return Err(format!("{}: variable name {:?} twice", spec.model_identifier, v.name));
+            return Err(format!(
+                "{}: variable name {:?} twice",
+                spec.model_identifier, v.name
+            ));
         }
         if let Some(s) = &v.start {
             if s.var_type() != v.ty {
-                return Err(format!("{}: start of {:?} is not {:?}", spec.model_identifier, v.name, v.ty));
+                return Err(format!(
+                    "{}: start of {:?} is not {:?}",
+                    spec.model_identifier, v.name, v.ty
+                ));
             }
         }
         if let Some(u) = &v.unit {
             if base_unit(u).is_none() {
-                return Err(format!("{}: unit {u:?} of {:?} is not in the unit table", spec.model_identifier, v.name));
+                return Err(format!(
+                    "{}: unit {u:?} of {:?} is not in the unit table",
+                    spec.model_identifier, v.name
+                ));
             }
         }
     }
@@ -162,7 +190,11 @@ pub fn check_spec(spec: &FmuSpec) -> Result<(), String> {
 pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String> {
     check_spec(spec)?;
     let variables: Vec<md::ScalarVariable> = spec.variables.iter().map(scalar).collect();
-    let units: BTreeSet<String> = spec.variables.iter().filter_map(|v| v.unit.clone()).collect();
+    let units: BTreeSet<String> = spec
+        .variables
+        .iter()
+        .filter_map(|v| v.unit.clone())
+        .collect();
     let unknown = |i: usize| md::Unknown {
         index: i as u32 + 1,
         dependencies: Some(String::new()),
@@ -181,10 +213,17 @@ pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String>
         .enumerate()
         .filter(|(_, v)| {
             (v.causality == Causality::Output
-                && matches!(effective_initial(v), Some(Initial::Approx | Initial::Calculated)))
+                && matches!(
+                    effective_initial(v),
+                    Some(Initial::Approx | Initial::Calculated)
+                ))
                 || v.causality == Causality::CalculatedParameter
         })
-        .map(|(i, _)| md::Unknown { index: i as u32 + 1, dependencies: None, dependencies_kind: None })
+        .map(|(i, _)| md::Unknown {
+            index: i as u32 + 1,
+            dependencies: None,
+            dependencies_kind: None,
+        })
         .collect();
     let mut d = md::ModelDescription {
         fmi_version: "2.0".into(),
@@ -206,13 +245,19 @@ pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String>
         unit_definitions: (!units.is_empty()).then(|| md::UnitDefinitions {
             units: units
                 .iter()
-                .map(|u| md::Unit { name: u.clone(), base_unit: base_unit(u) })
+                .map(|u| md::Unit {
+                    name: u.clone(),
+                    base_unit: base_unit(u),
+                })
                 .collect(),
         }),
         log_categories: Some(md::LogCategories {
             categories: crate::logger::CATEGORIES
                 .iter()
-                .map(|(n, d)| md::Category { name: n.to_string(), description: Some(d.to_string()) })
+                .map(|(n, d)| md::Category {
+                    name: n.to_string(),
+                    description: Some(d.to_string()),
+                })
                 .collect(),
         }),
         default_experiment: Some(md::DefaultExperiment {
@@ -225,8 +270,9 @@ pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String>
         model_structure: md::ModelStructure {
             outputs: (!outputs.is_empty()).then_some(md::Unknowns { unknowns: outputs }),
             derivatives: None,
-            initial_unknowns: (!initial_unknowns.is_empty())
-                .then_some(md::Unknowns { unknowns: initial_unknowns }),
+            initial_unknowns: (!initial_unknowns.is_empty()).then_some(md::Unknowns {
+                unknowns: initial_unknowns,
+            }),
         },
         ..Default::default()
     };
@@ -255,11 +301,19 @@ impl Described {
         for (i, v) in spec.variables.iter().enumerate() {
             by_vr[v.vr as usize] = i;
         }
-        Ok(Described { spec, guid: d.guid, xml, xml_c, by_vr })
+        Ok(Described {
+            spec,
+            guid: d.guid,
+            xml,
+            xml_c,
+            by_vr,
+        })
     }
 
     /// The variable with value reference `vr`.
     pub fn var(&self, vr: u32) -> Option<&Var> {
-        self.by_vr.get(vr as usize).map(|&i| &self.spec.variables[i])
+        self.by_vr
+            .get(vr as usize)
+            .map(|&i| &self.spec.variables[i])
     }
 }

@@ -109,7 +109,9 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
 /// `s` must be NULL or a NUL-terminated string.
 unsafe fn text<'a>(s: *const c_char) -> Option<&'a str> {
     // SAFETY: checked for NULL; the host passes NUL-terminated strings.
-    (!s.is_null()).then(|| unsafe { CStr::from_ptr(s) }.to_str().ok()).flatten()
+    (!s.is_null())
+        .then(|| unsafe { CStr::from_ptr(s) }.to_str().ok())
+        .flatten()
 }
 
 pub fn get_types_platform() -> *const c_char {
@@ -179,7 +181,12 @@ pub unsafe fn instantiate<M: Model>(
                 Err(e) => return fail(&e),
             },
         };
-        let ctx = Context { instance_name: name.to_string(), resource_dir, start_time: 0.0, logger: logger.clone() };
+        let ctx = Context {
+            instance_name: name.to_string(),
+            resource_dir,
+            start_time: 0.0,
+            logger: logger.clone(),
+        };
         match Instance::<M>::new(d, ctx) {
             Ok(inst) => {
                 let p = Box::into_raw(Box::new(inst));
@@ -190,7 +197,10 @@ pub unsafe fn instantiate<M: Model>(
         }
     }));
     r.unwrap_or_else(|p| {
-        eprintln!("fmi2Instantiate: internal error (panic: {})", panic_text(&*p));
+        eprintln!(
+            "fmi2Instantiate: internal error (panic: {})",
+            panic_text(&*p)
+        );
         std::ptr::null_mut()
     })
 }
@@ -234,7 +244,11 @@ pub unsafe fn set_debug_logging<M: Model>(
                 if !CATEGORIES.iter().any(|(n, _)| *n == cat) {
                     return i.error(&format!(
                         "fmi2SetDebugLogging: unknown log category {cat:?}; known: {}",
-                        CATEGORIES.iter().map(|c| c.0).collect::<Vec<_>>().join(", ")
+                        CATEGORIES
+                            .iter()
+                            .map(|c| c.0)
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     ));
                 }
                 enabled.push(cat.to_string());
@@ -293,13 +307,15 @@ pub trait CValue: Copy {
     const TYPE: VarType;
     const GET: &'static str;
     const SET: &'static str;
-    fn to_value(self) -> Option<Value>;
+    /// # Safety
+    /// For strings: `self` is NULL or NUL-terminated.
+    unsafe fn to_value(self) -> Option<Value>;
 }
 impl CValue for Fmi2Real {
     const TYPE: VarType = VarType::Real;
     const GET: &'static str = "fmi2GetReal";
     const SET: &'static str = "fmi2SetReal";
-    fn to_value(self) -> Option<Value> {
+    unsafe fn to_value(self) -> Option<Value> {
         Some(Value::Real(self))
     }
 }
@@ -307,7 +323,7 @@ impl CValue for Fmi2Integer {
     const TYPE: VarType = VarType::Integer;
     const GET: &'static str = "fmi2GetInteger";
     const SET: &'static str = "fmi2SetInteger";
-    fn to_value(self) -> Option<Value> {
+    unsafe fn to_value(self) -> Option<Value> {
         Some(Value::Integer(self))
     }
 }
@@ -319,7 +335,7 @@ impl CValue for CBool {
     const TYPE: VarType = VarType::Boolean;
     const GET: &'static str = "fmi2GetBoolean";
     const SET: &'static str = "fmi2SetBoolean";
-    fn to_value(self) -> Option<Value> {
+    unsafe fn to_value(self) -> Option<Value> {
         Some(Value::Boolean(self.0 != FMI2_FALSE))
     }
 }
@@ -327,7 +343,7 @@ impl CValue for Fmi2String {
     const TYPE: VarType = VarType::String;
     const GET: &'static str = "fmi2GetString";
     const SET: &'static str = "fmi2SetString";
-    fn to_value(self) -> Option<Value> {
+    unsafe fn to_value(self) -> Option<Value> {
         // SAFETY: NULL or NUL-terminated, by the FMI calling convention.
         unsafe { text(self) }.map(|s| Value::String(s.to_string()))
     }
@@ -337,7 +353,12 @@ impl CValue for Fmi2String {
 ///
 /// # Safety
 /// FMI 2.0 pointer rules: `vr` and `out` have `n` elements.
-pub unsafe fn get<M: Model, T: CValue>(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, out: *mut T) -> Fmi2Status {
+pub unsafe fn get<M: Model, T: CValue>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    n: usize,
+    out: *mut T,
+) -> Fmi2Status {
     unsafe {
         with::<M>(c, T::GET, |i| {
             let (Some(vrs), Some(out)) = (slice(vr, n), slice_mut(out, n)) else {
@@ -356,7 +377,9 @@ pub unsafe fn get<M: Model, T: CValue>(c: Fmi2Component, vr: *const Fmi2ValueRef
                 match v {
                     Value::Real(x) => *(dst as *mut Fmi2Real) = x,
                     Value::Integer(x) => *(dst as *mut Fmi2Integer) = x,
-                    Value::Boolean(b) => *(dst as *mut Fmi2Boolean) = if b { FMI2_TRUE } else { FMI2_FALSE },
+                    Value::Boolean(b) => {
+                        *(dst as *mut Fmi2Boolean) = if b { FMI2_TRUE } else { FMI2_FALSE }
+                    }
                     Value::String(s) => {
                         let cs = CString::new(s.replace('\0', "")).expect("NULs removed");
                         *(dst as *mut Fmi2String) = cs.as_ptr();
@@ -373,7 +396,12 @@ pub unsafe fn get<M: Model, T: CValue>(c: Fmi2Component, vr: *const Fmi2ValueRef
 ///
 /// # Safety
 /// FMI 2.0 pointer rules: `vr` and `values` have `n` elements.
-pub unsafe fn set<M: Model, T: CValue>(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, values: *const T) -> Fmi2Status {
+pub unsafe fn set<M: Model, T: CValue>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    n: usize,
+    values: *const T,
+) -> Fmi2Status {
     unsafe {
         with::<M>(c, T::SET, |i| {
             let (Some(vrs), Some(vals)) = (slice(vr, n), slice(values, n)) else {
@@ -470,7 +498,9 @@ pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuStat
                 return Fmi2Status::Ok; // freeing NULL is a no-op
             }
             if !live_remove(p as usize) {
-                return i.error("fmi2FreeFMUstate: the FMU state was already freed or not made by this FMU");
+                return i.error(
+                    "fmi2FreeFMUstate: the FMU state was already freed or not made by this FMU",
+                );
             }
             drop(Box::from_raw(p as *mut Snapshot));
             *state = std::ptr::null_mut();
@@ -483,7 +513,11 @@ pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuStat
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn serialized_size<M: Model>(c: Fmi2Component, state: Fmi2FmuState, size: *mut usize) -> Fmi2Status {
+pub unsafe fn serialized_size<M: Model>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    size: *mut usize,
+) -> Fmi2Status {
     unsafe {
         with::<M>(c, "fmi2SerializedFMUstateSize", |i| {
             if let Err(s) = i.allow(Call::SerializedFmuStateSize, "fmi2SerializedFMUstateSize") {
@@ -492,7 +526,10 @@ pub unsafe fn serialized_size<M: Model>(c: Fmi2Component, state: Fmi2FmuState, s
             if size.is_null() {
                 return i.error("fmi2SerializedFMUstateSize: size is NULL");
             }
-            match snapshot_ref(state).map_err(String::from).and_then(encode_snapshot) {
+            match snapshot_ref(state)
+                .map_err(String::from)
+                .and_then(encode_snapshot)
+            {
                 Ok(b) => {
                     *size = b.len();
                     Fmi2Status::Ok
@@ -507,13 +544,21 @@ pub unsafe fn serialized_size<M: Model>(c: Fmi2Component, state: Fmi2FmuState, s
 ///
 /// # Safety
 /// FMI 2.0 pointer rules: `bytes` has `size` writable bytes.
-pub unsafe fn serialize<M: Model>(c: Fmi2Component, state: Fmi2FmuState, bytes: *mut Fmi2Byte, size: usize) -> Fmi2Status {
+pub unsafe fn serialize<M: Model>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    bytes: *mut Fmi2Byte,
+    size: usize,
+) -> Fmi2Status {
     unsafe {
         with::<M>(c, "fmi2SerializeFMUstate", |i| {
             if let Err(s) = i.allow(Call::SerializeFmuState, "fmi2SerializeFMUstate") {
                 return s;
             }
-            let b = match snapshot_ref(state).map_err(String::from).and_then(encode_snapshot) {
+            let b = match snapshot_ref(state)
+                .map_err(String::from)
+                .and_then(encode_snapshot)
+            {
                 Ok(b) => b,
                 Err(e) => return i.error(&format!("fmi2SerializeFMUstate: {e}")),
             };
@@ -536,7 +581,12 @@ pub unsafe fn serialize<M: Model>(c: Fmi2Component, state: Fmi2FmuState, bytes: 
 ///
 /// # Safety
 /// FMI 2.0 pointer rules: `bytes` has `size` bytes.
-pub unsafe fn deserialize<M: Model>(c: Fmi2Component, bytes: *const Fmi2Byte, size: usize, state: *mut Fmi2FmuState) -> Fmi2Status {
+pub unsafe fn deserialize<M: Model>(
+    c: Fmi2Component,
+    bytes: *const Fmi2Byte,
+    size: usize,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
     unsafe {
         with::<M>(c, "fmi2DeSerializeFMUstate", |i| {
             if let Err(s) = i.allow(Call::DeSerializeFmuState, "fmi2DeSerializeFMUstate") {
@@ -546,9 +596,9 @@ pub unsafe fn deserialize<M: Model>(c: Fmi2Component, bytes: *const Fmi2Byte, si
                 return i.error("fmi2DeSerializeFMUstate: serializedState or FMUstate is NULL");
             };
             match decode_snapshot(b) {
-                Ok(s) if s.guid != i.d.guid => {
-                    i.error("fmi2DeSerializeFMUstate: the state belongs to another FMU (GUID differs)")
-                }
+                Ok(s) if s.guid != i.d.guid => i.error(
+                    "fmi2DeSerializeFMUstate: the state belongs to another FMU (GUID differs)",
+                ),
                 Ok(s) => {
                     let p = Box::into_raw(Box::new(s));
                     live_insert(p as usize);
@@ -565,7 +615,12 @@ pub unsafe fn deserialize<M: Model>(c: Fmi2Component, bytes: *const Fmi2Byte, si
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn unsupported<M: Model>(c: Fmi2Component, call: Call, name: &str, why: &str) -> Fmi2Status {
+pub unsafe fn unsupported<M: Model>(
+    c: Fmi2Component,
+    call: Call,
+    name: &str,
+    why: &str,
+) -> Fmi2Status {
     unsafe {
         with::<M>(c, name, |i| {
             if let Err(s) = i.allow(call, name) {
@@ -580,7 +635,13 @@ pub unsafe fn unsupported<M: Model>(c: Fmi2Component, call: Call, name: &str, wh
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn get_status<M: Model, T>(c: Fmi2Component, name: &str, kind: Fmi2StatusKind, value: *mut T, answer: impl FnOnce(&Instance<M>, Fmi2StatusKind) -> Option<T>) -> Fmi2Status {
+pub unsafe fn get_status<M: Model, T>(
+    c: Fmi2Component,
+    name: &str,
+    kind: Fmi2StatusKind,
+    value: *mut T,
+    answer: impl FnOnce(&Instance<M>, Fmi2StatusKind) -> Option<T>,
+) -> Fmi2Status {
     unsafe {
         with::<M>(c, name, |i| {
             if let Err(s) = i.allow(Call::GetStatus, name) {

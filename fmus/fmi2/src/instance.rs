@@ -105,7 +105,9 @@ impl<M: Model> Instance<M> {
             return Err(Fmi2Status::Fatal);
         }
         if call.legal_in(self.state) {
-            self.ctx.logger.log_ok(&self.ctx.instance_name, "logCalls", name);
+            self.ctx
+                .logger
+                .log_ok(&self.ctx.instance_name, "logCalls", name);
             Ok(())
         } else {
             Err(self.error(&format!(
@@ -145,7 +147,10 @@ impl<M: Model> Instance<M> {
             self.var_of(vr, ty, name)?;
         }
         self.ensure_initialized(name)?;
-        Ok(vrs.iter().map(|&vr| self.values.get(vr).expect("checked").clone()).collect())
+        Ok(vrs
+            .iter()
+            .map(|&vr| self.values.get(vr).expect("checked").clone())
+            .collect())
     }
 
     /// fmi2Set*: check every value first (type, causality/variability vs state, finiteness,
@@ -154,15 +159,21 @@ impl<M: Model> Instance<M> {
         self.allow(Call::Set, name)?;
         for (&vr, value) in vrs.iter().zip(&values) {
             let v = self.var_of(vr, value.var_type(), name)?;
-            let settable = match (v.causality, v.variability, self.state) {
-                (Causality::Input, _, _) => true,
-                (Causality::Parameter, Variability::Tunable, _) => true,
-                (Causality::Parameter, _, State::Instantiated | State::InitializationMode) => true,
-                _ => false,
-            };
+            let settable = matches!(
+                (v.causality, v.variability, self.state),
+                (Causality::Input, _, _)
+                    | (Causality::Parameter, Variability::Tunable, _)
+                    | (
+                        Causality::Parameter,
+                        _,
+                        State::Instantiated | State::InitializationMode
+                    )
+            );
             if !settable {
                 let why = match v.causality {
-                    Causality::Parameter => "a fixed parameter can only be set before initialization ends",
+                    Causality::Parameter => {
+                        "a fixed parameter can only be set before initialization ends"
+                    }
                     Causality::Output => "it is an output, computed by the FMU",
                     Causality::CalculatedParameter => "it is a calculated parameter",
                     _ => "it is not an input or a parameter",
@@ -294,7 +305,10 @@ impl<M: Model> Instance<M> {
     /// fmi2GetFMUstate: a snapshot of everything that changes.
     pub fn snapshot(&self) -> CallResult<Snapshot> {
         self.allow(Call::GetFmuState, "fmi2GetFMUstate")?;
-        let model = self.model.save_state().map_err(|e| self.error(&format!("fmi2GetFMUstate: {e}")))?;
+        let model = self
+            .model
+            .save_state()
+            .map_err(|e| self.error(&format!("fmi2GetFMUstate: {e}")))?;
         Ok(Snapshot {
             guid: self.d.guid.clone(),
             state: self.state,
@@ -309,7 +323,9 @@ impl<M: Model> Instance<M> {
     pub fn restore(&mut self, s: &Snapshot) -> CallResult {
         self.allow(Call::SetFmuState, "fmi2SetFMUstate")?;
         if s.guid != self.d.guid {
-            return Err(self.error("fmi2SetFMUstate: the state belongs to another FMU (GUID differs)"));
+            return Err(
+                self.error("fmi2SetFMUstate: the state belongs to another FMU (GUID differs)")
+            );
         }
         if let Err(e) = self.model.load_state(&s.model, &self.ctx) {
             return Err(self.model_error("fmi2SetFMUstate", &e));

@@ -25,7 +25,9 @@ pub use variables::{Causality, Initial, Value, Var, VarType, Variability};
 pub fn describe_once<M: Model>(
     cell: &'static std::sync::OnceLock<std::result::Result<Described, String>>,
 ) -> std::result::Result<&'static Described, &'static str> {
-    cell.get_or_init(|| Described::new(M::spec())).as_ref().map_err(|e| e.as_str())
+    cell.get_or_init(|| Described::new(M::spec()))
+        .as_ref()
+        .map_err(|e| e.as_str())
 }
 
 /// Emit the FMI 2.0 Co-Simulation C ABI (every fmi2* function of the standard) for one
@@ -71,19 +73,41 @@ macro_rules! export_fmu {
                 ffi::get_version()
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(c: Fmi2Component, on: Fmi2Boolean, n: usize, cats: *const Fmi2String) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: Fmi2Component,
+                on: Fmi2Boolean,
+                n: usize,
+                cats: *const Fmi2String,
+            ) -> Fmi2Status {
                 unsafe { ffi::set_debug_logging::<M>(c, on, n, cats) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2Instantiate(name: Fmi2String, ty: Fmi2Type, guid: Fmi2String, res: Fmi2String, f: *const Fmi2CallbackFunctions, visible: Fmi2Boolean, logging: Fmi2Boolean) -> Fmi2Component {
-                unsafe { ffi::instantiate::<M>(described(), name, ty, guid, res, f, visible, logging) }
+            pub unsafe extern "C" fn fmi2Instantiate(
+                name: Fmi2String,
+                ty: Fmi2Type,
+                guid: Fmi2String,
+                res: Fmi2String,
+                f: *const Fmi2CallbackFunctions,
+                visible: Fmi2Boolean,
+                logging: Fmi2Boolean,
+            ) -> Fmi2Component {
+                unsafe {
+                    ffi::instantiate::<M>(described(), name, ty, guid, res, f, visible, logging)
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
                 unsafe { ffi::free_instance::<M>(c) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetupExperiment(c: Fmi2Component, tol_def: Fmi2Boolean, tol: Fmi2Real, start: Fmi2Real, stop_def: Fmi2Boolean, stop: Fmi2Real) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetupExperiment(
+                c: Fmi2Component,
+                tol_def: Fmi2Boolean,
+                tol: Fmi2Real,
+                start: Fmi2Real,
+                stop_def: Fmi2Boolean,
+                stop: Fmi2Real,
+            ) -> Fmi2Status {
                 unsafe { ffi::setup_experiment::<M>(c, tol_def, tol, start, stop_def, stop) }
             }
             #[no_mangle]
@@ -103,100 +127,255 @@ macro_rules! export_fmu {
                 unsafe { ffi::simple::<M>(c, Call::Reset) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2Real) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2Real,
+            ) -> Fmi2Status {
                 unsafe { ffi::get::<M, Fmi2Real>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2Integer) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2Integer,
+            ) -> Fmi2Status {
                 unsafe { ffi::get::<M, Fmi2Integer>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2Boolean) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2Boolean,
+            ) -> Fmi2Status {
                 unsafe { ffi::get::<M, ffi::CBool>(c, vr, n, v as *mut ffi::CBool) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2String) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetString(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2String,
+            ) -> Fmi2Status {
                 unsafe { ffi::get::<M, Fmi2String>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2Real) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2Real,
+            ) -> Fmi2Status {
                 unsafe { ffi::set::<M, Fmi2Real>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2Integer) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2Integer,
+            ) -> Fmi2Status {
                 unsafe { ffi::set::<M, Fmi2Integer>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2Boolean) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2Boolean,
+            ) -> Fmi2Status {
                 unsafe { ffi::set::<M, ffi::CBool>(c, vr, n, v as *const ffi::CBool) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2String) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetString(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2String,
+            ) -> Fmi2Status {
                 unsafe { ffi::set::<M, Fmi2String>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetFMUstate(
+                c: Fmi2Component,
+                s: *mut Fmi2FmuState,
+            ) -> Fmi2Status {
                 unsafe { ffi::get_fmu_state::<M>(c, s) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, s: Fmi2FmuState) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetFMUstate(
+                c: Fmi2Component,
+                s: Fmi2FmuState,
+            ) -> Fmi2Status {
                 unsafe { ffi::set_fmu_state::<M>(c, s) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2FreeFMUstate(
+                c: Fmi2Component,
+                s: *mut Fmi2FmuState,
+            ) -> Fmi2Status {
                 unsafe { ffi::free_fmu_state::<M>(c, s) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, s: Fmi2FmuState, size: *mut usize) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: Fmi2Component,
+                s: Fmi2FmuState,
+                size: *mut usize,
+            ) -> Fmi2Status {
                 unsafe { ffi::serialized_size::<M>(c, s, size) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Fmi2Component, s: Fmi2FmuState, b: *mut Fmi2Byte, size: usize) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: Fmi2Component,
+                s: Fmi2FmuState,
+                b: *mut Fmi2Byte,
+                size: usize,
+            ) -> Fmi2Status {
                 unsafe { ffi::serialize::<M>(c, s, b, size) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, b: *const Fmi2Byte, size: usize, s: *mut Fmi2FmuState) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: Fmi2Component,
+                b: *const Fmi2Byte,
+                size: usize,
+                s: *mut Fmi2FmuState,
+            ) -> Fmi2Status {
                 unsafe { ffi::deserialize::<M>(c, b, size, s) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: Fmi2Component, _u: *const Fmi2ValueReference, _nu: usize, _k: *const Fmi2ValueReference, _nk: usize, _dk: *const Fmi2Real, _du: *mut Fmi2Real) -> Fmi2Status {
-                unsafe { ffi::unsupported::<M>(c, Call::GetDirectionalDerivative, "fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false") }
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+                c: Fmi2Component,
+                _u: *const Fmi2ValueReference,
+                _nu: usize,
+                _k: *const Fmi2ValueReference,
+                _nk: usize,
+                _dk: *const Fmi2Real,
+                _du: *mut Fmi2Real,
+            ) -> Fmi2Status {
+                unsafe {
+                    ffi::unsupported::<M>(
+                        c,
+                        Call::GetDirectionalDerivative,
+                        "fmi2GetDirectionalDerivative",
+                        "providesDirectionalDerivative is false",
+                    )
+                }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _n: usize, _o: *const Fmi2Integer, _v: *const Fmi2Real) -> Fmi2Status {
-                unsafe { ffi::unsupported::<M>(c, Call::SetRealInputDerivatives, "fmi2SetRealInputDerivatives", "canInterpolateInputs is false") }
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+                c: Fmi2Component,
+                _vr: *const Fmi2ValueReference,
+                _n: usize,
+                _o: *const Fmi2Integer,
+                _v: *const Fmi2Real,
+            ) -> Fmi2Status {
+                unsafe {
+                    ffi::unsupported::<M>(
+                        c,
+                        Call::SetRealInputDerivatives,
+                        "fmi2SetRealInputDerivatives",
+                        "canInterpolateInputs is false",
+                    )
+                }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _n: usize, _o: *const Fmi2Integer, _v: *mut Fmi2Real) -> Fmi2Status {
-                unsafe { ffi::unsupported::<M>(c, Call::GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder is 0") }
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+                c: Fmi2Component,
+                _vr: *const Fmi2ValueReference,
+                _n: usize,
+                _o: *const Fmi2Integer,
+                _v: *mut Fmi2Real,
+            ) -> Fmi2Status {
+                unsafe {
+                    ffi::unsupported::<M>(
+                        c,
+                        Call::GetRealOutputDerivatives,
+                        "fmi2GetRealOutputDerivatives",
+                        "maxOutputDerivativeOrder is 0",
+                    )
+                }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2DoStep(c: Fmi2Component, t: Fmi2Real, h: Fmi2Real, _no_prior: Fmi2Boolean) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2DoStep(
+                c: Fmi2Component,
+                t: Fmi2Real,
+                h: Fmi2Real,
+                _no_prior: Fmi2Boolean,
+            ) -> Fmi2Status {
                 unsafe { ffi::do_step::<M>(c, t, h) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
-                unsafe { ffi::unsupported::<M>(c, Call::CancelStep, "fmi2CancelStep", "fmi2DoStep is synchronous (canRunAsynchronuously is false)") }
+                unsafe {
+                    ffi::unsupported::<M>(
+                        c,
+                        Call::CancelStep,
+                        "fmi2CancelStep",
+                        "fmi2DoStep is synchronous (canRunAsynchronuously is false)",
+                    )
+                }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2Status) -> Fmi2Status {
-                unsafe { ffi::get_status::<M, Fmi2Status>(c, "fmi2GetStatus", k, v, |i, k| (k == FMI2_DO_STEP_STATUS).then_some(i.last_step_status())) }
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: Fmi2Component,
+                k: Fmi2StatusKind,
+                v: *mut Fmi2Status,
+            ) -> Fmi2Status {
+                unsafe {
+                    ffi::get_status::<M, Fmi2Status>(c, "fmi2GetStatus", k, v, |i, k| {
+                        (k == FMI2_DO_STEP_STATUS).then_some(i.last_step_status())
+                    })
+                }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2Real) -> Fmi2Status {
-                unsafe { ffi::get_status::<M, Fmi2Real>(c, "fmi2GetRealStatus", k, v, |i, k| (k == FMI2_LAST_SUCCESSFUL_TIME).then_some(i.time())) }
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: Fmi2Component,
+                k: Fmi2StatusKind,
+                v: *mut Fmi2Real,
+            ) -> Fmi2Status {
+                unsafe {
+                    ffi::get_status::<M, Fmi2Real>(c, "fmi2GetRealStatus", k, v, |i, k| {
+                        (k == FMI2_LAST_SUCCESSFUL_TIME).then_some(i.time())
+                    })
+                }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2Integer) -> Fmi2Status {
-                unsafe { ffi::get_status::<M, Fmi2Integer>(c, "fmi2GetIntegerStatus", k, v, |_, _| None) }
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: Fmi2Component,
+                k: Fmi2StatusKind,
+                v: *mut Fmi2Integer,
+            ) -> Fmi2Status {
+                unsafe {
+                    ffi::get_status::<M, Fmi2Integer>(c, "fmi2GetIntegerStatus", k, v, |_, _| None)
+                }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2Boolean) -> Fmi2Status {
-                unsafe { ffi::get_status::<M, Fmi2Boolean>(c, "fmi2GetBooleanStatus", k, v, |i, k| (k == FMI2_TERMINATED).then_some(i.is_terminated() as Fmi2Boolean)) }
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: Fmi2Component,
+                k: Fmi2StatusKind,
+                v: *mut Fmi2Boolean,
+            ) -> Fmi2Status {
+                unsafe {
+                    ffi::get_status::<M, Fmi2Boolean>(c, "fmi2GetBooleanStatus", k, v, |i, k| {
+                        (k == FMI2_TERMINATED).then_some(i.is_terminated() as Fmi2Boolean)
+                    })
+                }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2String) -> Fmi2Status {
-                unsafe { ffi::get_status::<M, Fmi2String>(c, "fmi2GetStringStatus", k, v, |_, k| (k == FMI2_PENDING_STATUS).then_some(c"no asynchronous step is pending".as_ptr())) }
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: Fmi2Component,
+                k: Fmi2StatusKind,
+                v: *mut Fmi2String,
+            ) -> Fmi2Status {
+                unsafe {
+                    ffi::get_status::<M, Fmi2String>(c, "fmi2GetStringStatus", k, v, |_, k| {
+                        (k == FMI2_PENDING_STATUS)
+                            .then_some(c"no asynchronous step is pending".as_ptr())
+                    })
+                }
             }
         }
     };

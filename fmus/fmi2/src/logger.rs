@@ -12,7 +12,10 @@ use crate::c_types::{Fmi2CallbackLogger, Fmi2ComponentEnvironment, Fmi2Status};
 /// Log categories the suite's FMUs declare in modelDescription.xml.
 pub const CATEGORIES: &[(&str, &str)] = &[
     ("logStatusWarning", "warnings"),
-    ("logStatusError", "errors: illegal calls, bad arguments, failed steps"),
+    (
+        "logStatusError",
+        "errors: illegal calls, bad arguments, failed steps",
+    ),
     ("logStatusFatal", "fatal errors"),
     ("logInfo", "informational messages of the model"),
     ("logCalls", "every FMI call (debug)"),
@@ -34,7 +37,12 @@ unsafe impl Send for Logger {}
 
 impl Default for Logger {
     fn default() -> Logger {
-        Logger { callback: None, env: std::ptr::null_mut(), debug: false, enabled: Vec::new() }
+        Logger {
+            callback: None,
+            env: std::ptr::null_mut(),
+            debug: false,
+            enabled: Vec::new(),
+        }
     }
 }
 
@@ -45,8 +53,17 @@ pub fn escape_format(message: &str) -> CString {
 }
 
 impl Logger {
-    pub(crate) fn new(callback: Fmi2CallbackLogger, env: Fmi2ComponentEnvironment, debug: bool) -> Logger {
-        Logger { callback, env, debug, enabled: Vec::new() }
+    pub(crate) fn new(
+        callback: Fmi2CallbackLogger,
+        env: Fmi2ComponentEnvironment,
+        debug: bool,
+    ) -> Logger {
+        Logger {
+            callback,
+            env,
+            debug,
+            enabled: Vec::new(),
+        }
     }
 
     fn category_on(&self, category: &str) -> bool {
@@ -93,6 +110,9 @@ mod tests {
 
     #[test]
     fn percent_is_doubled_and_nul_replaced() {
-        assert_eq!(escape_format("100 % of %s\0x").to_str().unwrap(), "100 %% of %%s\\0x");
+        assert_eq!(
+            escape_format("100 % of %s\0x").to_str().unwrap(),
+            "100 %% of %%s\\0x"
+        );
     }
 }

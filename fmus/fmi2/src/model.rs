@@ -75,11 +75,17 @@ pub struct Error {
 impl Error {
     /// An fmi2Error with this message.
     pub fn new(message: impl Into<String>) -> Error {
-        Error { severity: Severity::Error, message: message.into() }
+        Error {
+            severity: Severity::Error,
+            message: message.into(),
+        }
     }
     /// An fmi2Fatal with this message (the instance cannot be used again).
     pub fn fatal(message: impl Into<String>) -> Error {
-        Error { severity: Severity::Fatal, message: message.into() }
+        Error {
+            severity: Severity::Fatal,
+            message: message.into(),
+        }
     }
 }
 
@@ -200,7 +206,8 @@ impl Context {
     }
     /// Log a warning (fmi2Warning, category `logWarning`); always passed to the host.
     pub fn log_warning(&self, message: &str) {
-        self.logger.log_warning(&self.instance_name, "logWarning", message);
+        self.logger
+            .log_warning(&self.instance_name, "logWarning", message);
     }
 }
 

@@ -5,7 +5,8 @@ use crate::model::{Error, Result};
 
 /// Encode a model's state (`Model::save_state`).
 pub fn encode<T: serde::Serialize>(state: &T) -> Result<Vec<u8>> {
-    postcard::to_stdvec(state).map_err(|e| Error::new(format!("cannot serialize the FMU state: {e}")))
+    postcard::to_stdvec(state)
+        .map_err(|e| Error::new(format!("cannot serialize the FMU state: {e}")))
 }
 
 /// Decode bytes from [`encode`] (`Model::load_state`).

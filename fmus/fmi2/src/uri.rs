@@ -13,10 +13,14 @@ pub fn percent_decode(s: &str) -> Result<String, String> {
     let mut i = 0;
     while i < b.len() {
         if b[i] == b'%' {
-            let hex = b.get(i + 1..i + 3).and_then(|h| std::str::from_utf8(h).ok());
-            let byte = hex.and_then(|h| u8::from_str_radix(h, 16).ok()).ok_or_else(|| {
-                format!("resource location {s:?}: bad percent escape at byte {i}")
-            })?;
+            let hex = b
+                .get(i + 1..i + 3)
+                .and_then(|h| std::str::from_utf8(h).ok());
+            let byte = hex
+                .and_then(|h| u8::from_str_radix(h, 16).ok())
+                .ok_or_else(|| {
+                    format!("resource location {s:?}: bad percent escape at byte {i}")
+                })?;
             out.push(byte);
             i += 3;
         } else {
@@ -64,11 +68,26 @@ mod tests {
 
     #[test]
     fn forms() {
-        assert_eq!(resource_dir("file:///tmp/a%20b/res").unwrap(), PathBuf::from("/tmp/a b/res"));
-        assert_eq!(resource_dir("file:/tmp/x").unwrap(), PathBuf::from("/tmp/x"));
-        assert_eq!(resource_dir("file://localhost/tmp/x/").unwrap(), PathBuf::from("/tmp/x/"));
-        assert_eq!(resource_dir("/plain/path").unwrap(), PathBuf::from("/plain/path"));
-        assert_eq!(resource_dir("file:///tmp/%C3%A9").unwrap(), PathBuf::from("/tmp/é"));
+        assert_eq!(
+            resource_dir("file:///tmp/a%20b/res").unwrap(),
+            PathBuf::from("/tmp/a b/res")
+        );
+        assert_eq!(
+            resource_dir("file:/tmp/x").unwrap(),
+            PathBuf::from("/tmp/x")
+        );
+        assert_eq!(
+            resource_dir("file://localhost/tmp/x/").unwrap(),
+            PathBuf::from("/tmp/x/")
+        );
+        assert_eq!(
+            resource_dir("/plain/path").unwrap(),
+            PathBuf::from("/plain/path")
+        );
+        assert_eq!(
+            resource_dir("file:///tmp/%C3%A9").unwrap(),
+            PathBuf::from("/tmp/é")
+        );
         assert!(resource_dir("http://x/y").is_err());
         assert!(resource_dir("file://server/share").is_err());
         assert!(resource_dir("file:///bad%2").is_err());
