@@ -172,7 +172,7 @@ fn parse_matrix(buf: &[u8], e: Endian) -> Result<Option<MatArray>, String> {
         return Err("complex arrays are not supported".into());
     }
     let (ty, count, data, next2) = tag(buf, next, e)?;
-    if ty != MI_INT32 || count % 4 != 0 || count == 0 {
+    if ty != MI_INT32 || !count.is_multiple_of(4) || count == 0 {
         return Err("dimensions sub-element missing".into());
     }
     let dims: Vec<usize> = (0..count / 4)
@@ -210,7 +210,7 @@ fn decode_numbers(b: &[u8], ty: u32, e: Endian) -> Result<Vec<f64>, String> {
         9 | 12 | 13 => 8,
         _ => return Err(format!("unsupported numeric storage type {ty}")),
     };
-    if b.len() % width != 0 {
+    if !b.len().is_multiple_of(width) {
         return Err(format!(
             "{} bytes is not a whole number of {width}-byte values",
             b.len()
@@ -252,7 +252,7 @@ pub(crate) mod tests {
         let mut v = ty.to_le_bytes().to_vec();
         v.extend((data.len() as u32).to_le_bytes());
         v.extend(data);
-        while v.len() % 8 != 0 {
+        while !v.len().is_multiple_of(8) {
             v.push(0);
         }
         v

@@ -272,7 +272,7 @@ mod tests {
         assert_eq!(nm.a()[0], 0.5);
         for _ in 0..20000 {
             nm.step(&f);
-            let r = (&c.row(1) * nm.v())[0] + (&k.row(1) * nm.u())[0] - 2.0;
+            let r = (c.row(1) * nm.v())[0] + (k.row(1) * nm.u())[0] - 2.0;
             assert!(r.abs() < 1e-9, "massless equilibrium residual {r}");
         }
         let stat = k.lu().solve(&f).unwrap();
