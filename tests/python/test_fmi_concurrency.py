@@ -60,5 +60,5 @@ def test_32_instances_from_4_threads_match_each_alone(name):
         alone.init()
         assert run(fmu, alone, k, N_STEPS) == results[k], f"instance {k} differs when run alone"
         alone.free()
-    assert len({r[-1] for r in results}) > 1 or name == "oscillator" or not any(
-        c == "input" for (_, _, c) in fmu.vars.values())
+    if any(c == "input" for (_, _, c) in fmu.vars.values()):
+        assert results[0] != results[-1], "inputs differ per instance, so must the outputs"
