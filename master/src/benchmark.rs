@@ -335,6 +335,12 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
 
 /// The J table as printed by `marths run`.
 pub fn table(report: &Report) -> String {
+    if report.trials.is_empty() {
+        return format!(
+            "no J1..J10: the system lacks the benchmark's instances/columns (structure, controller, plant, reference)\nwall {:.2} s, {:.1}x real time\n",
+            report.wall_s, report.realtime_factor
+        );
+    }
     const ROWS: [(&str, &str, &[&str]); 10] = [
         ("J1", "ms", &["act1", "act2"]),
         ("J2", "%", &["act1", "act2"]),

@@ -1,0 +1,623 @@
+#!/usr/bin/env python3
+"""The v-maRTHS closed loop driven from Python through fmpy's FMU2Slave API (fmpy stands in
+for Simulink as the host tool): the same options as `marths run`, the same results.csv and
+indices.json, computed independently of the Rust master (numpy/scipy for the indices).
+
+Rules mirrored from the Rust master (master/README.md):
+- SSP 1.0 subset: components (source relative to the .ssd), connectors, connections, inline
+  ssv parameter values; option -> parameter mapping: --plant -> plant.mode (and the default
+  system), --feedback -> controller.feedback, --record/--scale -> structure.* and
+  reference.*, --seed -> plant.seed, trial k -> plant.trial; --set last.
+- order: strongly connected groups in topological order (first-listed first), inside a group
+  depth-first preorder from its first-listed member, then direct-feedthrough connections
+  forward; a loop of direct-feedthrough connections is an algebraic loop (error).
+- t_n = t0 + n h, h = 1/1024, N = floor((stop - t0)/h + 1e-9); instantiate in .ssd order,
+  setupExperiment(t0, stop), parameters, enter/exit initialization in execution order,
+  outputs read at t0; Gauss-Seidel: per instance set inputs, doStep, get outputs (Jacobi:
+  set all, step all, get all).
+- results.csv: time, then every Real/Integer/Boolean output of every component in .ssd order,
+  named INSTANCE.VARIABLE, one row at t0 and after every step, shortest round-trip floats.
+- indices (BENCHMARK.md "Evaluation criteria"): delay = lag maximising sum_k a[k] b[k+r] over
+  |r| <= 1024 samples, in ms; normalised error std(b-a)/std(a)*100; peak max|b-a|/max|a|*100;
+  mean over the uncertain trials (trial > 0), or over all when there are none; the tracker
+  (virtual plant) of the nominal trial.
+
+Usage: scripts/fmpy_master.py [the options of marths run] --out DIR
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+import numpy as np
+from scipy import signal
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+STEP = 1.0 / 1024.0
+HERE = os.path.dirname(os.path.abspath(__file__))
+RECORDS = {
+    "elcentro": "ground_motions/ElCentroAccelNoScaling.csv",
+    "kobe": "ground_motions/KobeAccelNoScaling.csv",
+    "morgan": "ground_motions/MorganAccelNoScaling.csv",
+}
+
+
+class MasterError(Exception):
+    pass
+
+
+def local(tag):
+    return tag.rsplit("}", 1)[-1]
+
+
+def children(e, name):
+    return [c for c in e if local(c.tag) == name]
+
+
+def child(e, name):
+    c = children(e, name)
+    return c[0] if c else None
+
+
+# ---------------------------------------------------------------- SSP
+def read_ssd(path):
+    root = ET.parse(path).getroot()
+    if local(root.tag) != "SystemStructureDescription":
+        raise MasterError(f"{path}: not an SSP 1.0 file")
+    base = os.path.dirname(os.path.abspath(path))
+    system = child(root, "System")
+    comps, conns = [], []
+    elements = child(system, "Elements")
+    for e in (elements if elements is not None else []):
+        if local(e.tag) != "Component":
+            raise MasterError(f"{path}: only ssd:Component elements are supported")
+        params = []
+        for bs in children(e, "ParameterBindings"):
+            for b in children(bs, "ParameterBinding"):
+                prefix = b.get("prefix", "")
+                if b.get("source"):
+                    sets = [ET.parse(os.path.join(base, b.get("source"))).getroot()]
+                else:
+                    pv = child(b, "ParameterValues")
+                    sets = children(pv, "ParameterSet") if pv is not None else []
+                for s in sets:
+                    ps = child(s, "Parameters")
+                    for p in (ps if ps is not None else []):
+                        v = next(c for c in p if local(c.tag) in ("Real", "Integer", "Boolean", "String"))
+                        params.append((prefix + p.get("name"), v.get("value")))
+        comps.append({"name": e.get("name"), "source": os.path.join(base, e.get("source")), "params": params})
+    cs = child(system, "Connections")
+    for c in (cs if cs is not None else []):
+        conns.append((c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector")))
+    de = child(root, "DefaultExperiment")
+    stop = float(de.get("stopTime")) if de is not None and de.get("stopTime") else None
+    start = float(de.get("startTime")) if de is not None and de.get("startTime") else None
+    return comps, conns, start, stop
+
+
+# ---------------------------------------------------------------- FMUs
+class Comp:
+    def __init__(self, name, source, fmus):
+        self.name = name
+        key = os.path.realpath(source)
+        if key not in fmus:
+            if not os.path.isfile(source):
+                raise MasterError(f"FMU {source} does not exist (build the FMUs with scripts/build-fmus)")
+            md = read_model_description(source, validate=False)
+            fmus[key] = (md, extract(source))
+        self.md, self.dir = fmus[key]
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.index = {v.name: i for i, v in enumerate(self.md.modelVariables)}
+        self.params = []  # (variable, python value)
+
+    def var(self, name):
+        if name not in self.vars:
+            raise MasterError(f"{self.name} has no variable {name!r}")
+        return self.vars[name]
+
+    def set(self, name, text):
+        v = self.var(name)
+        if v.causality not in ("parameter", "input"):
+            raise MasterError(f"{self.name}.{name} is a {v.causality} variable; only parameters and inputs can be set")
+        self.params.append((v, parse(v.type, text)))
+
+    def value(self, name):
+        for v, x in reversed(self.params):
+            if v.name == name:
+                return x
+        v = self.vars.get(name)
+        return None if v is None else (parse(v.type, v.start) if v.start is not None else None)
+
+    def feedthrough(self, name):
+        for u in self.md.outputs:
+            if u.variable.name == name and u.dependencies:
+                if any(d.causality == "input" for d in u.dependencies):
+                    return True
+        return False
+
+
+def parse(ty, text):
+    if ty == "Real":
+        x = float(text)
+        if not math.isfinite(x):
+            raise MasterError(f"{text!r} is not a finite Real")
+        return x
+    if ty in ("Integer", "Enumeration"):
+        return int(text)
+    if ty == "Boolean":
+        t = str(text).strip()
+        if t in ("true", "1"):
+            return True
+        if t in ("false", "0"):
+            return False
+        raise MasterError(f"{text!r} is not a Boolean")
+    return str(text)
+
+
+def kind(ty):
+    return "Integer" if ty == "Enumeration" else ty
+
+
+# ---------------------------------------------------------------- order
+def order(names, links):
+    n = len(names)
+    succ = [sorted({b for (a, b, _) in links if a == i and b != i}) for i in range(n)]
+    index, low, on, stack, group = [None] * n, [0] * n, [False] * n, [], [None] * n
+    counter = [0, 0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on[v] = True
+        for w in succ[v]:
+            if index[w] is None:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif on[w]:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            while True:
+                w = stack.pop()
+                on[w] = False
+                group[w] = counter[1]
+                if w == v:
+                    break
+            counter[1] += 1
+
+    for v in range(n):
+        if index[v] is None:
+            visit(v)
+    groups = {}
+    for i in range(n):
+        groups.setdefault(group[i], []).append(i)
+    gsucc = {g: set() for g in groups}
+    indeg = {g: 0 for g in groups}
+    for i in range(n):
+        for j in succ[i]:
+            a, b = group[i], group[j]
+            if a != b and b not in gsucc[a]:
+                gsucc[a].add(b)
+                indeg[b] += 1
+    ready = [g for g in groups if indeg[g] == 0]
+    result = []
+    while ready:
+        ready.sort(key=lambda g: groups[g][0])
+        g = ready.pop(0)
+        members = groups[g]
+        if len(members) == 1:
+            i = members[0]
+            if any(a == i and b == i and d for (a, b, d) in links):
+                raise MasterError(f"algebraic loop: {names[i]} feeds its own direct-feedthrough output back")
+            result.append(i)
+        else:
+            pre, st = [], [members[0]]
+            while st:
+                i = st.pop()
+                if i in pre:
+                    continue
+                pre.append(i)
+                for j in reversed(succ[i]):
+                    if j in members and j not in pre:
+                        st.append(j)
+            direct = [(a, b) for (a, b, d) in links if d and a in members and b in members]
+            deg = {m: 0 for m in members}
+            for _, b in direct:
+                deg[b] += 1
+            left = list(pre)
+            while left:
+                pick = next((m for m in left if deg[m] == 0), None)
+                if pick is None:
+                    raise MasterError("algebraic loop among " + ", ".join(names[i] for i in left))
+                left.remove(pick)
+                for a, b in direct:
+                    if a == pick:
+                        deg[b] -= 1
+                result.append(pick)
+        for h in gsucc[g]:
+            indeg[h] -= 1
+            if indeg[h] == 0:
+                ready.append(h)
+    return result
+
+
+# ---------------------------------------------------------------- indices
+def delay_samples(a, b, max_lag=1024):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    c = signal.correlate(b, a, mode="full", method="fft")
+    lags = signal.correlation_lags(len(b), len(a), mode="full")
+    keep = np.abs(lags) <= min(max_lag, len(a) - 1)
+    return int(lags[keep][np.argmax(c[keep])])
+
+
+def nerr(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    return float(np.std(b - a) / np.std(a) * 100.0)
+
+
+def perr(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    return float(np.max(np.abs(b - a)) / np.max(np.abs(a)) * 100.0)
+
+
+def indices(col, fs):
+    t = ["controller.stroke1_target", "controller.stroke2_target"]
+    m = ["plant.stroke1_meas", "plant.stroke2_meas"]
+    e = ["controller.stroke1_est", "controller.stroke2_est"]
+    ne = ["controller.x_est", "controller.theta_est"]
+    nn = ["structure.x27", "structure.theta21"]
+    nr = ["reference.x27", "reference.theta21"]
+    un = ["structure.x26", "structure.theta22", "structure.x13", "structure.theta3"]
+    ur = ["reference.x26", "reference.theta22", "reference.x13", "reference.theta3"]
+    d = lambda a, b: delay_samples(col[a], col[b], int(round(fs))) * 1000.0 / fs
+    pairs = lambda f, xs, ys: [f(col[x], col[y]) if f not in (d,) else f(x, y) for x, y in zip(xs, ys)]
+    return {
+        "J1": [d(x, y) for x, y in zip(t, m)],
+        "J2": pairs(nerr, t, m),
+        "J3": pairs(perr, t, m),
+        "J4": [d(x, y) for x, y in zip(t, e)],
+        "J5": pairs(nerr, nn, ne),
+        "J6": pairs(perr, nn, ne),
+        "J7": pairs(nerr, nr, ne),
+        "J8": pairs(nerr, ur, un),
+        "J9": pairs(perr, nr, ne),
+        "J10": pairs(perr, ur, un),
+    }
+
+
+def tracker(col, fs):
+    x, th = np.asarray(col["plant.x_node"]), np.asarray(col["plant.theta_node"])
+    xc, thc = np.asarray(col["plant.x_camera"]), np.asarray(col["plant.theta_camera"])
+    rmse = lambda a, b: float(np.sqrt(np.mean((b - a) ** 2)))
+    return {
+        "disp_rmse_mm": rmse(x, xc) * 1000.0,
+        "disp_nrmse_pct": rmse(x, xc) / (x.max() - x.min()) * 100.0,
+        "rot_nrmse_pct": rmse(th, thc) / (th.max() - th.min()) * 100.0,
+        "delay_samples": delay_samples(x, xc, int(round(fs))),
+    }
+
+
+BENCH_COLUMNS = [
+    "controller.stroke1_target", "controller.stroke2_target", "plant.stroke1_meas", "plant.stroke2_meas",
+    "controller.stroke1_est", "controller.stroke2_est", "controller.x_est", "controller.theta_est",
+    "structure.x27", "structure.theta21", "reference.x27", "reference.theta21",
+    "structure.x26", "structure.theta22", "structure.x13", "structure.theta3",
+    "reference.x26", "reference.theta22", "reference.x13", "reference.theta3",
+]
+
+
+# ---------------------------------------------------------------- run
+def benchmark_dir():
+    env = os.environ.get("MARTHS_BENCHMARK_DIR")
+    if env:
+        return env
+    for c in ("../shared/benchmark", os.path.join(HERE, "../../shared/benchmark")):
+        if os.path.isdir(c):
+            return c
+    return None
+
+
+def record_duration(record):
+    key = record.strip()
+    if key.lower() in RECORDS:
+        d = benchmark_dir()
+        if d is None:
+            return None
+        path = os.path.join(d, RECORDS[key.lower()])
+    else:
+        path = key
+    if not path.lower().endswith((".csv", ".txt")) or not os.path.isfile(path):
+        return None
+    last = None
+    for line in open(path):
+        s = line.strip()
+        if s and not s.startswith("#"):
+            try:
+                last = float(s.split(",")[0])
+            except ValueError:
+                pass
+    return last
+
+
+def step_count(start, stop, h):
+    return max(0, int(math.floor((stop - start) / h + 1e-9)))
+
+
+def fmt(x):
+    """Shortest round-trip text of a float in the layout of Rust's ryu crate (what the Rust
+    master writes), so that the two results.csv files can be compared byte for byte:
+    fixed notation for 1e-5 <= |x| < 1e16, otherwise d.ddde-7 / de21."""
+    x = float(x)
+    if x != x:
+        return "NaN"
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    sign = "-" if math.copysign(1.0, x) < 0 else ""
+    if x == 0:
+        return sign + "0.0"
+    r = repr(abs(x))
+    m, e = (r.split("e") + ["0"])[:2]
+    ip, fp = (m.split(".") + [""])[:2]
+    raw = ip + fp
+    stripped = raw.lstrip("0")
+    kk = len(ip) + int(e) - (len(raw) - len(stripped))  # 10^(kk-1) <= |x| < 10^kk
+    digits = stripped.rstrip("0")
+    k = kk - len(digits)
+    if 0 <= k and kk <= 16:
+        return sign + digits + "0" * k + ".0"
+    if 0 < kk <= 16:
+        return sign + digits[:kk] + "." + digits[kk:]
+    if -5 < kk <= 0:
+        return sign + "0." + "0" * (-kk) + digits
+    if len(digits) == 1:
+        return f"{sign}{digits}e{kk - 1}"
+    return f"{sign}{digits[0]}.{digits[1:]}e{kk - 1}"
+
+
+class Run:
+    def __init__(self, comps, conns, start):
+        self.comps, self.start = comps, start
+        names = [c.name for c in comps]
+        idx = {n: i for i, n in enumerate(names)}
+        self.links = []
+        for se, sc, ee, ec in conns:
+            a, b = comps[idx[se]], comps[idx[ee]]
+            sv, ev = a.var(sc), b.var(ec)
+            if sv.causality != "output" or ev.causality != "input":
+                raise MasterError(f"connection {se}.{sc} -> {ee}.{ec} must go from an output to an input")
+            if kind(sv.type) != kind(ev.type):
+                raise MasterError(f"connection {se}.{sc} -> {ee}.{ec}: type mismatch {sv.type} -> {ev.type}")
+            self.links.append((idx[se], sv, idx[ee], ev))
+        self.order = order(names, [(a, b, comps[a].feedthrough(sv.name)) for (a, sv, b, _) in self.links])
+        self.outputs = [[v for v in c.md.modelVariables if v.causality == "output"] for c in comps]
+        self.columns = ["time"] + [f"{c.name}.{v.name}" for c, vs in zip(comps, self.outputs) for v in vs if v.type != "String"]
+
+    def simulate(self, stop, jacobi=False, realtime=False):
+        comps = self.comps
+        slaves = []
+        try:
+            for c in comps:
+                s = FMU2Slave(guid=c.md.guid, unzipDirectory=c.dir, modelIdentifier=c.md.coSimulation.modelIdentifier,
+                              instanceName=c.name)
+                s.instantiate()
+                slaves.append(s)
+                s.setupExperiment(startTime=self.start, stopTime=stop)
+                for v, x in c.params:
+                    setter(s, v.type)([v.valueReference], [x])
+            for i in self.order:
+                slaves[i].enterInitializationMode()
+            for i in self.order:
+                slaves[i].exitInitializationMode()
+            values = [dict() for _ in comps]  # vr -> value
+
+            def read(i):
+                for ty in ("Real", "Integer", "Boolean", "String"):
+                    vs = [v for v in self.outputs[i] if kind(v.type) == ty]
+                    if vs:
+                        got = getter(slaves[i], ty)([v.valueReference for v in vs])
+                        for v, x in zip(vs, got):
+                            values[i][v.valueReference] = x
+
+            def write(i):
+                for ty in ("Real", "Integer", "Boolean", "String"):
+                    ls = [(sv, ev, a) for (a, sv, b, ev) in self.links if b == i and kind(ev.type) == ty]
+                    if ls:
+                        setter(slaves[i], ty)([ev.valueReference for _, ev, _ in ls], [values[a][sv.valueReference] for sv, _, a in ls])
+
+            def row(t):
+                r = [t]
+                for i, vs in enumerate(self.outputs):
+                    for v in vs:
+                        if v.type != "String":
+                            r.append(float(values[i][v.valueReference]))
+                return r
+
+            for i in self.order:
+                read(i)
+            rows = [row(self.start)]
+            n = step_count(self.start, stop, STEP)
+            begin = time.perf_counter()
+            overruns = 0
+            error = None
+            for k in range(n):
+                t = self.start + k * STEP
+                current = None
+                try:
+                    if jacobi:
+                        for i in self.order:
+                            current = i
+                            write(i)
+                        for i in self.order:
+                            current = i
+                            slaves[i].doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+                        for i in self.order:
+                            current = i
+                            read(i)
+                    else:
+                        for i in self.order:
+                            current = i
+                            write(i)
+                            slaves[i].doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+                            read(i)
+                except Exception as e:  # fmpy raises FMICallException
+                    error = f"FMU {comps[current].name} at t = {t} s (step {k}): {e}; the run stopped, {len(rows)} rows are kept"
+                    break
+                rows.append(row(self.start + (k + 1) * STEP))
+                if realtime:
+                    late = time.perf_counter() - begin - (k + 1) * STEP
+                    if late < 0:
+                        time.sleep(-late)
+                    else:
+                        overruns += 1
+            return rows, error
+        finally:
+            for s in slaves:
+                try:
+                    s.terminate()
+                except Exception:
+                    pass
+                try:
+                    s.freeInstance()
+                except Exception:
+                    pass
+
+
+def setter(s, ty):
+    return {"Real": s.setReal, "Integer": s.setInteger, "Enumeration": s.setInteger, "Boolean": s.setBoolean,
+            "String": s.setString}[ty]
+
+
+def getter(s, ty):
+    return {"Real": s.getReal, "Integer": s.getInteger, "Enumeration": s.getInteger, "Boolean": s.getBoolean,
+            "String": s.getString}[ty]
+
+
+def write_csv(path, columns, rows):
+    with open(path, "w") as f:
+        f.write(",".join(columns) + "\n")
+        for r in rows:
+            f.write(",".join(fmt(x) for x in r) + "\n")
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--system")
+    p.add_argument("--plant", choices=["state-space", "virtual"])
+    p.add_argument("--feedback", choices=["actuators", "camera"])
+    p.add_argument("--record")
+    p.add_argument("--scale", type=float)
+    p.add_argument("--trials", type=int, default=4)
+    p.add_argument("--seed", type=int)
+    p.add_argument("--duration", type=float)
+    p.add_argument("--realtime", action="store_true")
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="INSTANCE.VARIABLE=VALUE")
+    p.add_argument("--out", default="results")
+    p.add_argument("--jacobi", action="store_true")
+    p.add_argument("--save-trials", action="store_true")
+    p.add_argument("--no-plots", action="store_true", help="accepted for compatibility; this script writes no plots")
+    p.add_argument("--quiet", action="store_true")
+    a = p.parse_args(argv)
+    os.makedirs(a.out, exist_ok=True)
+    try:
+        report = run(a)
+    except MasterError as e:
+        open(os.path.join(a.out, "error.txt"), "w").write(f"{e}\n")
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    if not a.quiet:
+        for t in report["trials"]:
+            print(f"trial {t['trial']}: " + ", ".join(f"{k}={v}" for k, v in t.items() if k != "trial"))
+        print(f"wall {report['wall_s']:.2f} s, {report['realtime_factor']:.1f}x real time")
+    return 0
+
+
+def run(a):
+    system = a.system or os.environ.get("MARTHS_SYSTEMS_DIR", os.path.join(HERE, "..", "systems"))
+    if not a.system:
+        system = os.path.join(system, "vmarths_virtual_camera.ssd" if a.plant == "virtual" else "vmarths_state_space.ssd")
+    comps_d, conns, start, stop_default = read_ssd(system)
+    fmus = {}
+    comps = [Comp(c["name"], c["source"], fmus) for c in comps_d]
+    for c, d in zip(comps, comps_d):
+        for name, text in d["params"]:
+            c.set(name, text)
+    by = {c.name: c for c in comps}
+
+    def setv(inst, var, text):
+        if inst not in by:
+            raise MasterError(f"system {system} has no instance {inst!r}")
+        by[inst].set(var, text)
+
+    if a.plant:
+        setv("plant", "mode", a.plant)
+    if a.feedback:
+        setv("controller", "feedback", a.feedback)
+    for inst in ("structure", "reference"):
+        if a.record is not None and (inst == "structure" or (inst in by and "record" in by[inst].vars)):
+            setv(inst, "record", a.record)
+        if a.scale is not None and (inst == "structure" or (inst in by and "scale" in by[inst].vars)):
+            setv(inst, "scale", rust_float(a.scale))
+    if a.seed is not None:
+        setv("plant", "seed", str(a.seed))
+    for s in a.sets:
+        lhs, _, value = s.partition("=")
+        inst, _, var = lhs.strip().partition(".")
+        setv(inst, var, value)
+    if a.duration is not None:
+        stop = a.duration
+    else:
+        rec = by["structure"].value("record") if "structure" in by else None
+        stop = (record_duration(rec) if rec else None) or stop_default
+        if stop is None:
+            raise MasterError("cannot tell how long the record lasts; give --duration SECONDS")
+    t0 = start or 0.0
+    trials = max(1, a.trials)
+    camera = "plant" in by and by["plant"].value("mode") == "virtual"
+    sim = Run(comps, conns, t0)
+    out = []
+    tr = None
+    begin = time.perf_counter()
+    simulated = 0.0
+    for k in range(trials):
+        plant = by.get("plant")
+        saved = list(plant.params) if plant else None
+        if plant is not None and "trial" in plant.vars:
+            plant.set("trial", str(k))
+        rows, error = sim.simulate(t0 + stop, jacobi=a.jacobi, realtime=a.realtime)
+        if plant is not None:
+            plant.params = saved
+        simulated += (len(rows) - 1) * STEP
+        if k == 0 or a.save_trials:
+            write_csv(os.path.join(a.out, "results.csv" if k == 0 else f"results_trial{k}.csv"), sim.columns, rows)
+        if error:
+            raise MasterError(f"trial {k}: {error}")
+        data = np.array(rows)
+        col = {c: data[:, j] for j, c in enumerate(sim.columns)}
+        if all(c in col for c in BENCH_COLUMNS):
+            out.append(dict(trial=k, **indices(col, 1.0 / STEP)))
+            if k == 0 and camera:
+                tr = tracker(col, 1.0 / STEP)
+    wall = time.perf_counter() - begin
+    unc = [t for t in out if t["trial"] > 0] or out
+    mean = {j: (np.mean([t[j] for t in unc], axis=0).tolist() if unc else []) for j in (f"J{i}" for i in range(1, 11))}
+    report = {"trials": out, "mean": mean, "tracker": tr, "wall_s": wall, "realtime_factor": simulated / wall}
+    with open(os.path.join(a.out, "indices.json"), "w") as f:
+        json.dump(report, f, indent=2)
+        f.write("\n")
+    return report
+
+
+def rust_float(x):
+    """Text of a float as Rust's `{}` writes it (what `marths run --scale` passes on)."""
+    r = repr(float(x))
+    return r[:-2] if r.endswith(".0") else r
+
+
+if __name__ == "__main__":
+    sys.exit(main())
