@@ -1,1 +1,25 @@
-//! Virtual camera, calibration and trackers.
+//! Virtual camera, virtual calibration and Lucas-Kanade trackers of the v-maRTHS plant
+//! (BENCHMARK.md, "The seed study's virtual-realistic experimental substructure" and "The seed
+//! study's tracker").
+//!
+//! - [`Camera`]: headless wgpu renderer of boxes (columns, beam, coupler, blocks) with the
+//!   seed's pinhole + Brown-Conrady lens, one point light, black background, 4x MSAA.
+//! - [`calibration`]: checkerboard pictures, corner detection and Zhang's method.
+//! - [`Tracker`]: the seed's frame-to-frame Lucas-Kanade (`seed-lk`) and the drift-free
+//!   inverse-compositional rigid tracker (`improved`), both giving the node's horizontal
+//!   displacement [m] and rotation [rad] through the calibration.
+
+pub mod camera;
+pub mod error;
+pub mod frame;
+pub mod intrinsics;
+pub mod mesh;
+mod renderer;
+pub mod scene;
+pub mod speckle;
+
+pub use camera::{Backend, Camera, CameraParams};
+pub use error::CameraError;
+pub use frame::{Frame, PixelRect};
+pub use intrinsics::Intrinsics;
+pub use scene::{Material, SceneBox};

@@ -1,0 +1,86 @@
+//! Errors of the camera crate: each names the cause and what to do about it.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong when rendering, calibrating or tracking.
+#[derive(Debug, thiserror::Error)]
+pub enum CameraError {
+    /// No graphics adapter (GPU or software renderer) could be opened.
+    #[error(
+        "no graphics adapter found for the virtual camera (backends tried: {tried}). Remedy: on a \
+         machine without a GPU install Mesa's software renderers, `apt-get install -y \
+         mesa-vulkan-drivers libgl1-mesa-dri libegl1` (Vulkan lavapipe and GL llvmpipe), or a GPU \
+         driver; `WGPU_BACKEND=vulkan|gl` picks one backend"
+    )]
+    NoAdapter {
+        /// Backends that were asked for.
+        tried: String,
+    },
+    /// The adapter refused a device or a needed capability.
+    #[error("graphics adapter {adapter} cannot serve the camera: {cause}. Remedy: {remedy}")]
+    Adapter {
+        /// Adapter name and backend.
+        adapter: String,
+        /// What it refused.
+        cause: String,
+        /// What to change.
+        remedy: String,
+    },
+    /// A GPU operation failed at run time (device lost, out of memory, validation).
+    #[error("rendering failed on {adapter}: {cause}")]
+    Render {
+        /// Adapter name and backend.
+        adapter: String,
+        /// The driver's message.
+        cause: String,
+    },
+    /// A parameter is out of range.
+    #[error("invalid camera parameter `{name}`: {cause}")]
+    Parameter {
+        /// Parameter name.
+        name: &'static str,
+        /// Why it is rejected, and the accepted range.
+        cause: String,
+    },
+    /// A scene box cannot be drawn.
+    #[error("scene box {index} cannot be drawn: {cause}")]
+    Scene {
+        /// Its position in the list.
+        index: usize,
+        /// Why.
+        cause: String,
+    },
+    /// The tracker's region of interest does not fit the picture.
+    #[error(
+        "region of interest {roi:?} (plus a {margin} px border for the derivative kernels) does not \
+         lie inside the camera picture {frame:?}. Remedy: move or shrink `roi`, or enlarge the \
+         render window so that it contains the ROI"
+    )]
+    RoiOutside {
+        /// ROI asked for, full-image pixels.
+        roi: crate::frame::PixelRect,
+        /// Border the tracker needs around it [px].
+        margin: u32,
+        /// Pixels the frame holds.
+        frame: crate::frame::PixelRect,
+    },
+    /// The tracked surface left the picture or the image carries no texture to track.
+    #[error("tracking lost at frame {frame}: {cause}")]
+    TrackingLost {
+        /// Frame counter.
+        frame: u64,
+        /// Why.
+        cause: String,
+    },
+    /// Calibration could not be computed.
+    #[error("calibration failed: {0}")]
+    Calibration(String),
+    /// File input or output failed.
+    #[error("cannot access {path}: {cause}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// The system's message.
+        cause: String,
+    },
+}
