@@ -233,12 +233,13 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
     let mut pacing = cfg.realtime.then(Pacing::default);
     let mut error = None;
     let mut done = 0;
+    let mut scratch = Scratch::default();
     'steps: for k in 0..steps {
         let t = cfg.start + k as f64 * cfg.step;
         let at = format!("t = {t} s (step {k}, h = {} s)", cfg.step);
         if cfg.jacobi {
             for &i in &sys.order {
-                if let Err(e) = set_inputs(&mut inst[i], &io, i) {
+                if let Err(e) = set_inputs(&mut inst[i], &io, i, &mut scratch) {
                     error = Some(call_error(sys, i, e, &at));
                     break 'steps;
                 }
@@ -257,7 +258,7 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
             }
         } else {
             for &i in &sys.order {
-                let r = set_inputs(&mut inst[i], &io, i)
+                let r = set_inputs(&mut inst[i], &io, i, &mut scratch)
                     .and_then(|_| inst[i].do_step(t, cfg.step))
                     .and_then(|_| read_outputs(&mut inst[i], &mut io[i]));
                 if let Err(e) = r {
@@ -308,26 +309,47 @@ fn read_outputs(inst: &mut Instance, io: &mut Io) -> Result<(), CallError> {
     Ok(())
 }
 
-fn set_inputs(inst: &mut Instance, io: &[Io], i: usize) -> Result<(), CallError> {
+/// Reusable buffers for input values (no allocation per step).
+#[derive(Default)]
+struct Scratch {
+    vrs: Vec<u32>,
+    real: Vec<f64>,
+    int: Vec<i32>,
+    boolean: Vec<bool>,
+}
+
+fn set_inputs(inst: &mut Instance, io: &[Io], i: usize, s: &mut Scratch) -> Result<(), CallError> {
     let me = &io[i];
     if !me.in_real.is_empty() {
-        let vrs: Vec<u32> = me.in_real.iter().map(|x| x.0).collect();
-        let vals: Vec<f64> = me.in_real.iter().map(|&(_, f, s)| io[f].real[s]).collect();
-        inst.set_real(&vrs, &vals)?;
+        s.vrs.clear();
+        s.real.clear();
+        for &(vr, f, k) in &me.in_real {
+            s.vrs.push(vr);
+            s.real.push(io[f].real[k]);
+        }
+        inst.set_real(&s.vrs, &s.real)?;
     }
     if !me.in_int.is_empty() {
-        let vrs: Vec<u32> = me.in_int.iter().map(|x| x.0).collect();
-        let vals: Vec<i32> = me.in_int.iter().map(|&(_, f, s)| io[f].int[s]).collect();
-        inst.set_integer(&vrs, &vals)?;
+        s.vrs.clear();
+        s.int.clear();
+        for &(vr, f, k) in &me.in_int {
+            s.vrs.push(vr);
+            s.int.push(io[f].int[k]);
+        }
+        inst.set_integer(&s.vrs, &s.int)?;
     }
     if !me.in_bool.is_empty() {
-        let vrs: Vec<u32> = me.in_bool.iter().map(|x| x.0).collect();
-        let vals: Vec<bool> = me.in_bool.iter().map(|&(_, f, s)| io[f].boolean[s]).collect();
-        inst.set_boolean(&vrs, &vals)?;
+        s.vrs.clear();
+        s.boolean.clear();
+        for &(vr, f, k) in &me.in_bool {
+            s.vrs.push(vr);
+            s.boolean.push(io[f].boolean[k]);
+        }
+        inst.set_boolean(&s.vrs, &s.boolean)?;
     }
     if !me.in_str.is_empty() {
         let vrs: Vec<u32> = me.in_str.iter().map(|x| x.0).collect();
-        let vals: Vec<&str> = me.in_str.iter().map(|&(_, f, s)| io[f].string[s].as_str()).collect();
+        let vals: Vec<&str> = me.in_str.iter().map(|&(_, f, k)| io[f].string[k].as_str()).collect();
         inst.set_string(&vrs, &vals)?;
     }
     Ok(())

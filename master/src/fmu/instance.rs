@@ -228,12 +228,19 @@ impl Instance {
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Result<(), CallError> {
         assert_eq!(vrs.len(), out.len());
         self.alive("fmi2GetBoolean")?;
-        let mut raw = vec![ffi::FMI2_FALSE; vrs.len()];
+        let mut small = [ffi::FMI2_FALSE; 16];
+        let mut big = Vec::new();
+        let raw: &mut [ffi::Boolean] = if vrs.len() <= 16 {
+            &mut small[..vrs.len()]
+        } else {
+            big.resize(vrs.len(), ffi::FMI2_FALSE);
+            &mut big
+        };
         // SAFETY: both buffers have vrs.len() elements.
         let s = unsafe { (self.fmu.functions.get_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) };
         self.check("fmi2GetBoolean", s)?;
-        for (o, r) in out.iter_mut().zip(raw) {
-            *o = r != ffi::FMI2_FALSE;
+        for (o, r) in out.iter_mut().zip(raw.iter()) {
+            *o = *r != ffi::FMI2_FALSE;
         }
         Ok(())
     }
@@ -241,7 +248,17 @@ impl Instance {
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), CallError> {
         assert_eq!(vrs.len(), values.len());
         self.alive("fmi2SetBoolean")?;
-        let raw: Vec<ffi::Boolean> = values.iter().map(|&b| if b { ffi::FMI2_TRUE } else { ffi::FMI2_FALSE }).collect();
+        let mut small = [ffi::FMI2_FALSE; 16];
+        let big: Vec<ffi::Boolean>;
+        let raw: &[ffi::Boolean] = if values.len() <= 16 {
+            for (r, &b) in small.iter_mut().zip(values) {
+                *r = if b { ffi::FMI2_TRUE } else { ffi::FMI2_FALSE };
+            }
+            &small[..values.len()]
+        } else {
+            big = values.iter().map(|&b| if b { ffi::FMI2_TRUE } else { ffi::FMI2_FALSE }).collect();
+            &big
+        };
         // SAFETY: both buffers have vrs.len() elements.
         let s = unsafe { (self.fmu.functions.set_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_ptr()) };
         self.check("fmi2SetBoolean", s)

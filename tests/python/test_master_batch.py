@@ -1,0 +1,114 @@
+"""`marths batch` (parallel runs on this machine, summary CSV) and scripts/dask_sweep.py (the
+same sweep on a Dask LocalCluster, the same summary). Runs the C test FMU's loop system
+(tests/c_fmu) always, and the v-maRTHS state-space system when the suite's FMUs are built."""
+
+import csv
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+FMUS = ("structure", "controller", "plant")
+
+
+def marths_bin():
+    if os.environ.get("MARTHS_BIN"):
+        return os.environ["MARTHS_BIN"]
+    subprocess.run(["cargo", "build", "-q", "-p", "marths"], cwd=ROOT, check=True)
+    return os.path.join(ROOT, "target", "debug", "marths")
+
+
+@pytest.fixture(scope="module")
+def marths():
+    return marths_bin()
+
+
+@pytest.fixture(scope="module")
+def lag(tmp_path_factory):
+    d = tmp_path_factory.mktemp("lag")
+    subprocess.run([os.path.join(ROOT, "tests", "c_fmu", "build.sh"), str(d), sys.executable], check=True,
+                   stdout=subprocess.DEVNULL)
+    shutil.copy(os.path.join(ROOT, "tests", "c_fmu", "lag_loop.ssd"), d / "lag_loop.ssd")
+    return d
+
+
+def rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def sweep_file(path, out, system, grid, duration, runs=""):
+    path.write_text(f'out = "{out}"\nworkers = 2\n[base]\nsystem = "{system}"\ntrials = 1\nduration = {duration}\n'
+                    f"[grid]\n{grid}\n{runs}")
+    return path
+
+
+def test_batch_of_8_runs_one_row_each_and_a_failure_reported(marths, lag, tmp_path):
+    out = tmp_path / "out"
+    s = sweep_file(tmp_path / "s.toml", out, lag / "lag_loop.ssd", '"a.tau" = [0.1, 0.2]\n"c.k" = [1.0, 2.0, 3.0, 4.0]',
+                   2.0, '[[runs]]\n"a.fail_time" = 0.5\n')
+    r = subprocess.run([marths, "batch", str(s)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    table = rows(out / "summary.csv")
+    assert [t["run"] for t in table] == [f"run_{i:03d}" for i in range(9)]
+    assert [(t["a.tau"], t["c.k"]) for t in table[:3]] == [("0.1", "1"), ("0.1", "2"), ("0.1", "3")]
+    assert all(t["status"] == "ok" for t in table[:8])
+    assert table[8]["status"] == "failed" and "fmi2DoStep" in table[8]["error"] and table[8]["a.fail_time"] == "0.5"
+    for t in table[:8]:
+        assert (out / t["run"] / "results.csv").is_file() and (out / t["run"] / "indices.json").is_file()
+    # each run used its parameters: c.k = 4 gives 4x the forward lag of c.k = 1 (c.y is linear in k)
+    import numpy as np
+    y1 = np.genfromtxt(out / "run_000" / "results.csv", delimiter=",", names=True)["cy"]
+    y4 = np.genfromtxt(out / "run_003" / "results.csv", delimiter=",", names=True)["cy"]
+    np.testing.assert_allclose(y4, 4 * y1, rtol=1e-12, atol=1e-15)
+
+
+def comparable(table):
+    return [{k: v for k, v in t.items() if k not in ("wall_s", "realtime_factor")} for t in table]
+
+
+def dask_vs_batch(marths, sweep, tmp_path, engine="marths"):
+    a, b = tmp_path / "batch", tmp_path / "dask"
+    r = subprocess.run([marths, "batch", str(sweep), "--out", str(a)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    env = dict(os.environ, MARTHS_BIN=marths)
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "dask_sweep.py"), str(sweep), "--out", str(b),
+                        "--workers", "2", "--engine", engine], capture_output=True, text=True, env=env, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    ta, tb = rows(a / "summary.csv"), rows(b / "summary.csv")
+    assert len(ta) == len(tb) == 4
+    assert comparable(ta) == comparable(tb)
+    return ta
+
+
+def test_dask_4_run_sweep_equals_the_batch_summary(marths, lag, tmp_path):
+    s = sweep_file(tmp_path / "s.toml", tmp_path / "unused", lag / "lag_loop.ssd", '"c.k" = [1, 2]\n"a.y0" = [1, -1]', 1.0)
+    table = dask_vs_batch(marths, s, tmp_path)
+    assert all(t["status"] == "ok" for t in table)
+
+
+def suite_built():
+    return all(os.path.isfile(os.path.join(ROOT, "target", "fmu", f"{n}.fmu")) for n in FMUS)
+
+
+@pytest.mark.skipif(not suite_built(), reason="the suite's FMUs are not built (scripts/build-fmus)")
+def test_dask_sweep_of_the_benchmark_with_fmpy_tasks_equals_the_batch(marths, tmp_path):
+    """4 closed-loop runs (two gains x two records, 1 s each): J columns equal whether each
+    task is a marths run or an fmpy-driven run on Dask, and equal the in-process batch."""
+    system = os.path.join(ROOT, "systems", "vmarths_state_space.ssd")
+    s = sweep_file(tmp_path / "s.toml", tmp_path / "unused", system, 'record = ["elcentro", "kobe"]\n"controller.kp1" = [1.95, 2.5]', 1.0)
+    table = dask_vs_batch(marths, s, tmp_path, engine="marths")
+    assert all(t["status"] == "ok" for t in table), table
+    assert "J2_1" in table[0] and float(table[0]["J2_1"]) >= 0
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "dask_sweep.py"), str(s), "--out",
+                        str(tmp_path / "fmpy"), "--workers", "2", "--engine", "fmpy"], capture_output=True, text=True,
+                       env=dict(os.environ, MARTHS_BIN=marths), timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    tf = rows(tmp_path / "fmpy" / "summary.csv")
+    for x, y in zip(table, tf):
+        for k in x:
+            if k.startswith("J"):
+                assert float(x[k]) == pytest.approx(float(y[k]), rel=1e-9, abs=1e-12), (x["run"], k)
