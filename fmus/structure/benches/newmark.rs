@@ -36,9 +36,11 @@ fn bench(c: &mut Criterion) {
         b.iter(|| nm.step(black_box(&f)))
     });
 
+    let mut group = c.benchmark_group("El Centro run");
+    group.sample_size(20);
     for mode in [Mode::Reference, Mode::Numerical] {
         let mut sim = Simulation::new(mode, &r, 785e3, g.clone(), 0.8, H).unwrap();
-        c.bench_function(&format!("El Centro run, {mode:?} ({steps} steps)"), |b| {
+        group.bench_function(format!("{mode:?} ({steps} steps)"), |b| {
             b.iter(|| black_box(run(&mut sim, H, steps).unwrap()))
         });
         // the real-time ratio, best of 5 whole runs
@@ -56,6 +58,7 @@ fn bench(c: &mut Criterion) {
             if ratio >= 1000.0 { "meets >= 1000 x" } else { "BELOW the required 1000 x" }
         );
     }
+    group.finish();
 }
 
 criterion_group!(benches, bench);

@@ -14,9 +14,11 @@
 //!
 //! DOFs without mass (rows of M all zero) are allowed: their equilibrium is enforced at every
 //! step; the initial acceleration is solved on the DOFs with mass only. A step allocates
-//! nothing; a new step size refactorises `K_eff`.
+//! nothing; a new step size refactorises `K_eff`. The step's kernels (matrix-vector products
+//! over contiguous columns, the two triangular solves with the Cholesky factor) are plain
+//! slice loops the compiler vectorises; a diagonal M is applied as a diagonal.
 
-use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 /// Newmark parameters of the average-acceleration (trapezoidal) rule.
@@ -37,8 +39,10 @@ pub struct Newmark {
     m: DMatrix<f64>,
     c: DMatrix<f64>,
     k: DMatrix<f64>,
+    /// diag(M) when M is diagonal (applied as such in the step).
+    m_diag: Option<Vec<f64>>,
     h: f64,
-    keff: Cholesky<f64, Dyn>,
+    keff: Factor,
     u: DVector<f64>,
     v: DVector<f64>,
     a: DVector<f64>,
@@ -46,22 +50,66 @@ pub struct Newmark {
     w: DVector<f64>,
 }
 
+/// Cholesky factor `K_eff = L L^T`: L column-major, and 1 / L_ii.
+#[derive(Clone, Debug)]
+struct Factor {
+    l: Vec<f64>,
+    inv_diag: Vec<f64>,
+}
+
+impl Factor {
+    /// Solve `L L^T x = b` in place.
+    fn solve(&self, b: &mut [f64]) {
+        let n = b.len();
+        // forward: L y = b, column by column (axpy on the contiguous column below the diagonal)
+        for j in 0..n {
+            let yj = b[j] * self.inv_diag[j];
+            b[j] = yj;
+            let col = &self.l[j * n + j + 1..(j + 1) * n];
+            for (bi, lij) in b[j + 1..].iter_mut().zip(col) {
+                *bi -= lij * yj;
+            }
+        }
+        // backward: L^T x = y, row i of L^T is column i of L (a contiguous dot product)
+        for i in (0..n).rev() {
+            let col = &self.l[i * n + i + 1..(i + 1) * n];
+            let dot: f64 = col.iter().zip(&b[i + 1..]).map(|(l, x)| l * x).sum();
+            b[i] = (b[i] - dot) * self.inv_diag[i];
+        }
+    }
+}
+
+/// `y += A x` for a column-major square A (axpy over contiguous columns).
+fn gemv_add(a: &[f64], x: &[f64], y: &mut [f64]) {
+    let n = y.len();
+    for (col, &xj) in a.chunks_exact(n).zip(x) {
+        for (yi, aij) in y.iter_mut().zip(col) {
+            *yi += aij * xj;
+        }
+    }
+}
+
 fn factorise(
     m: &DMatrix<f64>,
     c: &DMatrix<f64>,
     k: &DMatrix<f64>,
     h: f64,
-) -> Result<Cholesky<f64, Dyn>, String> {
+) -> Result<Factor, String> {
     if !(h.is_finite() && h > 0.0) {
         return Err(format!("Newmark step size {h} s is not a positive number"));
     }
     let a0 = 1.0 / (BETA * h * h);
     let a1 = GAMMA / (BETA * h);
-    (k + c * a1 + m * a0).cholesky().ok_or_else(|| {
+    let chol = (k + c * a1 + m * a0).cholesky().ok_or_else(|| {
         format!(
             "Newmark: the effective stiffness K + {a1:.4e} C + {a0:.4e} M is not positive \
              definite (check that K, C and M describe a stable structure)"
         )
+    })?;
+    let l = chol.l();
+    Ok(Factor {
+        inv_diag: l.diagonal().iter().map(|d| 1.0 / d).collect(),
+        l: l.as_slice().to_vec(),
     })
 }
 
@@ -88,11 +136,14 @@ impl Newmark {
             }
         }
         let keff = factorise(&m, &c, &k, h)?;
+        let is_diagonal = (0..n).all(|j| (0..n).all(|i| i == j || m[(i, j)] == 0.0));
+        let m_diag = is_diagonal.then(|| m.diagonal().as_slice().to_vec());
         let z = DVector::zeros(n);
         Ok(Newmark {
             m,
             c,
             k,
+            m_diag,
             h,
             keff,
             u: z.clone(),
@@ -165,13 +216,28 @@ impl Newmark {
         self.w.copy_from(&self.u);
         self.w.axpy(mv, &self.v, a0);
         self.w.axpy(ma, &self.a, 1.0);
-        self.rhs.gemv(1.0, &self.m, &self.w, 1.0);
+        match &self.m_diag {
+            Some(d) => {
+                for ((r, m), w) in self.rhs.iter_mut().zip(d).zip(self.w.iter()) {
+                    *r += m * w;
+                }
+            }
+            None => gemv_add(
+                self.m.as_slice(),
+                self.w.as_slice(),
+                self.rhs.as_mut_slice(),
+            ),
+        }
         // rhs += C (a1 u + cv v + ca a)
         self.w.copy_from(&self.u);
         self.w.axpy(cv, &self.v, a1);
         self.w.axpy(ca, &self.a, 1.0);
-        self.rhs.gemv(1.0, &self.c, &self.w, 1.0);
-        self.keff.solve_mut(&mut self.rhs);
+        gemv_add(
+            self.c.as_slice(),
+            self.w.as_slice(),
+            self.rhs.as_mut_slice(),
+        );
+        self.keff.solve(self.rhs.as_mut_slice());
         // a' = a0 (u' - u) - mv v - ma a, into w
         self.w.copy_from(&self.rhs);
         self.w.axpy(-a0, &self.u, a0);
@@ -277,6 +343,48 @@ mod tests {
         }
         let stat = k.lu().solve(&f).unwrap();
         assert!((nm.u() - stat).amax() < 1e-9);
+    }
+
+    /// A dense (non-diagonal) M against the trapezoidal rule on the state-space form
+    /// `E x' = A x + B f`, `x = [u; v]`, `E = diag(I, M)`, `A = [[0, I], [-K, -C]]`:
+    /// `(E - h/2 A) x' = (E + h/2 A) x + h/2 B (f + f')`.
+    #[test]
+    fn dense_mass_matches_the_trapezoidal_state_space_rule() {
+        let m = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
+        let k = DMatrix::from_row_slice(
+            3,
+            3,
+            &[
+                900.0, -300.0, 0.0, -300.0, 700.0, -200.0, 0.0, -200.0, 400.0,
+            ],
+        );
+        let c = &m * 0.3 + &k * 0.002;
+        let h = 0.01;
+        let mut nm = Newmark::new(m.clone(), c.clone(), k.clone(), h).unwrap();
+        let load = |t: f64| DVector::from_vec(vec![(7.0 * t).sin(), 0.5 * (3.0 * t).cos(), -0.2]);
+        nm.start_at_rest(&load(0.0)).unwrap();
+        let mut e = DMatrix::<f64>::identity(6, 6);
+        e.view_mut((3, 3), (3, 3)).copy_from(&m);
+        let mut a = DMatrix::<f64>::zeros(6, 6);
+        a.view_mut((0, 3), (3, 3)).fill_with_identity();
+        a.view_mut((3, 0), (3, 3)).copy_from(&(-&k));
+        a.view_mut((3, 3), (3, 3)).copy_from(&(-&c));
+        let lu = (&e - &a * (h / 2.0)).lu();
+        let rhs = &e + &a * (h / 2.0);
+        let mut x = DVector::<f64>::zeros(6);
+        for n in 1..=500 {
+            let (t0, t1) = ((n - 1) as f64 * h, n as f64 * h);
+            let mut b = DVector::<f64>::zeros(6);
+            b.rows_mut(3, 3)
+                .copy_from(&((load(t0) + load(t1)) * (h / 2.0)));
+            x = lu.solve(&(&rhs * &x + b)).unwrap();
+            nm.step(&load(t1));
+            let err = (nm.u() - x.rows(0, 3))
+                .amax()
+                .max((nm.v() - x.rows(3, 3)).amax());
+            assert!(err < 1e-12 * (1.0 + x.amax()), "step {n}: {err:e}");
+        }
+        assert!(x.amax() > 1e-4, "the load moved the system");
     }
 
     #[test]
