@@ -9,7 +9,9 @@
 //!   inverse-compositional rigid tracker (`improved`), both giving the node's horizontal
 //!   displacement [m] and rotation [rad] through the calibration.
 
+pub mod calibration;
 pub mod camera;
+pub mod checkerboard;
 pub mod error;
 pub mod frame;
 pub mod intrinsics;

@@ -118,7 +118,9 @@ mod tests {
                 nn[2] as f64,
             ));
             assert!(dot > 0.0, "triangle winds inwards");
-            assert!((b - a).norm() <= 0.006 + 1e-6 && (c - b).norm() <= 0.006 + 1e-6);
+            // Every edge is a cell side or a cell diagonal.
+            let longest = (b - a).norm().max((c - b).norm()).max((a - c).norm());
+            assert!(longest <= 0.006 * 2f64.sqrt() + 1e-6, "edge {longest}");
         }
         // +Z face: 17 x 9 cells
         let patterned = m.vertices.iter().filter(|v| v.patterned > 0.5).count();

@@ -7,7 +7,7 @@
 //!   `mesh.rs` for the chord error bound): it costs no extra pass and no resampling blur, and
 //!   it is exactly the model of `intrinsics.rs` at every vertex.
 //! - Anti-aliasing: the surface patterns are band-limited (speckle with mip-mapped trilinear
-//!   sampling, checkerboard box-filtered over the pixel footprint), so what the trackers and
+//!   sampling, checkerboard tent-filtered over the pixel footprint), so what the trackers and
 //!   the calibration look at does not alias; 4x MSAA (`msaa = 4`) also smooths the silhouette
 //!   edges of the boxes, at 3-5x the cost on a software renderer, so it is off by default.
 //! - Only the faces turned towards the camera are drawn.

@@ -30,7 +30,7 @@ pub enum Material {
     },
     /// Checkerboard of `squares` x `squares` squares of side `square_m` [m] centred on the +Z
     /// face (the square at the face's -X,-Y corner is bright); the rest of the face is a
-    /// bright margin. Edges are box-filtered over the pixel footprint (anti-aliased).
+    /// bright margin. Edges are filtered by a tent of half-width one pixel (anti-aliased).
     Checkerboard {
         /// Side of one square [m].
         square_m: f32,

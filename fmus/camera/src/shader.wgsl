@@ -1,6 +1,6 @@
 // Virtual camera shader: pinhole projection with Brown-Conrady distortion applied per vertex
 // (the same lines as `Intrinsics::distort`/`project` in intrinsics.rs), Lambertian shading by
-// one point light, and three surfaces: plain, speckle texture, box-filtered checkerboard.
+// one point light, and three surfaces: plain, speckle texture, anti-aliased checkerboard.
 
 struct Globals {
     focal: vec4<f32>,    // fx, fy, cx, cy [px]
@@ -96,9 +96,12 @@ fn fs_speckle(i: VsOut) -> @location(0) vec4<f32> {
     return lit(albedo, i);
 }
 
-// Integral of the unit square wave (+1 on [0, 1/2), -1 on [1/2, 1), period 1).
-fn square_integral(t: vec2<f32>) -> vec2<f32> {
-    return 0.5 - abs(fract(t) - 0.5);
+// Step from 0 to 1 filtered by a tent of half-width 1 px (the pixel's box convolved with a
+// one-pixel box point-spread function of the lens), at signed distance d [px] from the edge.
+fn tent_step(d: vec2<f32>) -> vec2<f32> {
+    let c = clamp(d, vec2<f32>(-1.0), vec2<f32>(1.0));
+    let a = 1.0 - abs(c);
+    return select(0.5 * (1.0 + c) * (1.0 + c), 1.0 - 0.5 * a * a, c > vec2<f32>(0.0));
 }
 
 @fragment
@@ -106,16 +109,17 @@ fn fs_checker(i: VsOut) -> @location(0) vec4<f32> {
     let square = obj.material.x;
     let n = obj.material.y;
     let q = i.uv / square + 0.5 * n;          // in squares, 0..n over the pattern
+    // Pixel footprint in q along each axis.
+    let wq = max(sqrt(dpdx(q) * dpdx(q) + dpdy(q) * dpdy(q)), vec2<f32>(1e-6));
     // Inside the pattern's boundary cells the colour is that cell's (its outer edge is the
     // pattern border, filtered below), so clamp to the boundary cells' centres.
-    let t = 0.5 * clamp(q, vec2<f32>(0.5), vec2<f32>(n - 0.5)); // period of two squares
-    // Pixel footprint in t along each axis; box filter of that width.
-    let wt = max(0.5 * sqrt(dpdx(q) * dpdx(q) + dpdy(q) * dpdy(q)), vec2<f32>(1e-4));
-    let s = (square_integral(t + 0.5 * wt) - square_integral(t - 0.5 * wt)) / wt;
+    let qc = clamp(q, vec2<f32>(0.5), vec2<f32>(n - 0.5));
+    // Per axis: +1 / -1 parity of the cell right of the nearest line, smoothed across it.
+    let m = round(qc);
+    let parity = 1.0 - 2.0 * (m - 2.0 * floor(0.5 * m));
+    let s = parity * (2.0 * tent_step((qc - m) / wq) - 1.0);
     let checker = 0.5 + 0.5 * s.x * s.y;
-    // Box-filtered indicator of the pattern area 0 <= q <= n; bright margin outside.
-    let wq = 2.0 * wt;
-    let inside2 = clamp((min(q, n - q)) / wq + 0.5, vec2<f32>(0.0), vec2<f32>(1.0));
+    let inside2 = tent_step(min(q, n - q) / wq);
     let inside = inside2.x * inside2.y;
     let albedo = mix(0.9, mix(0.9, mix(0.05, 0.9, checker), inside), i.patterned);
     return lit(albedo, i);
