@@ -95,8 +95,10 @@ impl Params {
     }
 }
 
-/// The model behind the FMU, per mode.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The model behind the FMU, per mode. Each engine has the same shape: `sample_time()`,
+/// `outputs() -> &PlantOutputs`, `step(u) -> Result<&PlantOutputs, String>` that changes nothing
+/// on an error, and Clone + serde for the FMU state.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 enum Engine {
     StateSpace(StateSpacePlant),
 }
