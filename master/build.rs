@@ -4,5 +4,8 @@
 
 fn main() {
     println!("cargo:rerun-if-changed=src/fmu/logger.c");
-    cc::Build::new().file("src/fmu/logger.c").warnings(true).compile("marths_fmi2_logger");
+    cc::Build::new()
+        .file("src/fmu/logger.c")
+        .warnings(true)
+        .compile("marths_fmi2_logger");
 }

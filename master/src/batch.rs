@@ -51,7 +51,9 @@ pub struct Plan {
     pub runs: Vec<PlannedRun>,
 }
 
-const OPTIONS: [&str; 9] = ["system", "plant", "feedback", "record", "scale", "trials", "seed", "duration", "jacobi"];
+const OPTIONS: [&str; 9] = [
+    "system", "plant", "feedback", "record", "scale", "trials", "seed", "duration", "jacobi",
+];
 
 fn text(v: &toml::Value) -> Result<String, String> {
     Ok(match v {
@@ -87,20 +89,35 @@ fn args_of(pairs: &[(String, String)]) -> Result<Vec<String>, String> {
 }
 
 fn table_pairs(t: &toml::Table, what: &str) -> Result<Vec<(String, String)>, String> {
-    t.iter().map(|(k, v)| Ok((k.clone(), text(v).map_err(|e| format!("{what} key {k:?}: {e}"))?))).collect()
+    t.iter()
+        .map(|(k, v)| {
+            Ok((
+                k.clone(),
+                text(v).map_err(|e| format!("{what} key {k:?}: {e}"))?,
+            ))
+        })
+        .collect()
 }
 
 /// Parse a sweep file.
 pub fn plan(path: &Path) -> Result<Plan, String> {
     let what = path.display();
-    let src = std::fs::read_to_string(path).map_err(|e| format!("cannot read sweep file {what}: {e}"))?;
-    let doc: toml::Table = src.parse().map_err(|e| format!("sweep file {what} is not valid TOML: {e}"))?;
+    let src =
+        std::fs::read_to_string(path).map_err(|e| format!("cannot read sweep file {what}: {e}"))?;
+    let doc: toml::Table = src
+        .parse()
+        .map_err(|e| format!("sweep file {what} is not valid TOML: {e}"))?;
     for k in doc.keys() {
         if !["out", "workers", "base", "grid", "runs"].contains(&k.as_str()) {
-            return Err(format!("sweep file {what}: unknown top-level key {k:?} (out, workers, base, grid, runs)"));
+            return Err(format!(
+                "sweep file {what}: unknown top-level key {k:?} (out, workers, base, grid, runs)"
+            ));
         }
     }
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into());
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "sweep".into());
     let out = match doc.get("out") {
         Some(toml::Value::String(s)) => PathBuf::from(s),
         Some(_) => return Err(format!("sweep file {what}: out must be a string")),
@@ -108,8 +125,14 @@ pub fn plan(path: &Path) -> Result<Plan, String> {
     };
     let workers = match doc.get("workers") {
         Some(toml::Value::Integer(n)) if *n > 0 => *n as usize,
-        Some(_) => return Err(format!("sweep file {what}: workers must be a positive integer")),
-        None => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        Some(_) => {
+            return Err(format!(
+                "sweep file {what}: workers must be a positive integer"
+            ))
+        }
+        None => std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
     };
     let empty = toml::Table::new();
     let sub = |k: &str| -> Result<&toml::Table, String> {
@@ -137,7 +160,13 @@ pub fn plan(path: &Path) -> Result<Plan, String> {
             keys.push(k.clone());
             combos = combos
                 .into_iter()
-                .flat_map(|c| values.iter().map(move |v| { let mut c = c.clone(); c.push((k.clone(), v.clone())); c }))
+                .flat_map(|c| {
+                    values.iter().map(move |v| {
+                        let mut c = c.clone();
+                        c.push((k.clone(), v.clone()));
+                        c
+                    })
+                })
                 .collect();
         }
     }
@@ -146,7 +175,9 @@ pub fn plan(path: &Path) -> Result<Plan, String> {
         Some(toml::Value::Array(list)) => {
             for (i, r) in list.iter().enumerate() {
                 let toml::Value::Table(t) = r else {
-                    return Err(format!("sweep file {what}: runs[{i}] must be a table ([[runs]])"));
+                    return Err(format!(
+                        "sweep file {what}: runs[{i}] must be a table ([[runs]])"
+                    ));
                 };
                 let pairs = table_pairs(t, &format!("runs[{i}]"))?;
                 for (k, _) in &pairs {
@@ -157,7 +188,11 @@ pub fn plan(path: &Path) -> Result<Plan, String> {
                 combos.push(pairs);
             }
         }
-        Some(_) => return Err(format!("sweep file {what}: runs must be a list of tables ([[runs]])")),
+        Some(_) => {
+            return Err(format!(
+                "sweep file {what}: runs must be a list of tables ([[runs]])"
+            ))
+        }
     }
     if combos.is_empty() {
         combos.push(Vec::new());
@@ -171,9 +206,18 @@ pub fn plan(path: &Path) -> Result<Plan, String> {
         // check the arguments now, not in the middle of the batch
         RunCli::try_parse_from(std::iter::once("run".to_string()).chain(args.iter().cloned()))
             .map_err(|e| format!("sweep file {what}: {name}: {e}"))?;
-        runs.push(PlannedRun { name, args, params: c });
+        runs.push(PlannedRun {
+            name,
+            args,
+            params: c,
+        });
     }
-    Ok(Plan { out, workers, keys, runs })
+    Ok(Plan {
+        out,
+        workers,
+        keys,
+        runs,
+    })
 }
 
 #[derive(Parser)]
@@ -186,21 +230,34 @@ struct RunCli {
 pub fn run_args(plan: &Plan, run: &PlannedRun) -> Result<RunArgs, String> {
     let mut argv = vec!["run".to_string()];
     argv.extend(run.args.iter().cloned());
-    argv.extend(["--out".to_string(), plan.out.join(&run.name).display().to_string(), "--quiet".into()]);
-    RunCli::try_parse_from(argv).map(|c| c.args).map_err(|e| format!("{}: {e}", run.name))
+    argv.extend([
+        "--out".to_string(),
+        plan.out.join(&run.name).display().to_string(),
+        "--quiet".into(),
+    ]);
+    RunCli::try_parse_from(argv)
+        .map(|c| c.args)
+        .map_err(|e| format!("{}: {e}", run.name))
 }
 
 /// Run every planned run on `plan.workers` threads, then write the summary.
 pub fn execute(plan: &Plan, progress: bool) -> Result<PathBuf, String> {
-    std::fs::create_dir_all(&plan.out).map_err(|e| format!("cannot create {}: {e}", plan.out.display()))?;
+    std::fs::create_dir_all(&plan.out)
+        .map_err(|e| format!("cannot create {}: {e}", plan.out.display()))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(plan.workers)
         .build()
         .map_err(|e| format!("cannot start {} worker threads: {e}", plan.workers))?;
-    let bar = if progress { indicatif::ProgressBar::new(plan.runs.len() as u64) } else { indicatif::ProgressBar::hidden() };
+    let bar = if progress {
+        indicatif::ProgressBar::new(plan.runs.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
     bar.set_style(
-        indicatif::ProgressStyle::with_template("runs [{bar:40}] {pos}/{len} {elapsed}/{duration} {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        indicatif::ProgressStyle::with_template(
+            "runs [{bar:40}] {pos}/{len} {elapsed}/{duration} {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let failed = AtomicUsize::new(0);
     pool.scope(|s| {
@@ -211,7 +268,8 @@ pub fn execute(plan: &Plan, progress: bool) -> Result<PathBuf, String> {
                 if let Err(e) = res {
                     failed.fetch_add(1, Ordering::Relaxed);
                     let _ = std::fs::create_dir_all(plan.out.join(&r.name));
-                    let _ = std::fs::write(plan.out.join(&r.name).join("error.txt"), format!("{e}\n"));
+                    let _ =
+                        std::fs::write(plan.out.join(&r.name).join("error.txt"), format!("{e}\n"));
                     bar.set_message(format!("{} failed", failed.load(Ordering::Relaxed)));
                 }
                 bar.inc(1);
@@ -238,7 +296,10 @@ pub fn summarize(plan: &Plan) -> Result<PathBuf, String> {
                     .map(|e| e.trim().to_string())
                     .unwrap_or_else(|_| "no indices.json (not run?)".into())
             })
-            .and_then(|s| serde_json::from_str::<Report>(&s).map_err(|e| format!("indices.json unreadable: {e}")));
+            .and_then(|s| {
+                serde_json::from_str::<Report>(&s)
+                    .map_err(|e| format!("indices.json unreadable: {e}"))
+            });
         if let Ok(rep) = &rep {
             if jcols.is_empty() {
                 for (k, l) in rep.mean.lists().iter().enumerate() {
@@ -255,14 +316,29 @@ pub fn summarize(plan: &Plan) -> Result<PathBuf, String> {
     for (r, rep) in plan.runs.iter().zip(&reports) {
         let mut row = vec![r.name.clone()];
         for k in &plan.keys {
-            row.push(r.params.iter().find(|(x, _)| x == k).map(|(_, v)| csv_field(v)).unwrap_or_default());
+            row.push(
+                r.params
+                    .iter()
+                    .find(|(x, _)| x == k)
+                    .map(|(_, v)| csv_field(v))
+                    .unwrap_or_default(),
+            );
         }
         match rep {
             Ok(rep) => {
                 row.push("ok".into());
-                let vals: Vec<f64> = rep.mean.lists().iter().flat_map(|l| l.iter().copied()).collect();
+                let vals: Vec<f64> = rep
+                    .mean
+                    .lists()
+                    .iter()
+                    .flat_map(|l| l.iter().copied())
+                    .collect();
                 for j in 0..jcols.len() {
-                    row.push(vals.get(j).map(|x| ryu::Buffer::new().format(*x).to_string()).unwrap_or_default());
+                    row.push(
+                        vals.get(j)
+                            .map(|x| ryu::Buffer::new().format(*x).to_string())
+                            .unwrap_or_default(),
+                    );
                 }
                 row.push(ryu::Buffer::new().format(rep.wall_s).to_string());
                 row.push(ryu::Buffer::new().format(rep.realtime_factor).to_string());
@@ -321,10 +397,31 @@ scale = 0.4
         assert_eq!(plan.out, PathBuf::from("s_out"));
         assert_eq!(plan.keys, ["record", "controller.kp1", "scale"]);
         assert_eq!(plan.runs.len(), 5);
-        assert_eq!(plan.runs[1].args, ["--duration", "2", "--trials", "1", "--record", "elcentro", "--set", "controller.kp1=2"]);
-        assert_eq!(plan.runs[2].params, [("record".to_string(), "kobe".to_string()), ("controller.kp1".into(), "1.5".into())]);
+        assert_eq!(
+            plan.runs[1].args,
+            [
+                "--duration",
+                "2",
+                "--trials",
+                "1",
+                "--record",
+                "elcentro",
+                "--set",
+                "controller.kp1=2"
+            ]
+        );
+        assert_eq!(
+            plan.runs[2].params,
+            [
+                ("record".to_string(), "kobe".to_string()),
+                ("controller.kp1".into(), "1.5".into())
+            ]
+        );
         assert_eq!(plan.runs[4].name, "run_004");
-        assert_eq!(plan.runs[4].args[4..], ["--record", "morgan", "--scale", "0.4"]);
+        assert_eq!(
+            plan.runs[4].args[4..],
+            ["--record", "morgan", "--scale", "0.4"]
+        );
     }
 
     #[test]

@@ -163,10 +163,15 @@ pub fn prepare(args: &RunArgs) -> Result<System, String> {
         set(&mut sys, "plant", "mode", p.name())?;
     }
     if let Some(f) = args.feedback {
-        set(&mut sys, "controller", "feedback", match f {
-            Feedback::Actuators => "actuators",
-            Feedback::Camera => "camera",
-        })?;
+        set(
+            &mut sys,
+            "controller",
+            "feedback",
+            match f {
+                Feedback::Actuators => "actuators",
+                Feedback::Camera => "camera",
+            },
+        )?;
     }
     for inst in ["structure", "reference"] {
         if let Some(r) = &args.record {
@@ -190,7 +195,9 @@ pub fn prepare(args: &RunArgs) -> Result<System, String> {
         Some(Value::String(s)) => Some(s),
         _ => None,
     };
-    if text("controller", "feedback").as_deref() == Some("camera") && text("plant", "mode").as_deref() == Some("state-space") {
+    if text("controller", "feedback").as_deref() == Some("camera")
+        && text("plant", "mode").as_deref() == Some("state-space")
+    {
         return Err("camera feedback needs the virtual plant (the state-space plant has no camera): add --plant virtual".into());
     }
     Ok(sys)
@@ -199,14 +206,21 @@ pub fn prepare(args: &RunArgs) -> Result<System, String> {
 /// Simulated time of a run: --duration, the record's length, or the system's stopTime.
 pub fn duration(args: &RunArgs, sys: &System) -> Result<f64, String> {
     if let Some(d) = args.duration {
-        return if d > 0.0 && d.is_finite() { Ok(d) } else { Err(format!("--duration {d} must be a positive number of seconds")) };
+        return if d > 0.0 && d.is_finite() {
+            Ok(d)
+        } else {
+            Err(format!(
+                "--duration {d} must be a positive number of seconds"
+            ))
+        };
     }
     if let Some(Value::String(r)) = sys.value_of("structure", "record") {
         if let Some(d) = crate::record::duration(&r) {
             return Ok(d);
         }
     }
-    sys.stop_time.ok_or_else(|| "cannot tell how long the record lasts; give --duration SECONDS".to_string())
+    sys.stop_time
+        .ok_or_else(|| "cannot tell how long the record lasts; give --duration SECONDS".to_string())
 }
 
 /// What a finished `marths run` produced.
@@ -218,16 +232,26 @@ pub struct RunResult {
 
 fn is_benchmark(rec: &Recording) -> bool {
     use indices::col::*;
-    [&TARGET[..], &MEAS, &EST, &NODE_EST, &NODE_NUM, &NODE_REF, &UPPER_NUM, &UPPER_REF]
-        .iter()
-        .all(|cols| cols.iter().all(|c| rec.columns.iter().any(|x| x == c)))
+    [
+        &TARGET[..],
+        &MEAS,
+        &EST,
+        &NODE_EST,
+        &NODE_NUM,
+        &NODE_REF,
+        &UPPER_NUM,
+        &UPPER_REF,
+    ]
+    .iter()
+    .all(|cols| cols.iter().all(|c| rec.columns.iter().any(|x| x == c)))
 }
 
 /// Run all trials and write the outputs. An error after some results exist still writes
 /// them (and error.txt) before returning it.
 pub fn run(args: &RunArgs) -> Result<RunResult, String> {
     let out = &args.out;
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create output directory {}: {e}", out.display()))?;
+    std::fs::create_dir_all(out)
+        .map_err(|e| format!("cannot create output directory {}: {e}", out.display()))?;
     let _ = std::fs::remove_file(out.join("error.txt"));
     let result = run_inner(args);
     if let Err(e) = &result {
@@ -242,7 +266,7 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
     let stop = duration(args, &sys)?;
     let trials = args.trials.max(1);
     let plant = sys.component("plant").ok();
-    if trials > 1 && !plant.is_some_and(|p| sys.components[p].fmu.index_of("trial").is_some()) {
+    if trials > 1 && plant.is_none_or(|p| sys.components[p].fmu.index_of("trial").is_none()) {
         return Err("--trials > 1 needs an instance `plant` with an Integer parameter `trial`; use --trials 1 for this system".into());
     }
     let camera = matches!(sys.value_of("plant", "mode"), Some(Value::String(m)) if m == "virtual");
@@ -252,8 +276,10 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
     } else {
         let b = indicatif::ProgressBar::new(steps * trials as u64);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} trial {msg} [{bar:40}] {percent}% {elapsed}/{duration}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "{spinner} trial {msg} [{bar:40}] {percent}% {elapsed}/{duration}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         b
     };
@@ -273,7 +299,7 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         bar.set_message(format!("{}/{trials}", k + 1));
         let offset = k as u64 * steps;
         let progress = |n: u64| {
-            if n % 256 == 0 {
+            if n.is_multiple_of(256) {
                 bar.set_position(offset + n)
             }
         };
@@ -294,7 +320,11 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         simulated += outcome.steps as f64 * STEP;
         let rec = outcome.recording;
         if k == 0 || args.save_trials {
-            let name = if k == 0 { "results.csv".to_string() } else { format!("results_trial{k}.csv") };
+            let name = if k == 0 {
+                "results.csv".to_string()
+            } else {
+                format!("results_trial{k}.csv")
+            };
             rec.write_csv(&out.join(name))?;
         }
         if let Some(e) = outcome.error {
@@ -305,7 +335,10 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
             pacing.push(p);
         }
         if is_benchmark(&rec) {
-            per_trial.push(TrialIndices { trial: k, indices: indices::evaluate(&rec, 1.0 / STEP)? });
+            per_trial.push(TrialIndices {
+                trial: k,
+                indices: indices::evaluate(&rec, 1.0 / STEP)?,
+            });
             if k == 0 && camera {
                 tracker = Some(indices::tracker(&rec, 1.0 / STEP)?);
             }
@@ -316,21 +349,37 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
     }
     bar.finish_and_clear();
     let wall_s = begin.elapsed().as_secs_f64();
-    let uncertain: Vec<&Indices> = per_trial.iter().filter(|t| t.trial > 0).map(|t| &t.indices).collect();
+    let uncertain: Vec<&Indices> = per_trial
+        .iter()
+        .filter(|t| t.trial > 0)
+        .map(|t| &t.indices)
+        .collect();
     let mean = if uncertain.is_empty() {
         Indices::mean(&per_trial.iter().map(|t| &t.indices).collect::<Vec<_>>())
     } else {
         Indices::mean(&uncertain)
     };
-    let report = Report { trials: per_trial, mean, tracker, wall_s, realtime_factor: simulated / wall_s };
-    let json = serde_json::to_string_pretty(&report).map_err(|e| format!("cannot encode indices.json: {e}"))?;
-    std::fs::write(out.join("indices.json"), json + "\n").map_err(|e| format!("cannot write {}: {e}", out.join("indices.json").display()))?;
+    let report = Report {
+        trials: per_trial,
+        mean,
+        tracker,
+        wall_s,
+        realtime_factor: simulated / wall_s,
+    };
+    let json = serde_json::to_string_pretty(&report)
+        .map_err(|e| format!("cannot encode indices.json: {e}"))?;
+    std::fs::write(out.join("indices.json"), json + "\n")
+        .map_err(|e| format!("cannot write {}: {e}", out.join("indices.json").display()))?;
     if !args.no_plots {
         if let Err(e) = crate::plots::write_all(&nominal, &out.join("plots")) {
             eprintln!("warning: plots not written: {e}");
         }
     }
-    Ok(RunResult { report, nominal, pacing })
+    Ok(RunResult {
+        report,
+        nominal,
+        pacing,
+    })
 }
 
 /// The J table as printed by `marths run`.
@@ -362,9 +411,15 @@ pub fn table(report: &Report) -> String {
         for (j, e) in entries.iter().enumerate() {
             s += &format!("{:<14}", format!("{name} {e} [{unit}]"));
             for t in &report.trials {
-                s += &format!("{:>11.3}", t.indices.lists()[k].get(j).copied().unwrap_or(f64::NAN));
+                s += &format!(
+                    "{:>11.3}",
+                    t.indices.lists()[k].get(j).copied().unwrap_or(f64::NAN)
+                );
             }
-            s += &format!("{:>11.3}\n", report.mean.lists()[k].get(j).copied().unwrap_or(f64::NAN));
+            s += &format!(
+                "{:>11.3}\n",
+                report.mean.lists()[k].get(j).copied().unwrap_or(f64::NAN)
+            );
         }
     }
     if let Some(t) = &report.tracker {
@@ -373,6 +428,9 @@ pub fn table(report: &Report) -> String {
             t.disp_rmse_mm, t.disp_nrmse_pct, t.rot_nrmse_pct, t.delay_samples
         );
     }
-    s += &format!("wall {:.2} s, {:.1}x real time\n", report.wall_s, report.realtime_factor);
+    s += &format!(
+        "wall {:.2} s, {:.1}x real time\n",
+        report.wall_s, report.realtime_factor
+    );
     s
 }

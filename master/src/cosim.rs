@@ -72,7 +72,8 @@ impl Recording {
     /// round-trip form (ryu), so that the file reads back bit for bit.
     pub fn write_csv(&self, path: &std::path::Path) -> Result<(), String> {
         use std::io::Write;
-        let f = std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let f = std::fs::File::create(path)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
         let mut buf = ryu::Buffer::new();
         let err = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
@@ -145,17 +146,24 @@ fn slot(list: &mut Vec<u32>, vr: u32) -> usize {
 }
 
 fn call_error(sys: &System, i: usize, e: CallError, at: &str) -> String {
-    format!("FMU {} ({}) at {at}: {e}", sys.components[i].name, sys.components[i].fmu.source.display())
+    format!(
+        "FMU {} ({}) at {at}: {e}",
+        sys.components[i].name,
+        sys.components[i].fmu.source.display()
+    )
 }
 
 /// Run `sys` with `cfg`. An error before the first step (instantiation, parameters,
 /// initialization) is `Err`; an error while stepping ends the run with `Outcome::error`.
 pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
-    if !(cfg.step > 0.0) || !cfg.step.is_finite() {
+    if cfg.step.is_nan() || cfg.step <= 0.0 || !cfg.step.is_finite() {
         return Err(format!("step size {} must be a positive number", cfg.step));
     }
-    if !(cfg.stop >= cfg.start) {
-        return Err(format!("stop time {} is before start time {}", cfg.stop, cfg.start));
+    if cfg.stop.is_nan() || cfg.start.is_nan() || cfg.stop < cfg.start {
+        return Err(format!(
+            "stop time {} is before start time {}",
+            cfg.stop, cfg.start
+        ));
     }
     let n = sys.components.len();
     let mut io: Vec<Io> = (0..n).map(|_| Io::default()).collect();
@@ -208,18 +216,24 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
     for c in &sys.components {
         let mut i = Instance::new(c.fmu.clone(), &c.name, cfg.echo_log, false)?;
         let at = "setup";
-        i.setup_experiment(cfg.start, Some(cfg.stop)).map_err(|e| format!("instance {:?}: {e} ({at})", c.name))?;
+        i.setup_experiment(cfg.start, Some(cfg.stop))
+            .map_err(|e| format!("instance {:?}: {e} ({at})", c.name))?;
         for (vr, name, value) in &c.parameters {
-            i.set_value(*vr, value).map_err(|e| format!("instance {:?}: setting {name} = {value}: {e}", c.name))?;
+            i.set_value(*vr, value)
+                .map_err(|e| format!("instance {:?}: setting {name} = {value}: {e}", c.name))?;
         }
         inst.push(i);
     }
     let t0 = format!("initialization (t = {} s)", cfg.start);
     for &i in &sys.order {
-        inst[i].enter_initialization_mode().map_err(|e| call_error(sys, i, e, &t0))?;
+        inst[i]
+            .enter_initialization_mode()
+            .map_err(|e| call_error(sys, i, e, &t0))?;
     }
     for &i in &sys.order {
-        inst[i].exit_initialization_mode().map_err(|e| call_error(sys, i, e, &t0))?;
+        inst[i]
+            .exit_initialization_mode()
+            .map_err(|e| call_error(sys, i, e, &t0))?;
     }
     for &i in &sys.order {
         read_outputs(&mut inst[i], &mut io[i]).map_err(|e| call_error(sys, i, e, &t0))?;
@@ -227,7 +241,10 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
 
     let steps = step_count(cfg.start, cfg.stop, cfg.step);
     let width = columns.len();
-    let mut rec = Recording { columns, data: Vec::with_capacity(width * (steps as usize + 1)) };
+    let mut rec = Recording {
+        columns,
+        data: Vec::with_capacity(width * (steps as usize + 1)),
+    };
     record(&mut rec, cfg.start, &io);
     let begin = Instant::now();
     let mut pacing = cfg.realtime.then(Pacing::default);
@@ -290,7 +307,13 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
             cfg.start + done as f64 * cfg.step
         ));
     }
-    Ok(Outcome { recording: rec, error, wall_s: begin.elapsed().as_secs_f64(), steps: done, pacing })
+    Ok(Outcome {
+        recording: rec,
+        error,
+        wall_s: begin.elapsed().as_secs_f64(),
+        steps: done,
+        pacing,
+    })
 }
 
 fn read_outputs(inst: &mut Instance, io: &mut Io) -> Result<(), CallError> {
@@ -349,7 +372,11 @@ fn set_inputs(inst: &mut Instance, io: &[Io], i: usize, s: &mut Scratch) -> Resu
     }
     if !me.in_str.is_empty() {
         let vrs: Vec<u32> = me.in_str.iter().map(|x| x.0).collect();
-        let vals: Vec<&str> = me.in_str.iter().map(|&(_, f, k)| io[f].string[k].as_str()).collect();
+        let vals: Vec<&str> = me
+            .in_str
+            .iter()
+            .map(|&(_, f, k)| io[f].string[k].as_str())
+            .collect();
         inst.set_string(&vrs, &vals)?;
     }
     Ok(())

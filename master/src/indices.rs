@@ -30,9 +30,17 @@ pub fn delay_samples(a: &[f64], b: &[f64], max_lag: usize) -> i64 {
     let mut best = f64::NEG_INFINITY;
     let mut arg = 0i64;
     for r in -l..=l {
-        let (ka, kb) = if r >= 0 { (0usize, r as usize) } else { ((-r) as usize, 0usize) };
+        let (ka, kb) = if r >= 0 {
+            (0usize, r as usize)
+        } else {
+            ((-r) as usize, 0usize)
+        };
         let len = n - r.unsigned_abs() as usize;
-        let s: f64 = a[ka..ka + len].iter().zip(&b[kb..kb + len]).map(|(x, y)| x * y).sum();
+        let s: f64 = a[ka..ka + len]
+            .iter()
+            .zip(&b[kb..kb + len])
+            .map(|(x, y)| x * y)
+            .sum();
         if s > best {
             best = s;
             arg = r;
@@ -64,7 +72,11 @@ pub fn normalized_error(a: &[f64], b: &[f64]) -> f64 {
 
 /// max|b - a| / max|a| * 100.
 pub fn peak_error(a: &[f64], b: &[f64]) -> f64 {
-    let e = a.iter().zip(b).map(|(x, y)| (y - x).abs()).fold(0.0, f64::max);
+    let e = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (y - x).abs())
+        .fold(0.0, f64::max);
     e / a.iter().map(|x| x.abs()).fold(0.0, f64::max) * 100.0
 }
 
@@ -75,7 +87,11 @@ pub fn rmse(a: &[f64], b: &[f64]) -> f64 {
 
 /// RMSE / (max(a) - min(a)) * 100.
 pub fn nrmse_pct(a: &[f64], b: &[f64]) -> f64 {
-    let (lo, hi) = a.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+    let (lo, hi) = a
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+            (l.min(x), h.max(x))
+        });
     rmse(a, b) / (hi - lo) * 100.0
 }
 
@@ -98,12 +114,23 @@ pub struct Indices {
 impl Indices {
     /// The ten lists in order J1..J10.
     pub fn lists(&self) -> [&Vec<f64>; 10] {
-        [&self.J1, &self.J2, &self.J3, &self.J4, &self.J5, &self.J6, &self.J7, &self.J8, &self.J9, &self.J10]
+        [
+            &self.J1, &self.J2, &self.J3, &self.J4, &self.J5, &self.J6, &self.J7, &self.J8,
+            &self.J9, &self.J10,
+        ]
     }
     fn lists_mut(&mut self) -> [&mut Vec<f64>; 10] {
         [
-            &mut self.J1, &mut self.J2, &mut self.J3, &mut self.J4, &mut self.J5, &mut self.J6, &mut self.J7,
-            &mut self.J8, &mut self.J9, &mut self.J10,
+            &mut self.J1,
+            &mut self.J2,
+            &mut self.J3,
+            &mut self.J4,
+            &mut self.J5,
+            &mut self.J6,
+            &mut self.J7,
+            &mut self.J8,
+            &mut self.J9,
+            &mut self.J10,
         ]
     }
     /// Entry-wise mean of several trials.
@@ -114,7 +141,9 @@ impl Indices {
         }
         for (k, out) in m.lists_mut().into_iter().enumerate() {
             let len = all[0].lists()[k].len();
-            *out = (0..len).map(|j| all.iter().map(|t| t.lists()[k][j]).sum::<f64>() / all.len() as f64).collect();
+            *out = (0..len)
+                .map(|j| all.iter().map(|t| t.lists()[k][j]).sum::<f64>() / all.len() as f64)
+                .collect();
         }
         m
     }
@@ -128,18 +157,37 @@ pub mod col {
     pub const NODE_EST: [&str; 2] = ["controller.x_est", "controller.theta_est"];
     pub const NODE_NUM: [&str; 2] = ["structure.x27", "structure.theta21"];
     pub const NODE_REF: [&str; 2] = ["reference.x27", "reference.theta21"];
-    pub const UPPER_NUM: [&str; 4] = ["structure.x26", "structure.theta22", "structure.x13", "structure.theta3"];
-    pub const UPPER_REF: [&str; 4] = ["reference.x26", "reference.theta22", "reference.x13", "reference.theta3"];
+    pub const UPPER_NUM: [&str; 4] = [
+        "structure.x26",
+        "structure.theta22",
+        "structure.x13",
+        "structure.theta3",
+    ];
+    pub const UPPER_REF: [&str; 4] = [
+        "reference.x26",
+        "reference.theta22",
+        "reference.x13",
+        "reference.theta3",
+    ];
     pub const TRUE_NODE: [&str; 2] = ["plant.x_node", "plant.theta_node"];
     pub const CAMERA: [&str; 2] = ["plant.x_camera", "plant.theta_camera"];
 }
 
 fn get(rec: &Recording, name: &str) -> Result<Vec<f64>, String> {
-    rec.column(name).ok_or_else(|| format!("results have no column {name}"))
+    rec.column(name)
+        .ok_or_else(|| format!("results have no column {name}"))
 }
 
-fn pairs(rec: &Recording, a: &[&str], b: &[&str], f: impl Fn(&[f64], &[f64]) -> f64) -> Result<Vec<f64>, String> {
-    a.iter().zip(b).map(|(x, y)| Ok(f(&get(rec, x)?, &get(rec, y)?))).collect()
+fn pairs(
+    rec: &Recording,
+    a: &[&str],
+    b: &[&str],
+    f: impl Fn(&[f64], &[f64]) -> f64,
+) -> Result<Vec<f64>, String> {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| Ok(f(&get(rec, x)?, &get(rec, y)?)))
+        .collect()
 }
 
 /// J1..J10 from a run's results (fs = 1 / step).
@@ -186,7 +234,15 @@ mod tests {
     use std::f64::consts::PI;
 
     fn sine(n: usize, fs: f64, f: f64, delay: usize) -> Vec<f64> {
-        (0..n).map(|k| if k < delay { 0.0 } else { (2.0 * PI * f * (k - delay) as f64 / fs).sin() }).collect()
+        (0..n)
+            .map(|k| {
+                if k < delay {
+                    0.0
+                } else {
+                    (2.0 * PI * f * (k - delay) as f64 / fs).sin()
+                }
+            })
+            .collect()
     }
 
     /// A sine burst under a Gaussian window, zero at both ends like a ground-motion record.
@@ -231,8 +287,14 @@ mod tests {
 
     #[test]
     fn mean_is_entrywise() {
-        let a = Indices { J1: vec![1.0, 2.0], ..Default::default() };
-        let b = Indices { J1: vec![3.0, 6.0], ..Default::default() };
+        let a = Indices {
+            J1: vec![1.0, 2.0],
+            ..Default::default()
+        };
+        let b = Indices {
+            J1: vec![3.0, 6.0],
+            ..Default::default()
+        };
         assert_eq!(Indices::mean(&[&a, &b]).J1, vec![2.0, 4.0]);
     }
 }

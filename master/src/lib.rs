@@ -2,11 +2,11 @@
 //! step them at a fixed communication step, record, evaluate the v-maRTHS indices J1..J10
 //! (BENCHMARK.md "Evaluation criteria"), plot, and run batches.
 
+pub mod batch;
+pub mod benchmark;
 pub mod cosim;
 pub mod fmu;
 pub mod indices;
-pub mod batch;
-pub mod benchmark;
 pub mod plots;
 pub mod record;
 pub mod ssp;

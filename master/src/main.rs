@@ -12,7 +12,11 @@ use marths::system::System;
 use marths::{batch, plots};
 
 #[derive(Parser)]
-#[command(name = "marths", version, about = "v-maRTHS co-simulation master for FMI 2.0 co-simulation FMUs")]
+#[command(
+    name = "marths",
+    version,
+    about = "v-maRTHS co-simulation master for FMI 2.0 co-simulation FMUs"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -75,10 +79,19 @@ fn simulate(
     plot_dir: Option<PathBuf>,
 ) -> Result<(), String> {
     let mut sys = System::single(&fmu)?;
-    let de = sys.components[0].fmu.description.default_experiment.clone().unwrap_or_default();
+    let de = sys.components[0]
+        .fmu
+        .description
+        .default_experiment
+        .clone()
+        .unwrap_or_default();
     for s in &sets {
-        let (var, value) = s.split_once('=').ok_or_else(|| format!("--set {s:?}: expected VARIABLE=VALUE"))?;
-        sys.components[0].set_text(var.trim(), value).map_err(|e| format!("--set {s}: {e}"))?;
+        let (var, value) = s
+            .split_once('=')
+            .ok_or_else(|| format!("--set {s:?}: expected VARIABLE=VALUE"))?;
+        sys.components[0]
+            .set_text(var.trim(), value)
+            .map_err(|e| format!("--set {s}: {e}"))?;
     }
     let start = start.or(de.start_time).unwrap_or(0.0);
     let cfg = cosim::Config {
@@ -92,7 +105,12 @@ fn simulate(
         progress: None,
     };
     let outcome = cosim::run(&sys, &cfg)?;
-    let path = out.unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", sys.components[0].fmu.model_identifier)));
+    let path = out.unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "{}_out.csv",
+            sys.components[0].fmu.model_identifier
+        ))
+    });
     outcome.recording.write_csv(&path)?;
     if let Some(d) = plot_dir {
         plots::write_all(&outcome.recording, &d)?;
@@ -100,7 +118,12 @@ fn simulate(
     match outcome.error {
         Some(e) => Err(format!("{e}\nresults so far in {}", path.display())),
         None => {
-            eprintln!("{} steps, {} rows written to {}", outcome.steps, outcome.recording.rows(), path.display());
+            eprintln!(
+                "{} steps, {} rows written to {}",
+                outcome.steps,
+                outcome.recording.rows(),
+                path.display()
+            );
             Ok(())
         }
     }
@@ -122,8 +145,22 @@ fn main() -> ExitCode {
                 println!("results in {}", args.out.display());
             }
         }),
-        Command::Simulate { fmu, start, stop, step, sets, out, plots } => simulate(fmu, start, stop, step, sets, out, plots),
-        Command::Batch { sweep, workers, out, plan, summarize } => (|| {
+        Command::Simulate {
+            fmu,
+            start,
+            stop,
+            step,
+            sets,
+            out,
+            plots,
+        } => simulate(fmu, start, stop, step, sets, out, plots),
+        Command::Batch {
+            sweep,
+            workers,
+            out,
+            plan,
+            summarize,
+        } => (|| {
             let mut p = batch::plan(&sweep)?;
             if let Some(w) = workers {
                 p.workers = w.max(1);
@@ -132,11 +169,18 @@ fn main() -> ExitCode {
                 p.out = o;
             }
             if plan {
-                println!("{}", serde_json::to_string_pretty(&p).map_err(|e| e.to_string())?);
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&p).map_err(|e| e.to_string())?
+                );
                 return Ok(());
             }
             let begin = std::time::Instant::now();
-            let summary = if summarize { batch::summarize(&p)? } else { batch::execute(&p, true)? };
+            let summary = if summarize {
+                batch::summarize(&p)?
+            } else {
+                batch::execute(&p, true)?
+            };
             println!(
                 "{} runs on {} workers in {:.2} s; summary in {}",
                 p.runs.len(),

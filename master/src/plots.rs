@@ -45,16 +45,34 @@ struct Series {
 }
 
 const fn s(column: &'static str, label: &'static str, scale: f64) -> Series {
-    Series { column, label, scale }
+    Series {
+        column,
+        label,
+        scale,
+    }
 }
 
-const COLORS: [RGBColor; 4] = [RGBColor(0, 0, 0), RGBColor(220, 50, 32), RGBColor(0, 114, 178), RGBColor(0, 158, 115)];
+const COLORS: [RGBColor; 4] = [
+    RGBColor(0, 0, 0),
+    RGBColor(220, 50, 32),
+    RGBColor(0, 114, 178),
+    RGBColor(0, 158, 115),
+];
 
-fn panel(rec: &Recording, path: &Path, title: &str, ylabel: &str, series: &[Series]) -> Result<bool, String> {
+fn panel(
+    rec: &Recording,
+    path: &Path,
+    title: &str,
+    ylabel: &str,
+    series: &[Series],
+) -> Result<bool, String> {
     let time = rec.column("time").ok_or("results have no time column")?;
     let lines: Vec<(&Series, Vec<f64>)> = series
         .iter()
-        .filter_map(|s| rec.column(s.column).map(|v| (s, v.iter().map(|x| x * s.scale).collect::<Vec<f64>>())))
+        .filter_map(|s| {
+            rec.column(s.column)
+                .map(|v| (s, v.iter().map(|x| x * s.scale).collect::<Vec<f64>>()))
+        })
         .filter(|(_, v)| v.iter().any(|x| *x != 0.0))
         .collect();
     if lines.is_empty() || time.len() < 2 {
@@ -64,7 +82,9 @@ fn panel(rec: &Recording, path: &Path, title: &str, ylabel: &str, series: &[Seri
         .iter()
         .flat_map(|(_, v)| v.iter())
         .filter(|x| x.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+            (l.min(x), h.max(x))
+        });
     let pad = ((hi - lo) * 0.05).max(1e-12);
     let err = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
     let root = BitMapBackend::new(path, (1200, 500)).into_drawing_area();
@@ -86,7 +106,10 @@ fn panel(rec: &Recording, path: &Path, title: &str, ylabel: &str, series: &[Seri
     for (k, (s, v)) in lines.iter().enumerate() {
         let c = COLORS[k % COLORS.len()];
         chart
-            .draw_series(LineSeries::new(time.iter().copied().zip(v.iter().copied()), c.stroke_width(1)))
+            .draw_series(LineSeries::new(
+                time.iter().copied().zip(v.iter().copied()),
+                c.stroke_width(1),
+            ))
             .map_err(|e| err(&e))?
             .label(s.label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
@@ -111,13 +134,21 @@ pub fn write_all(rec: &Recording, dir: &Path) -> Result<Vec<PathBuf>, String> {
             "actuator1_tracking.png",
             "Actuator 1: target vs measured vs estimated stroke",
             "stroke [mm]",
-            vec![s("controller.stroke1_target", "target", 1.0), s("plant.stroke1_meas", "measured", 1.0), s("controller.stroke1_est", "estimated", 1.0)],
+            vec![
+                s("controller.stroke1_target", "target", 1.0),
+                s("plant.stroke1_meas", "measured", 1.0),
+                s("controller.stroke1_est", "estimated", 1.0),
+            ],
         ),
         (
             "actuator2_tracking.png",
             "Actuator 2: target vs measured vs estimated stroke",
             "stroke [mm]",
-            vec![s("controller.stroke2_target", "target", 1.0), s("plant.stroke2_meas", "measured", 1.0), s("controller.stroke2_est", "estimated", 1.0)],
+            vec![
+                s("controller.stroke2_target", "target", 1.0),
+                s("plant.stroke2_meas", "measured", 1.0),
+                s("controller.stroke2_est", "estimated", 1.0),
+            ],
         ),
         (
             "node_displacement.png",
@@ -158,7 +189,14 @@ mod tests {
 
     #[test]
     fn writes_a_png_of_the_columns_that_exist() {
-        let mut rec = Recording { columns: vec!["time".into(), "controller.stroke1_target".into(), "plant.stroke1_meas".into()], data: vec![] };
+        let mut rec = Recording {
+            columns: vec![
+                "time".into(),
+                "controller.stroke1_target".into(),
+                "plant.stroke1_meas".into(),
+            ],
+            data: vec![],
+        };
         for k in 0..200 {
             let t = k as f64 / 100.0;
             rec.data.extend([t, t.sin(), 0.9 * t.sin()]);

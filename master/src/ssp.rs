@@ -84,16 +84,27 @@ fn parse_value(p: &Element, file: &str) -> Result<Value, String> {
             }
             _ => continue,
         };
-        let v = c.attr("value").ok_or_else(|| format!("{file}: parameter {name:?} has no value attribute"))?;
+        let v = c
+            .attr("value")
+            .ok_or_else(|| format!("{file}: parameter {name:?} has no value attribute"))?;
         return Value::parse(ty, v).map_err(|e| format!("{file}: parameter {name:?}: {e}"));
     }
-    Err(format!("{file}: parameter {name:?} has no ssv:Real/Integer/Boolean/String value"))
+    Err(format!(
+        "{file}: parameter {name:?} has no ssv:Real/Integer/Boolean/String value"
+    ))
 }
 
-fn parameter_set(set: &Element, prefix: &str, file: &str, out: &mut Vec<(String, Value)>) -> Result<(), String> {
+fn parameter_set(
+    set: &Element,
+    prefix: &str,
+    file: &str,
+    out: &mut Vec<(String, Value)>,
+) -> Result<(), String> {
     if let Some(params) = set.child("Parameters") {
         for p in params.all("Parameter") {
-            let name = p.attr("name").ok_or_else(|| format!("{file}: an ssv:Parameter has no name"))?;
+            let name = p
+                .attr("name")
+                .ok_or_else(|| format!("{file}: an ssv:Parameter has no name"))?;
             out.push((format!("{prefix}{name}"), parse_value(p, file)?));
         }
     }
@@ -106,11 +117,17 @@ fn read_text(path: &Path) -> Result<String, String> {
 
 /// Read an `.ssd` file or an `.ssp` archive.
 pub fn read(path: &Path) -> Result<SystemDescription, String> {
-    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ssp")) {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssp"))
+    {
         let dir = archive::extract(path, archive::Limits::default())?;
         let ssd = dir.path().join("SystemStructure.ssd");
         if !ssd.is_file() {
-            return Err(format!("{} has no SystemStructure.ssd at its root; it is not an SSP archive", path.display()));
+            return Err(format!(
+                "{} has no SystemStructure.ssd at its root; it is not an SSP archive",
+                path.display()
+            ));
         }
         let mut sys = read_ssd(&ssd, dir.path())?;
         sys.file = path.to_path_buf();
@@ -127,7 +144,9 @@ fn read_ssd(path: &Path, base: &Path) -> Result<SystemDescription, String> {
     if root.name != "SystemStructureDescription" {
         return Err(format!("{file}: root element is <{}>, not <ssd:SystemStructureDescription>; not an SSP 1.0 file", root.name));
     }
-    let system = root.child("System").ok_or_else(|| format!("{file}: no <ssd:System>"))?;
+    let system = root
+        .child("System")
+        .ok_or_else(|| format!("{file}: no <ssd:System>"))?;
     let mut components = Vec::new();
     if let Some(elements) = system.child("Elements") {
         for e in &elements.children {
@@ -136,20 +155,35 @@ fn read_ssd(path: &Path, base: &Path) -> Result<SystemDescription, String> {
                 "System" => return Err(format!("{file}: nested systems are not supported; flatten the system into one ssd:System")),
                 other => return Err(format!("{file}: element <{other}> is not supported; only ssd:Component")),
             }
-            let name = e.attr("name").ok_or_else(|| format!("{file}: a component has no name"))?.to_string();
+            let name = e
+                .attr("name")
+                .ok_or_else(|| format!("{file}: a component has no name"))?
+                .to_string();
             if let Some(t) = e.attr("type") {
                 if t != "application/x-fmu-sharedlibrary" {
                     return Err(format!("{file}: component {name:?} has type {t:?}; only FMUs (application/x-fmu-sharedlibrary) are supported"));
                 }
             }
-            let src = e.attr("source").ok_or_else(|| format!("{file}: component {name:?} has no source (the FMU path)"))?;
-            let src = src.strip_prefix("file:").map(|s| s.trim_start_matches("//")).unwrap_or(src);
-            let source = if Path::new(src).is_absolute() { PathBuf::from(src) } else { base.join(src) };
+            let src = e.attr("source").ok_or_else(|| {
+                format!("{file}: component {name:?} has no source (the FMU path)")
+            })?;
+            let src = src
+                .strip_prefix("file:")
+                .map(|s| s.trim_start_matches("//"))
+                .unwrap_or(src);
+            let source = if Path::new(src).is_absolute() {
+                PathBuf::from(src)
+            } else {
+                base.join(src)
+            };
             let mut connectors = Vec::new();
             if let Some(cs) = e.child("Connectors") {
                 for c in cs.all("Connector") {
                     connectors.push(Connector {
-                        name: c.attr("name").ok_or_else(|| format!("{file}: a connector of {name:?} has no name"))?.to_string(),
+                        name: c
+                            .attr("name")
+                            .ok_or_else(|| format!("{file}: a connector of {name:?} has no name"))?
+                            .to_string(),
                         kind: c.attr("kind").unwrap_or("").to_string(),
                         ty: type_of(c),
                     });
@@ -162,7 +196,8 @@ fn read_ssd(path: &Path, base: &Path) -> Result<SystemDescription, String> {
                     if let Some(src) = b.attr("source") {
                         let p = base.join(src);
                         let pfile = p.display().to_string();
-                        let doc = xml::parse(&read_text(&p)?).map_err(|e| format!("{pfile}: {e}"))?;
+                        let doc =
+                            xml::parse(&read_text(&p)?).map_err(|e| format!("{pfile}: {e}"))?;
                         parameter_set(&doc, prefix, &pfile, &mut parameters)?;
                     } else if let Some(vals) = b.child("ParameterValues") {
                         for set in vals.all("ParameterSet") {
@@ -171,7 +206,12 @@ fn read_ssd(path: &Path, base: &Path) -> Result<SystemDescription, String> {
                     }
                 }
             }
-            components.push(Component { name, source, connectors, parameters });
+            components.push(Component {
+                name,
+                source,
+                connectors,
+                parameters,
+            });
         }
     }
     let mut connections = Vec::new();
@@ -185,20 +225,36 @@ fn read_ssd(path: &Path, base: &Path) -> Result<SystemDescription, String> {
                     c.attr("endConnector").unwrap_or("?")
                 ));
             };
-            let sc = get("startConnector").ok_or_else(|| format!("{file}: a connection from {se} has no startConnector"))?;
-            let ec = get("endConnector").ok_or_else(|| format!("{file}: a connection to {ee} has no endConnector"))?;
-            connections.push(Connection { start_element: se, start_connector: sc, end_element: ee, end_connector: ec });
+            let sc = get("startConnector")
+                .ok_or_else(|| format!("{file}: a connection from {se} has no startConnector"))?;
+            let ec = get("endConnector")
+                .ok_or_else(|| format!("{file}: a connection to {ee} has no endConnector"))?;
+            connections.push(Connection {
+                start_element: se,
+                start_connector: sc,
+                end_element: ee,
+                end_connector: ec,
+            });
         }
     }
-    let de = root.child("DefaultExperiment").or_else(|| system.child("DefaultExperiment"));
+    let de = root
+        .child("DefaultExperiment")
+        .or_else(|| system.child("DefaultExperiment"));
     let num = |k: &str| -> Result<Option<f64>, String> {
         match de.and_then(|d| d.attr(k)) {
             None => Ok(None),
-            Some(v) => v.parse().map(Some).map_err(|_| format!("{file}: DefaultExperiment {k}={v:?} is not a number")),
+            Some(v) => v
+                .parse()
+                .map(Some)
+                .map_err(|_| format!("{file}: DefaultExperiment {k}={v:?} is not a number")),
         }
     };
     Ok(SystemDescription {
-        name: system.attr("name").or(root.attr("name")).unwrap_or("system").to_string(),
+        name: system
+            .attr("name")
+            .or(root.attr("name"))
+            .unwrap_or("system")
+            .to_string(),
         file: path.to_path_buf(),
         components,
         connections,
@@ -258,7 +314,10 @@ mod tests {
         assert_eq!(s.components[0].connectors[0].ty, Some(VarType::Real));
         assert_eq!(
             s.components[0].parameters,
-            vec![("k".into(), Value::Real(3.5)), ("label".into(), Value::String("first & best".into()))]
+            vec![
+                ("k".into(), Value::Real(3.5)),
+                ("label".into(), Value::String("first & best".into()))
+            ]
         );
         assert_eq!(s.connections[0].end_connector, "u");
         assert_eq!(s.stop_time, Some(2.5));
@@ -268,7 +327,11 @@ mod tests {
     fn refuses_what_it_cannot_read() {
         let d = tempfile::tempdir().unwrap();
         let p = d.path().join("t.ssd");
-        std::fs::write(&p, SSD.replace("<ssv:Real value=\"3.5\"/>", "<ssv:Real value=\"fast\"/>")).unwrap();
+        std::fs::write(
+            &p,
+            SSD.replace("<ssv:Real value=\"3.5\"/>", "<ssv:Real value=\"fast\"/>"),
+        )
+        .unwrap();
         assert!(read(&p).unwrap_err().contains("\"k\""));
         std::fs::write(&p, SSD.replace("startElement=\"a\" ", "")).unwrap();
         assert!(read(&p).unwrap_err().contains("system's own connectors"));

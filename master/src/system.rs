@@ -65,7 +65,10 @@ impl System {
         let mut components = Vec::new();
         for c in &desc.components {
             if components.iter().any(|x: &Component| x.name == c.name) {
-                return Err(format!("{file}: two components are named {:?}; names must be unique", c.name));
+                return Err(format!(
+                    "{file}: two components are named {:?}; names must be unique",
+                    c.name
+                ));
             }
             let key = std::fs::canonicalize(&c.source).unwrap_or_else(|_| c.source.clone());
             let fmu = match cache.get(&key) {
@@ -79,13 +82,18 @@ impl System {
                     f.clone()
                 }
                 _ => {
-                    let f = Arc::new(Fmu::load(&c.source).map_err(|e| format!("component {:?} of {file}: {e}", c.name))?);
+                    let f = Arc::new(
+                        Fmu::load(&c.source)
+                            .map_err(|e| format!("component {:?} of {file}: {e}", c.name))?,
+                    );
                     cache.insert(key, f.clone());
                     f
                 }
             };
             for con in &c.connectors {
-                let v = fmu.variable(&con.name).map_err(|e| format!("{file}: connector {}.{}: {e}", c.name, con.name))?;
+                let v = fmu
+                    .variable(&con.name)
+                    .map_err(|e| format!("{file}: connector {}.{}: {e}", c.name, con.name))?;
                 if let Some(t) = con.ty {
                     let vt = VarType::of(v);
                     if t != vt {
@@ -99,23 +107,41 @@ impl System {
                     }
                 }
             }
-            let mut comp = Component { name: c.name.clone(), fmu, parameters: Vec::new() };
+            let mut comp = Component {
+                name: c.name.clone(),
+                fmu,
+                parameters: Vec::new(),
+            };
             for (name, value) in &c.parameters {
-                comp.set(name, value.clone()).map_err(|e| format!("{file}: parameter binding of {}: {e}", c.name))?;
+                comp.set(name, value.clone())
+                    .map_err(|e| format!("{file}: parameter binding of {}: {e}", c.name))?;
             }
             components.push(comp);
         }
-        let index: HashMap<&str, usize> = components.iter().enumerate().map(|(i, c)| (c.name.as_str(), i)).collect();
+        let index: HashMap<&str, usize> = components
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.name.as_str(), i))
+            .collect();
         let mut links: Vec<Link> = Vec::new();
         for con in &desc.connections {
-            let label = format!("{}.{} -> {}.{}", con.start_element, con.start_connector, con.end_element, con.end_connector);
+            let label = format!(
+                "{}.{} -> {}.{}",
+                con.start_element, con.start_connector, con.end_element, con.end_connector
+            );
             let find = |n: &str| {
-                index.get(n).copied().ok_or_else(|| format!("{file}: connection {label}: there is no component {n:?}"))
+                index.get(n).copied().ok_or_else(|| {
+                    format!("{file}: connection {label}: there is no component {n:?}")
+                })
             };
             let (from, to) = (find(&con.start_element)?, find(&con.end_element)?);
             let (ff, tf) = (&components[from].fmu, &components[to].fmu);
-            let sv = ff.variable(&con.start_connector).map_err(|e| format!("{file}: connection {label}: {e}"))?;
-            let ev = tf.variable(&con.end_connector).map_err(|e| format!("{file}: connection {label}: {e}"))?;
+            let sv = ff
+                .variable(&con.start_connector)
+                .map_err(|e| format!("{file}: connection {label}: {e}"))?;
+            let ev = tf
+                .variable(&con.end_connector)
+                .map_err(|e| format!("{file}: connection {label}: {e}"))?;
             if sv.causality != Causality::Output {
                 return Err(format!(
                     "{file}: connection {label}: {}.{} is a {:?} variable, not an output; a connection starts at an output",
@@ -136,8 +162,14 @@ impl System {
                     et.name()
                 ));
             }
-            if let Some(prev) = links.iter().find(|l| l.to == to && l.to_vr == ev.value_reference) {
-                return Err(format!("{file}: input {}.{} is connected twice ({} and {label})", con.end_element, con.end_connector, prev.label));
+            if let Some(prev) = links
+                .iter()
+                .find(|l| l.to == to && l.to_vr == ev.value_reference)
+            {
+                return Err(format!(
+                    "{file}: input {}.{} is connected twice ({} and {label})",
+                    con.end_element, con.end_connector, prev.label
+                ));
             }
             links.push(Link {
                 from,
@@ -168,11 +200,19 @@ impl System {
     pub fn single(path: &std::path::Path) -> Result<System, String> {
         let fmu = Arc::new(Fmu::load(path)?);
         let name = fmu.model_identifier.clone();
-        let de = fmu.description.default_experiment.clone().unwrap_or_default();
+        let de = fmu
+            .description
+            .default_experiment
+            .clone()
+            .unwrap_or_default();
         Ok(System {
             name: name.clone(),
             file: path.to_path_buf(),
-            components: vec![Component { name, fmu, parameters: Vec::new() }],
+            components: vec![Component {
+                name,
+                fmu,
+                parameters: Vec::new(),
+            }],
             links: Vec::new(),
             order: vec![0],
             start_time: de.start_time,
@@ -183,13 +223,20 @@ impl System {
 
     /// The component with this name; the error lists those that exist.
     pub fn component(&self, name: &str) -> Result<usize, String> {
-        self.components.iter().position(|c| c.name == name).ok_or_else(|| {
-            format!(
-                "system {} has no instance {name:?}; it has {}",
-                self.file.display(),
-                self.components.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
-            )
-        })
+        self.components
+            .iter()
+            .position(|c| c.name == name)
+            .ok_or_else(|| {
+                format!(
+                    "system {} has no instance {name:?}; it has {}",
+                    self.file.display(),
+                    self.components
+                        .iter()
+                        .map(|c| c.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })
     }
 
     /// Apply `INSTANCE.VARIABLE=VALUE` (the value parsed by the variable's type).
@@ -202,12 +249,16 @@ impl System {
             .split_once('.')
             .ok_or_else(|| format!("--set {assignment:?}: expected INSTANCE.VARIABLE=VALUE (no instance name before a dot)"))?;
         let i = self.component(inst)?;
-        self.components[i].set_text(var, value).map_err(|e| format!("--set {assignment}: {e}"))
+        self.components[i]
+            .set_text(var, value)
+            .map_err(|e| format!("--set {assignment}: {e}"))
     }
 
     /// Whether `instance` exists and has `variable`.
     pub fn has(&self, instance: &str, variable: &str) -> bool {
-        self.components.iter().any(|c| c.name == instance && c.fmu.index_of(variable).is_some())
+        self.components
+            .iter()
+            .any(|c| c.name == instance && c.fmu.index_of(variable).is_some())
     }
 
     /// The value `instance.variable` will start with: the last value set, or the FMU's start.
@@ -222,7 +273,10 @@ impl System {
 
     /// Names of the components in execution order.
     pub fn order_names(&self) -> Vec<&str> {
-        self.order.iter().map(|&i| self.components[i].name.as_str()).collect()
+        self.order
+            .iter()
+            .map(|&i| self.components[i].name.as_str())
+            .collect()
     }
 }
 
@@ -231,7 +285,9 @@ impl Component {
     pub fn set(&mut self, variable: &str, value: Value) -> Result<(), String> {
         let v = self.fmu.variable(variable)?;
         let ty = VarType::of(v);
-        if !matches!(v.causality, Causality::Parameter | Causality::Input) || v.variability() == Variability::Constant {
+        if !matches!(v.causality, Causality::Parameter | Causality::Input)
+            || v.variability() == Variability::Constant
+        {
             return Err(format!(
                 "{}.{variable} is a {:?} {:?} variable; only parameters and inputs can be set",
                 self.name,
@@ -243,7 +299,12 @@ impl Component {
             (VarType::Real, Value::Integer(i)) => Value::Real(i as f64),
             (t, v) if v.var_type() == t => v,
             (t, v) => {
-                return Err(format!("{}.{variable} is {}, the value {v} is {}", self.name, t.name(), v.var_type().name()));
+                return Err(format!(
+                    "{}.{variable} is {}, the value {v} is {}",
+                    self.name,
+                    t.name(),
+                    v.var_type().name()
+                ));
             }
         };
         let vr = v.value_reference;
@@ -254,21 +315,32 @@ impl Component {
     /// Set from text, parsed as the variable's type.
     pub fn set_text(&mut self, variable: &str, text: &str) -> Result<(), String> {
         let v = self.fmu.variable(variable)?;
-        let value = Value::parse(VarType::of(v), text).map_err(|e| format!("{}.{variable}: {e}", self.name))?;
+        let value = Value::parse(VarType::of(v), text)
+            .map_err(|e| format!("{}.{variable}: {e}", self.name))?;
         self.set(variable, value)
     }
 }
 
 /// Whether output `name` of `fmu` declares a direct dependency on one of its inputs.
 fn feedthrough(fmu: &Fmu, name: &str) -> bool {
-    let Some(index) = fmu.index_of(name) else { return false };
+    let Some(index) = fmu.index_of(name) else {
+        return false;
+    };
     let vars = &fmu.description.model_variables.variables;
-    let Some(outs) = &fmu.description.model_structure.outputs else { return false };
-    outs.unknowns.iter().filter(|u| u.index as usize == index + 1).any(|u| {
-        u.dependency_indices().is_some_and(|deps| {
-            deps.iter().any(|&d| vars.get((d as usize).wrapping_sub(1)).is_some_and(|v| v.causality == Causality::Input))
+    let Some(outs) = &fmu.description.model_structure.outputs else {
+        return false;
+    };
+    outs.unknowns
+        .iter()
+        .filter(|u| u.index as usize == index + 1)
+        .any(|u| {
+            u.dependency_indices().is_some_and(|deps| {
+                deps.iter().any(|&d| {
+                    vars.get((d as usize).wrapping_sub(1))
+                        .is_some_and(|v| v.causality == Causality::Input)
+                })
+            })
         })
-    })
 }
 
 /// The execution order (see the module doc); an error names the components of an
@@ -320,7 +392,12 @@ pub fn order(names: &[&str], links: &[Link]) -> Result<Vec<usize>, String> {
 
 /// Order one strongly connected group: depth-first preorder from its first-listed member,
 /// then a stable topological sort of its direct-feedthrough connections.
-fn order_group(members: &[usize], succ: &[Vec<usize>], links: &[Link], names: &[&str]) -> Result<Vec<usize>, String> {
+fn order_group(
+    members: &[usize],
+    succ: &[Vec<usize>],
+    links: &[Link],
+    names: &[&str],
+) -> Result<Vec<usize>, String> {
     if members.len() == 1 {
         let i = members[0];
         if links.iter().any(|l| l.from == i && l.to == i && l.direct) {
@@ -416,7 +493,16 @@ fn tarjan(n: usize, succ: &[Vec<usize>]) -> Vec<usize> {
             s.groups += 1;
         }
     }
-    let mut s = St { succ, index: vec![None; n], low: vec![0; n], on: vec![false; n], stack: vec![], next: 0, group: vec![0; n], groups: 0 };
+    let mut s = St {
+        succ,
+        index: vec![None; n],
+        low: vec![0; n],
+        on: vec![false; n],
+        stack: vec![],
+        next: 0,
+        group: vec![0; n],
+        groups: 0,
+    };
     for v in 0..n {
         if s.index[v].is_none() {
             visit(&mut s, v);
@@ -430,14 +516,27 @@ mod tests {
     use super::*;
 
     fn link(from: usize, to: usize, direct: bool) -> Link {
-        Link { from, from_vr: 0, to, to_vr: 0, ty: VarType::Real, direct, label: format!("{from}->{to}") }
+        Link {
+            from,
+            from_vr: 0,
+            to,
+            to_vr: 0,
+            ty: VarType::Real,
+            direct,
+            label: format!("{from}->{to}"),
+        }
     }
 
     #[test]
     fn orders_the_rths_loop_along_the_connections() {
         // listed: structure, reference, plant, controller; loop s -> c -> p -> s, p -> c
         let names = ["structure", "reference", "plant", "controller"];
-        let links = [link(0, 3, false), link(3, 2, false), link(2, 0, false), link(2, 3, false)];
+        let links = [
+            link(0, 3, false),
+            link(3, 2, false),
+            link(2, 0, false),
+            link(2, 3, false),
+        ];
         let o = order(&names, &links).unwrap();
         let got: Vec<&str> = o.iter().map(|&i| names[i]).collect();
         assert_eq!(got, ["structure", "controller", "plant", "reference"]);
@@ -454,9 +553,14 @@ mod tests {
     fn direct_feedthrough_runs_forward_and_a_direct_loop_is_refused() {
         // loop a -> b -> a; b -> a is direct, so b must run before a
         let names = ["a", "b"];
-        assert_eq!(order(&names, &[link(0, 1, false), link(1, 0, true)]).unwrap(), vec![1, 0]);
+        assert_eq!(
+            order(&names, &[link(0, 1, false), link(1, 0, true)]).unwrap(),
+            vec![1, 0]
+        );
         let e = order(&names, &[link(0, 1, true), link(1, 0, true)]).unwrap_err();
         assert!(e.contains("algebraic loop among a, b"), "{e}");
-        assert!(order(&["x"], &[link(0, 0, true)]).unwrap_err().contains("algebraic loop"));
+        assert!(order(&["x"], &[link(0, 0, true)])
+            .unwrap_err()
+            .contains("algebraic loop"));
     }
 }

@@ -15,7 +15,10 @@ pub struct Element {
 impl Element {
     /// Value of an attribute by local name.
     pub fn attr(&self, name: &str) -> Option<&str> {
-        self.attrs.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str())
+        self.attrs
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
     }
     /// Child elements with this local name.
     pub fn all<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Element> + 'a {
@@ -43,10 +46,17 @@ fn element(start: &BytesStart) -> Result<Element, String> {
         if key.starts_with("xmlns") {
             continue;
         }
-        let value = a.unescape_value().map_err(|e| format!("bad attribute value: {e}"))?.into_owned();
+        let value = a
+            .unescape_value()
+            .map_err(|e| format!("bad attribute value: {e}"))?
+            .into_owned();
         attrs.push((local(key.as_bytes()), value));
     }
-    Ok(Element { name: local(start.name().as_ref()), attrs, children: Vec::new() })
+    Ok(Element {
+        name: local(start.name().as_ref()),
+        attrs,
+        children: Vec::new(),
+    })
 }
 
 /// Parse a document into its root element (text content is ignored).
@@ -71,7 +81,9 @@ pub fn parse(text: &str) -> Result<Element, String> {
                     None => return Ok(e),
                 }
             }
-            Ok(Event::Eof) => return Err("the document ends before its root element is closed".into()),
+            Ok(Event::Eof) => {
+                return Err("the document ends before its root element is closed".into())
+            }
             Ok(_) => {}
             Err(e) => return Err(format!("XML error at byte {pos}: {e}")),
         }

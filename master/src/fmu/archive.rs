@@ -22,7 +22,10 @@ pub struct Limits {
 impl Default for Limits {
     /// 4 GiB and 100000 entries: far above any sane FMU, far below filling a disk by accident.
     fn default() -> Limits {
-        Limits { max_bytes: 4 << 30, max_entries: 100_000 }
+        Limits {
+            max_bytes: 4 << 30,
+            max_entries: 100_000,
+        }
     }
 }
 
@@ -65,32 +68,44 @@ pub fn extract(archive: &Path, limits: Limits) -> Result<TempDir, String> {
         .map_err(|e| format!("cannot create a temporary directory for {what}: {e}"))?;
     let mut total: u64 = 0;
     for i in 0..zip.len() {
-        let mut entry = zip
-            .by_index(i)
-            .map_err(|e| format!("{what}: entry {i} cannot be read ({e}); the archive is corrupt"))?;
+        let mut entry = zip.by_index(i).map_err(|e| {
+            format!("{what}: entry {i} cannot be read ({e}); the archive is corrupt")
+        })?;
         let name = entry.name().to_string();
         if let Some(why) = unsafe_name(&name) {
-            return Err(format!("{what}: entry {name:?} is {why}; refusing to unpack it"));
+            return Err(format!(
+                "{what}: entry {name:?} is {why}; refusing to unpack it"
+            ));
         }
         if entry.unix_mode().is_some_and(|m| m & 0o170000 == 0o120000) {
-            return Err(format!("{what}: entry {name:?} is a symbolic link; refusing to unpack it"));
+            return Err(format!(
+                "{what}: entry {name:?} is a symbolic link; refusing to unpack it"
+            ));
         }
         let rel: PathBuf = match entry.enclosed_name() {
             Some(p) => p,
-            None => return Err(format!("{what}: entry {name:?} has an unsafe path; refusing to unpack it")),
+            None => {
+                return Err(format!(
+                    "{what}: entry {name:?} has an unsafe path; refusing to unpack it"
+                ))
+            }
         };
         let out = dir.path().join(&rel);
         if entry.is_dir() {
-            fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+            fs::create_dir_all(&out)
+                .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
             continue;
         }
         if let Some(parent) = out.parent() {
-            fs::create_dir_all(parent).map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
+            fs::create_dir_all(parent)
+                .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
         }
-        let mut f = fs::File::create(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+        let mut f =
+            fs::File::create(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
         let room = limits.max_bytes - total;
-        let n = io::copy(&mut (&mut entry).take(room + 1), &mut f)
-            .map_err(|e| format!("{what}: entry {name:?} cannot be unpacked ({e}); the archive is corrupt"))?;
+        let n = io::copy(&mut (&mut entry).take(room + 1), &mut f).map_err(|e| {
+            format!("{what}: entry {name:?} cannot be unpacked ({e}); the archive is corrupt")
+        })?;
         total += n;
         if total > limits.max_bytes {
             return Err(format!(
@@ -121,9 +136,18 @@ mod tests {
     fn extracts_plain_entries() {
         let d = tempfile::tempdir().unwrap();
         let z = d.path().join("a.zip");
-        make_zip(&z, &[("modelDescription.xml", b"<x/>"), ("resources/a/b.txt", b"hi")]);
+        make_zip(
+            &z,
+            &[
+                ("modelDescription.xml", b"<x/>"),
+                ("resources/a/b.txt", b"hi"),
+            ],
+        );
         let out = extract(&z, Limits::default()).unwrap();
-        assert_eq!(fs::read(out.path().join("resources/a/b.txt")).unwrap(), b"hi");
+        assert_eq!(
+            fs::read(out.path().join("resources/a/b.txt")).unwrap(),
+            b"hi"
+        );
     }
 
     #[test]
@@ -131,13 +155,29 @@ mod tests {
         let d = tempfile::tempdir().unwrap();
         let z = d.path().join("evil.zip");
         make_zip(&z, &[("../evil.txt", b"x")]);
-        assert!(extract(&z, Limits::default()).unwrap_err().contains("leaves the archive"));
+        assert!(extract(&z, Limits::default())
+            .unwrap_err()
+            .contains("leaves the archive"));
         make_zip(&z, &[("/etc/evil", b"x")]);
-        assert!(extract(&z, Limits::default()).unwrap_err().contains("absolute"));
+        assert!(extract(&z, Limits::default())
+            .unwrap_err()
+            .contains("absolute"));
         make_zip(&z, &[("big.bin", &[0u8; 10_000])]);
-        let small = Limits { max_bytes: 9_999, max_entries: 10 };
-        assert!(extract(&z, small).unwrap_err().contains("more than 9999 bytes"));
-        assert!(extract(&z, Limits { max_bytes: 10_000, max_entries: 10 }).is_ok());
+        let small = Limits {
+            max_bytes: 9_999,
+            max_entries: 10,
+        };
+        assert!(extract(&z, small)
+            .unwrap_err()
+            .contains("more than 9999 bytes"));
+        assert!(extract(
+            &z,
+            Limits {
+                max_bytes: 10_000,
+                max_entries: 10
+            }
+        )
+        .is_ok());
     }
 
     #[test]
@@ -145,11 +185,16 @@ mod tests {
         let d = tempfile::tempdir().unwrap();
         let z = d.path().join("link.zip");
         let mut w = zip::ZipWriter::new(fs::File::create(&z).unwrap());
-        w.add_symlink("binaries", "/etc", SimpleFileOptions::default()).unwrap();
+        w.add_symlink("binaries", "/etc", SimpleFileOptions::default())
+            .unwrap();
         w.finish().unwrap();
-        assert!(extract(&z, Limits::default()).unwrap_err().contains("symbolic link"));
+        assert!(extract(&z, Limits::default())
+            .unwrap_err()
+            .contains("symbolic link"));
         let t = d.path().join("text.fmu");
         fs::write(&t, "not a zip").unwrap();
-        assert!(extract(&t, Limits::default()).unwrap_err().contains("not a valid zip"));
+        assert!(extract(&t, Limits::default())
+            .unwrap_err()
+            .contains("not a valid zip"));
     }
 }

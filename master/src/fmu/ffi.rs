@@ -45,14 +45,8 @@ pub fn status_name(s: Status) -> &'static str {
 }
 
 /// The logger is variadic in C; Rust only calls it through this pointer type.
-pub type CallbackLogger = unsafe extern "C" fn(
-    ComponentEnvironment,
-    FmiString,
-    Status,
-    FmiString,
-    FmiString,
-    ...
-);
+pub type CallbackLogger =
+    unsafe extern "C" fn(ComponentEnvironment, FmiString, Status, FmiString, FmiString, ...);
 pub type CallbackAllocateMemory = unsafe extern "C" fn(usize, usize) -> *mut c_void;
 pub type CallbackFreeMemory = unsafe extern "C" fn(*mut c_void);
 pub type StepFinished = unsafe extern "C" fn(ComponentEnvironment, Status);

@@ -24,7 +24,13 @@ pub struct CallError {
 
 impl std::fmt::Display for CallError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} returned {} for instance {:?}", self.call, ffi::status_name(self.status), self.instance)?;
+        write!(
+            f,
+            "{} returned {} for instance {:?}",
+            self.call,
+            ffi::status_name(self.status),
+            self.instance
+        )?;
         if self.log.is_empty() {
             write!(f, " (the FMU logged nothing)")
         } else {
@@ -83,7 +89,12 @@ impl Instance {
     /// fmi2Instantiate as co-simulation, passing the GUID of modelDescription.xml (the FMU
     /// refuses a mismatch) and the resources URI. `echo_log` prints the FMU's warnings and
     /// errors to stderr as they come; `debug_logging` asks the FMU for all its messages.
-    pub fn new(fmu: Arc<Fmu>, name: &str, echo_log: bool, debug_logging: bool) -> Result<Instance, String> {
+    pub fn new(
+        fmu: Arc<Fmu>,
+        name: &str,
+        echo_log: bool,
+        debug_logging: bool,
+    ) -> Result<Instance, String> {
         let sink = Box::new(LogSink::new(name, echo_log));
         let callbacks = Box::new(CallbackFunctions {
             logger: logger::c_logger(),
@@ -105,7 +116,11 @@ impl Instance {
                 c_uri.as_ptr(),
                 &*callbacks,
                 ffi::FMI2_FALSE,
-                if debug_logging { ffi::FMI2_TRUE } else { ffi::FMI2_FALSE },
+                if debug_logging {
+                    ffi::FMI2_TRUE
+                } else {
+                    ffi::FMI2_FALSE
+                },
             )
         };
         if comp.is_null() {
@@ -118,7 +133,14 @@ impl Instance {
                 if log.is_empty() { " (it logged nothing)".to_string() } else { format!("; it logged:{}", log.concat()) }
             ));
         }
-        Ok(Instance { comp, name: name.to_string(), phase: Phase::Instantiated, _callbacks: callbacks, sink, fmu })
+        Ok(Instance {
+            comp,
+            name: name.to_string(),
+            phase: Phase::Instantiated,
+            _callbacks: callbacks,
+            sink,
+            fmu,
+        })
     }
 
     fn check(&mut self, call: &'static str, status: ffi::Status) -> Result<(), CallError> {
@@ -128,7 +150,12 @@ impl Instance {
         if status == ffi::FATAL {
             self.phase = Phase::Fatal;
         }
-        Err(CallError { instance: self.name.clone(), call, status, log: self.sink.drain() })
+        Err(CallError {
+            instance: self.name.clone(),
+            call,
+            status,
+            log: self.sink.drain(),
+        })
     }
 
     /// Messages the FMU logged since the last error (oldest first).
@@ -138,7 +165,12 @@ impl Instance {
 
     fn alive(&self, call: &'static str) -> Result<(), CallError> {
         if self.phase == Phase::Fatal {
-            Err(CallError { instance: self.name.clone(), call, status: ffi::FATAL, log: vec![] })
+            Err(CallError {
+                instance: self.name.clone(),
+                call,
+                status: ffi::FATAL,
+                log: vec![],
+            })
         } else {
             Ok(())
         }
@@ -154,7 +186,11 @@ impl Instance {
                 ffi::FMI2_FALSE,
                 0.0,
                 start,
-                if stop.is_some() { ffi::FMI2_TRUE } else { ffi::FMI2_FALSE },
+                if stop.is_some() {
+                    ffi::FMI2_TRUE
+                } else {
+                    ffi::FMI2_FALSE
+                },
                 stop.unwrap_or(0.0),
             )
         };
@@ -197,7 +233,9 @@ impl Instance {
         assert_eq!(vrs.len(), out.len());
         self.alive("fmi2GetReal")?;
         // SAFETY: both slices have vrs.len() elements.
-        let s = unsafe { (self.fmu.functions.get_real)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        let s = unsafe {
+            (self.fmu.functions.get_real)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+        };
         self.check("fmi2GetReal", s)
     }
 
@@ -205,7 +243,9 @@ impl Instance {
         assert_eq!(vrs.len(), values.len());
         self.alive("fmi2SetReal")?;
         // SAFETY: both slices have vrs.len() elements.
-        let s = unsafe { (self.fmu.functions.set_real)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        let s = unsafe {
+            (self.fmu.functions.set_real)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
         self.check("fmi2SetReal", s)
     }
 
@@ -213,7 +253,9 @@ impl Instance {
         assert_eq!(vrs.len(), out.len());
         self.alive("fmi2GetInteger")?;
         // SAFETY: both slices have vrs.len() elements.
-        let s = unsafe { (self.fmu.functions.get_integer)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        let s = unsafe {
+            (self.fmu.functions.get_integer)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+        };
         self.check("fmi2GetInteger", s)
     }
 
@@ -221,7 +263,9 @@ impl Instance {
         assert_eq!(vrs.len(), values.len());
         self.alive("fmi2SetInteger")?;
         // SAFETY: both slices have vrs.len() elements.
-        let s = unsafe { (self.fmu.functions.set_integer)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        let s = unsafe {
+            (self.fmu.functions.set_integer)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
         self.check("fmi2SetInteger", s)
     }
 
@@ -237,7 +281,9 @@ impl Instance {
             &mut big
         };
         // SAFETY: both buffers have vrs.len() elements.
-        let s = unsafe { (self.fmu.functions.get_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) };
+        let s = unsafe {
+            (self.fmu.functions.get_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+        };
         self.check("fmi2GetBoolean", s)?;
         for (o, r) in out.iter_mut().zip(raw.iter()) {
             *o = *r != ffi::FMI2_FALSE;
@@ -256,11 +302,16 @@ impl Instance {
             }
             &small[..values.len()]
         } else {
-            big = values.iter().map(|&b| if b { ffi::FMI2_TRUE } else { ffi::FMI2_FALSE }).collect();
+            big = values
+                .iter()
+                .map(|&b| if b { ffi::FMI2_TRUE } else { ffi::FMI2_FALSE })
+                .collect();
             &big
         };
         // SAFETY: both buffers have vrs.len() elements.
-        let s = unsafe { (self.fmu.functions.set_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_ptr()) };
+        let s = unsafe {
+            (self.fmu.functions.set_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_ptr())
+        };
         self.check("fmi2SetBoolean", s)
     }
 
@@ -269,11 +320,19 @@ impl Instance {
         self.alive("fmi2GetString")?;
         let mut raw: Vec<ffi::FmiString> = vec![std::ptr::null(); vrs.len()];
         // SAFETY: both buffers have vrs.len() elements.
-        let s = unsafe { (self.fmu.functions.get_string)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) };
+        let s = unsafe {
+            (self.fmu.functions.get_string)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+        };
         self.check("fmi2GetString", s)?;
         Ok(raw
             .into_iter()
-            .map(|p| if p.is_null() { String::new() } else { unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned() })
+            .map(|p| {
+                if p.is_null() {
+                    String::new()
+                } else {
+                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+                }
+            })
             .collect())
     }
 
@@ -282,11 +341,16 @@ impl Instance {
         self.alive("fmi2SetString")?;
         let owned: Vec<CString> = values
             .iter()
-            .map(|v| CString::new(*v).unwrap_or_else(|_| CString::new(v.replace('\0', "")).unwrap_or_default()))
+            .map(|v| {
+                CString::new(*v)
+                    .unwrap_or_else(|_| CString::new(v.replace('\0', "")).unwrap_or_default())
+            })
             .collect();
         let ptrs: Vec<ffi::FmiString> = owned.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: both buffers have vrs.len() elements; the strings live through the call.
-        let s = unsafe { (self.fmu.functions.set_string)(self.comp, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) };
+        let s = unsafe {
+            (self.fmu.functions.set_string)(self.comp, vrs.as_ptr(), vrs.len(), ptrs.as_ptr())
+        };
         self.check("fmi2SetString", s)
     }
 

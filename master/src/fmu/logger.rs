@@ -24,7 +24,13 @@ pub struct LogRecord {
 
 impl std::fmt::Display for LogRecord {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "[{}] {}: {}", ffi::status_name(self.status), self.category, self.text)
+        write!(
+            f,
+            "[{}] {}: {}",
+            ffi::status_name(self.status),
+            self.category,
+            self.text
+        )
     }
 }
 
@@ -40,7 +46,11 @@ pub struct LogSink {
 
 impl LogSink {
     pub fn new(instance: &str, echo: bool) -> LogSink {
-        LogSink { instance: instance.to_string(), echo, recent: Mutex::new(VecDeque::new()) }
+        LogSink {
+            instance: instance.to_string(),
+            echo,
+            recent: Mutex::new(VecDeque::new()),
+        }
     }
 
     fn push(&self, record: LogRecord) {
@@ -56,12 +66,21 @@ impl LogSink {
 
     /// The messages kept so far (oldest first).
     pub fn recent(&self) -> Vec<LogRecord> {
-        self.recent.lock().unwrap_or_else(|p| p.into_inner()).iter().cloned().collect()
+        self.recent
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .iter()
+            .cloned()
+            .collect()
     }
 
     /// Take the kept messages, leaving none.
     pub fn drain(&self) -> Vec<LogRecord> {
-        self.recent.lock().unwrap_or_else(|p| p.into_inner()).drain(..).collect()
+        self.recent
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .drain(..)
+            .collect()
     }
 }
 
@@ -105,7 +124,11 @@ pub unsafe extern "C" fn marths_log_sink(
     message: *const c_char,
 ) {
     let _ = std::panic::catch_unwind(|| {
-        let record = LogRecord { status, category: text(category), text: text(message) };
+        let record = LogRecord {
+            status,
+            category: text(category),
+            text: text(message),
+        };
         if env.is_null() {
             eprintln!("FMU log (no environment): {record}");
             return;

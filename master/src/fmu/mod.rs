@@ -78,16 +78,24 @@ impl Fmu {
         let xml = std::fs::read_to_string(&md_path).map_err(|e| {
             format!("FMU {what} has no readable modelDescription.xml ({e}); it is not an FMU or it is corrupt")
         })?;
-        let description = ModelDescription::from_xml(&xml).map_err(|e| format!("FMU {what}: {e}"))?;
+        let description =
+            ModelDescription::from_xml(&xml).map_err(|e| format!("FMU {what}: {e}"))?;
         let cs = description.co_simulation.as_ref().ok_or_else(|| {
             format!("FMU {what} is not a co-simulation FMU (no <CoSimulation> element); the master runs FMI 2.0 CS FMUs only")
         })?;
         let model_identifier = cs.model_identifier.clone();
         let (platform, ext) = PLATFORM;
-        let lib_path = root.join("binaries").join(platform).join(format!("{model_identifier}.{ext}"));
+        let lib_path = root
+            .join("binaries")
+            .join(platform)
+            .join(format!("{model_identifier}.{ext}"));
         if !lib_path.is_file() {
             let mut have: Vec<String> = std::fs::read_dir(root.join("binaries"))
-                .map(|d| d.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
+                .map(|d| {
+                    d.filter_map(|e| e.ok())
+                        .map(|e| e.file_name().to_string_lossy().into_owned())
+                        .collect()
+                })
                 .unwrap_or_default();
             have.sort();
             return Err(if have.iter().any(|p| p == platform) {
@@ -106,7 +114,9 @@ impl Fmu {
             format!("FMU {what}: its binary does not export {sym}, which every FMI 2.0 co-simulation FMU must; it is not an FMI 2.0 CS binary")
         })?;
         // SAFETY: fmi2GetVersion takes no arguments and returns a static string.
-        let version = unsafe { CStr::from_ptr((functions.get_version)()) }.to_string_lossy().into_owned();
+        let version = unsafe { CStr::from_ptr((functions.get_version)()) }
+            .to_string_lossy()
+            .into_owned();
         if version != "2.0" {
             return Err(format!("FMU {what}: fmi2GetVersion returns {version:?}, not \"2.0\"; the binary does not match FMI 2.0"));
         }
@@ -117,7 +127,15 @@ impl Fmu {
             .enumerate()
             .map(|(i, v)| (v.name.clone(), i))
             .collect();
-        Ok(Fmu { source: path.to_path_buf(), description, model_identifier, functions, by_name, _library: library, unpacked })
+        Ok(Fmu {
+            source: path.to_path_buf(),
+            description,
+            model_identifier,
+            functions,
+            by_name,
+            _library: library,
+            unpacked,
+        })
     }
 
     /// The unpacked FMU's root directory.
@@ -141,11 +159,21 @@ impl Fmu {
                     .variables
                     .iter()
                     .map(|v| v.name.as_str())
-                    .filter(|n| n.to_lowercase().contains(&name.to_lowercase()) || name.to_lowercase().contains(&n.to_lowercase()))
+                    .filter(|n| {
+                        n.to_lowercase().contains(&name.to_lowercase())
+                            || name.to_lowercase().contains(&n.to_lowercase())
+                    })
                     .take(5)
                     .collect();
                 if near.is_empty() {
-                    near = self.description.model_variables.variables.iter().map(|v| v.name.as_str()).take(12).collect();
+                    near = self
+                        .description
+                        .model_variables
+                        .variables
+                        .iter()
+                        .map(|v| v.name.as_str())
+                        .take(12)
+                        .collect();
                 }
                 Err(format!(
                     "FMU {} ({}) has no variable {name:?}; it has e.g. {}",
@@ -178,7 +206,9 @@ pub fn file_uri(path: &Path) -> String {
     }
     for b in text.bytes() {
         match b {
-            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'.' | b'_' | b'~' | b'/' | b':' => s.push(b as char),
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'.' | b'_' | b'~' | b'/' | b':' => {
+                s.push(b as char)
+            }
             _ => s.push_str(&format!("%{b:02X}")),
         }
     }
@@ -191,7 +221,10 @@ mod tests {
 
     #[test]
     fn file_uri_percent_encodes() {
-        assert_eq!(file_uri(Path::new("/tmp/a b/résources")), "file:///tmp/a%20b/r%C3%A9sources");
+        assert_eq!(
+            file_uri(Path::new("/tmp/a b/résources")),
+            "file:///tmp/a%20b/r%C3%A9sources"
+        );
     }
 
     #[test]

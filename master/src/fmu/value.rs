@@ -101,12 +101,26 @@ mod tests {
 
     #[test]
     fn parses_each_type_and_rejects_bad_text() {
-        assert_eq!(Value::parse(VarType::Real, " 0.8 ").unwrap(), Value::Real(0.8));
-        assert!(Value::parse(VarType::Real, "nan").unwrap_err().contains("finite"));
-        assert_eq!(Value::parse(VarType::Integer, "3").unwrap(), Value::Integer(3));
+        assert_eq!(
+            Value::parse(VarType::Real, " 0.8 ").unwrap(),
+            Value::Real(0.8)
+        );
+        assert!(Value::parse(VarType::Real, "nan")
+            .unwrap_err()
+            .contains("finite"));
+        assert_eq!(
+            Value::parse(VarType::Integer, "3").unwrap(),
+            Value::Integer(3)
+        );
         assert!(Value::parse(VarType::Integer, "3.5").is_err());
-        assert_eq!(Value::parse(VarType::Boolean, "1").unwrap(), Value::Boolean(true));
+        assert_eq!(
+            Value::parse(VarType::Boolean, "1").unwrap(),
+            Value::Boolean(true)
+        );
         assert!(Value::parse(VarType::Boolean, "yes").is_err());
-        assert_eq!(Value::parse(VarType::String, "kobe").unwrap(), Value::String("kobe".into()));
+        assert_eq!(
+            Value::parse(VarType::String, "kobe").unwrap(),
+            Value::String("kobe".into())
+        );
     }
 }
