@@ -26,13 +26,22 @@ pub struct BenchmarkDir {
 
 /// Alternative locations of each logical file in the official companion package.
 const COMPANION: &[(&str, &[&str])] = &[
-    ("reference_structure/K_matrix.csv", &["Support_files/FE_Model/REF_SAP2000_Model/K_matrix.csv"]),
-    ("reference_structure/M_matrix.csv", &["Support_files/FE_Model/REF_SAP2000_Model/M_matrix.csv"]),
+    (
+        "reference_structure/K_matrix.csv",
+        &["Support_files/FE_Model/REF_SAP2000_Model/K_matrix.csv"],
+    ),
+    (
+        "reference_structure/M_matrix.csv",
+        &["Support_files/FE_Model/REF_SAP2000_Model/M_matrix.csv"],
+    ),
     (
         "ground_motions/ElCentroAccelNoScaling.mat",
         &["Support_files/Ground_motions/ElCentroAccelNoScaling.mat"],
     ),
-    ("ground_motions/KobeAccelNoScaling.mat", &["Support_files/Ground_motions/KobeAccelNoScaling.mat"]),
+    (
+        "ground_motions/KobeAccelNoScaling.mat",
+        &["Support_files/Ground_motions/KobeAccelNoScaling.mat"],
+    ),
     (
         "ground_motions/MorganAccelNoScaling.mat",
         &["Support_files/Ground_motions/MorganAccelNoScaling.mat"],
@@ -166,7 +175,9 @@ mod tests {
         let m = parse_matrix_csv("1,2\n3,4\n").unwrap();
         assert_eq!(m[(1, 0)], 3.0);
         assert!(parse_matrix_csv("1,2\n3\n").unwrap_err().contains("line 2"));
-        assert!(parse_matrix_csv("1,x\n").unwrap_err().contains("not a finite number"));
+        assert!(parse_matrix_csv("1,x\n")
+            .unwrap_err()
+            .contains("not a finite number"));
         assert!(parse_matrix_csv("").is_err());
     }
 
