@@ -1,0 +1,155 @@
+//! The loader and instance API on an FMU this project did not build: the C FMU of
+//! tests/c_fmu, compiled here against fmpy's FMI 2.0 headers (tests/c_fmu/build.sh needs the
+//! project's .venv with fmpy, which scripts/setup installs).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::{Arc, OnceLock};
+
+use marths::cosim::{self, Naming};
+use marths::fmu::{Fmu, Instance};
+use marths::system::System;
+
+fn lag_fmu() -> &'static Path {
+    static FMU: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    &FMU.get_or_init(|| {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let dir = tempfile::tempdir().unwrap();
+        let out = Command::new(root.join("tests/c_fmu/build.sh"))
+            .arg(dir.path())
+            .output()
+            .expect("run tests/c_fmu/build.sh");
+        assert!(
+            out.status.success(),
+            "building the C test FMU failed (needs cc and .venv with fmpy): {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let fmu = dir.path().join("lag.fmu");
+        (dir, fmu)
+    })
+    .1
+}
+
+#[test]
+fn loads_instantiates_steps_and_logs_with_printf_arguments() {
+    let fmu = Arc::new(Fmu::load(lag_fmu()).unwrap());
+    assert_eq!(fmu.model_identifier, "lag");
+    let mut i = Instance::new(fmu.clone(), "first", false, false).unwrap();
+    // the FMU logs "instantiated %s (%s)" through the variadic logger
+    let log = i.log();
+    assert_eq!(
+        log[0].text,
+        format!("instantiated first ({})", fmu.description.guid)
+    );
+    i.setup_experiment(0.0, None).unwrap();
+    let u = fmu.variable("u").unwrap().value_reference;
+    let y = fmu.variable("y").unwrap().value_reference;
+    i.set_real(&[u], &[2.0]).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.exit_initialization_mode().unwrap();
+    let mut out = [0.0];
+    for n in 0..10 {
+        i.do_step(n as f64 * 0.125, 0.125).unwrap();
+    }
+    i.get_real(&[y], &mut out).unwrap();
+    // y = k u (1 - exp(-t/tau)), k = 2, tau = 0.1, t = 1.25
+    assert!((out[0] - 4.0 * (1.0 - (-12.5f64).exp())).abs() < 1e-12);
+    let label = fmu.variable("label").unwrap().value_reference;
+    assert_eq!(i.get_string(&[label]).unwrap(), ["lag"]);
+}
+
+#[test]
+fn an_error_names_the_call_and_quotes_the_fmu_log() {
+    let fmu = Arc::new(Fmu::load(lag_fmu()).unwrap());
+    let mut i = Instance::new(fmu.clone(), "bad", false, false).unwrap();
+    let tau = fmu.variable("tau").unwrap().value_reference;
+    i.set_real(&[tau], &[-1.0]).unwrap();
+    i.enter_initialization_mode().unwrap();
+    let e = i.exit_initialization_mode().unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains("fmi2ExitInitializationMode returned fmi2Error"),
+        "{text}"
+    );
+    assert!(text.contains("tau = -1 must be > 0"), "{text}");
+    // unknown value reference: the FMU says so, the master passes it on
+    let e = i.get_real(&[99], &mut [0.0]).unwrap_err();
+    assert!(
+        e.to_string().contains("99 is not a Real value reference"),
+        "{e}"
+    );
+}
+
+#[test]
+fn fatal_stops_all_calls_and_dropping_is_safe_on_every_path() {
+    let fmu = Arc::new(Fmu::load(lag_fmu()).unwrap());
+    // many instances created and dropped in every state
+    for k in 0..50 {
+        let mut i = Instance::new(fmu.clone(), &format!("i{k}"), false, false).unwrap();
+        if k % 2 == 0 {
+            i.enter_initialization_mode().unwrap();
+            if k % 4 == 0 {
+                i.exit_initialization_mode().unwrap();
+                i.do_step(0.0, 0.01).unwrap();
+            }
+        }
+    }
+    let mut i = Instance::new(fmu.clone(), "doomed", false, false).unwrap();
+    let fatal = fmu.variable("fatal").unwrap().value_reference;
+    let fail = fmu.variable("fail_time").unwrap().value_reference;
+    i.set_boolean(&[fatal], &[true]).unwrap();
+    i.set_real(&[fail], &[0.0]).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.exit_initialization_mode().unwrap();
+    let e = i.do_step(0.0, 0.01).unwrap_err();
+    assert!(e.to_string().contains("fmi2Fatal"));
+    // after fmi2Fatal the master refuses further calls itself
+    let e = i.do_step(0.01, 0.01).unwrap_err();
+    assert!(e.log.is_empty() && e.call == "fmi2DoStep");
+    drop(i); // no fmi2FreeInstance after fatal, no crash
+             // the library stays usable for fresh instances
+    let mut j = Instance::new(fmu, "after", false, false).unwrap();
+    j.enter_initialization_mode().unwrap();
+    j.exit_initialization_mode().unwrap();
+    j.do_step(0.0, 0.01).unwrap();
+}
+
+#[test]
+fn the_unpacked_directory_is_removed_when_the_fmu_is_dropped() {
+    let fmu = Fmu::load(lag_fmu()).unwrap();
+    let root = fmu.root().to_path_buf();
+    assert!(root.join("binaries/linux64/lag.so").is_file());
+    drop(fmu);
+    assert!(!root.exists());
+}
+
+#[test]
+fn simulate_a_single_fmu_with_a_set_and_record_every_output() {
+    let mut sys = System::single(lag_fmu()).unwrap();
+    sys.components[0].set_text("u", "1").unwrap();
+    assert!(sys.components[0]
+        .set_text("steps", "3")
+        .unwrap_err()
+        .contains("only parameters and inputs"));
+    let cfg = cosim::Config {
+        start: 0.0,
+        stop: 1.0,
+        step: 1.0 / 64.0,
+        jacobi: false,
+        realtime: false,
+        naming: Naming::Plain,
+        echo_log: false,
+        progress: None,
+    };
+    let out = cosim::run(&sys, &cfg).unwrap();
+    assert!(out.error.is_none());
+    assert_eq!(
+        out.recording.columns,
+        ["time", "y", "ft", "steps", "positive"]
+    );
+    assert_eq!(out.recording.rows(), 65);
+    let steps = out.recording.column("steps").unwrap();
+    assert_eq!(steps[64], 64.0);
+    let t = out.recording.column("time").unwrap();
+    assert_eq!(t[64], 1.0);
+}
