@@ -15,13 +15,18 @@ pub mod checkerboard;
 pub mod error;
 pub mod frame;
 pub mod intrinsics;
+pub mod lucas_kanade;
 pub mod mesh;
 mod renderer;
 pub mod scene;
 pub mod speckle;
+pub mod tracker;
+pub mod validation;
 
 pub use camera::{Backend, Camera, CameraParams};
 pub use error::CameraError;
 pub use frame::{Frame, PixelRect};
 pub use intrinsics::Intrinsics;
+pub use lucas_kanade::RigidMotion;
 pub use scene::{Material, SceneBox};
+pub use tracker::{Calibration, Measurement, Tracker, TrackerMode};

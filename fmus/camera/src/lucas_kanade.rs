@@ -1,0 +1,442 @@
+//! Lucas-Kanade trackers of a region of interest (BENCHMARK.md, "The seed study's tracker").
+//!
+//! Both estimate a rigid image motion of the ROI, x' = c + R(phi) (x - c) + t, about the ROI
+//! centre c (pixels, image y down); `tracker.rs` turns it into metres and radians.
+//!
+//! `SeedLk` (`seed-lk`), the seed study's method as MATLAB's opticalFlowLK computes it: on
+//! images scaled to 0..1, spatial derivatives with the kernel [-1 8 0 -8 1]/12 and its
+//! transpose, temporal derivative I_k - I_{k-1} between consecutive frames, the normal matrix
+//! A = sum w [Ix^2, IxIy; IxIy, Iy^2] and b = -sum w [Ix It; Iy It] over the separable window
+//! w = 1/16 [1 4 6 4 1] (x) its transpose, and the noise threshold tau on the eigenvalues of A:
+//! both >= tau: v = A^-1 b; otherwise no full flow at that pixel. A rigid motion is fitted by
+//! least squares to the flow of the fixed ROI and accumulated frame after frame (so errors
+//! accumulate: drift).
+//!
+//! `InverseCompositional` (`improved`): Baker & Matthews' inverse-compositional image
+//! alignment (IJCV 56, 2004) of the reference frame's ROI T against each new frame I with the
+//! rigid warp W(x; tx, ty, phi). Steepest-descent images SD = grad T . dW/dp at p = 0 and the
+//! inverse Hessian H^-1 = (sum SD^T SD)^-1 are computed once; each iteration samples I at W(x)
+//! (bilinear), solves dp = H^-1 sum SD^T (I(W(x)) - T(x)) and composes W <- W o W(dp)^-1,
+//! until the update moves every ROI pixel by less than `tolerance_px`. Always against the
+//! reference, so there is no drift; the previous motion extrapolated at constant velocity is the
+//! starting guess.
+
+use nalgebra::{Matrix3, Vector2, Vector3};
+
+use crate::error::CameraError;
+use crate::frame::{Frame, PixelRect};
+
+/// Rigid motion of the ROI about its centre: x' = c + R(phi) (x - c) + t [px, rad].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RigidMotion {
+    /// Translation along image x [px].
+    pub tx: f64,
+    /// Translation along image y (down) [px].
+    pub ty: f64,
+    /// Rotation in the image, positive from +x towards +y (clockwise on screen) [rad].
+    pub phi: f64,
+}
+
+impl RigidMotion {
+    /// Maps an offset d from the ROI centre to its moved offset.
+    pub fn apply(&self, d: Vector2<f64>) -> Vector2<f64> {
+        let (s, c) = self.phi.sin_cos();
+        Vector2::new(c * d.x - s * d.y + self.tx, s * d.x + c * d.y + self.ty)
+    }
+}
+
+/// Derivative kernel of the seed, [-1 8 0 -8 1]/12 as a convolution: the derivative at x is
+/// (I[x-2] - 8 I[x-1] + 8 I[x+1] - I[x+2]) / 12.
+#[inline]
+fn derivative(m2: f32, m1: f32, p1: f32, p2: f32) -> f32 {
+    (m2 - 8.0 * m1 + 8.0 * p1 - p2) * (1.0 / 12.0)
+}
+
+/// Copies `rect` (full-image pixels) of `frame` as f32 scaled by `scale`.
+fn crop(
+    frame: &Frame,
+    rect: &PixelRect,
+    scale: f32,
+    out: &mut Vec<f32>,
+) -> Result<(), CameraError> {
+    if !frame.rect.contains(rect) {
+        return Err(CameraError::RoiOutside {
+            roi: *rect,
+            margin: 0,
+            frame: frame.rect,
+        });
+    }
+    out.clear();
+    let fw = frame.rect.width as usize;
+    for y in rect.y..rect.y + rect.height {
+        let row = (y - frame.rect.y) as usize * fw + (rect.x - frame.rect.x) as usize;
+        out.extend(
+            frame.pixels[row..row + rect.width as usize]
+                .iter()
+                .map(|&b| b as f32 * scale),
+        );
+    }
+    Ok(())
+}
+
+fn grown(roi: &PixelRect, margin: u32) -> Result<PixelRect, CameraError> {
+    if roi.x < margin || roi.y < margin {
+        return Err(CameraError::RoiOutside {
+            roi: *roi,
+            margin,
+            frame: PixelRect {
+                x: 0,
+                y: 0,
+                width: 0,
+                height: 0,
+            },
+        });
+    }
+    Ok(PixelRect {
+        x: roi.x - margin,
+        y: roi.y - margin,
+        width: roi.width + 2 * margin,
+        height: roi.height + 2 * margin,
+    })
+}
+
+/// The seed study's frame-to-frame Lucas-Kanade on a fixed ROI.
+pub struct SeedLk {
+    roi: PixelRect,
+    region: PixelRect,
+    threshold: f32,
+    previous: Vec<f32>,
+    current: Vec<f32>,
+    total: RigidMotion,
+    products: [Vec<f32>; 5],
+    scratch: Vec<f32>,
+}
+
+/// Border the seed tracker reads around its ROI: 2 px for the derivative kernel, 2 for the window.
+pub const SEED_MARGIN: u32 = 4;
+/// MATLAB opticalFlowLK's default noise threshold (images in 0..1).
+pub const SEED_NOISE_THRESHOLD: f32 = 0.0039;
+
+impl SeedLk {
+    /// Starts on `reference`; `threshold` is the eigenvalue noise threshold.
+    pub fn new(roi: PixelRect, reference: &Frame, threshold: f32) -> Result<Self, CameraError> {
+        let region = grown(&roi, SEED_MARGIN)?;
+        let mut previous = Vec::new();
+        crop(reference, &region, 1.0 / 255.0, &mut previous).map_err(|_| {
+            CameraError::RoiOutside {
+                roi,
+                margin: SEED_MARGIN,
+                frame: reference.rect,
+            }
+        })?;
+        let n = (region.width * region.height) as usize;
+        Ok(Self {
+            roi,
+            region,
+            threshold,
+            previous,
+            current: Vec::with_capacity(n),
+            total: RigidMotion::default(),
+            products: std::array::from_fn(|_| vec![0.0; n]),
+            scratch: vec![0.0; n],
+        })
+    }
+
+    /// Flow from the previous frame to `frame`, fitted and accumulated; returns the total motion.
+    pub fn track(&mut self, frame: &Frame) -> Result<RigidMotion, CameraError> {
+        crop(frame, &self.region, 1.0 / 255.0, &mut self.current).map_err(|_| {
+            CameraError::RoiOutside {
+                roi: self.roi,
+                margin: SEED_MARGIN,
+                frame: frame.rect,
+            }
+        })?;
+        let (w, h) = (self.region.width as usize, self.region.height as usize);
+        // Products Ix^2, IxIy, Iy^2, IxIt, IyIt where the derivative kernel fits (2 px in).
+        for p in self.products.iter_mut() {
+            p.iter_mut().for_each(|v| *v = 0.0);
+        }
+        let cur = &self.current;
+        for y in 2..h - 2 {
+            for x in 2..w - 2 {
+                let i = y * w + x;
+                let ix = derivative(cur[i - 2], cur[i - 1], cur[i + 1], cur[i + 2]);
+                let iy = derivative(cur[i - 2 * w], cur[i - w], cur[i + w], cur[i + 2 * w]);
+                let it = cur[i] - self.previous[i];
+                self.products[0][i] = ix * ix;
+                self.products[1][i] = ix * iy;
+                self.products[2][i] = iy * iy;
+                self.products[3][i] = ix * it;
+                self.products[4][i] = iy * it;
+            }
+        }
+        // Separable window 1/16 [1 4 6 4 1] on each product.
+        const WIN: [f32; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
+        for p in self.products.iter_mut() {
+            for y in 0..h {
+                for x in 2..w - 2 {
+                    let i = y * w + x;
+                    self.scratch[i] = WIN[0] * p[i - 2]
+                        + WIN[1] * p[i - 1]
+                        + WIN[2] * p[i]
+                        + WIN[3] * p[i + 1]
+                        + WIN[4] * p[i + 2];
+                }
+            }
+            for y in 2..h - 2 {
+                for x in 0..w {
+                    let i = y * w + x;
+                    let s = &self.scratch;
+                    p[i] = WIN[0] * s[i - 2 * w]
+                        + WIN[1] * s[i - w]
+                        + WIN[2] * s[i]
+                        + WIN[3] * s[i + w]
+                        + WIN[4] * s[i + 2 * w];
+                }
+            }
+        }
+        // Per-pixel flow over the ROI and the rigid least-squares fit
+        // u = tx - omega dy, v = ty + omega dx (small rotation about the ROI centre).
+        let m = SEED_MARGIN as usize;
+        let (cx, cy) = (
+            (self.roi.width as f64 - 1.0) / 2.0,
+            (self.roi.height as f64 - 1.0) / 2.0,
+        );
+        let mut normal = Matrix3::<f64>::zeros();
+        let mut rhs = Vector3::<f64>::zeros();
+        let mut valid = 0usize;
+        for ry in 0..self.roi.height as usize {
+            for rx in 0..self.roi.width as usize {
+                let i = (ry + m) * w + rx + m;
+                let (a11, a12, a22) = (
+                    self.products[0][i],
+                    self.products[1][i],
+                    self.products[2][i],
+                );
+                let (b1, b2) = (-self.products[3][i], -self.products[4][i]);
+                let tr = 0.5 * (a11 + a22);
+                let disc = (0.25 * (a11 - a22) * (a11 - a22) + a12 * a12).sqrt();
+                if tr - disc < self.threshold {
+                    continue;
+                }
+                let det = a11 * a22 - a12 * a12;
+                let u = ((a22 * b1 - a12 * b2) / det) as f64;
+                let v = ((a11 * b2 - a12 * b1) / det) as f64;
+                let (dx, dy) = (rx as f64 - cx, ry as f64 - cy);
+                // rows of the model: [1 0 -dy] for u, [0 1 dx] for v
+                normal += Matrix3::new(1.0, 0.0, -dy, 0.0, 1.0, dx, -dy, dx, dx * dx + dy * dy);
+                rhs += Vector3::new(u, v, -dy * u + dx * v);
+                valid += 1;
+            }
+        }
+        std::mem::swap(&mut self.previous, &mut self.current);
+        if valid < 3 {
+            return Err(CameraError::TrackingLost {
+                frame: frame.index,
+                cause:
+                    "no pixel of the ROI passes the eigenvalue noise threshold (untextured ROI?)"
+                        .into(),
+            });
+        }
+        let step =
+            normal
+                .try_inverse()
+                .map(|inv| inv * rhs)
+                .ok_or_else(|| CameraError::TrackingLost {
+                    frame: frame.index,
+                    cause: "rigid fit of the flow is singular".into(),
+                })?;
+        // Compose: total <- step o total.
+        let delta = RigidMotion {
+            tx: step.x,
+            ty: step.y,
+            phi: step.z,
+        };
+        let t = delta.apply(Vector2::new(self.total.tx, self.total.ty));
+        self.total = RigidMotion {
+            tx: t.x,
+            ty: t.y,
+            phi: self.total.phi + delta.phi,
+        };
+        Ok(self.total)
+    }
+}
+
+/// Drift-free inverse-compositional rigid tracker against the reference frame.
+pub struct InverseCompositional {
+    roi: PixelRect,
+    template: Vec<f32>,
+    sd: [Vec<f32>; 3],
+    hinv: Matrix3<f64>,
+    motion: RigidMotion,
+    previous: RigidMotion,
+    /// Largest number of Gauss-Newton iterations per frame.
+    pub max_iterations: usize,
+    /// Convergence: the update moves no ROI pixel more than this [px].
+    pub tolerance_px: f64,
+    /// Iterations used on the last frame.
+    pub last_iterations: usize,
+}
+
+/// Border the improved tracker reads around its ROI in the reference frame (derivative kernel).
+pub const IC_MARGIN: u32 = 2;
+
+impl InverseCompositional {
+    /// Builds the template, its steepest-descent images and inverse Hessian from `reference`.
+    pub fn new(roi: PixelRect, reference: &Frame) -> Result<Self, CameraError> {
+        let region = grown(&roi, IC_MARGIN)?;
+        let mut img = Vec::new();
+        crop(reference, &region, 1.0, &mut img).map_err(|_| CameraError::RoiOutside {
+            roi,
+            margin: IC_MARGIN,
+            frame: reference.rect,
+        })?;
+        let (w, m) = (region.width as usize, IC_MARGIN as usize);
+        let (cx, cy) = (
+            (roi.width as f32 - 1.0) / 2.0,
+            (roi.height as f32 - 1.0) / 2.0,
+        );
+        let n = (roi.width * roi.height) as usize;
+        let mut template = Vec::with_capacity(n);
+        let mut sd: [Vec<f32>; 3] = std::array::from_fn(|_| Vec::with_capacity(n));
+        let mut hess = Matrix3::<f64>::zeros();
+        for ry in 0..roi.height as usize {
+            for rx in 0..roi.width as usize {
+                let i = (ry + m) * w + rx + m;
+                let gx = derivative(img[i - 2], img[i - 1], img[i + 1], img[i + 2]);
+                let gy = derivative(img[i - 2 * w], img[i - w], img[i + w], img[i + 2 * w]);
+                let (dx, dy) = (rx as f32 - cx, ry as f32 - cy);
+                let s = [gx, gy, -gx * dy + gy * dx];
+                template.push(img[i]);
+                for k in 0..3 {
+                    sd[k].push(s[k]);
+                }
+                let v = Vector3::new(s[0] as f64, s[1] as f64, s[2] as f64);
+                hess += v * v.transpose();
+            }
+        }
+        let hinv = hess.try_inverse().filter(|_| hess.determinant() > 1e-9).ok_or_else(|| CameraError::TrackingLost {
+            frame: reference.index,
+            cause: "the reference ROI has no texture to align (singular Hessian): put it on the speckled face".into(),
+        })?;
+        Ok(Self {
+            roi,
+            template,
+            sd,
+            hinv,
+            motion: RigidMotion::default(),
+            previous: RigidMotion::default(),
+            max_iterations: 20,
+            tolerance_px: 1e-3,
+            last_iterations: 0,
+        })
+    }
+
+    /// Aligns the template to `frame`; returns the motion of the ROI since the reference.
+    pub fn track(&mut self, frame: &Frame) -> Result<RigidMotion, CameraError> {
+        // Constant-velocity prediction.
+        let mut p = RigidMotion {
+            tx: 2.0 * self.motion.tx - self.previous.tx,
+            ty: 2.0 * self.motion.ty - self.previous.ty,
+            phi: 2.0 * self.motion.phi - self.previous.phi,
+        };
+        let (cx, cy) = self.roi.centre();
+        let radius = 0.5 * (self.roi.width as f64).hypot(self.roi.height as f64);
+        let mut iterations = 0;
+        for it in 0..self.max_iterations {
+            iterations = it + 1;
+            let b = self.residual_projection(frame, &p, cx, cy)?;
+            let dp = self.hinv * b;
+            // W <- W o W(dp)^-1: phi - dphi, t - R(phi - dphi) dt.
+            let phi = p.phi - dp.z;
+            let (s, c) = phi.sin_cos();
+            p = RigidMotion {
+                tx: p.tx - (c * dp.x - s * dp.y),
+                ty: p.ty - (s * dp.x + c * dp.y),
+                phi,
+            };
+            if dp.x.hypot(dp.y) + dp.z.abs() * radius < self.tolerance_px {
+                break;
+            }
+        }
+        if ![p.tx, p.ty, p.phi].iter().all(|v| v.is_finite()) {
+            return Err(CameraError::TrackingLost {
+                frame: frame.index,
+                cause: "alignment diverged".into(),
+            });
+        }
+        self.last_iterations = iterations;
+        self.previous = self.motion;
+        self.motion = p;
+        Ok(p)
+    }
+
+    /// sum SD^T (I(W(x; p)) - T(x)) over the ROI, bilinear sampling of `frame`.
+    fn residual_projection(
+        &self,
+        frame: &Frame,
+        p: &RigidMotion,
+        cx: f64,
+        cy: f64,
+    ) -> Result<Vector3<f64>, CameraError> {
+        let (w, h) = (self.roi.width as usize, self.roi.height as usize);
+        let (s, c) = p.phi.sin_cos();
+        // Frame-buffer coordinates of the warped ROI origin (dx, dy) = (-hw, -hh).
+        let ox = cx + p.tx - frame.rect.x as f64;
+        let oy = cy + p.ty - frame.rect.y as f64;
+        let (hw, hh) = ((w as f64 - 1.0) / 2.0, (h as f64 - 1.0) / 2.0);
+        // The warped ROI is convex: its four corners inside the buffer keep every sample inside.
+        let fw = frame.rect.width as usize;
+        let (maxx, maxy) = (
+            frame.rect.width as f64 - 1.0,
+            frame.rect.height as f64 - 1.0,
+        );
+        for (dx, dy) in [(-hw, -hh), (hw, -hh), (-hw, hh), (hw, hh)] {
+            let (x, y) = (ox + c * dx - s * dy, oy + s * dx + c * dy);
+            if !(x >= 0.0 && y >= 0.0 && x < maxx && y < maxy) {
+                return Err(CameraError::TrackingLost {
+                    frame: frame.index,
+                    cause: format!(
+                        "the tracked ROI moved out of the picture (offset {:.1}, {:.1} px): enlarge the render window or shrink the ROI",
+                        p.tx, p.ty
+                    ),
+                });
+            }
+        }
+        let px = &frame.pixels;
+        let (cf, sf) = (c as f32, s as f32);
+        let mut acc = [0.0f64; 3];
+        for ry in 0..h {
+            let dy = ry as f64 - hh;
+            // Row start and per-pixel step in buffer coordinates.
+            let xs = (ox - c * hw - s * dy) as f32;
+            let ys = (oy - s * hw + c * dy) as f32;
+            let base = ry * w;
+            let t = &self.template[base..base + w];
+            let (s0, s1, s2) = (
+                &self.sd[0][base..base + w],
+                &self.sd[1][base..base + w],
+                &self.sd[2][base..base + w],
+            );
+            let mut row = [0.0f32; 3];
+            for k in 0..w {
+                let (x, y) = (xs + k as f32 * cf, ys + k as f32 * sf);
+                let (x0, y0) = (x as usize, y as usize);
+                let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+                let i = y0 * fw + x0;
+                let (a, b) = (px[i] as f32, px[i + 1] as f32);
+                let (cc, d) = (px[i + fw] as f32, px[i + fw + 1] as f32);
+                let top = a + fx * (b - a);
+                let bottom = cc + fx * (d - cc);
+                let e = top + fy * (bottom - top) - t[k];
+                row[0] += s0[k] * e;
+                row[1] += s1[k] * e;
+                row[2] += s2[k] * e;
+            }
+            for k in 0..3 {
+                acc[k] += row[k] as f64;
+            }
+        }
+        Ok(Vector3::new(acc[0], acc[1], acc[2]))
+    }
+}
