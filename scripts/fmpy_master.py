@@ -475,7 +475,7 @@ class Run:
                         time.sleep(-late)
                     else:
                         overruns += 1
-            return rows, error
+            return rows, error, time.perf_counter() - begin
         finally:
             for s in slaves:
                 try:
@@ -584,12 +584,14 @@ def run(a):
     tr = None
     begin = time.perf_counter()
     simulated = 0.0
+    stepping = 0.0
     for k in range(trials):
         plant = by.get("plant")
         saved = list(plant.params) if plant else None
         if plant is not None and "trial" in plant.vars:
             plant.set("trial", str(k))
-        rows, error = sim.simulate(t0 + stop, jacobi=a.jacobi, realtime=a.realtime)
+        rows, error, loop_s = sim.simulate(t0 + stop, jacobi=a.jacobi, realtime=a.realtime)
+        stepping += loop_s
         if plant is not None:
             plant.params = saved
         simulated += (len(rows) - 1) * STEP
@@ -606,7 +608,7 @@ def run(a):
     wall = time.perf_counter() - begin
     unc = [t for t in out if t["trial"] > 0] or out
     mean = {j: (np.mean([t[j] for t in unc], axis=0).tolist() if unc else []) for j in (f"J{i}" for i in range(1, 11))}
-    report = {"trials": out, "mean": mean, "tracker": tr, "wall_s": wall, "realtime_factor": simulated / wall}
+    report = {"trials": out, "mean": mean, "tracker": tr, "wall_s": wall, "realtime_factor": simulated / stepping}
     with open(os.path.join(a.out, "indices.json"), "w") as f:
         json.dump(report, f, indent=2)
         f.write("\n")

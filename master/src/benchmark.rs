@@ -116,7 +116,9 @@ pub struct Report {
     pub trials: Vec<TrialIndices>,
     pub mean: Indices,
     pub tracker: Option<Tracker>,
+    /// Wall time of the whole run (loading, stepping, writing, indices) [s].
     pub wall_s: f64,
+    /// Simulated time / wall time of the stepping loops (the co-simulation's speed).
     pub realtime_factor: f64,
 }
 
@@ -289,6 +291,7 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
     let mut tracker = None;
     let mut pacing = Vec::new();
     let mut simulated = 0.0;
+    let mut stepping = 0.0;
     for k in 0..trials {
         let saved = plant.map(|p| sys.components[p].parameters.clone());
         if let Some(p) = plant {
@@ -318,6 +321,7 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
             sys.components[p].parameters = s;
         }
         simulated += outcome.steps as f64 * STEP;
+        stepping += outcome.wall_s;
         let rec = outcome.recording;
         if k == 0 || args.save_trials {
             let name = if k == 0 {
@@ -364,7 +368,7 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         mean,
         tracker,
         wall_s,
-        realtime_factor: simulated / wall_s,
+        realtime_factor: simulated / stepping,
     };
     let json = serde_json::to_string_pretty(&report)
         .map_err(|e| format!("cannot encode indices.json: {e}"))?;
