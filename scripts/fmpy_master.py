@@ -422,6 +422,8 @@ class Run:
                     if vs:
                         got = getter(slaves[i], ty)([v.valueReference for v in vs])
                         for v, x in zip(vs, got):
+                            if ty == "Real" and not math.isfinite(x):
+                                raise MasterError(f"output {v.name} is {x}; a non-finite value is not passed on")
                             values[i][v.valueReference] = x
 
             def write(i):
@@ -579,6 +581,8 @@ def run(a):
     t0 = start or 0.0
     trials = max(1, a.trials)
     camera = "plant" in by and by["plant"].value("mode") == "virtual"
+    if "controller" in by and by["controller"].value("feedback") == "camera" and not camera:
+        raise MasterError("camera feedback needs the virtual plant (the state-space plant has no camera): add --plant virtual")
     sim = Run(comps, conns, t0)
     out = []
     tr = None
@@ -610,9 +614,20 @@ def run(a):
     mean = {j: (np.mean([t[j] for t in unc], axis=0).tolist() if unc else []) for j in (f"J{i}" for i in range(1, 11))}
     report = {"trials": out, "mean": mean, "tracker": tr, "wall_s": wall, "realtime_factor": simulated / stepping}
     with open(os.path.join(a.out, "indices.json"), "w") as f:
-        json.dump(report, f, indent=2)
+        json.dump(json_safe(report), f, indent=2)
         f.write("\n")
     return report
+
+
+def json_safe(x):
+    """NaN and infinities as null (what the Rust master's serde_json writes; JSON has no NaN)."""
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict):
+        return {k: json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [json_safe(v) for v in x]
+    return x
 
 
 def rust_float(x):

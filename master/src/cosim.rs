@@ -237,6 +237,9 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
     }
     for &i in &sys.order {
         read_outputs(&mut inst[i], &mut io[i]).map_err(|e| call_error(sys, i, e, &t0))?;
+        if let Some(e) = non_finite(sys, i, &io[i], &t0) {
+            return Err(e);
+        }
     }
 
     let steps = step_count(cfg.start, cfg.stop, cfg.step);
@@ -253,23 +256,27 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
     let mut scratch = Scratch::default();
     'steps: for k in 0..steps {
         let t = cfg.start + k as f64 * cfg.step;
-        let at = format!("t = {t} s (step {k}, h = {} s)", cfg.step);
+        let at = || format!("t = {t} s (step {k}, h = {} s)", cfg.step);
         if cfg.jacobi {
             for &i in &sys.order {
                 if let Err(e) = set_inputs(&mut inst[i], &io, i, &mut scratch) {
-                    error = Some(call_error(sys, i, e, &at));
+                    error = Some(call_error(sys, i, e, &at()));
                     break 'steps;
                 }
             }
             for &i in &sys.order {
                 if let Err(e) = inst[i].do_step(t, cfg.step) {
-                    error = Some(call_error(sys, i, e, &at));
+                    error = Some(call_error(sys, i, e, &at()));
                     break 'steps;
                 }
             }
             for &i in &sys.order {
                 if let Err(e) = read_outputs(&mut inst[i], &mut io[i]) {
-                    error = Some(call_error(sys, i, e, &at));
+                    error = Some(call_error(sys, i, e, &at()));
+                    break 'steps;
+                }
+                if let Some(e) = non_finite(sys, i, &io[i], &at()) {
+                    error = Some(e);
                     break 'steps;
                 }
             }
@@ -279,7 +286,11 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
                     .and_then(|_| inst[i].do_step(t, cfg.step))
                     .and_then(|_| read_outputs(&mut inst[i], &mut io[i]));
                 if let Err(e) = r {
-                    error = Some(call_error(sys, i, e, &at));
+                    error = Some(call_error(sys, i, e, &at()));
+                    break 'steps;
+                }
+                if let Some(e) = non_finite(sys, i, &io[i], &at()) {
+                    error = Some(e);
                     break 'steps;
                 }
             }
@@ -314,6 +325,27 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
         steps: done,
         pacing,
     })
+}
+
+/// An error if a Real output of instance `i` is NaN or infinite: it is not passed on.
+fn non_finite(sys: &System, i: usize, io: &Io, at: &str) -> Option<String> {
+    let j = io.real.iter().position(|x| !x.is_finite())?;
+    let c = &sys.components[i];
+    let vr = io.out_real[j];
+    let name = c
+        .fmu
+        .description
+        .model_variables
+        .variables
+        .iter()
+        .find(|v| v.value_reference == vr && VarType::of(v) == VarType::Real)
+        .map_or_else(|| format!("with value reference {vr}"), |v| v.name.clone());
+    Some(format!(
+        "FMU {} ({}) at {at}: output {name} is {}; a non-finite value is not passed on (check the FMU's parameters and inputs)",
+        c.name,
+        c.fmu.source.display(),
+        io.real[j]
+    ))
 }
 
 fn read_outputs(inst: &mut Instance, io: &mut Io) -> Result<(), CallError> {

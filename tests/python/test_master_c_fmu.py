@@ -125,6 +125,16 @@ def test_fmu_error_mid_run_stops_keeps_results_and_says_where(marths, lag, tmp_p
     assert len(read_csv(tmp_path / "fatal.csv")) == 6
 
 
+def test_non_finite_outputs_are_not_passed_on(marths, lag, tmp_path):
+    r = run([marths, "simulate", str(lag / "lag.fmu"), "--set", "k=1e308", "--set", "u=10", "--out", str(tmp_path / "x.csv")])
+    assert r.returncode == 1 and "output ft is inf" in r.stderr and "not passed on" in r.stderr, r.stderr
+    # mid-run: y grows to k u = 1e308 * 3 = inf only after the first step (y0 = 0)
+    r = run([marths, "run", "--system", str(lag / "lag_loop.ssd"), "--trials", "1", "--duration", "1", "--set", "c.k=1e308",
+             "--set", "a.y0=3", "--out", str(tmp_path / "nan"), "--quiet", "--no-plots"])
+    assert r.returncode == 1 and "FMU c " in r.stderr and "output y is NaN" in r.stderr, r.stderr
+    assert len(open(tmp_path / "nan" / "results.csv").readlines()) == 2  # header and the row at t0
+
+
 def write_variant(lag, name, old, new):
     text = open(lag / "lag_loop.ssd").read()
     assert old in text
