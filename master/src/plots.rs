@@ -78,49 +78,76 @@ fn panel(
     if lines.is_empty() || time.len() < 2 {
         return Ok(false);
     }
-    let (lo, hi) = lines
-        .iter()
-        .flat_map(|(_, v)| v.iter())
-        .filter(|x| x.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
-            (l.min(x), h.max(x))
-        });
-    let pad = ((hi - lo) * 0.05).max(1e-12);
     let err = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
-    let root = BitMapBackend::new(path, (1200, 500)).into_drawing_area();
+    let root = BitMapBackend::new(path, (1200, 900)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 24))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(80)
-        .build_cartesian_2d(time[0]..time[time.len() - 1], (lo - pad)..(hi + pad))
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc("time [s]")
-        .y_desc(ylabel)
-        .label_style(("sans-serif", 16))
-        .draw()
-        .map_err(|e| err(&e))?;
-    for (k, (s, v)) in lines.iter().enumerate() {
-        let c = COLORS[k % COLORS.len()];
+    let (top, bottom) = root.split_vertically(500);
+    // zoom: 2 s around the peak of the first series
+    let peak = lines[0]
+        .1
+        .iter()
+        .enumerate()
+        .fold(
+            (0, 0.0f64),
+            |(i, m), (j, x)| if x.abs() > m { (j, x.abs()) } else { (i, m) },
+        )
+        .0;
+    let (t0, t1) = (time[0], time[time.len() - 1]);
+    let zlo = (time[peak] - 1.0).max(t0);
+    let zoom = (zlo, (zlo + 2.0).min(t1));
+    for (area, (a, b), caption) in [
+        (&top, (t0, t1), title.to_string()),
+        (&bottom, zoom, format!("zoom {:.1}-{:.1} s", zoom.0, zoom.1)),
+    ] {
+        let idx: Vec<usize> = (0..time.len())
+            .filter(|&k| time[k] >= a && time[k] <= b)
+            .collect();
+        let (lo, hi) = lines
+            .iter()
+            .flat_map(|(_, v)| idx.iter().map(move |&k| v[k]))
+            .filter(|x| x.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+                (l.min(x), h.max(x))
+            });
+        if !(lo.is_finite() && hi.is_finite()) || b <= a {
+            continue;
+        }
+        let pad = ((hi - lo) * 0.05).max(1e-12);
+        let mut chart = ChartBuilder::on(area)
+            .caption(caption, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(80)
+            .build_cartesian_2d(a..b, (lo - pad)..(hi + pad))
+            .map_err(|e| err(&e))?;
         chart
-            .draw_series(LineSeries::new(
-                time.iter().copied().zip(v.iter().copied()),
-                c.stroke_width(1),
-            ))
-            .map_err(|e| err(&e))?
-            .label(s.label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            .configure_mesh()
+            .x_desc("time [s]")
+            .y_desc(ylabel)
+            .label_style(("sans-serif", 16))
+            .draw()
+            .map_err(|e| err(&e))?;
+        for (k, (s, v)) in lines.iter().enumerate() {
+            let c = COLORS[k % COLORS.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    idx.iter().map(|&j| (time[j], v[j])),
+                    c.stroke_width(1),
+                ))
+                .map_err(|e| err(&e))?
+                .label(s.label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 16))
+            .draw()
+            .map_err(|e| err(&e))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;
     Ok(true)
 }
