@@ -1,0 +1,57 @@
+//! The seed study's virtual-realistic experimental substructure: the physical bay (columns 2-6
+//! and 3-7, beam 6-7, the coupler at joint 7 and the two actuators) as rigid bodies and joints in
+//! the rapier physics engine (BENCHMARK.md "The seed study's virtual-realistic experimental
+//! substructure", "Substructuring", "Coupler and the two actuators").
+//!
+//! The plant's `mode = virtual` drives it: the servo-hydraulic dynamics (the identified plant)
+//! turn the commands `u` into the strokes the rods are driven to; the bay returns the true
+//! strokes, the node's motion and the load cells, which differ from the drive through the frame's
+//! compliance and inertia. `body_poses()` feeds the camera.
+//!
+//! # Model
+//! - Geometry and masses: the feedback force model's frame (params.rs says why: Lc = 641.35 mm,
+//!   0.7 Ic, its beam, rho = 7850 and its lumped masses x 1.1), the coupler plate, pinned bases
+//!   by default (fixed as an option).
+//! - Members: each column in 8 rigid segments, the beam in 2 (the seed study's beam was rigid;
+//!   here it bends, or the bay would be twice as stiff as the frame it stands for: rigid beam
+//!   3.3e6 N/m against 1.64e6 N/m), joined by rotational springs with the exact chain rule of
+//!   chain.rs, `k_int = (N^2 - 1) EI / (N^2 l)` between segments and `k_end = 2 (N + 1) EI /
+//!   (N l)` at the ends, so that the discrete frame has the Euler frame's static stiffness (the
+//!   5-DOF model's) to round-off.
+//! - Actuators: rods on horizontal slides, each pulled towards its commanded stroke by a stiff
+//!   servo spring-damper (params.rs), holding the coupler's pin through a joint that locks only
+//!   the horizontal direction (a joint, so the rods push and pull without contacts).
+//! - Load cells: the pin joints' constraint forces; the nodal force and moment follow from the
+//!   coupler's geometry (state.rs).
+//!
+//! # Engine choices (measured while building it)
+//! - Joint springs as *impulse-joint motors* (rapier's iterative soft constraints) do not hold a
+//!   stiff chain: a 21-body bay came out 98 % too soft and creeping, and even 32 substeps left a
+//!   cantilever chain 5x too flexible. The springs are therefore *multibody* joint springs, which
+//!   rapier integrates implicitly with one direct (LU) solve per substep: statics exact, any
+//!   stiffness stable.
+//! - The bay is planar, so it is built in rapier's 2D engine (`rapier2d-f64`, the same API as
+//!   `rapier3d`): a multibody's cost grows with the square of its degrees of freedom times six
+//!   spatial rows in 3D against three in 2D; the 3D build stepped 2.2x slower. Poses are
+//!   reported in 3D (z = 0, rotation about z) for the camera.
+//! - Two multibodies (left column + beam, right column + coupler) welded at joint 7 cost about
+//!   a third of one tree through the whole frame; the weld is an iterative constraint, hence
+//!   16 solver iterations per substep (8 left a 1.9 % static error at one substep).
+//! - Two substeps per 1/1024 s step: the implicit solve's frequency error is
+//!   `atan(w h) / (w h) - 1` (-0.6 % at 44 Hz with two substeps, -2.3 % with one), and it damps
+//!   the first mode by about `w h / 2` = 6.7 % (two substeps), more than the benchmark's 5 %:
+//!   no physical damping is added by default (`stiffness_damping` adds `beta k` to every joint).
+//!
+//! See tests/virtual_bay_*.rs for the checks against the 5-DOF model and the identified plant,
+//! benches/virtual_bay.rs for the cost of a step.
+
+mod assembly;
+pub mod bay;
+pub mod chain;
+pub mod params;
+pub mod state;
+
+pub use bay::VirtualBay;
+pub use chain::{chain_springs, ChainSprings};
+pub use params::{BayParams, CouplerParams, ServoParams, Supports};
+pub use state::{BayState, BodyKind, BodyPose};
