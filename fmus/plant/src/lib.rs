@@ -11,5 +11,6 @@ pub mod fmu;
 pub mod load_cells;
 pub mod outputs;
 pub mod state_space;
+pub mod virtual_bay;
 
 marths_fmi2::export_fmu!(fmu::Plant);
