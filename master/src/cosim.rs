@@ -68,6 +68,39 @@ impl Recording {
         let n = self.columns.len();
         Some(self.data.iter().skip(j).step_by(n).copied().collect())
     }
+    /// Read a results CSV written by [`Recording::write_csv`] (or any CSV with a header line
+    /// and numeric rows); errors name the line.
+    pub fn read_csv(path: &std::path::Path) -> Result<Recording, String> {
+        let what = path.display();
+        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {what}: {e}"))?;
+        let mut lines = text.lines();
+        let header = lines.next().ok_or_else(|| format!("{what} is empty"))?;
+        let columns: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+        let mut data = Vec::new();
+        for (i, line) in lines.enumerate() {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let before = data.len();
+            for f in line.split(',') {
+                data.push(
+                    f.trim()
+                        .parse::<f64>()
+                        .map_err(|_| format!("{what} line {}: {f:?} is not a number", i + 2))?,
+                );
+            }
+            if data.len() - before != columns.len() {
+                return Err(format!(
+                    "{what} line {}: {} fields, the header has {}",
+                    i + 2,
+                    data.len() - before,
+                    columns.len()
+                ));
+            }
+        }
+        Ok(Recording { columns, data })
+    }
+
     /// Write CSV: a header line, then one line per row, numbers in Rust's shortest
     /// round-trip form (ryu), so that the file reads back bit for bit.
     pub fn write_csv(&self, path: &std::path::Path) -> Result<(), String> {

@@ -50,6 +50,15 @@ enum Command {
         #[arg(long)]
         plots: Option<PathBuf>,
     },
+    /// Evaluate J1..J10 (and the tracker, when the camera columns are not all zero) of a
+    /// results.csv; prints JSON.
+    Indices {
+        /// results.csv of a run (columns named INSTANCE.VARIABLE).
+        csv: PathBuf,
+        /// Sampling rate [Hz].
+        #[arg(long, default_value_t = 1024.0)]
+        fs: f64,
+    },
     /// Run a sweep of `marths run`s in parallel (grid or list in a TOML file).
     Batch {
         /// The sweep file.
@@ -154,6 +163,24 @@ fn main() -> ExitCode {
             out,
             plots,
         } => simulate(fmu, start, stop, step, sets, out, plots),
+        Command::Indices { csv, fs } => (|| {
+            let rec = marths::cosim::Recording::read_csv(&csv)?;
+            let j = marths::indices::evaluate(&rec, fs)?;
+            let camera = rec
+                .column(marths::indices::col::CAMERA[0])
+                .is_some_and(|c| c.iter().any(|x| *x != 0.0));
+            let tracker = if camera {
+                Some(marths::indices::tracker(&rec, fs)?)
+            } else {
+                None
+            };
+            let out = serde_json::json!({ "indices": j, "tracker": tracker });
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
+            );
+            Ok(())
+        })(),
         Command::Batch {
             sweep,
             workers,

@@ -252,3 +252,14 @@ def test_oscillator_fmu_matches_fmpy(marths, tmp_path):
     assert len(ours) == len(ref)
     for n in names:
         np.testing.assert_array_equal(ours[n], ref[n].astype(float), err_msg=n)
+
+
+def test_realtime_pacing_follows_the_wall_clock(marths, lag, tmp_path):
+    import time
+    t = time.perf_counter()
+    r = run([marths, "run", "--system", str(lag / "lag_loop.ssd"), "--trials", "1", "--duration", "0.5", "--realtime",
+             "--no-plots", "--out", str(tmp_path / "rt")])
+    wall = time.perf_counter() - t
+    assert r.returncode == 0, r.stderr
+    assert wall >= 0.5  # 512 steps of 1/1024 s paced to the clock
+    assert "real-time pacing:" in r.stdout and "overrun steps" in r.stdout
