@@ -514,7 +514,7 @@ def main(argv=None):
     p.add_argument("--feedback", choices=["actuators", "camera"])
     p.add_argument("--record")
     p.add_argument("--scale", type=float)
-    p.add_argument("--trials", type=int, default=4)
+    p.add_argument("--trials", type=int, default=None, help="default: 4, or 1 without a plant.trial parameter")
     p.add_argument("--seed", type=int)
     p.add_argument("--duration", type=float)
     p.add_argument("--realtime", action="store_true")
@@ -579,7 +579,10 @@ def run(a):
         if stop is None:
             raise MasterError("cannot tell how long the record lasts; give --duration SECONDS")
     t0 = start or 0.0
-    trials = max(1, a.trials)
+    has_trial = "plant" in by and "trial" in by["plant"].vars
+    trials = max(1, a.trials if a.trials is not None else (4 if has_trial else 1))
+    if trials > 1 and not has_trial:
+        raise MasterError("--trials > 1 needs an instance `plant` with an Integer parameter `trial`; use --trials 1")
     camera = "plant" in by and by["plant"].value("mode") == "virtual"
     if "controller" in by and by["controller"].value("feedback") == "camera" and not camera:
         raise MasterError("camera feedback needs the virtual plant (the state-space plant has no camera): add --plant virtual")

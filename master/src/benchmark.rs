@@ -70,9 +70,10 @@ pub struct RunArgs {
     /// Ground-motion scale factor.
     #[arg(long)]
     pub scale: Option<f64>,
-    /// Number of trials: trial 0 is the nominal plant, 1.. uncertain plants.
-    #[arg(long, default_value_t = 4)]
-    pub trials: u32,
+    /// Number of trials: trial 0 is the nominal plant, 1.. uncertain plants [default: 4, or 1
+    /// for a system without a plant.trial parameter].
+    #[arg(long)]
+    pub trials: Option<u32>,
     /// Seed of the plant's random draws (noise, uncertain parameters).
     #[arg(long)]
     pub seed: Option<i32>,
@@ -266,9 +267,10 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
     let out = &args.out;
     let mut sys = prepare(args)?;
     let stop = duration(args, &sys)?;
-    let trials = args.trials.max(1);
     let plant = sys.component("plant").ok();
-    if trials > 1 && plant.is_none_or(|p| sys.components[p].fmu.index_of("trial").is_none()) {
+    let has_trial = plant.is_some_and(|p| sys.components[p].fmu.index_of("trial").is_some());
+    let trials = args.trials.unwrap_or(if has_trial { 4 } else { 1 }).max(1);
+    if trials > 1 && !has_trial {
         return Err("--trials > 1 needs an instance `plant` with an Integer parameter `trial`; use --trials 1 for this system".into());
     }
     let camera = matches!(sys.value_of("plant", "mode"), Some(Value::String(m)) if m == "virtual");

@@ -106,19 +106,41 @@ pub fn nrmse_pct(a: &[f64], b: &[f64]) -> f64 {
     rmse(a, b) / (hi - lo) * 100.0
 }
 
-/// J1..J10 of one trial, each a list in the order of the module doc.
+/// JSON has no NaN: serde_json writes it as `null`; read `null` back as NaN.
+fn nan_list<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    let v: Vec<Option<f64>> = serde::Deserialize::deserialize(d)?;
+    Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+}
+
+fn nan_value<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    let v: Option<f64> = serde::Deserialize::deserialize(d)?;
+    Ok(v.unwrap_or(f64::NAN))
+}
+
+/// J1..J10 of one trial, each a list in the order of the module doc (NaN where the
+/// reference signal is all zero, written as `null` in JSON).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 #[allow(non_snake_case)]
 pub struct Indices {
+    #[serde(deserialize_with = "nan_list")]
     pub J1: Vec<f64>,
+    #[serde(deserialize_with = "nan_list")]
     pub J2: Vec<f64>,
+    #[serde(deserialize_with = "nan_list")]
     pub J3: Vec<f64>,
+    #[serde(deserialize_with = "nan_list")]
     pub J4: Vec<f64>,
+    #[serde(deserialize_with = "nan_list")]
     pub J5: Vec<f64>,
+    #[serde(deserialize_with = "nan_list")]
     pub J6: Vec<f64>,
+    #[serde(deserialize_with = "nan_list")]
     pub J7: Vec<f64>,
+    #[serde(deserialize_with = "nan_list")]
     pub J8: Vec<f64>,
+    #[serde(deserialize_with = "nan_list")]
     pub J9: Vec<f64>,
+    #[serde(deserialize_with = "nan_list")]
     pub J10: Vec<f64>,
 }
 
@@ -221,8 +243,11 @@ pub fn evaluate(rec: &Recording, fs: f64) -> Result<Indices, String> {
 /// The camera tracker's accuracy against the true node motion.
 #[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct Tracker {
+    #[serde(deserialize_with = "nan_value")]
     pub disp_rmse_mm: f64,
+    #[serde(deserialize_with = "nan_value")]
     pub disp_nrmse_pct: f64,
+    #[serde(deserialize_with = "nan_value")]
     pub rot_nrmse_pct: f64,
     pub delay_samples: i64,
 }
@@ -294,6 +319,18 @@ mod tests {
         // rmse of a 0.05 offset is 0.05; the range of a full sine is 2
         assert!((rmse(&a, &c) - 0.05).abs() < 1e-12);
         assert!((nrmse_pct(&a, &c) - 2.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn nan_goes_to_json_as_null_and_comes_back() {
+        let a = Indices {
+            J2: vec![f64::NAN, 1.5],
+            ..Default::default()
+        };
+        let text = serde_json::to_string(&a).unwrap();
+        assert!(text.contains("\"J2\":[null,1.5]"), "{text}");
+        let b: Indices = serde_json::from_str(&text).unwrap();
+        assert!(b.J2[0].is_nan() && b.J2[1] == 1.5);
     }
 
     #[test]

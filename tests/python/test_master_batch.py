@@ -96,10 +96,10 @@ def suite_built():
 
 @pytest.mark.skipif(not suite_built(), reason="the suite's FMUs are not built (scripts/build-fmus)")
 def test_dask_sweep_of_the_benchmark_with_fmpy_tasks_equals_the_batch(marths, tmp_path):
-    """4 closed-loop runs (two gains x two records, 1 s each): J columns equal whether each
+    """4 closed-loop runs (two gains x two records, 7 s each): J columns equal whether each
     task is a marths run or an fmpy-driven run on Dask, and equal the in-process batch."""
     system = os.path.join(ROOT, "systems", "vmarths_state_space.ssd")
-    s = sweep_file(tmp_path / "s.toml", tmp_path / "unused", system, 'record = ["elcentro", "kobe"]\n"controller.kp1" = [1.95, 2.5]', 1.0)
+    s = sweep_file(tmp_path / "s.toml", tmp_path / "unused", system, 'record = ["elcentro", "kobe"]\n"controller.kp1" = [1.95, 2.5]', 7.0)
     table = dask_vs_batch(marths, s, tmp_path, engine="marths")
     assert all(t["status"] == "ok" for t in table), table
     assert "J2_1" in table[0] and float(table[0]["J2_1"]) >= 0

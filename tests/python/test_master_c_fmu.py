@@ -175,13 +175,13 @@ def test_algebraic_loop_type_mismatch_unknown_variable_are_refused(marths, lag, 
 def fmpy_master_args(argv):
     # the parsed options of fmpy_master.main, for calling run() directly
     import argparse
-    ns = argparse.Namespace(system=None, plant=None, feedback=None, record=None, scale=None, trials=4, seed=None,
+    ns = argparse.Namespace(system=None, plant=None, feedback=None, record=None, scale=None, trials=None, seed=None,
                             duration=None, realtime=False, sets=[], out="results", jacobi=False, save_trials=False,
                             no_plots=False, quiet=True)
     it = iter(argv)
     for a in it:
         setattr(ns, a[2:].replace("-", "_"), next(it) if a not in ("--jacobi", "--realtime") else True)
-    ns.trials = int(ns.trials)
+    ns.trials = None if ns.trials is None else int(ns.trials)
     return ns
 
 
@@ -263,3 +263,11 @@ def test_realtime_pacing_follows_the_wall_clock(marths, lag, tmp_path):
     assert r.returncode == 0, r.stderr
     assert wall >= 0.5  # 512 steps of 1/1024 s paced to the clock
     assert "real-time pacing:" in r.stdout and "overrun steps" in r.stdout
+
+
+def test_trials_default_to_one_without_a_plant_trial_parameter(marths, lag, tmp_path):
+    r = run([marths, "run", "--system", str(lag / "lag_loop.ssd"), "--duration", "0.1", "--out", str(tmp_path / "a"),
+             "--quiet", "--no-plots"])
+    assert r.returncode == 0, r.stderr
+    r = run([marths, "run", "--system", str(lag / "lag_loop.ssd"), "--trials", "2", "--out", str(tmp_path / "b")])
+    assert r.returncode == 1 and "needs an instance `plant`" in r.stderr
