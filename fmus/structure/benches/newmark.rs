@@ -43,22 +43,46 @@ fn bench(c: &mut Criterion) {
         group.bench_function(format!("{mode:?} ({steps} steps)"), |b| {
             b.iter(|| black_box(run(&mut sim, H, steps).unwrap()))
         });
-        // the real-time ratio, best of 5 whole runs
-        let best = (0..5)
-            .map(|_| {
-                let t = Instant::now();
-                black_box(run(&mut sim, H, steps).unwrap());
-                t.elapsed().as_secs_f64()
-            })
-            .fold(f64::INFINITY, f64::min);
-        let ratio = duration / best;
+        // the real-time ratio, best of 5 whole runs: wall clock, and this thread's CPU time
+        // (the machine may be shared; the CPU time is what the run itself costs)
+        let (mut wall, mut cpu) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..5 {
+            let (t, c0) = (Instant::now(), thread_cpu_seconds());
+            black_box(run(&mut sim, H, steps).unwrap());
+            wall = wall.min(t.elapsed().as_secs_f64());
+            if let (Some(a), Some(b)) = (c0, thread_cpu_seconds()) {
+                cpu = cpu.min(b - a);
+            }
+        }
+        let verdict = |r: f64| {
+            if r >= 1000.0 {
+                "meets >= 1000 x"
+            } else {
+                "BELOW the required 1000 x"
+            }
+        };
         println!(
-            "El Centro {mode:?}: {duration:.2} s of record in {:.2} ms = {ratio:.0} x real time ({})",
-            best * 1e3,
-            if ratio >= 1000.0 { "meets >= 1000 x" } else { "BELOW the required 1000 x" }
+            "El Centro {mode:?}: {duration:.2} s of record in {:.2} ms wall = {:.0} x real time ({})",
+            wall * 1e3,
+            duration / wall,
+            verdict(duration / wall)
         );
+        if cpu.is_finite() {
+            println!(
+                "El Centro {mode:?}: {:.2} ms of thread CPU time = {:.0} x real time ({})",
+                cpu * 1e3,
+                duration / cpu,
+                verdict(duration / cpu)
+            );
+        }
     }
     group.finish();
+}
+
+/// This thread's CPU time [s] from /proc/thread-self/schedstat (Linux; None elsewhere).
+fn thread_cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    Some(s.split_whitespace().next()?.parse::<f64>().ok()? * 1e-9)
 }
 
 criterion_group!(benches, bench);

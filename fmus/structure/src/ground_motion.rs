@@ -136,13 +136,28 @@ impl GroundMotion {
 
     /// Acceleration [m/s^2] at `t` (linear interpolation, zero outside the record).
     pub fn at(&self, t: f64) -> f64 {
-        let (first, last) = (self.time[0], self.time[self.time.len() - 1]);
-        if !(t >= first && t <= last) {
+        self.at_from(t, &mut 0)
+    }
+
+    /// [`GroundMotion::at`] with a cursor: `hint` is the sample interval of the last call
+    /// (updated); stepping forward in time finds the next interval in O(1), anything else by
+    /// binary search. Same value as `at` for any hint.
+    pub fn at_from(&self, t: f64, hint: &mut usize) -> f64 {
+        let n = self.time.len();
+        if !(t >= self.time[0] && t <= self.time[n - 1]) {
             return 0.0;
         }
-        // index of the last sample at or before t
-        let i = self.time.partition_point(|&x| x <= t).saturating_sub(1);
-        if i + 1 >= self.time.len() {
+        // the last sample at or before t
+        let fits = |i: usize| self.time[i] <= t && (i + 1 == n || t < self.time[i + 1]);
+        let i = if *hint < n && fits(*hint) {
+            *hint
+        } else if *hint + 1 < n && fits(*hint + 1) {
+            *hint + 1
+        } else {
+            self.time.partition_point(|&x| x <= t) - 1
+        };
+        *hint = i;
+        if i + 1 == n {
             return self.accel[i];
         }
         let (t0, t1) = (self.time[i], self.time[i + 1]);
@@ -359,6 +374,11 @@ mod tests {
         assert_eq!(g.at(0.04), -1.0);
         assert_eq!(g.at(0.0400001), 0.0);
         assert_eq!(g.at(-1.0), 0.0);
+        let mut hint = 0;
+        for k in [0usize, 3, 4, 5, 1, 2, 7, 8, 0, 6] {
+            let t = k as f64 * 0.005;
+            assert_eq!(g.at_from(t, &mut hint), g.at(t), "t = {t}");
+        }
         let r = g.resample(100.0);
         assert_eq!(r.len(), 5);
         assert!((r[1] - 0.5).abs() < 1e-12 && (r[3]).abs() < 1e-12);

@@ -71,6 +71,8 @@ pub struct Simulation {
     ground: GroundMotion,
     scale: f64,
     ag: f64,
+    /// Interval of the record last evaluated ([`GroundMotion::at_from`]).
+    cursor: usize,
 }
 
 impl Simulation {
@@ -117,6 +119,7 @@ impl Simulation {
             ground,
             scale,
             ag: 0.0,
+            cursor: 0,
         })
     }
 
@@ -128,7 +131,7 @@ impl Simulation {
     }
 
     fn load(&mut self, t: f64, f: &InterfaceForces) {
-        self.ag = self.scale * self.ground.at(t);
+        self.ag = self.scale * self.ground.at_from(t, &mut self.cursor);
         self.force.copy_from(&self.ground_load);
         self.force *= self.ag;
         if self.mode == Mode::Numerical {
