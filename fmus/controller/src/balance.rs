@@ -27,7 +27,7 @@ pub struct Balanced {
 /// Solve `X = A X A' + W` for a stable `A` (module doc).
 pub fn discrete_lyapunov(a: &DMatrix<f64>, w: &DMatrix<f64>) -> Result<DMatrix<f64>, String> {
     let rho = spectral_radius(a);
-    if !(rho < 1.0) {
+    if rho.is_nan() || rho >= 1.0 {
         return Err(format!(
             "discrete Lyapunov equation: A has spectral radius {rho:.6} >= 1; the system must be \
              stable for its Gramians to exist"
@@ -44,7 +44,9 @@ pub fn discrete_lyapunov(a: &DMatrix<f64>, w: &DMatrix<f64>) -> Result<DMatrix<f
             return Ok((x + t) * 0.5);
         }
     }
-    Err(format!("discrete Lyapunov equation: no convergence (spectral radius {rho:.6})"))
+    Err(format!(
+        "discrete Lyapunov equation: no convergence (spectral radius {rho:.6})"
+    ))
 }
 
 /// Balanced realisation of a stable, minimal discrete system (module doc).
@@ -55,15 +57,25 @@ pub fn balance(sys: &DiscreteStateSpace) -> Result<Balanced, String> {
         format!(
             "balanced realisation: the {which} Gramian is not positive definite: the system is \
              not minimal (a state is not {}); remove it before balancing",
-            if which == "controllability" { "reachable from the inputs" } else { "seen at the outputs" }
+            if which == "controllability" {
+                "reachable from the inputs"
+            } else {
+                "seen at the outputs"
+            }
         )
     };
-    let lc = wc.cholesky().ok_or_else(|| not_minimal("controllability"))?.unpack();
-    let lo = wo.cholesky().ok_or_else(|| not_minimal("observability"))?.unpack();
+    let lc = wc
+        .cholesky()
+        .ok_or_else(|| not_minimal("controllability"))?
+        .unpack();
+    let lo = wo
+        .cholesky()
+        .ok_or_else(|| not_minimal("observability"))?
+        .unpack();
     let svd = (lo.transpose() * &lc).svd(true, true);
     let (u, v_t) = (svd.u.expect("requested"), svd.v_t.expect("requested"));
     let s = svd.singular_values;
-    if s.iter().any(|&x| !(x > 0.0)) {
+    if s.iter().any(|&x| x.is_nan() || x <= 0.0) {
         return Err(not_minimal("observability"));
     }
     let s_isqrt = DMatrix::from_diagonal(&s.map(|x| 1.0 / x.sqrt()));
@@ -76,7 +88,12 @@ pub fn balance(sys: &DiscreteStateSpace) -> Result<Balanced, String> {
         sys.d.clone(),
         sys.ts,
     )?;
-    Ok(Balanced { sys: bal, hankel: s.iter().cloned().collect(), t, t_inv })
+    Ok(Balanced {
+        sys: bal,
+        hankel: s.iter().cloned().collect(),
+        t,
+        t_inv,
+    })
 }
 
 #[cfg(test)]
@@ -98,7 +115,9 @@ mod tests {
         let x = discrete_lyapunov(&s.a, &w).unwrap();
         assert!((&s.a * &x * s.a.transpose() + &w - &x).norm() < 1e-12 * x.norm());
         let unstable = DMatrix::from_row_slice(1, 1, &[1.0]);
-        assert!(discrete_lyapunov(&unstable, &unstable).unwrap_err().contains("stable"));
+        assert!(discrete_lyapunov(&unstable, &unstable)
+            .unwrap_err()
+            .contains("stable"));
     }
 
     #[test]
@@ -106,7 +125,8 @@ mod tests {
         let s = example();
         let b = balance(&s).unwrap();
         let wc = discrete_lyapunov(&b.sys.a, &(&b.sys.b * b.sys.b.transpose())).unwrap();
-        let wo = discrete_lyapunov(&b.sys.a.transpose(), &(b.sys.c.transpose() * &b.sys.c)).unwrap();
+        let wo =
+            discrete_lyapunov(&b.sys.a.transpose(), &(b.sys.c.transpose() * &b.sys.c)).unwrap();
         let sig = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(b.hankel.clone()));
         assert!((&wc - &sig).norm() < 1e-9 * sig.norm(), "{wc}");
         assert!((&wo - &sig).norm() < 1e-9 * sig.norm(), "{wo}");

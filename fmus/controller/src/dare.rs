@@ -114,16 +114,31 @@ pub fn solve_dare(
     let n = a.nrows();
     let m = b.ncols();
     if a.ncols() != n || n == 0 {
-        return Err(DareError::Shape(format!("A is {}x{}, it must be square and non-empty", n, a.ncols())));
+        return Err(DareError::Shape(format!(
+            "A is {}x{}, it must be square and non-empty",
+            n,
+            a.ncols()
+        )));
     }
     if b.nrows() != n {
-        return Err(DareError::Shape(format!("B has {} rows, A has {n}", b.nrows())));
+        return Err(DareError::Shape(format!(
+            "B has {} rows, A has {n}",
+            b.nrows()
+        )));
     }
     if q.shape() != (n, n) {
-        return Err(DareError::Shape(format!("Q is {}x{}, it must be {n}x{n}", q.nrows(), q.ncols())));
+        return Err(DareError::Shape(format!(
+            "Q is {}x{}, it must be {n}x{n}",
+            q.nrows(),
+            q.ncols()
+        )));
     }
     if r.shape() != (m, m) {
-        return Err(DareError::Shape(format!("R is {}x{}, it must be {m}x{m}", r.nrows(), r.ncols())));
+        return Err(DareError::Shape(format!(
+            "R is {}x{}, it must be {m}x{m}",
+            r.nrows(),
+            r.ncols()
+        )));
     }
     for (name, mat) in [("A", a), ("B", b), ("Q", q), ("R", r)] {
         if mat.iter().any(|v| !v.is_finite()) {
@@ -140,7 +155,9 @@ pub fn solve_dare(
     })?;
     let q_min = q.clone().symmetric_eigenvalues().min();
     if q_min < -1e-12 * q.norm().max(f64::MIN_POSITIVE) {
-        return Err(DareError::QNotPositiveSemidefinite(format!("smallest eigenvalue {q_min:.3e}")));
+        return Err(DareError::QNotPositiveSemidefinite(format!(
+            "smallest eigenvalue {q_min:.3e}"
+        )));
     }
     pbh_checks(a, b, q)?;
 
@@ -154,16 +171,24 @@ pub fn solve_dare(
     loop {
         iterations += 1;
         if iterations > MAX_ITER {
-            return Err(DareError::NoConvergence(format!("{MAX_ITER} doubling steps")));
+            return Err(DareError::NoConvergence(format!(
+                "{MAX_ITER} doubling steps"
+            )));
         }
         let w = (&eye + &gk * &hk).lu();
-        let w_a = w.solve(&ak).ok_or_else(|| DareError::NoConvergence("I + G H is singular".into()))?;
-        let w_g = w.solve(&gk).ok_or_else(|| DareError::NoConvergence("I + G H is singular".into()))?;
+        let w_a = w
+            .solve(&ak)
+            .ok_or_else(|| DareError::NoConvergence("I + G H is singular".into()))?;
+        let w_g = w
+            .solve(&gk)
+            .ok_or_else(|| DareError::NoConvergence("I + G H is singular".into()))?;
         let h_next = &hk + ak.transpose() * &hk * &w_a;
         let g_next = &gk + &ak * w_g * ak.transpose();
         let a_next = &ak * w_a;
         if h_next.iter().any(|v| !v.is_finite()) {
-            return Err(DareError::NoConvergence(format!("non-finite iterate at step {iterations}")));
+            return Err(DareError::NoConvergence(format!(
+                "non-finite iterate at step {iterations}"
+            )));
         }
         let change = (&h_next - &hk).norm();
         let scale = h_next.norm().max(f64::MIN_POSITIVE);
@@ -184,21 +209,30 @@ pub fn solve_dare(
     let k = s.solve(&(&btx * a));
     let res = a.transpose() * &x * a - &x - (&btx * a).transpose() * &k + q;
     let residual = res.norm() / x.norm().max(q.norm()).max(f64::MIN_POSITIVE);
-    if !(residual <= RESIDUAL_TOL) {
+    if residual.is_nan() || residual > RESIDUAL_TOL {
         return Err(DareError::Residual(residual));
     }
     let closed_loop_radius = spectral_radius(&(a - b * &k));
-    if !(closed_loop_radius < 1.0) {
+    if closed_loop_radius.is_nan() || closed_loop_radius >= 1.0 {
         return Err(DareError::NoConvergence(format!(
             "the solution is not stabilising (closed-loop spectral radius {closed_loop_radius:.6})"
         )));
     }
-    Ok(DareSolution { x, k, residual, closed_loop_radius, iterations })
+    Ok(DareSolution {
+        x,
+        k,
+        residual,
+        closed_loop_radius,
+        iterations,
+    })
 }
 
 /// Largest eigenvalue modulus of a square matrix.
 pub fn spectral_radius(a: &DMatrix<f64>) -> f64 {
-    a.complex_eigenvalues().iter().map(|l| l.norm()).fold(0.0, f64::max)
+    a.complex_eigenvalues()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max)
 }
 
 fn symmetrize(m: &mut DMatrix<f64>) {
@@ -210,7 +244,9 @@ fn symmetrize(m: &mut DMatrix<f64>) {
 fn check_symmetric(m: &DMatrix<f64>, name: &str) -> Result<(), String> {
     let asym = (m - m.transpose()).norm();
     if asym > 1e-10 * m.norm().max(f64::MIN_POSITIVE) {
-        return Err(format!("{name} is not symmetric (|{name} - {name}'| = {asym:.3e})"));
+        return Err(format!(
+            "{name} is not symmetric (|{name} - {name}'| = {asym:.3e})"
+        ));
     }
     Ok(())
 }
@@ -229,13 +265,15 @@ fn pbh_checks(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<()
         let shifted = DMatrix::<Complex<f64>>::identity(n, n) * *l - &ac;
         let mut row = DMatrix::<Complex<f64>>::zeros(n, n + b.ncols());
         row.view_mut((0, 0), (n, n)).copy_from(&shifted);
-        row.view_mut((0, n), (n, b.ncols())).copy_from(&(&bc * Complex::new(scale / b.norm().max(f64::MIN_POSITIVE), 0.0)));
+        row.view_mut((0, n), (n, b.ncols()))
+            .copy_from(&(&bc * Complex::new(scale / b.norm().max(f64::MIN_POSITIVE), 0.0)));
         if min_singular(row) <= 1e-10 * scale {
             return Err(DareError::NotStabilisable(*l));
         }
         let mut col = DMatrix::<Complex<f64>>::zeros(2 * n, n);
         col.view_mut((0, 0), (n, n)).copy_from(&shifted);
-        col.view_mut((n, 0), (n, n)).copy_from(&(&qc * Complex::new(scale / q.norm().max(f64::MIN_POSITIVE), 0.0)));
+        col.view_mut((n, 0), (n, n))
+            .copy_from(&(&qc * Complex::new(scale / q.norm().max(f64::MIN_POSITIVE), 0.0)));
         if min_singular(col) <= 1e-10 * scale {
             return Err(DareError::NotDetectable(*l));
         }
@@ -244,14 +282,23 @@ fn pbh_checks(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<()
 }
 
 fn min_singular(m: DMatrix<Complex<f64>>) -> f64 {
-    m.singular_values().iter().cloned().fold(f64::INFINITY, f64::min)
+    m.singular_values()
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn residual_of(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>, x: &DMatrix<f64>) -> f64 {
+    fn residual_of(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        q: &DMatrix<f64>,
+        r: &DMatrix<f64>,
+        x: &DMatrix<f64>,
+    ) -> f64 {
         let btx = b.transpose() * x;
         let inner = (r + &btx * b).try_inverse().unwrap();
         (a.transpose() * x * a - x - (&btx * a).transpose() * inner * (&btx * a) + q).norm()
@@ -265,7 +312,11 @@ mod tests {
         let exact = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
         let m = |v: f64| DMatrix::from_element(1, 1, v);
         let s = solve_dare(&m(a), &m(b), &m(q), &m(r)).unwrap();
-        assert!((s.x[(0, 0)] - exact).abs() < 1e-12 * exact, "{} vs {exact}", s.x[(0, 0)]);
+        assert!(
+            (s.x[(0, 0)] - exact).abs() < 1e-12 * exact,
+            "{} vs {exact}",
+            s.x[(0, 0)]
+        );
         assert!(s.closed_loop_radius < 1.0);
     }
 
@@ -288,7 +339,10 @@ mod tests {
         // the unstable first state has no input
         let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
         let e = solve_dare(&a, &b, &eye, &DMatrix::identity(1, 1)).unwrap_err();
-        assert!(matches!(e, DareError::NotStabilisable(l) if (l.re - 1.5).abs() < 1e-12), "{e}");
+        assert!(
+            matches!(e, DareError::NotStabilisable(l) if (l.re - 1.5).abs() < 1e-12),
+            "{e}"
+        );
         assert!(e.to_string().contains("not stabilisable"));
         // the unstable state is not weighted
         let q = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 1.0]);
@@ -302,7 +356,13 @@ mod tests {
         assert!(matches!(e, DareError::RNotPositiveDefinite(_)), "{e}");
         let mut bad = eye.clone();
         bad[(0, 1)] = f64::NAN;
-        assert_eq!(solve_dare(&a, &eye, &bad, &eye).unwrap_err(), DareError::NotFinite("Q"));
-        assert!(matches!(solve_dare(&a, &b, &eye, &eye).unwrap_err(), DareError::Shape(_)));
+        assert_eq!(
+            solve_dare(&a, &eye, &bad, &eye).unwrap_err(),
+            DareError::NotFinite("Q")
+        );
+        assert!(matches!(
+            solve_dare(&a, &b, &eye, &eye).unwrap_err(),
+            DareError::Shape(_)
+        ));
     }
 }

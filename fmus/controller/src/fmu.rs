@@ -65,7 +65,9 @@ impl Feedback {
         match s {
             "actuators" => Ok(Feedback::Actuators),
             "camera" => Ok(Feedback::Camera),
-            other => Err(format!("controller feedback {other:?} is unknown; use actuators or camera")),
+            other => Err(format!(
+                "controller feedback {other:?} is unknown; use actuators or camera"
+            )),
         }
     }
 }
@@ -115,9 +117,14 @@ impl Controller {
         est: [f64; 2],
     ) -> Result<()> {
         let node = match self.feedback {
-            Some(Feedback::Camera) => Frame { x: vars.real(X_CAMERA), theta: vars.real(THETA_CAMERA) },
+            Some(Feedback::Camera) => Frame {
+                x: vars.real(X_CAMERA),
+                theta: vars.real(THETA_CAMERA),
+            },
             _ => actuators_mm_to_frame(est).map_err(|e| {
-                Error::new(format!("estimated strokes {est:?} mm give no coupler pose: {e}"))
+                Error::new(format!(
+                    "estimated strokes {est:?} mm give no coupler pose: {e}"
+                ))
             })?,
         };
         let v = command_voltage(u);
@@ -136,6 +143,62 @@ impl Controller {
     }
 }
 
+impl Controller {
+    /// `initialize` without the FMI context: read the parameters, load the identified plant
+    /// from the benchmark data (`resources`, see `BenchmarkDir::locate`), design, write outputs.
+    pub fn setup(&mut self, vars: &mut Values, resources: Option<&std::path::Path>) -> Result<()> {
+        let cfg = config(vars)?;
+        let feedback = Feedback::parse(vars.string(FEEDBACK))?;
+        let dir = BenchmarkDir::locate(resources)?;
+        let plant = IdentifiedPlant::load(&dir)?;
+        let tracking = Tracking::for_identified(&plant, &cfg)?;
+        self.tracking = Some(tracking);
+        self.feedback = Some(feedback);
+        let target = marths_core::transform::frame_to_actuators_mm(Frame {
+            x: vars.real(X_TARGET),
+            theta: vars.real(THETA_TARGET),
+        });
+        self.write_outputs(vars, [0.0; 2], target, [0.0; 2])
+    }
+
+    /// `do_step` without the FMI context: one sample from `time` (module doc).
+    pub fn advance(&mut self, vars: &mut Values, time: f64, step: f64) -> Result<()> {
+        if (step - SAMPLE_TIME).abs() > 1e-9 * SAMPLE_TIME {
+            return Err(Error::new(format!(
+                "communication step {step} s at t = {time} s: the controller is discretised at \
+                 1/1024 s; use a step of 1/1024 s"
+            )));
+        }
+        let mut inputs = vec![
+            (X_TARGET, "x_target"),
+            (THETA_TARGET, "theta_target"),
+            (STROKE1_MEAS, "stroke1_meas"),
+            (STROKE2_MEAS, "stroke2_meas"),
+        ];
+        if self.feedback == Some(Feedback::Camera) {
+            inputs.extend([(X_CAMERA, "x_camera"), (THETA_CAMERA, "theta_camera")]);
+        }
+        finite(vars, &inputs)?;
+        let tracking = self
+            .tracking
+            .as_mut()
+            .ok_or_else(|| Error::new("controller stepped before initialization"))?;
+        let target = Frame {
+            x: vars.real(X_TARGET),
+            theta: vars.real(THETA_TARGET),
+        };
+        let out = tracking.step(target, [vars.real(STROKE1_MEAS), vars.real(STROKE2_MEAS)]);
+        if out.u.iter().chain(&out.stroke_est).any(|v| !v.is_finite()) {
+            return Err(Error::new(format!(
+                "controller output is not finite at t = {time} s (u = {:?} mm); the loop \
+                 diverged: check the gains",
+                out.u
+            )));
+        }
+        self.write_outputs(vars, out.u, out.stroke_target, out.stroke_est)
+    }
+}
+
 impl Model for Controller {
     fn spec() -> FmuSpec {
         let std = benchmark_sensor_std();
@@ -146,12 +209,12 @@ impl Model for Controller {
             vec![
                 Var::string(MODE, "mode").parameter().start("seed-pi").doc("command law: seed-pi (the seed study's MIMO PI) or improved (model-following feedforward + LQI feedback)"),
                 Var::string(FEEDBACK, "feedback").parameter().start("actuators").doc("source of x_est/theta_est: actuators (transform of the estimated strokes) or camera (x_camera/theta_camera)"),
-                Var::real(Q, "q").parameter().start(DEFAULT_Q).unit("mm2").min(0.0).doc("Kalman process noise covariance, Q = q I on the balanced plant states"),
+                Var::real(Q, "q").parameter().start(DEFAULT_Q).min(0.0).doc("Kalman process noise covariance [mm2], Q = q I on the balanced plant states"),
                 Var::real(SENSOR_STD, "sensor_std").parameter().start(std).unit("mm").min(0.0).doc("sensor noise std of each measured stroke, R = sensor_std^2 I"),
                 Var::real(KP1, "kp1").parameter().start(SEED_KP[0]).unit("1").min(0.0).doc("seed-pi proportional gain, actuator 1"),
-                Var::real(KI1, "ki1").parameter().start(SEED_KI[0]).unit("1/s").min(0.0).doc("seed-pi integral gain, actuator 1"),
+                Var::real(KI1, "ki1").parameter().start(SEED_KI[0]).min(0.0).doc("seed-pi integral gain [1/s], actuator 1"),
                 Var::real(KP2, "kp2").parameter().start(SEED_KP[1]).unit("1").min(0.0).doc("seed-pi proportional gain, actuator 2"),
-                Var::real(KI2, "ki2").parameter().start(SEED_KI[1]).unit("1/s").min(0.0).doc("seed-pi integral gain, actuator 2"),
+                Var::real(KI2, "ki2").parameter().start(SEED_KI[1]).min(0.0).doc("seed-pi integral gain [1/s], actuator 2"),
                 Var::real(U_MAX, "u_max").parameter().start(50.0).unit("mm").doc("command limit (actuator stroke); anti-windup acts here"),
                 Var::real(RHO_FF, "rho_ff").parameter().start(defaults.rho_ff).unit("1").doc("improved: input weight of the feedforward model loop (output weight 1)"),
                 Var::real(RHO_FB, "rho_fb").parameter().start(defaults.rho_fb).unit("1").doc("improved: input weight of the LQI feedback"),
@@ -185,51 +248,11 @@ impl Model for Controller {
     }
 
     fn initialize(&mut self, vars: &mut Values, ctx: &Context) -> Result<()> {
-        let cfg = config(vars)?;
-        let feedback = Feedback::parse(vars.string(FEEDBACK))?;
-        let dir = BenchmarkDir::locate(ctx.resource_dir.as_deref())?;
-        let plant = IdentifiedPlant::load(&dir)?;
-        let tracking = Tracking::for_identified(&plant, &cfg)?;
-        self.tracking = Some(tracking);
-        self.feedback = Some(feedback);
-        let target = marths_core::transform::frame_to_actuators_mm(Frame {
-            x: vars.real(X_TARGET),
-            theta: vars.real(THETA_TARGET),
-        });
-        self.write_outputs(vars, [0.0; 2], target, [0.0; 2])
+        self.setup(vars, ctx.resource_dir.as_deref())
     }
 
     fn do_step(&mut self, vars: &mut Values, time: f64, step: f64, _ctx: &Context) -> Result<()> {
-        if (step - SAMPLE_TIME).abs() > 1e-9 * SAMPLE_TIME {
-            return Err(Error::new(format!(
-                "communication step {step} s at t = {time} s: the controller is discretised at \
-                 1/1024 s; use a step of 1/1024 s"
-            )));
-        }
-        let mut inputs = vec![
-            (X_TARGET, "x_target"),
-            (THETA_TARGET, "theta_target"),
-            (STROKE1_MEAS, "stroke1_meas"),
-            (STROKE2_MEAS, "stroke2_meas"),
-        ];
-        if self.feedback == Some(Feedback::Camera) {
-            inputs.extend([(X_CAMERA, "x_camera"), (THETA_CAMERA, "theta_camera")]);
-        }
-        finite(vars, &inputs)?;
-        let tracking = self
-            .tracking
-            .as_mut()
-            .ok_or_else(|| Error::new("controller stepped before initialization"))?;
-        let target = Frame { x: vars.real(X_TARGET), theta: vars.real(THETA_TARGET) };
-        let out = tracking.step(target, [vars.real(STROKE1_MEAS), vars.real(STROKE2_MEAS)]);
-        if out.u.iter().chain(&out.stroke_est).any(|v| !v.is_finite()) {
-            return Err(Error::new(format!(
-                "controller output is not finite at t = {time} s (u = {:?} mm); the loop \
-                 diverged: check the gains",
-                out.u
-            )));
-        }
-        self.write_outputs(vars, out.u, out.stroke_target, out.stroke_est)
+        self.advance(vars, time, step)
     }
 
     fn save_state(&self) -> Result<Vec<u8>> {
@@ -239,5 +262,85 @@ impl Model for Controller {
     fn load_state(&mut self, bytes: &[u8], _ctx: &Context) -> Result<()> {
         *self = state::decode(bytes)?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ready(mode: &str, feedback: &str) -> (Controller, Values) {
+        let mut vars = Values::from_spec(&Controller::spec());
+        vars.set_string(MODE, mode);
+        vars.set_string(FEEDBACK, feedback);
+        let mut c = Controller::default();
+        c.setup(&mut vars, None).unwrap();
+        (c, vars)
+    }
+
+    fn step(c: &mut Controller, vars: &mut Values, k: usize) -> Result<()> {
+        vars.set_real(X_TARGET, 1e-3 * (k as f64 * 0.02).sin());
+        vars.set_real(STROKE1_MEAS, 0.5 * (k as f64 * 0.02 - 0.1).sin());
+        c.advance(vars, k as f64 * SAMPLE_TIME, SAMPLE_TIME)
+    }
+
+    #[test]
+    fn nan_inputs_are_refused_by_name_and_camera_inputs_only_in_camera_mode() {
+        let (mut c, mut vars) = ready("improved", "actuators");
+        vars.set_real(X_CAMERA, f64::NAN); // unused with feedback = actuators
+        step(&mut c, &mut vars, 0).unwrap();
+        vars.set_real(STROKE2_MEAS, f64::NAN);
+        let e = c.advance(&mut vars, SAMPLE_TIME, SAMPLE_TIME).unwrap_err();
+        assert!(e.message.contains("stroke2_meas"), "{e}");
+        let (mut c, mut vars) = ready("seed-pi", "camera");
+        vars.set_real(THETA_CAMERA, f64::INFINITY);
+        let e = step(&mut c, &mut vars, 0).unwrap_err();
+        assert!(e.message.contains("theta_camera"), "{e}");
+        let e = c.advance(&mut vars, 0.0, 1e-3).unwrap_err();
+        assert!(e.message.contains("1/1024"), "{e}");
+    }
+
+    #[test]
+    fn saved_state_restores_bit_identically_in_a_fresh_instance() {
+        for mode in ["seed-pi", "improved"] {
+            let (mut a, mut va) = ready(mode, "actuators");
+            for k in 0..300 {
+                step(&mut a, &mut va, k).unwrap();
+            }
+            let bytes = a.save_state().unwrap();
+            // the layer keeps the Values itself; the model restores from its bytes
+            let mut b: Controller = state::decode(&bytes).unwrap();
+            let mut vb = va.clone();
+            for k in 300..600 {
+                step(&mut a, &mut va, k).unwrap();
+                step(&mut b, &mut vb, k).unwrap();
+            }
+            assert_eq!(va, vb, "{mode}: restored instance diverged");
+            assert!(va.real(U1) != 0.0 && va.real(STROKE1_EST) != 0.0);
+        }
+    }
+
+    #[test]
+    fn outputs_are_consistent() {
+        let (mut c, mut vars) = ready("seed-pi", "actuators");
+        for k in 0..50 {
+            step(&mut c, &mut vars, k).unwrap();
+        }
+        let est = [vars.real(STROKE1_EST), vars.real(STROKE2_EST)];
+        let node = actuators_mm_to_frame(est).unwrap();
+        assert_eq!(
+            (vars.real(X_EST), vars.real(THETA_EST)),
+            (node.x, node.theta)
+        );
+        let v = command_voltage([vars.real(U1), vars.real(U2)]);
+        assert_eq!((vars.real(V1), vars.real(V2)), (v[0], v[1]));
+        let target = marths_core::transform::frame_to_actuators_mm(Frame {
+            x: vars.real(X_TARGET),
+            theta: vars.real(THETA_TARGET),
+        });
+        assert_eq!(
+            [vars.real(STROKE1_TARGET), vars.real(STROKE2_TARGET)],
+            target
+        );
     }
 }

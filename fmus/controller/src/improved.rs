@@ -47,9 +47,37 @@ pub struct ImprovedWeights {
     pub q_int: f64,
 }
 
+impl ImprovedWeights {
+    /// The weights must be finite, `rho_ff`, `rho_fb` > 0 and `q_int` >= 0.
+    pub fn check(&self) -> Result<(), String> {
+        let d = ImprovedWeights::default();
+        for (name, v, def) in [
+            ("rho_ff", self.rho_ff, d.rho_ff),
+            ("rho_fb", self.rho_fb, d.rho_fb),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!(
+                    "improved controller: {name} = {v} must be finite and > 0 (default {def})"
+                ));
+            }
+        }
+        if !(self.q_int.is_finite() && self.q_int >= 0.0) {
+            return Err(format!(
+                "improved controller: q_int = {} must be finite and >= 0 (default {})",
+                self.q_int, d.q_int
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for ImprovedWeights {
     fn default() -> Self {
-        ImprovedWeights { rho_ff: 1e-6, rho_fb: 1e-3, q_int: 0.1 }
+        ImprovedWeights {
+            rho_ff: 1e-6,
+            rho_fb: 1e-3,
+            q_int: 0.1,
+        }
     }
 }
 
@@ -72,16 +100,11 @@ impl ImprovedDesign {
     pub fn new(sys: &DiscreteStateSpace, w: ImprovedWeights) -> Result<ImprovedDesign, String> {
         let (n, m, p) = sys.dims();
         if m != 2 || p != 2 {
-            return Err(format!("improved controller: the plant must be 2x2, it is {p}x{m}"));
+            return Err(format!(
+                "improved controller: the plant must be 2x2, it is {p}x{m}"
+            ));
         }
-        for (name, v) in [("rho_ff", w.rho_ff), ("rho_fb", w.rho_fb)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("improved controller: {name} = {v} must be finite and > 0"));
-            }
-        }
-        if !(w.q_int.is_finite() && w.q_int >= 0.0) {
-            return Err(format!("improved controller: q_int = {} must be finite and >= 0", w.q_int));
-        }
+        w.check()?;
         let (a, b, c) = (&sys.a, &sys.b, &sys.c);
         let ctc = c.transpose() * c;
         let ff = solve_dare(a, b, &ctc, &(DMatrix::identity(m, m) * w.rho_ff))
@@ -89,7 +112,11 @@ impl ImprovedDesign {
         let km = ff.k;
         let acl = a - b * &km;
         let eye = DMatrix::<f64>::identity(n, n);
-        let dc = c * (&eye - &acl).lu().solve(b).ok_or("improved controller: I - A + B Km is singular")?;
+        let dc = c
+            * (&eye - &acl)
+                .lu()
+                .solve(b)
+                .ok_or("improved controller: I - A + B Km is singular")?;
         let nr = dc
             .try_inverse()
             .ok_or("improved controller: the model loop has a singular DC gain (the plant has a zero at z = 1)")?;
@@ -99,7 +126,9 @@ impl ImprovedDesign {
         let z = Complex::from_polar(1.0, wh);
         let zc = DMatrix::<Complex<f64>>::identity(n, n) * z - acl.map(|v| Complex::new(v, 0.0));
         let t = c.map(|v| Complex::new(v, 0.0))
-            * zc.lu().solve(&(b * &nr).map(|v| Complex::new(v, 0.0))).ok_or("improved controller: model loop singular")?;
+            * zc.lu()
+                .solve(&(b * &nr).map(|v| Complex::new(v, 0.0)))
+                .ok_or("improved controller: model loop singular")?;
         let tau = [0, 1].map(|i| -t[(i, i)].arg() / wh);
         // LQI feedback on the augmented error system
         let mut aa = DMatrix::<f64>::zeros(n + p, n + p);
@@ -110,7 +139,8 @@ impl ImprovedDesign {
         ba.view_mut((0, 0), (n, m)).copy_from(b);
         let mut qa = DMatrix::<f64>::zeros(n + p, n + p);
         qa.view_mut((0, 0), (n, n)).copy_from(&ctc);
-        qa.view_mut((n, n), (p, p)).copy_from(&(DMatrix::identity(p, p) * w.q_int));
+        qa.view_mut((n, n), (p, p))
+            .copy_from(&(DMatrix::identity(p, p) * w.q_int));
         let kfb = if w.q_int > 0.0 {
             solve_dare(&aa, &ba, &qa, &(DMatrix::identity(m, m) * w.rho_fb))
                 .map_err(|e| format!("improved controller, LQI feedback: {e}"))?

@@ -39,7 +39,11 @@ pub struct KalmanDesign {
 }
 
 /// Design the estimator for `sys` with `Q = q I` and `R = diag(sensor_std^2)`.
-pub fn design(sys: &DiscreteStateSpace, q: f64, sensor_std: &[f64]) -> Result<KalmanDesign, String> {
+pub fn design(
+    sys: &DiscreteStateSpace,
+    q: f64,
+    sensor_std: &[f64],
+) -> Result<KalmanDesign, String> {
     let (n, _, p) = sys.dims();
     if !(q.is_finite() && q >= 0.0) {
         return Err(format!(
@@ -53,28 +57,37 @@ pub fn design(sys: &DiscreteStateSpace, q: f64, sensor_std: &[f64]) -> Result<Ka
         ));
     }
     if sys.d.iter().any(|v| *v != 0.0) {
-        return Err("Kalman estimator: the plant model has feedthrough (D != 0); the \
+        return Err(
+            "Kalman estimator: the plant model has feedthrough (D != 0); the \
                     benchmark's plant is strictly proper"
-            .into());
+                .into(),
+        );
     }
     let qm = DMatrix::<f64>::identity(n, n) * q;
     let rm = DMatrix::from_diagonal(&DVector::from_iterator(p, sensor_std.iter().map(|s| s * s)));
-    let sol = solve_dare(&sys.a.transpose(), &sys.c.transpose(), &qm, &rm).map_err(|e| match e {
-        DareError::NotStabilisable(l) => format!(
-            "Kalman estimator: (A, C) is not detectable: the plant mode at {l} is not seen by \
+    let sol =
+        solve_dare(&sys.a.transpose(), &sys.c.transpose(), &qm, &rm).map_err(|e| match e {
+            DareError::NotStabilisable(l) => format!(
+                "Kalman estimator: (A, C) is not detectable: the plant mode at {l} is not seen by \
              the measured strokes"
-        ),
-        DareError::NotDetectable(l) => format!(
+            ),
+            DareError::NotDetectable(l) => format!(
             "Kalman estimator: the unstable plant mode at {l} gets no process noise; give q > 0"
         ),
-        other => format!("Kalman estimator: {other}"),
-    })?;
+            other => format!("Kalman estimator: {other}"),
+        })?;
     let pmat = sol.x;
     let s = (&sys.c * &pmat * sys.c.transpose() + &rm)
         .cholesky()
         .ok_or("Kalman estimator: C P C' + R is not positive definite")?;
     let l = s.solve(&(&sys.c * &pmat)).transpose();
-    Ok(KalmanDesign { l, p: pmat, q: qm, r: rm, residual: sol.residual })
+    Ok(KalmanDesign {
+        l,
+        p: pmat,
+        q: qm,
+        r: rm,
+        residual: sol.residual,
+    })
 }
 
 /// The running estimator: the one-step prediction `x[k|k-1]` and the last filtered `x[k|k]`.
@@ -169,10 +182,18 @@ mod tests {
         let m = |v: f64| DMatrix::from_element(1, 1, v);
         let sys = DiscreteStateSpace::new(m(0.5), m(1.0), m(1.0), m(0.0), 1.0).unwrap();
         assert!(design(&sys, -1.0, &[0.1]).unwrap_err().contains("q = -1"));
-        assert!(design(&sys, f64::NAN, &[0.1]).unwrap_err().contains("finite q"));
-        assert!(design(&sys, 1.0, &[0.0]).unwrap_err().contains("positive std"));
-        assert!(design(&sys, 1.0, &[0.1, 0.1]).unwrap_err().contains("one finite"));
+        assert!(design(&sys, f64::NAN, &[0.1])
+            .unwrap_err()
+            .contains("finite q"));
+        assert!(design(&sys, 1.0, &[0.0])
+            .unwrap_err()
+            .contains("positive std"));
+        assert!(design(&sys, 1.0, &[0.1, 0.1])
+            .unwrap_err()
+            .contains("one finite"));
         let unstable = DiscreteStateSpace::new(m(1.5), m(1.0), m(1.0), m(0.0), 1.0).unwrap();
-        assert!(design(&unstable, 0.0, &[0.1]).unwrap_err().contains("give q > 0"));
+        assert!(design(&unstable, 0.0, &[0.1])
+            .unwrap_err()
+            .contains("give q > 0"));
     }
 }

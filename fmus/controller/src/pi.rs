@@ -26,7 +26,12 @@ pub struct MimoPi {
 impl MimoPi {
     /// PI gains `kp`, `ki` and sample time `h` [s]; gains must be finite and >= 0.
     pub fn new(kp: [f64; 2], ki: [f64; 2], h: f64) -> Result<MimoPi, String> {
-        for (name, g) in [("kp1", kp[0]), ("kp2", kp[1]), ("ki1", ki[0]), ("ki2", ki[1])] {
+        for (name, g) in [
+            ("kp1", kp[0]),
+            ("kp2", kp[1]),
+            ("ki1", ki[0]),
+            ("ki2", ki[1]),
+        ] {
             if !(g.is_finite() && g >= 0.0) {
                 return Err(format!(
                     "PI gain {name} = {g} is not valid; give a finite gain >= 0 \
@@ -37,7 +42,12 @@ impl MimoPi {
         if !(h.is_finite() && h > 0.0) {
             return Err(format!("PI sample time {h} s must be finite and positive"));
         }
-        Ok(MimoPi { kp, ki, h, integral: [0.0; 2] })
+        Ok(MimoPi {
+            kp,
+            ki,
+            h,
+            integral: [0.0; 2],
+        })
     }
 
     /// One sample: error `e` [mm] -> command [mm], clamped to `+/-u_max`.
@@ -83,7 +93,11 @@ mod tests {
         // the integrator stopped near the limit, so reversing the error leaves saturation at once
         let u = pi.step([-1.0, 0.0], 5.0);
         assert!(u[0] < 5.0, "wound up: {u:?}");
-        assert!(MimoPi::new([-1.0, 0.0], [0.0; 2], 1e-3).unwrap_err().contains("kp1"));
-        assert!(MimoPi::new([1.0, 0.0], [f64::NAN, 0.0], 1e-3).unwrap_err().contains("ki1"));
+        assert!(MimoPi::new([-1.0, 0.0], [0.0; 2], 1e-3)
+            .unwrap_err()
+            .contains("kp1"));
+        assert!(MimoPi::new([1.0, 0.0], [f64::NAN, 0.0], 1e-3)
+            .unwrap_err()
+            .contains("ki1"));
     }
 }

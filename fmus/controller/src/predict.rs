@@ -37,9 +37,15 @@ impl Predictor {
             (i as f64 - (samples - 1) as f64).powi(j as i32)
         });
         let at = DVector::from_fn(degree + 1, |j, _| horizon.powi(j as i32));
-        let normal = (v.transpose() * &v).cholesky().ok_or("predictor: singular fit")?;
+        let normal = (v.transpose() * &v)
+            .cholesky()
+            .ok_or("predictor: singular fit")?;
         let w = v * normal.solve(&at);
-        Ok(Predictor { weights: w.iter().cloned().collect(), history: vec![0.0; samples], started: false })
+        Ok(Predictor {
+            weights: w.iter().cloned().collect(),
+            history: vec![0.0; samples],
+            started: false,
+        })
     }
 
     /// Push the newest sample and return the extrapolated value.
@@ -50,7 +56,11 @@ impl Predictor {
         }
         self.history.rotate_left(1);
         *self.history.last_mut().expect("samples >= 1") = r;
-        self.weights.iter().zip(&self.history).map(|(w, x)| w * x).sum()
+        self.weights
+            .iter()
+            .zip(&self.history)
+            .map(|(w, x)| w * x)
+            .sum()
     }
 
     /// Sum of squared weights: the gain of white noise on the samples.

@@ -33,7 +33,9 @@ impl Mode {
         match s {
             "seed-pi" => Ok(Mode::SeedPi),
             "improved" => Ok(Mode::Improved),
-            other => Err(format!("controller mode {other:?} is unknown; use seed-pi or improved")),
+            other => Err(format!(
+                "controller mode {other:?} is unknown; use seed-pi or improved"
+            )),
         }
     }
 }
@@ -55,9 +57,11 @@ pub struct Config {
     pub improved: ImprovedWeights,
 }
 
-/// Default Kalman process noise `q` [mm^2]: with `R = (0.0124 mm)^2` it lets the estimate follow
-/// the measured strokes within a few samples, so that it also follows a plant that differs from
-/// the nominal model (the uncertain trials), while still averaging the sensor noise.
+/// Default Kalman process noise `q` [mm^2]. With `R = (0.0124 mm)^2` the steady-state
+/// posterior std of each estimated stroke is about 0.010 mm (84 % of the sensor's): the estimate
+/// leans on the measurements rather than on the nominal model, so it follows a plant that
+/// departs from the model (the uncertain trials, the virtual bay) and the feedback sees that
+/// departure; smaller `q` (1e-4: 0.004 mm) smooths more but hides model error from the feedback.
 pub const DEFAULT_Q: f64 = 1e-2;
 
 impl Default for Config {
@@ -104,19 +108,29 @@ impl Tracking {
     /// A controller for the nominal plant `plant` (any realisation: it is balanced here).
     pub fn new(plant: &DiscreteStateSpace, cfg: &Config) -> Result<Tracking, String> {
         if !(cfg.u_max.is_finite() && cfg.u_max > 0.0) {
-            return Err(format!("controller u_max = {} mm must be finite and > 0", cfg.u_max));
+            return Err(format!(
+                "controller u_max = {} mm must be finite and > 0",
+                cfg.u_max
+            ));
         }
+        // every parameter is checked, also those the chosen mode does not use
+        let pi = MimoPi::new(cfg.kp, cfg.ki, plant.ts)?;
+        cfg.improved.check()?;
         let model = balance(plant)?.sys;
         let kd = design(&model, cfg.q, &cfg.sensor_std)?;
         let estimator = KalmanEstimator::new(&model, &kd);
         let law = match cfg.mode {
-            Mode::SeedPi => Law::SeedPi(MimoPi::new(cfg.kp, cfg.ki, model.ts)?),
+            Mode::SeedPi => Law::SeedPi(pi),
             Mode::Improved => {
                 let d = ImprovedDesign::new(&model, cfg.improved)?;
                 Law::Improved(Box::new(Improved::new(&model, &d)?))
             }
         };
-        Ok(Tracking { estimator, law, u_max: cfg.u_max })
+        Ok(Tracking {
+            estimator,
+            law,
+            u_max: cfg.u_max,
+        })
     }
 
     /// A controller for the benchmark's identified plant (nominal), discretised at 1/1024 s.
@@ -131,12 +145,19 @@ impl Tracking {
         let u = match &mut self.law {
             Law::SeedPi(pi) => {
                 let y = self.estimator.filtered_output();
-                pi.step([stroke_target[0] - y[0], stroke_target[1] - y[1]], self.u_max)
+                pi.step(
+                    [stroke_target[0] - y[0], stroke_target[1] - y[1]],
+                    self.u_max,
+                )
             }
             Law::Improved(c) => c.step(stroke_target, &x_hat, self.u_max),
         };
         self.estimator.predict(&u);
         let y = self.estimator.predicted_output();
-        StepOutput { u, stroke_target, stroke_est: [y[0], y[1]] }
+        StepOutput {
+            u,
+            stroke_target,
+            stroke_est: [y[0], y[1]],
+        }
     }
 }
