@@ -50,6 +50,12 @@ enum Command {
         #[arg(long)]
         plots: Option<PathBuf>,
     },
+    /// Load an SSP system (.ssd or .ssp), check it and print it as JSON: components, their
+    /// parameter values, connections and the derived execution order.
+    System {
+        /// The .ssd or .ssp file.
+        file: PathBuf,
+    },
     /// Evaluate J1..J10 (and the tracker, when the camera columns are not all zero) of a
     /// results.csv; prints JSON.
     Indices {
@@ -76,6 +82,13 @@ enum Command {
         #[arg(long)]
         summarize: bool,
     },
+}
+
+/// Print to stdout; a closed pipe (`marths ... | head`) ends the output quietly.
+fn say(text: &str) {
+    use std::io::Write;
+    let mut o = std::io::stdout().lock();
+    let _ = o.write_all(text.as_bytes()).and_then(|_| o.flush());
 }
 
 fn simulate(
@@ -143,15 +156,15 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => benchmark::run(&args).map(|r| {
             if !args.quiet {
-                print!("{}", benchmark::table(&r.report));
+                say(&benchmark::table(&r.report));
                 for p in &r.pacing {
-                    println!(
-                        "real-time pacing: {} overrun steps, worst {:.3} ms late",
+                    say(&format!(
+                        "real-time pacing: {} overrun steps, worst {:.3} ms late\n",
                         p.overruns,
                         p.max_late_s * 1000.0
-                    );
+                    ));
                 }
-                println!("results in {}", args.out.display());
+                say(&format!("results in {}\n", args.out.display()));
             }
         }),
         Command::Simulate {
@@ -163,6 +176,35 @@ fn main() -> ExitCode {
             out,
             plots,
         } => simulate(fmu, start, stop, step, sets, out, plots),
+        Command::System { file } => (|| {
+            let sys = System::load(marths::ssp::read(&file)?)?;
+            let comps: Vec<serde_json::Value> = sys
+                .components
+                .iter()
+                .map(|c| {
+                    let params: serde_json::Map<String, serde_json::Value> = c
+                        .parameters
+                        .iter()
+                        .map(|(_, n, v)| (n.clone(), serde_json::Value::String(v.to_string())))
+                        .collect();
+                    serde_json::json!({
+                        "name": c.name,
+                        "source": c.fmu.source.display().to_string(),
+                        "model": c.fmu.description.model_name,
+                        "parameters": params,
+                    })
+                })
+                .collect();
+            let links: Vec<String> = sys.links.iter().map(|l| l.label.clone()).collect();
+            let json = serde_json::json!({
+                "name": sys.name,
+                "components": comps,
+                "connections": links,
+                "order": sys.order_names(),
+            });
+            say(&(serde_json::to_string_pretty(&json).map_err(|e| e.to_string())? + "\n"));
+            Ok(())
+        })(),
         Command::Indices { csv, fs } => (|| {
             let rec = marths::cosim::Recording::read_csv(&csv)?;
             let j = marths::indices::evaluate(&rec, fs)?;
@@ -174,11 +216,8 @@ fn main() -> ExitCode {
             } else {
                 None
             };
-            let out = serde_json::json!({ "indices": j, "tracker": tracker });
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
-            );
+            let json = serde_json::json!({ "indices": j, "tracker": tracker });
+            say(&(serde_json::to_string_pretty(&json).map_err(|e| e.to_string())? + "\n"));
             Ok(())
         })(),
         Command::Batch {
@@ -196,10 +235,7 @@ fn main() -> ExitCode {
                 p.out = o;
             }
             if plan {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&p).map_err(|e| e.to_string())?
-                );
+                say(&(serde_json::to_string_pretty(&p).map_err(|e| e.to_string())? + "\n"));
                 return Ok(());
             }
             let begin = std::time::Instant::now();
@@ -208,13 +244,13 @@ fn main() -> ExitCode {
             } else {
                 batch::execute(&p, true)?
             };
-            println!(
-                "{} runs on {} workers in {:.2} s; summary in {}",
+            say(&format!(
+                "{} runs on {} workers in {:.2} s; summary in {}\n",
                 p.runs.len(),
                 p.workers,
                 begin.elapsed().as_secs_f64(),
                 summary.display()
-            );
+            ));
             Ok(())
         })(),
     };
