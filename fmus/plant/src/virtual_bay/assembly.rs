@@ -80,11 +80,16 @@ pub(super) fn assemble(p: &BayParams) -> Result<(PhysicsWorld, Layout), String> 
     let beam = chain_springs(f.e * f.ib, lb, p.beam_segments)?;
     let damping = |k: f64| p.stiffness_damping * k;
 
-    let mut w = PhysicsWorld::default();
-    w.gravity = Vector::new(0.0, -p.gravity);
-    w.integration_parameters.num_solver_iterations = p.substeps;
-    w.integration_parameters.num_internal_pgs_iterations = p.solver_iterations;
-    w.integration_parameters.max_ccd_substeps = 0;
+    let mut w = PhysicsWorld {
+        gravity: Vector::new(0.0, -p.gravity),
+        integration_parameters: IntegrationParameters {
+            num_solver_iterations: p.substeps,
+            num_internal_pgs_iterations: p.solver_iterations,
+            max_ccd_substeps: 0,
+            ..IntegrationParameters::default()
+        },
+        ..PhysicsWorld::default()
+    };
 
     let mut drawn = Vec::new();
     let body = |w: &mut PhysicsWorld, at: Vector, com: Vector, m: f64, j: f64| {

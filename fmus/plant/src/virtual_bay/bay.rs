@@ -3,8 +3,8 @@
 //! `step(stroke_cmd_mm, h)`: the servo springs' rest positions become the commands, the engine
 //! advances `h` seconds in `substeps` implicit multibody solves, then the sensors are read:
 //! strokes from the rods' slides, node motion from the coupler's pose, load cells from the rod
-//! pin joints' impulses (`f = impulse / (h / substeps)`, the last substep's constraint force on
-//! the coupler), nodal force and moment from the load cells and the coupler geometry
+//! pin joints' impulses (`f = -impulse / (h / substeps)`: the last substep's constraint force
+//! on the coupler), nodal force and moment from the load cells and the coupler geometry
 //! (state.rs). A bad input changes nothing; a step that would leave a non-finite body (it
 //! cannot with valid inputs) marks the bay failed: every later step reports the same error and
 //! `state()` keeps the last finite sensors.
@@ -226,13 +226,9 @@ impl VirtualBay {
         let mut load = [0.0; 2];
         for (i, rod) in self.layout.rods.iter().enumerate() {
             stroke_mm[i] = (bodies[rod.body].translation().x - rod.pin_x0) * 1e3;
-            // body 2 of the pin joint is the coupler: +impulse pushes it towards +x
-            load[i] = self
-                .world
-                .impulse_joints
-                .get(rod.pin)
-                .map_or(0.0, |j| j.impulses[0])
-                / h_sub;
+            // rapier's joint impulse acts on body 1 (the rod) along +x: the coupler gets minus it
+            let joint = self.world.impulse_joints.get(rod.pin);
+            load[i] = -joint.map_or(0.0, |j| j.impulses[0]) / h_sub;
         }
         let (dv, a) = (dv(), alpha());
         let y = [0, 1].map(|i| dv * (theta + a[i]).sin());
