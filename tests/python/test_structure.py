@@ -41,7 +41,9 @@ def test_reference_elcentro_matches_the_scipy_oracle():
         e = rel_rms(r[name], y[:, i])
         print(f"{name}: relative RMS vs scipy oracle {e:.3e}")
         assert e < 1e-8, (name, e)
-    assert rel_rms(r["ag"], ag) < 1e-12
+    # the packaged FMU reads the .mat originals, the oracle the CSV (which rounds them to
+    # about 5e-10 m/s2)
+    assert rel_rms(r["ag"], ag) < 1e-9
     assert np.max(np.abs(r["x27"])) > 1e-3  # the record did excite the frame
 
 

@@ -314,6 +314,48 @@ mod tests {
         std::fs::remove_dir_all(&tmp).unwrap();
     }
 
+    /// The official companion package's layout (Support_files/..., no joint_dof.csv, records
+    /// only as .mat) gives the same model as ../shared/benchmark.
+    #[test]
+    fn companion_package_layout_gives_the_same_response() {
+        if std::env::var_os(marths_core::data::ENV_VAR).is_some() {
+            return; // the variable overrides resources/
+        }
+        let shared = BenchmarkDir::locate(None).unwrap();
+        let tmp = std::env::temp_dir().join(format!("marths-companion-{}", std::process::id()));
+        let fe = tmp.join("Support_files/FE_Model/REF_SAP2000_Model");
+        let gm = tmp.join("Support_files/Ground_motions");
+        std::fs::create_dir_all(&fe).unwrap();
+        std::fs::create_dir_all(&gm).unwrap();
+        for f in ["K_matrix.csv", "M_matrix.csv"] {
+            let src = shared.file(&format!("reference_structure/{f}")).unwrap();
+            std::fs::copy(src, fe.join(f)).unwrap();
+        }
+        let src = shared
+            .file("ground_motions/ElCentroAccelNoScaling.mat")
+            .unwrap();
+        std::fs::copy(src, gm.join("ElCentroAccelNoScaling.mat")).unwrap();
+        let mut x = vars();
+        x.put(vr::MODE, "reference".into());
+        let (mut a, mut b) = (Structure::new(None), Structure::new(Some(&tmp)));
+        let (mut xa, mut xb) = (x.clone(), x);
+        a.setup(&mut xa, 0.0).unwrap();
+        b.setup(&mut xb, 0.0).unwrap();
+        for k in 0..7 * 1024 {
+            a.advance(&mut xa, k as f64 * STEP, STEP).unwrap();
+            b.advance(&mut xb, k as f64 * STEP, STEP).unwrap();
+        }
+        std::fs::remove_dir_all(&tmp).unwrap();
+        for v in [vr::X27, vr::THETA21, vr::X13, vr::AG] {
+            let (p, q) = (xa.real(v), xb.real(v));
+            // the CSV rounds the .mat originals to about 5e-10 m/s2
+            assert!(
+                (p - q).abs() <= 1e-7 * p.abs() && p != 0.0,
+                "vr {v}: {p} vs {q}"
+            );
+        }
+    }
+
     #[test]
     fn state_round_trips_into_a_fresh_instance() {
         let mut x = vars();
