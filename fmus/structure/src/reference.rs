@@ -309,6 +309,8 @@ mod tests {
             .zip([2.291, 12.748, 26.280, 26.535, 29.912])
             .enumerate()
         {
+            let rel = (got / want - 1.0) * 100.0;
+            println!("mode {}: {got:.5} Hz, {rel:+.4} % from {want} Hz", i + 1);
             assert!(
                 (got - want).abs() < 5e-4,
                 "mode {}: {got} Hz vs {want} Hz",
