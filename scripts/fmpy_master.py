@@ -249,7 +249,10 @@ def order(names, links):
 
 # ---------------------------------------------------------------- indices
 def delay_samples(a, b, max_lag=1024):
+    """None when either signal is all zero (no delay is defined)."""
     a, b = np.asarray(a, float), np.asarray(b, float)
+    if not a.any() or not b.any():
+        return None
     c = signal.correlate(b, a, mode="full", method="fft")
     lags = signal.correlation_lags(len(b), len(a), mode="full")
     keep = np.abs(lags) <= min(max_lag, len(a) - 1)
@@ -275,8 +278,11 @@ def indices(col, fs):
     nr = ["reference.x27", "reference.theta21"]
     un = ["structure.x26", "structure.theta22", "structure.x13", "structure.theta3"]
     ur = ["reference.x26", "reference.theta22", "reference.x13", "reference.theta3"]
-    d = lambda a, b: delay_samples(col[a], col[b], int(round(fs))) * 1000.0 / fs
-    pairs = lambda f, xs, ys: [f(col[x], col[y]) if f not in (d,) else f(x, y) for x, y in zip(xs, ys)]
+    def d(a, b):
+        r = delay_samples(col[a], col[b], int(round(fs)))
+        return float("nan") if r is None else r * 1000.0 / fs
+
+    pairs = lambda f, xs, ys: [f(col[x], col[y]) for x, y in zip(xs, ys)]
     return {
         "J1": [d(x, y) for x, y in zip(t, m)],
         "J2": pairs(nerr, t, m),

@@ -431,7 +431,10 @@ pub fn table(report: &Report) -> String {
     if let Some(t) = &report.tracker {
         s += &format!(
             "tracker: disp RMSE {:.3} mm, disp NRMSE {:.3} %, rot NRMSE {:.3} %, delay {} samples\n",
-            t.disp_rmse_mm, t.disp_nrmse_pct, t.rot_nrmse_pct, t.delay_samples
+            t.disp_rmse_mm,
+            t.disp_nrmse_pct,
+            t.rot_nrmse_pct,
+            t.delay_samples.map_or("-".to_string(), |d| d.to_string())
         );
     }
     s += &format!(

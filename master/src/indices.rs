@@ -20,11 +20,12 @@ use crate::cosim::Recording;
 /// Longest lag searched by [`delay_samples`], in seconds.
 pub const MAX_LAG_S: f64 = 1.0;
 
-/// Lag (in samples) that maximises the cross-correlation sum_k a[k] b[k+r], |r| <= max_lag.
-pub fn delay_samples(a: &[f64], b: &[f64], max_lag: usize) -> i64 {
+/// Lag (in samples) that maximises the cross-correlation sum_k a[k] b[k+r], |r| <= max_lag;
+/// None when either signal is all zero (no delay is defined).
+pub fn delay_samples(a: &[f64], b: &[f64], max_lag: usize) -> Option<i64> {
     let n = a.len().min(b.len());
-    if n == 0 {
-        return 0;
+    if n == 0 || a[..n].iter().all(|x| *x == 0.0) || b[..n].iter().all(|x| *x == 0.0) {
+        return None;
     }
     let l = max_lag.min(n - 1) as i64;
     let mut best = f64::NEG_INFINITY;
@@ -42,7 +43,7 @@ pub fn delay_samples(a: &[f64], b: &[f64], max_lag: usize) -> i64 {
             arg = r;
         }
     }
-    arg
+    Some(arg)
 }
 
 /// Dot product with eight partial sums (vectorises; the order of the additions differs from
@@ -62,7 +63,8 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// Delay in ms at sampling rate `fs` (J1, J4).
 pub fn delay_ms(a: &[f64], b: &[f64], fs: f64) -> f64 {
-    delay_samples(a, b, (MAX_LAG_S * fs).round() as usize) as f64 * 1000.0 / fs
+    delay_samples(a, b, (MAX_LAG_S * fs).round() as usize)
+        .map_or(f64::NAN, |r| r as f64 * 1000.0 / fs)
 }
 
 fn mean(x: &[f64]) -> f64 {
@@ -249,7 +251,8 @@ pub struct Tracker {
     pub disp_nrmse_pct: f64,
     #[serde(deserialize_with = "nan_value")]
     pub rot_nrmse_pct: f64,
-    pub delay_samples: i64,
+    /// None (null) when the camera signal is all zero.
+    pub delay_samples: Option<i64>,
 }
 
 /// Tracker accuracy from a run with the camera on.
@@ -298,11 +301,13 @@ mod tests {
         let a = burst(4096, fs, 3.0, 0);
         for d in [0usize, 1, 7, 20] {
             let b = burst(4096, fs, 3.0, d);
-            assert_eq!(delay_samples(&a, &b, 1024), d as i64);
+            assert_eq!(delay_samples(&a, &b, 1024), Some(d as i64));
             assert!((delay_ms(&a, &b, fs) - d as f64 * 1000.0 / fs).abs() < 1e-12);
             // the target lagging the measurement gives a negative delay
-            assert_eq!(delay_samples(&b, &a, 1024), -(d as i64));
+            assert_eq!(delay_samples(&b, &a, 1024), Some(-(d as i64)));
         }
+        assert_eq!(delay_samples(&a, &[0.0; 4096], 1024), None);
+        assert!(delay_ms(&[0.0; 10], &a[..10], fs).is_nan());
     }
 
     #[test]

@@ -96,6 +96,7 @@ def test_indices_match_numpy_and_hand_values(tmp_path):
         np.testing.assert_allclose(J[k], v, rtol=1e-9, err_msg=k)
     # hand values
     assert J["J1"] == [15 * ms, 0.0]
+    assert np_delay(c[T[0]], c[M[0]]) == 15
     assert J["J4"] == [4 * ms, -2 * ms]
     assert J["J2"][1] == pytest.approx(10.0, rel=1e-9) and J["J3"][1] == pytest.approx(10.0, rel=1e-9)
     x, xc = c["plant.x_node"], c["plant.x_camera"]
