@@ -200,6 +200,17 @@ pub struct Context {
 }
 
 impl Context {
+    /// A context without a host logger (messages are dropped): for tests and for using a model
+    /// as a library outside an FMI host.
+    pub fn new(instance_name: &str, resource_dir: Option<PathBuf>) -> Context {
+        Context {
+            instance_name: instance_name.to_string(),
+            resource_dir,
+            start_time: 0.0,
+            logger: crate::logger::Logger::default(),
+        }
+    }
+
     /// Log an informational message (category `logInfo`), shown if debug logging is on.
     pub fn log_info(&self, message: &str) {
         self.logger.log_ok(&self.instance_name, "logInfo", message);
