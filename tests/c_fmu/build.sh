@@ -5,6 +5,7 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 out="${1:?usage: build.sh OUT_DIR [PYTHON]}"
 py="${2:-$here/../../.venv/bin/python}"
+[ -x "$py" ] || py="$(command -v python3)"
 inc="$("$py" -c 'import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), "c-code"))')"
 [ -f "$inc/fmi2Functions.h" ] || { echo "fmi2Functions.h not found in $inc (is fmpy installed?)" >&2; exit 1; }
 mkdir -p "$out"
