@@ -17,8 +17,9 @@ FMUS = ("structure", "controller", "plant")
 def marths_bin():
     if os.environ.get("MARTHS_BIN"):
         return os.environ["MARTHS_BIN"]
-    subprocess.run(["cargo", "build", "-q", "-p", "marths"], cwd=ROOT, check=True)
-    return os.path.join(ROOT, "target", "debug", "marths")
+    # the release binary, as scripts/test builds it (a no-op there)
+    subprocess.run(["cargo", "build", "-q", "--release", "-p", "marths"], cwd=ROOT, check=True)
+    return os.path.join(ROOT, "target", "release", "marths")
 
 
 @pytest.fixture(scope="module")

@@ -17,8 +17,9 @@ N = 6000
 def marths_bin():
     if os.environ.get("MARTHS_BIN"):
         return os.environ["MARTHS_BIN"]
-    subprocess.run(["cargo", "build", "-q", "-p", "marths"], cwd=ROOT, check=True)
-    return os.path.join(ROOT, "target", "debug", "marths")
+    # the release binary, as scripts/test builds it (a no-op there)
+    subprocess.run(["cargo", "build", "-q", "--release", "-p", "marths"], cwd=ROOT, check=True)
+    return os.path.join(ROOT, "target", "release", "marths")
 
 
 def burst(f, delay=0, amp=1.0, n=N):

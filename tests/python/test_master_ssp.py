@@ -22,8 +22,9 @@ BUILT = all(os.path.isfile(os.path.join(ROOT, "target", "fmu", f"{n}.fmu")) for 
 def marths_bin():
     if os.environ.get("MARTHS_BIN"):
         return os.environ["MARTHS_BIN"]
-    subprocess.run(["cargo", "build", "-q", "-p", "marths"], cwd=ROOT, check=True)
-    return os.path.join(ROOT, "target", "debug", "marths")
+    # the release binary, as scripts/test builds it (a no-op there)
+    subprocess.run(["cargo", "build", "-q", "--release", "-p", "marths"], cwd=ROOT, check=True)
+    return os.path.join(ROOT, "target", "release", "marths")
 
 
 @pytest.mark.parametrize("ssd", SYSTEMS, ids=os.path.basename)
