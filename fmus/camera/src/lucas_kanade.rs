@@ -20,6 +20,14 @@
 //! until the update moves every ROI pixel by less than `tolerance_px`. Always against the
 //! reference, so there is no drift; the previous motion extrapolated at constant velocity is the
 //! starting guess.
+//!
+//! Sub-pixel bias: interpolating the new frame at a fractional position f shifts the estimate
+//! by eps(f) ~ A sin(2 pi f) (0.012 px on the test pattern, same for bilinear and Keys cubic).
+//! Half of the template's pixels are therefore taken from the reference resampled on the grid
+//! shifted by (1/2, 1/2) px; those see the phase f + 1/2, whose error -A sin(2 pi f) cancels
+//! the first harmonic (measured: bias 0.012 -> 0.0013 px). In each grid only the fraction
+//! `keep` of the pixels with the strongest gradient is used (they carry most of the
+//! information, the estimate's covariance being H^-1 times the noise variance).
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 
@@ -265,6 +273,9 @@ impl SeedLk {
 /// Drift-free inverse-compositional rigid tracker against the reference frame.
 pub struct InverseCompositional {
     roi: PixelRect,
+    /// Offsets of the used pixels from the ROI centre [px].
+    dx: Vec<f32>,
+    dy: Vec<f32>,
     template: Vec<f32>,
     sd: [Vec<f32>; 3],
     hinv: Matrix3<f64>,
@@ -276,14 +287,79 @@ pub struct InverseCompositional {
     pub tolerance_px: f64,
     /// Iterations used on the last frame.
     pub last_iterations: usize,
+    /// How the new frame is sampled at the warped positions.
+    pub interpolation: Interpolation,
 }
 
-/// Border the improved tracker reads around its ROI in the reference frame (derivative kernel).
-pub const IC_MARGIN: u32 = 2;
+/// Sampling of the new frame between pixels. Both have the same phase error (a shift of
+/// about 0.01 px, periodic in the sub-pixel position, for the speckle's spectrum); the half-pixel
+/// template grid cancels its first harmonic (see the module doc), so bilinear is the default.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Interpolation {
+    /// 2 x 2 pixels.
+    #[default]
+    Bilinear,
+    /// 4 x 4 pixels, Keys' cubic convolution (better magnitude response, twice the cost).
+    Bicubic,
+}
+
+/// Bilinear sample of an 8-bit buffer of row length `fw` at (x, y), x, y >= 0 inside.
+#[inline(always)]
+fn bilinear(px: &[u8], fw: usize, x: f32, y: f32) -> f32 {
+    let (x0, y0) = (x as usize, y as usize);
+    let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+    let i = y0 * fw + x0;
+    let q = &px[i..i + fw + 2];
+    let (a, b) = (q[0] as f32, q[1] as f32);
+    let (c, d) = (q[fw] as f32, q[fw + 1] as f32);
+    let top = a + fx * (b - a);
+    let bottom = c + fx * (d - c);
+    top + fy * (bottom - top)
+}
+
+/// Keys' cubic convolution weights (a = -0.5) for the 4 taps around a fraction t in [0, 1).
+#[inline(always)]
+fn keys(t: f32) -> [f32; 4] {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    [
+        0.5 * (-t3 + 2.0 * t2 - t),
+        0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
+        0.5 * (-3.0 * t3 + 4.0 * t2 + t),
+        0.5 * (t3 - t2),
+    ]
+}
+
+/// Bicubic (Keys) sample at (x, y), x, y >= 1 and 2 px inside the far edges.
+#[inline(always)]
+fn bicubic(px: &[u8], fw: usize, x: f32, y: f32) -> f32 {
+    let (x0, y0) = (x as usize, y as usize);
+    let (wx, wy) = (keys(x - x0 as f32), keys(y - y0 as f32));
+    let i = (y0 - 1) * fw + x0 - 1;
+    let q = &px[i..i + 3 * fw + 4];
+    let mut v = 0.0;
+    for (r, wyr) in wy.iter().enumerate() {
+        let row = &q[r * fw..r * fw + 4];
+        v += wyr
+            * (wx[0] * row[0] as f32
+                + wx[1] * row[1] as f32
+                + wx[2] * row[2] as f32
+                + wx[3] * row[3] as f32);
+    }
+    v
+}
+
+/// Border the improved tracker reads around its ROI in the reference frame (derivative kernel
+/// on the half-pixel grid).
+pub const IC_MARGIN: u32 = 3;
+/// Fraction of the ROI's pixels the improved tracker uses: those with the strongest template
+/// gradient (they carry nearly all the information: the alignment's variance is H^-1).
+pub const IC_KEEP: f64 = 0.35;
 
 impl InverseCompositional {
-    /// Builds the template, its steepest-descent images and inverse Hessian from `reference`.
-    pub fn new(roi: PixelRect, reference: &Frame) -> Result<Self, CameraError> {
+    /// Builds the template, its steepest-descent images and inverse Hessian from `reference`,
+    /// keeping the fraction `keep` (0..1] of the ROI's pixels with the strongest gradient.
+    pub fn new(roi: PixelRect, reference: &Frame, keep: f64) -> Result<Self, CameraError> {
         let region = grown(&roi, IC_MARGIN)?;
         let mut img = Vec::new();
         crop(reference, &region, 1.0, &mut img).map_err(|_| CameraError::RoiOutside {
@@ -291,45 +367,94 @@ impl InverseCompositional {
             margin: IC_MARGIN,
             frame: reference.rect,
         })?;
-        let (w, m) = (region.width as usize, IC_MARGIN as usize);
+        if !(keep > 0.0 && keep <= 1.0) {
+            return Err(CameraError::Parameter {
+                name: "keep",
+                cause: format!("fraction of ROI pixels must lie in (0, 1], got {keep}"),
+            });
+        }
+        let (w, h, m) = (
+            region.width as usize,
+            region.height as usize,
+            IC_MARGIN as usize,
+        );
         let (cx, cy) = (
             (roi.width as f32 - 1.0) / 2.0,
             (roi.height as f32 - 1.0) / 2.0,
         );
-        let n = (roi.width * roi.height) as usize;
-        let mut template = Vec::with_capacity(n);
-        let mut sd: [Vec<f32>; 3] = std::array::from_fn(|_| Vec::with_capacity(n));
-        let mut hess = Matrix3::<f64>::zeros();
-        for ry in 0..roi.height as usize {
-            for rx in 0..roi.width as usize {
-                let i = (ry + m) * w + rx + m;
-                let gx = derivative(img[i - 2], img[i - 1], img[i + 1], img[i + 2]);
-                let gy = derivative(img[i - 2 * w], img[i - w], img[i + w], img[i + 2 * w]);
-                let (dx, dy) = (rx as f32 - cx, ry as f32 - cy);
-                let s = [gx, gy, -gx * dy + gy * dx];
-                template.push(img[i]);
-                for k in 0..3 {
-                    sd[k].push(s[k]);
-                }
-                let v = Vector3::new(s[0] as f64, s[1] as f64, s[2] as f64);
-                hess += v * v.transpose();
+        // Grid B: the reference sampled half a pixel right and down (mean of 2 x 2 pixels).
+        let mut half = vec![0.0f32; w * h];
+        for y in 0..h - 1 {
+            for x in 0..w - 1 {
+                let i = y * w + x;
+                half[i] = 0.25 * (img[i] + img[i + 1] + img[i + w] + img[i + w + 1]);
             }
         }
-        let hinv = hess.try_inverse().filter(|_| hess.determinant() > 1e-9).ok_or_else(|| CameraError::TrackingLost {
+        // Per grid: (|grad|^2, dx, dy, value, gx, gy) of every ROI pixel, strongest first.
+        let n_roi = (roi.width * roi.height) as usize;
+        let n_grid = ((n_roi as f64 * keep / 2.0).ceil() as usize).clamp(1, n_roi);
+        let mut pixels = Vec::with_capacity(2 * n_grid);
+        for (grid, offset) in [(&img, 0.0f32), (&half, 0.5f32)] {
+            let mut cand = Vec::with_capacity(n_roi);
+            for ry in 0..roi.height as usize {
+                for rx in 0..roi.width as usize {
+                    let i = (ry + m) * w + rx + m;
+                    let gx = derivative(grid[i - 2], grid[i - 1], grid[i + 1], grid[i + 2]);
+                    let gy = derivative(grid[i - 2 * w], grid[i - w], grid[i + w], grid[i + 2 * w]);
+                    cand.push((
+                        gx * gx + gy * gy,
+                        rx as f32 + offset - cx,
+                        ry as f32 + offset - cy,
+                        grid[i],
+                        gx,
+                        gy,
+                    ));
+                }
+            }
+            if n_grid < cand.len() {
+                cand.select_nth_unstable_by(n_grid - 1, |a, b| b.0.total_cmp(&a.0));
+                cand.truncate(n_grid);
+            }
+            pixels.extend(cand);
+        }
+        // Row-major order: the samples then walk the frame buffer forwards.
+        pixels.sort_by(|a, b| {
+            (a.2, a.1)
+                .partial_cmp(&(b.2, b.1))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        let n_keep = pixels.len();
+        let mut t = Self {
+            roi,
+            dx: Vec::with_capacity(n_keep),
+            dy: Vec::with_capacity(n_keep),
+            template: Vec::with_capacity(n_keep),
+            sd: std::array::from_fn(|_| Vec::with_capacity(n_keep)),
+            hinv: Matrix3::zeros(),
+            motion: RigidMotion::default(),
+            previous: RigidMotion::default(),
+            max_iterations: 10,
+            tolerance_px: 5e-3,
+            last_iterations: 0,
+            interpolation: Interpolation::default(),
+        };
+        let mut hess = Matrix3::<f64>::zeros();
+        for &(_, dx, dy, value, gx, gy) in &pixels {
+            let sd = [gx, gy, -gx * dy + gy * dx];
+            t.dx.push(dx);
+            t.dy.push(dy);
+            t.template.push(value);
+            for k in 0..3 {
+                t.sd[k].push(sd[k]);
+            }
+            let v = Vector3::new(sd[0] as f64, sd[1] as f64, sd[2] as f64);
+            hess += v * v.transpose();
+        }
+        t.hinv = hess.try_inverse().filter(|_| hess.determinant() > 1e-9).ok_or_else(|| CameraError::TrackingLost {
             frame: reference.index,
             cause: "the reference ROI has no texture to align (singular Hessian): put it on the speckled face".into(),
         })?;
-        Ok(Self {
-            roi,
-            template,
-            sd,
-            hinv,
-            motion: RigidMotion::default(),
-            previous: RigidMotion::default(),
-            max_iterations: 20,
-            tolerance_px: 1e-3,
-            last_iterations: 0,
-        })
+        Ok(t)
     }
 
     /// Aligns the template to `frame`; returns the motion of the ROI since the reference.
@@ -340,12 +465,11 @@ impl InverseCompositional {
             ty: 2.0 * self.motion.ty - self.previous.ty,
             phi: 2.0 * self.motion.phi - self.previous.phi,
         };
-        let (cx, cy) = self.roi.centre();
         let radius = 0.5 * (self.roi.width as f64).hypot(self.roi.height as f64);
         let mut iterations = 0;
         for it in 0..self.max_iterations {
             iterations = it + 1;
-            let b = self.residual_projection(frame, &p, cx, cy)?;
+            let b = self.residual_projection(frame, &p)?;
             let dp = self.hinv * b;
             // W <- W o W(dp)^-1: phi - dphi, t - R(phi - dphi) dt.
             let phi = p.phi - dp.z;
@@ -371,29 +495,32 @@ impl InverseCompositional {
         Ok(p)
     }
 
-    /// sum SD^T (I(W(x; p)) - T(x)) over the ROI, bilinear sampling of `frame`.
+    /// sum SD^T (I(W(x; p)) - T(x)) over the used pixels, bilinear sampling of `frame`.
     fn residual_projection(
         &self,
         frame: &Frame,
         p: &RigidMotion,
-        cx: f64,
-        cy: f64,
     ) -> Result<Vector3<f64>, CameraError> {
-        let (w, h) = (self.roi.width as usize, self.roi.height as usize);
+        let (cx, cy) = self.roi.centre();
         let (s, c) = p.phi.sin_cos();
-        // Frame-buffer coordinates of the warped ROI origin (dx, dy) = (-hw, -hh).
+        // Frame-buffer coordinates of the warped ROI centre.
         let ox = cx + p.tx - frame.rect.x as f64;
         let oy = cy + p.ty - frame.rect.y as f64;
-        let (hw, hh) = ((w as f64 - 1.0) / 2.0, (h as f64 - 1.0) / 2.0);
+        let (hw, hh) = (
+            (self.roi.width as f64 - 1.0) / 2.0,
+            (self.roi.height as f64 - 1.0) / 2.0,
+        );
         // The warped ROI is convex: its four corners inside the buffer keep every sample inside.
         let fw = frame.rect.width as usize;
-        let (maxx, maxy) = (
-            frame.rect.width as f64 - 1.0,
-            frame.rect.height as f64 - 1.0,
-        );
+        // Bilinear reads pixels x0..x0+1, bicubic x0-1..x0+2.
+        let (lo, hi) = match self.interpolation {
+            Interpolation::Bilinear => (0.0, 1.0),
+            Interpolation::Bicubic => (1.0, 2.0),
+        };
+        let (maxx, maxy) = (frame.rect.width as f64 - hi, frame.rect.height as f64 - hi);
         for (dx, dy) in [(-hw, -hh), (hw, -hh), (-hw, hh), (hw, hh)] {
             let (x, y) = (ox + c * dx - s * dy, oy + s * dx + c * dy);
-            if !(x >= 0.0 && y >= 0.0 && x < maxx && y < maxy) {
+            if !(x >= lo && y >= lo && x < maxx && y < maxy) {
                 return Err(CameraError::TrackingLost {
                     frame: frame.index,
                     cause: format!(
@@ -404,39 +531,150 @@ impl InverseCompositional {
             }
         }
         let px = &frame.pixels;
-        let (cf, sf) = (c as f32, s as f32);
+        let (cf, sf, oxf, oyf) = (c as f32, s as f32, ox as f32, oy as f32);
         let mut acc = [0.0f64; 3];
-        for ry in 0..h {
-            let dy = ry as f64 - hh;
-            // Row start and per-pixel step in buffer coordinates.
-            let xs = (ox - c * hw - s * dy) as f32;
-            let ys = (oy - s * hw + c * dy) as f32;
-            let base = ry * w;
-            let t = &self.template[base..base + w];
-            let (s0, s1, s2) = (
-                &self.sd[0][base..base + w],
-                &self.sd[1][base..base + w],
-                &self.sd[2][base..base + w],
-            );
-            let mut row = [0.0f32; 3];
-            for k in 0..w {
-                let (x, y) = (xs + k as f32 * cf, ys + k as f32 * sf);
-                let (x0, y0) = (x as usize, y as usize);
-                let (fx, fy) = (x - x0 as f32, y - y0 as f32);
-                let i = y0 * fw + x0;
-                let (a, b) = (px[i] as f32, px[i + 1] as f32);
-                let (cc, d) = (px[i + fw] as f32, px[i + fw + 1] as f32);
-                let top = a + fx * (b - a);
-                let bottom = cc + fx * (d - cc);
-                let e = top + fy * (bottom - top) - t[k];
-                row[0] += s0[k] * e;
-                row[1] += s1[k] * e;
-                row[2] += s2[k] * e;
+        // Chunks keep the f32 partial sums short (rounding) and the loop body simple.
+        const CHUNK: usize = 256;
+        let n = self.template.len();
+        let mut start = 0;
+        while start < n {
+            let end = (start + CHUNK).min(n);
+            let mut part = [0.0f32; 3];
+            let it = self.dx[start..end]
+                .iter()
+                .zip(&self.dy[start..end])
+                .zip(&self.template[start..end])
+                .zip(
+                    self.sd[0][start..end]
+                        .iter()
+                        .zip(&self.sd[1][start..end])
+                        .zip(&self.sd[2][start..end]),
+                );
+            for (((&dx, &dy), &t), ((&s0, &s1), &s2)) in it {
+                let x = oxf + cf * dx - sf * dy;
+                let y = oyf + sf * dx + cf * dy;
+                let e = match self.interpolation {
+                    Interpolation::Bilinear => bilinear(px, fw, x, y),
+                    Interpolation::Bicubic => bicubic(px, fw, x, y),
+                } - t;
+                part[0] += s0 * e;
+                part[1] += s1 * e;
+                part[2] += s2 * e;
             }
             for k in 0..3 {
-                acc[k] += row[k] as f64;
+                acc[k] += part[k] as f64;
             }
+            start = end;
         }
         Ok(Vector3::new(acc[0], acc[1], acc[2]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A smooth random pattern (sum of sinusoids below 0.2 cycle/px) moved by (tx, ty, phi)
+    /// about (cx, cy), sampled at pixel centres, 8-bit.
+    fn pattern_frame(w: u32, h: u32, m: RigidMotion, cx: f64, cy: f64) -> Frame {
+        let waves: Vec<(f64, f64, f64)> = (0..24)
+            .map(|k| {
+                let a = k as f64 * 2.39996;
+                let f = 0.05 + 0.15 * ((k * 7 % 24) as f64 / 23.0);
+                (f * a.cos(), f * a.sin(), k as f64 * 1.7)
+            })
+            .collect();
+        let (s, c) = m.phi.sin_cos();
+        let mut pixels = Vec::with_capacity((w * h) as usize);
+        for y in 0..h {
+            for x in 0..w {
+                // Inverse motion: where this pixel was in the reference.
+                let (dx, dy) = (x as f64 - cx - m.tx, y as f64 - cy - m.ty);
+                let (rx, ry) = (c * dx + s * dy, -s * dx + c * dy);
+                let v: f64 = waves
+                    .iter()
+                    .map(|(fx, fy, ph)| {
+                        (2.0 * std::f64::consts::PI * (fx * rx + fy * ry) + ph).cos()
+                    })
+                    .sum();
+                pixels.push((127.5 + 8.0 * v).round().clamp(0.0, 255.0) as u8);
+            }
+        }
+        Frame {
+            rect: PixelRect {
+                x: 0,
+                y: 0,
+                width: w,
+                height: h,
+            },
+            full_width: w,
+            full_height: h,
+            pixels,
+            index: 0,
+        }
+    }
+
+    #[test]
+    fn improved_tracker_recovers_sub_pixel_rigid_motion() {
+        let roi = PixelRect {
+            x: 32,
+            y: 32,
+            width: 64,
+            height: 64,
+        };
+        let (cx, cy) = roi.centre();
+        let reference = pattern_frame(128, 128, RigidMotion::default(), cx, cy);
+        for interpolation in [Interpolation::Bilinear, Interpolation::Bicubic] {
+            let mut t = InverseCompositional::new(roi, &reference, 1.0).expect("template");
+            t.interpolation = interpolation;
+            let mut worst: f64 = 0.0;
+            for k in 1..=40 {
+                let truth = RigidMotion {
+                    tx: 0.137 * k as f64,
+                    ty: -0.041 * k as f64,
+                    phi: 2e-4 * k as f64,
+                };
+                let m = t
+                    .track(&pattern_frame(128, 128, truth, cx, cy))
+                    .expect("tracks");
+                worst = worst
+                    .max((m.tx - truth.tx).abs())
+                    .max((m.ty - truth.ty).abs())
+                    .max((m.phi - truth.phi).abs() * 32.0);
+            }
+            println!("{interpolation:?}: worst error {worst:.4} px");
+            // Without the half-pixel grid the bias alone is 0.012 px on this pattern.
+            assert!(worst < 0.005, "{interpolation:?}: worst error {worst} px");
+        }
+    }
+
+    #[test]
+    fn seed_tracker_follows_slow_translation() {
+        let roi = PixelRect {
+            x: 32,
+            y: 32,
+            width: 64,
+            height: 64,
+        };
+        let (cx, cy) = roi.centre();
+        let reference = pattern_frame(128, 128, RigidMotion::default(), cx, cy);
+        let mut t = SeedLk::new(roi, &reference, SEED_NOISE_THRESHOLD).expect("seed");
+        let mut m = RigidMotion::default();
+        for k in 1..=20 {
+            m = t
+                .track(&pattern_frame(
+                    128,
+                    128,
+                    RigidMotion {
+                        tx: 0.1 * k as f64,
+                        ty: 0.0,
+                        phi: 0.0,
+                    },
+                    cx,
+                    cy,
+                ))
+                .expect("tracks");
+        }
+        assert!((m.tx - 2.0).abs() < 0.1, "{m:?}");
     }
 }

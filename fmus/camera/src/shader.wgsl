@@ -89,7 +89,9 @@ fn fs_plain(i: VsOut) -> @location(0) vec4<f32> {
 
 @fragment
 fn fs_speckle(i: VsOut) -> @location(0) vec4<f32> {
-    let t = textureSample(speckle_tex, speckle_smp, (i.uv + obj.offset.xy) * g.shading.y).r;
+    // Level 0, bilinear: the speckle is band-limited below the camera's Nyquist frequency
+    // already (speckle.rs), so no mip-mapping is needed at the working distance.
+    let t = textureSampleLevel(speckle_tex, speckle_smp, (i.uv + obj.offset.xy) * g.shading.y, 0.0).r;
     let dark = obj.material.x;
     let bright = obj.material.y;
     let albedo = mix(0.5 * (dark + bright), mix(dark, bright, t), i.patterned);

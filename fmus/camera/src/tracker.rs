@@ -23,7 +23,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::CameraError;
 use crate::frame::{Frame, PixelRect};
 use crate::intrinsics::Intrinsics;
-use crate::lucas_kanade::{InverseCompositional, RigidMotion, SeedLk, SEED_NOISE_THRESHOLD};
+use crate::lucas_kanade::{
+    Interpolation, InverseCompositional, RigidMotion, SeedLk, IC_KEEP, SEED_NOISE_THRESHOLD,
+};
 
 /// Which tracker (the plant's `tracker` parameter).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -86,6 +88,10 @@ pub struct Tracker {
     engine: Engine,
     /// Eigenvalue noise threshold of `seed-lk` (images in 0..1).
     pub noise_threshold: f32,
+    /// Fraction of the ROI's pixels `improved` uses (strongest gradients).
+    pub keep: f64,
+    /// Sampling of the new frame by `improved`.
+    pub interpolation: Interpolation,
 }
 
 impl Tracker {
@@ -125,6 +131,8 @@ impl Tracker {
             anchor: Point2::new(cx, cy),
             engine: Engine::Waiting,
             noise_threshold: SEED_NOISE_THRESHOLD,
+            keep: IC_KEEP,
+            interpolation: Interpolation::default(),
         })
     }
 
@@ -148,7 +156,7 @@ impl Tracker {
                         Engine::Seed(SeedLk::new(self.roi, frame, self.noise_threshold)?)
                     }
                     TrackerMode::Improved => {
-                        Engine::Improved(InverseCompositional::new(self.roi, frame)?)
+                        Engine::Improved(InverseCompositional::new(self.roi, frame, self.keep)?)
                     }
                 };
                 (RigidMotion::default(), 0)
