@@ -26,7 +26,14 @@ fn live_insert(p: usize) {
     LIVE.lock().unwrap_or_else(|e| e.into_inner()).insert(p);
 }
 fn live_remove(p: usize) -> bool {
-    LIVE.lock().unwrap_or_else(|e| e.into_inner()).remove(&p)
+    let mut live = LIVE.lock().unwrap_or_else(|e| e.into_inner());
+    let removed = live.remove(&p);
+    if live.is_empty() {
+        // release the tree's nodes: nothing of ours stays allocated once the last instance is
+        // freed, so unloading the library leaks nothing
+        *live = BTreeSet::new();
+    }
+    removed
 }
 fn is_live(p: usize) -> bool {
     LIVE.lock().unwrap_or_else(|e| e.into_inner()).contains(&p)
@@ -128,7 +135,7 @@ pub fn get_version() -> *const c_char {
 /// Pointer arguments must be NULL or valid as FMI 2.0 defines them.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn instantiate<M: Model>(
-    d: Result<&'static Described, &'static str>,
+    d: Result<std::sync::Arc<Described>, String>,
     instance_name: Fmi2String,
     fmu_type: Fmi2Type,
     guid: Fmi2String,
@@ -156,7 +163,7 @@ pub unsafe fn instantiate<M: Model>(
         };
         let d = match d {
             Ok(d) => d,
-            Err(e) => return fail(e),
+            Err(e) => return fail(&e),
         };
         if fmu_type != FMI2_CO_SIMULATION {
             return fail("this FMU supports co-simulation only (fmuType must be fmi2CoSimulation)");

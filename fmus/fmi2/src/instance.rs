@@ -3,6 +3,7 @@
 //! initialization on demand, stepping and FMU state snapshots. `ffi.rs` only converts pointers.
 
 use std::ffi::CString;
+use std::sync::Arc;
 
 use crate::c_types::Fmi2Status;
 use crate::describe::Described;
@@ -23,7 +24,7 @@ pub struct Snapshot {
 
 /// An instance as the layer holds it behind the fmi2Component pointer.
 pub struct Instance<M: Model> {
-    pub(crate) d: &'static Described,
+    pub(crate) d: Arc<Described>,
     pub(crate) model: M,
     pub(crate) values: Values,
     pub(crate) state: State,
@@ -49,12 +50,12 @@ fn status_of(e: &Error) -> Fmi2Status {
 
 impl<M: Model> Instance<M> {
     /// Instantiate the model; start values from the table.
-    pub fn new(d: &'static Described, ctx: Context) -> std::result::Result<Self, Error> {
+    pub fn new(d: Arc<Described>, ctx: Context) -> std::result::Result<Self, Error> {
         let model = M::instantiate(&ctx)?;
         Ok(Instance {
-            d,
             model,
             values: Values::from_spec(&d.spec),
+            d,
             state: State::Instantiated,
             ctx,
             time: 0.0,
@@ -117,16 +118,11 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Look up a value reference of the expected type.
-    fn var_of(&self, vr: u32, ty: VarType, name: &str) -> CallResult<&'static crate::Var> {
-        match self.d.var(vr) {
-            None => Err(self.error(&format!("{name}: unknown value reference {vr}"))),
-            Some(v) if v.ty != ty => Err(self.error(&format!(
-                "{name}: value reference {vr} ({:?}) is {:?}, not {ty:?}",
-                v.name, v.ty
-            ))),
-            Some(v) => Ok(v),
-        }
+    /// Look up a value reference of the expected type (logged if it is not one).
+    fn check_var(&self, vr: u32, ty: VarType, name: &str) -> CallResult {
+        lookup(&self.d, vr, ty, name)
+            .map(|_| ())
+            .map_err(|m| self.error(&m))
     }
 
     /// Initialize the model if parameters changed since it was last initialized.
@@ -144,7 +140,7 @@ impl<M: Model> Instance<M> {
     pub fn get(&mut self, vrs: &[u32], ty: VarType, name: &str) -> CallResult<Vec<Value>> {
         self.allow(Call::Get, name)?;
         for &vr in vrs {
-            self.var_of(vr, ty, name)?;
+            self.check_var(vr, ty, name)?;
         }
         self.ensure_initialized(name)?;
         Ok(vrs
@@ -157,8 +153,9 @@ impl<M: Model> Instance<M> {
     /// bounds), then apply all of them, so a refused call changes nothing.
     pub fn set(&mut self, vrs: &[u32], values: Vec<Value>, name: &str) -> CallResult {
         self.allow(Call::Set, name)?;
+        let d = Arc::clone(&self.d);
         for (&vr, value) in vrs.iter().zip(&values) {
-            let v = self.var_of(vr, value.var_type(), name)?;
+            let v = lookup(&d, vr, value.var_type(), name).map_err(|m| self.error(&m))?;
             let settable = matches!(
                 (v.causality, v.variability, self.state),
                 (Causality::Input, _, _)
@@ -335,6 +332,23 @@ impl<M: Model> Instance<M> {
         self.time = s.time;
         self.needs_init = s.needs_init;
         Ok(())
+    }
+}
+
+/// The variable `vr` if it exists and has type `ty`, else the message saying why not.
+fn lookup<'a>(
+    d: &'a Described,
+    vr: u32,
+    ty: VarType,
+    name: &str,
+) -> Result<&'a crate::Var, String> {
+    match d.var(vr) {
+        None => Err(format!("{name}: unknown value reference {vr}")),
+        Some(v) if v.ty != ty => Err(format!(
+            "{name}: value reference {vr} ({:?}) is {:?}, not {ty:?}",
+            v.name, v.ty
+        )),
+        Some(v) => Ok(v),
     }
 }
 

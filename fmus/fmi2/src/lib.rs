@@ -20,14 +20,28 @@ pub use describe::Described;
 pub use model::{Context, Error, FmuSpec, Model, Result, Severity, Values};
 pub use variables::{Causality, Initial, Value, Var, VarType, Variability};
 
-/// Build the [`Described`] of a model once; the error (an inconsistent variable table) is
-/// reported by fmi2Instantiate and by `marthsModelDescription`.
-pub fn describe_once<M: Model>(
-    cell: &'static std::sync::OnceLock<std::result::Result<Described, String>>,
-) -> std::result::Result<&'static Described, &'static str> {
-    cell.get_or_init(|| Described::new(M::spec()))
-        .as_ref()
-        .map_err(|e| e.as_str())
+/// The [`Described`] of a model, shared by its live instances: built at the first
+/// fmi2Instantiate, dropped with the last fmi2FreeInstance (so unloading the library leaks
+/// nothing). An error is an inconsistent variable table, reported by fmi2Instantiate.
+pub fn shared_description<M: Model>(
+    cache: &'static std::sync::Mutex<std::sync::Weak<Described>>,
+) -> std::result::Result<std::sync::Arc<Described>, String> {
+    let mut weak = cache.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(d) = weak.upgrade() {
+        return Ok(d);
+    }
+    let d = std::sync::Arc::new(Described::new(M::spec())?);
+    *weak = std::sync::Arc::downgrade(&d);
+    Ok(d)
+}
+
+/// After an instance is freed: once no instance holds the description, drop the cache's weak
+/// reference too, which releases the Arc's allocation.
+pub fn release_description(cache: &'static std::sync::Mutex<std::sync::Weak<Described>>) {
+    let mut weak = cache.lock().unwrap_or_else(|e| e.into_inner());
+    if weak.strong_count() == 0 {
+        *weak = std::sync::Weak::new();
+    }
 }
 
 /// Emit the FMI 2.0 Co-Simulation C ABI (every fmi2* function of the standard) for one
@@ -45,17 +59,20 @@ macro_rules! export_fmu {
             use $crate::state_machine::Call;
             type M = $model;
 
-            static DESCRIBED: std::sync::OnceLock<std::result::Result<$crate::Described, String>> =
-                std::sync::OnceLock::new();
-            fn described() -> std::result::Result<&'static $crate::Described, &'static str> {
-                $crate::describe_once::<M>(&DESCRIBED)
+            static SHARED: std::sync::Mutex<std::sync::Weak<$crate::Described>> =
+                std::sync::Mutex::new(std::sync::Weak::new());
+            fn described() -> std::result::Result<std::sync::Arc<$crate::Described>, String> {
+                $crate::shared_description::<M>(&SHARED)
             }
 
             /// The generated modelDescription.xml (NUL-terminated), or NULL if the table is
-            /// inconsistent.
+            /// inconsistent. For the packager: the text is kept until the library is unloaded.
             #[no_mangle]
             pub extern "C" fn marthsModelDescription() -> *const c_char {
-                match std::panic::catch_unwind(described) {
+                static XML: std::sync::OnceLock<
+                    std::result::Result<std::sync::Arc<$crate::Described>, String>,
+                > = std::sync::OnceLock::new();
+                match std::panic::catch_unwind(|| XML.get_or_init(described)) {
                     Ok(Ok(d)) => d.xml_c.as_ptr(),
                     Ok(Err(e)) => {
                         eprintln!("marthsModelDescription: {e}");
@@ -97,7 +114,8 @@ macro_rules! export_fmu {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
-                unsafe { ffi::free_instance::<M>(c) }
+                unsafe { ffi::free_instance::<M>(c) };
+                $crate::release_description(&SHARED);
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetupExperiment(
