@@ -98,7 +98,7 @@ fn track(c: &mut Criterion) {
         };
         // 256 consecutive frames (a quarter period), tracked over and over in order.
         let frames: Vec<Frame> = (0..256)
-            .map(|k| camera.render(&[block(x_at(k))]).map(|f| f.clone()))
+            .map(|k| camera.render(&[block(x_at(k))]).cloned())
             .collect::<Result<_, _>>()
             .expect("frames");
         for (name, mode) in [

@@ -444,8 +444,8 @@ impl InverseCompositional {
             t.dx.push(dx);
             t.dy.push(dy);
             t.template.push(value);
-            for k in 0..3 {
-                t.sd[k].push(sd[k]);
+            for (column, v) in t.sd.iter_mut().zip(sd) {
+                column.push(v);
             }
             let v = Vector3::new(sd[0] as f64, sd[1] as f64, sd[2] as f64);
             hess += v * v.transpose();
@@ -561,8 +561,8 @@ impl InverseCompositional {
                 part[1] += s1 * e;
                 part[2] += s2 * e;
             }
-            for k in 0..3 {
-                acc[k] += part[k] as f64;
+            for (a, p) in acc.iter_mut().zip(part) {
+                *a += p as f64;
             }
             start = end;
         }
