@@ -43,16 +43,21 @@ def both(marths, tmp_path, args):
     return a, b
 
 
+def nan(v):
+    """JSON null (NaN written by either master) back to NaN."""
+    return [np.nan if x is None else x for x in v]
+
+
 def assert_same_indices(a, b):
     ja, jb = (json.load(open(p / "indices.json")) for p in (a, b))
     assert len(ja["trials"]) == len(jb["trials"])
     for ta, tb in zip(ja["trials"] + [ja["mean"]], jb["trials"] + [jb["mean"]]):
         for k in [f"J{i}" for i in range(1, 11)]:
-            np.testing.assert_allclose(ta[k], tb[k], rtol=1e-9, atol=1e-12, err_msg=k)
+            np.testing.assert_allclose(nan(ta[k]), nan(tb[k]), rtol=1e-9, atol=1e-12, err_msg=k)
     assert (ja["tracker"] is None) == (jb["tracker"] is None)
     if ja["tracker"]:
         for k, v in ja["tracker"].items():
-            assert v == pytest.approx(jb["tracker"][k], rel=1e-9), k
+            np.testing.assert_allclose(nan([v]), nan([jb["tracker"][k]]), rtol=1e-9, err_msg=k)
     return ja
 
 
