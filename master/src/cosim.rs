@@ -270,7 +270,7 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
     }
     for &i in &sys.order {
         read_outputs(&mut inst[i], &mut io[i]).map_err(|e| call_error(sys, i, e, &t0))?;
-        if let Some(e) = non_finite(sys, i, &io[i], &t0) {
+        if let Some(e) = non_finite(sys, i, &io[i], &|| t0.clone()) {
             return Err(e);
         }
     }
@@ -308,7 +308,7 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
                     error = Some(call_error(sys, i, e, &at()));
                     break 'steps;
                 }
-                if let Some(e) = non_finite(sys, i, &io[i], &at()) {
+                if let Some(e) = non_finite(sys, i, &io[i], &at) {
                     error = Some(e);
                     break 'steps;
                 }
@@ -322,7 +322,7 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
                     error = Some(call_error(sys, i, e, &at()));
                     break 'steps;
                 }
-                if let Some(e) = non_finite(sys, i, &io[i], &at()) {
+                if let Some(e) = non_finite(sys, i, &io[i], &at) {
                     error = Some(e);
                     break 'steps;
                 }
@@ -361,7 +361,7 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
 }
 
 /// An error if a Real output of instance `i` is NaN or infinite: it is not passed on.
-fn non_finite(sys: &System, i: usize, io: &Io, at: &str) -> Option<String> {
+fn non_finite(sys: &System, i: usize, io: &Io, at: &dyn Fn() -> String) -> Option<String> {
     let j = io.real.iter().position(|x| !x.is_finite())?;
     let c = &sys.components[i];
     let vr = io.out_real[j];
@@ -374,9 +374,10 @@ fn non_finite(sys: &System, i: usize, io: &Io, at: &str) -> Option<String> {
         .find(|v| v.value_reference == vr && VarType::of(v) == VarType::Real)
         .map_or_else(|| format!("with value reference {vr}"), |v| v.name.clone());
     Some(format!(
-        "FMU {} ({}) at {at}: output {name} is {}; a non-finite value is not passed on (check the FMU's parameters and inputs)",
+        "FMU {} ({}) at {}: output {name} is {}; a non-finite value is not passed on (check the FMU's parameters and inputs)",
         c.name,
         c.fmu.source.display(),
+        at(),
         io.real[j]
     ))
 }
