@@ -6,8 +6,8 @@
 //! - Lens distortion is applied in the vertex shader to finely tessellated faces (see
 //!   `mesh.rs` for the chord error bound): it costs no extra pass and no resampling blur, and
 //!   it is exactly the model of `intrinsics.rs` at every vertex.
-//! - Anti-aliasing: the surface patterns are band-limited (speckle with mip-mapped trilinear
-//!   sampling, checkerboard tent-filtered over the pixel footprint), so what the trackers and
+//! - Anti-aliasing: the surface patterns are band-limited (speckle blurred below the camera's
+//!   Nyquist frequency, sampled bilinearly; checkerboard tent-filtered over the pixel footprint), so what the trackers and
 //!   the calibration look at does not alias; 4x MSAA (`msaa = 4`) also smooths the silhouette
 //!   edges of the boxes, at 3-5x the cost on a software renderer, so it is off by default.
 //! - Only the faces turned towards the camera are drawn.
@@ -28,7 +28,7 @@ use crate::error::CameraError;
 use crate::frame::PixelRect;
 use crate::mesh::{box_mesh, face_visible, Vertex};
 use crate::scene::{Material, SceneBox};
-use crate::speckle::speckle_mips;
+use crate::speckle::speckle_tile;
 
 const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -190,50 +190,39 @@ impl Renderer {
             contents: bytemuck::bytes_of(&globals),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        let mips = speckle_mips(&p.speckle);
+        // RGBA8 (grey in every channel): the format every backend filters on its common path
+        // (on llvmpipe it measured faster than R8, noisily, on a loaded machine).
         let tile = p.speckle.tile_texels;
-        let speckle = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("speckle"),
-            size: wgpu::Extent3d {
-                width: tile,
-                height: tile,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: mips.len() as u32,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::R8Unorm,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        for (level, (size, data)) in mips.iter().enumerate() {
-            queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &speckle,
-                    mip_level: level as u32,
-                    origin: wgpu::Origin3d::ZERO,
-                    aspect: wgpu::TextureAspect::All,
-                },
-                data,
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(*size),
-                    rows_per_image: Some(*size),
-                },
-                wgpu::Extent3d {
-                    width: *size,
-                    height: *size,
+        let texels: Vec<u8> = speckle_tile(&p.speckle)
+            .iter()
+            .flat_map(|&v| [v, v, v, 255])
+            .collect();
+        let speckle = device.create_texture_with_data(
+            &queue,
+            &wgpu::TextureDescriptor {
+                label: Some("speckle"),
+                size: wgpu::Extent3d {
+                    width: tile,
+                    height: tile,
                     depth_or_array_layers: 1,
                 },
-            );
-        }
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            &texels,
+        );
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("speckle sampler"),
             address_mode_u: wgpu::AddressMode::Repeat,
             address_mode_v: wgpu::AddressMode::Repeat,
             mag_filter: wgpu::FilterMode::Linear,
             min_filter: wgpu::FilterMode::Linear,
-            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Nearest,
             ..Default::default()
         });
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

@@ -31,10 +31,9 @@ struct VsIn {
 
 struct VsOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) pos_cam: vec3<f32>,
-    @location(1) normal_cam: vec3<f32>,
-    @location(2) uv: vec2<f32>,
-    @location(3) patterned: f32,
+    @location(0) uv: vec2<f32>,
+    @location(1) shade: f32,
+    @location(2) patterned: f32,
 };
 
 @vertex
@@ -63,22 +62,27 @@ fn vs_main(v: VsIn) -> VsOut {
     var out: VsOut;
     // Multiplying by z keeps the interpolation of the attributes perspective-correct.
     out.clip = vec4<f32>(ndc_x * z, ndc_y * z, depth * z, z);
-    out.pos_cam = pc;
-    out.normal_cam = (obj.model_view * vec4<f32>(v.normal, 0.0)).xyz;
+    out.shade = shade(pc, (obj.model_view * vec4<f32>(v.normal, 0.0)).xyz);
     out.uv = v.uv;
     out.patterned = v.patterned;
     return out;
 }
 
 // Lambertian reflection of the point light with inverse-square falloff, normalised to 1 at the
-// reference distance, plus an ambient fraction.
-fn lit(albedo: f32, i: VsOut) -> vec4<f32> {
-    let to_light = g.light.xyz - i.pos_cam;
+// reference distance, plus an ambient fraction. Evaluated per vertex (Gouraud): over a 10 mm
+// cell at 375 mm the irradiance varies smoothly enough that linear interpolation is within
+// 0.1 % of it, and that small pattern moves with the surface, so it cannot bias a tracker; it
+// saves the fragment stage two vector varyings and a normalisation.
+fn shade(pc: vec3<f32>, normal: vec3<f32>) -> f32 {
+    let to_light = g.light.xyz - pc;
     let d2 = dot(to_light, to_light);
-    let n = normalize(i.normal_cam);
-    let diffuse = max(dot(n, to_light * inverseSqrt(d2)), 0.0) * g.light.w / d2;
+    let diffuse = max(dot(normalize(normal), to_light * inverseSqrt(d2)), 0.0) * g.light.w / d2;
     let ambient = g.shading.x;
-    let value = clamp(albedo * (ambient + (1.0 - ambient) * diffuse), 0.0, 1.0);
+    return ambient + (1.0 - ambient) * diffuse;
+}
+
+fn lit(albedo: f32, i: VsOut) -> vec4<f32> {
+    let value = clamp(albedo * i.shade, 0.0, 1.0);
     return vec4<f32>(value, value, value, 1.0);
 }
 

@@ -6,7 +6,8 @@
 //! standard deviations span 0..255. A Gaussian blur of sigma s has the spectrum
 //! exp(-2 pi^2 s^2 f^2): with s = 3 texels of 0.2 mm (1.5 px at 0.406 mm/px) the content at the
 //! camera's Nyquist frequency (0.5 cycle/px) is below 1e-4, so pixel sampling does not alias
-//! and sub-pixel motion changes the image smoothly. Mip levels are 2x2 box averages.
+//! and sub-pixel motion changes the image smoothly; bilinear sampling of the level-0 tile needs
+//! no mip-mapping at the working distance.
 
 /// Parameters of the speckle texture.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,8 +59,8 @@ fn blur_rows_transposed(src: &[f64], n: usize, kernel: &[f64]) -> Vec<f64> {
     dst
 }
 
-/// The texture's mip chain, level 0 first, each level `size x size` bytes.
-pub fn speckle_mips(p: &SpeckleParams) -> Vec<(u32, Vec<u8>)> {
+/// The tile, `tile_texels` x `tile_texels` bytes, row-major.
+pub fn speckle_tile(p: &SpeckleParams) -> Vec<u8> {
     let n = p.tile_texels as usize;
     let mut state = p.seed;
     // Uniform noise in -0.5..0.5 (its blur is Gaussian by the central limit theorem).
@@ -83,28 +84,7 @@ pub fn speckle_mips(p: &SpeckleParams) -> Vec<(u32, Vec<u8>)> {
                 .clamp(0.0, 255.0) as u8
         })
         .collect();
-    let mut mips = vec![(n as u32, level0)];
-    while mips.last().map(|m| m.0).unwrap_or(1) > 1 {
-        let (size, prev) = mips.last().expect("non-empty");
-        let (s, half) = (*size as usize, *size as usize / 2);
-        let next: Vec<u8> = (0..half * half)
-            .map(|i| {
-                let (x, y) = (2 * (i % half), 2 * (i / half));
-                let sum: u32 = [
-                    prev[y * s + x],
-                    prev[y * s + x + 1],
-                    prev[(y + 1) * s + x],
-                    prev[(y + 1) * s + x + 1],
-                ]
-                .iter()
-                .map(|&b| b as u32)
-                .sum();
-                ((sum + 2) / 4) as u8
-            })
-            .collect();
-        mips.push((half as u32, next));
-    }
-    mips
+    level0
 }
 
 #[cfg(test)]
@@ -112,15 +92,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn speckle_has_contrast_and_a_full_mip_chain() {
+    fn speckle_has_contrast_and_is_band_limited() {
         let p = SpeckleParams {
             tile_texels: 64,
             ..Default::default()
         };
-        let mips = speckle_mips(&p);
-        assert_eq!(mips.len(), 7);
-        assert_eq!(mips.last().map(|m| m.0), Some(1));
-        let l0 = &mips[0].1;
+        let l0 = &speckle_tile(&p);
+        assert_eq!(l0.len(), 64 * 64);
         let mean = l0.iter().map(|&b| b as f64).sum::<f64>() / l0.len() as f64;
         let std =
             (l0.iter().map(|&b| (b as f64 - mean).powi(2)).sum::<f64>() / l0.len() as f64).sqrt();

@@ -198,3 +198,99 @@ impl Tracker {
         (x_m, theta)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(rect: PixelRect) -> Frame {
+        // A smooth texture so that the template is well conditioned.
+        let pixels = (0..rect.width * rect.height)
+            .map(|k| {
+                let (x, y) = ((k % rect.width) as f64, (k / rect.width) as f64);
+                (128.0 + 60.0 * (0.7 * x).sin() * (0.45 * y + 0.3 * x).cos()) as u8
+            })
+            .collect();
+        Frame {
+            rect,
+            full_width: 640,
+            full_height: 480,
+            pixels,
+            index: 0,
+        }
+    }
+
+    fn calibration() -> Calibration {
+        Calibration {
+            intrinsics: Intrinsics::seed(640, 480),
+            distance_m: 0.375,
+        }
+    }
+
+    #[test]
+    fn roi_outside_the_picture_is_an_error_with_a_remedy() {
+        let window = PixelRect {
+            x: 200,
+            y: 150,
+            width: 160,
+            height: 160,
+        };
+        for mode in [TrackerMode::Improved, TrackerMode::SeedLk] {
+            let roi = PixelRect {
+                x: 300,
+                y: 200,
+                width: 96,
+                height: 96,
+            };
+            let mut t = Tracker::new(mode, roi, calibration()).expect("tracker");
+            let e = t
+                .track(&frame(window))
+                .expect_err("ROI sticks out of the window");
+            assert!(matches!(e, CameraError::RoiOutside { .. }), "{e}");
+            assert!(e.to_string().contains("Remedy"), "{e}");
+        }
+    }
+
+    #[test]
+    fn unknown_mode_and_tiny_roi_are_errors() {
+        assert!(
+            "seed-lk".parse::<TrackerMode>().is_ok() && "improved".parse::<TrackerMode>().is_ok()
+        );
+        let e = "fast".parse::<TrackerMode>().expect_err("unknown mode");
+        assert!(e.to_string().contains("seed-lk"), "{e}");
+        let tiny = PixelRect {
+            x: 10,
+            y: 10,
+            width: 4,
+            height: 4,
+        };
+        assert!(Tracker::new(TrackerMode::Improved, tiny, calibration()).is_err());
+    }
+
+    #[test]
+    fn metric_conversion_uses_m_equals_d_over_f() {
+        let roi = PixelRect {
+            x: 272,
+            y: 192,
+            width: 96,
+            height: 96,
+        };
+        let t = Tracker::new(TrackerMode::Improved, roi, calibration()).expect("tracker");
+        // 10 px right at the image centre: 10 / 923.365 * 375 mm, within the lens's tiny
+        // distortion there.
+        let (x, th) = t.to_metric(&RigidMotion {
+            tx: 10.0,
+            ty: 0.0,
+            phi: 0.0,
+        });
+        assert!((x - 10.0 / 923.365 * 0.375).abs() < 1e-7, "{x}");
+        assert!(th.abs() < 1e-9);
+        // A clockwise image turn is a counterclockwise node rotation.
+        let (_, th) = t.to_metric(&RigidMotion {
+            tx: 0.0,
+            ty: 0.0,
+            phi: -0.002,
+        });
+        assert!((th - 0.002).abs() < 2e-5, "{th}");
+    }
+}

@@ -1,0 +1,109 @@
+//! Renderer behaviour the trackers rely on: black background, the render window is exactly the
+//! matching crop of the full picture, PNG dumps read back identically, and bad parameters are
+//! errors that name the parameter.
+use marths_camera::validation::block;
+use marths_camera::{Camera, CameraError, CameraParams, Frame, PixelRect};
+use nalgebra::Point3;
+
+fn params() -> CameraParams {
+    CameraParams::seed(320, 240, Point3::origin())
+}
+
+#[test]
+fn window_is_the_crop_of_the_full_frame() {
+    let mut full = Camera::new(params()).expect("camera");
+    let win = PixelRect {
+        x: 100,
+        y: 60,
+        width: 96,
+        height: 80,
+    };
+    let mut windowed = Camera::new(CameraParams {
+        window: Some(win),
+        ..params()
+    })
+    .expect("camera");
+    let scene = [block(0.0031)];
+    let a = full.render(&scene).expect("full").clone();
+    let b = windowed.render(&scene).expect("window").clone();
+    assert_eq!(b.rect, win);
+    let mut worst = 0i32;
+    let mut differing = 0usize;
+    for y in win.y..win.y + win.height {
+        for x in win.x..win.x + win.width {
+            let d = (a.get(x, y).expect("in full") as i32 - b.get(x, y).expect("in window") as i32)
+                .abs();
+            worst = worst.max(d);
+            differing += (d > 0) as usize;
+        }
+    }
+    // Only float rounding of the shifted viewport may flip a grey level here and there.
+    assert!(
+        worst <= 1 && differing * 100 < (win.width * win.height) as usize,
+        "worst {worst}, {differing} pixels differ"
+    );
+}
+
+#[test]
+fn background_is_black_and_the_block_is_lit() {
+    let mut cam = Camera::new(params()).expect("camera");
+    let f = cam.render(&[block(0.0)]).expect("render").clone();
+    assert_eq!(f.get(0, 0), Some(0), "corner is background");
+    let centre: Vec<u8> = (150..170).map(|x| f.get(x, 120).expect("inside")).collect();
+    let mean = centre.iter().map(|&v| v as f64).sum::<f64>() / centre.len() as f64;
+    assert!(mean > 40.0, "speckle face is dark: {centre:?}");
+    assert!(
+        centre.iter().max() != centre.iter().min(),
+        "speckle face has no texture"
+    );
+    assert_eq!(
+        cam.render(&[]).expect("empty scene").index,
+        1,
+        "frame counter"
+    );
+}
+
+#[test]
+fn png_dump_reads_back_identically() {
+    let dir = std::env::temp_dir().join(format!("marths_camera_png_{}", std::process::id()));
+    let mut cam = Camera::new(CameraParams {
+        png_dir: Some(dir.clone()),
+        ..params()
+    })
+    .expect("camera");
+    let f = cam.render(&[block(0.0)]).expect("render").clone();
+    let back = Frame::load_png(&dir.join("frame_000000.png")).expect("png");
+    assert_eq!(back.pixels, f.pixels);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_parameters_are_errors_naming_the_parameter() {
+    let e = Camera::new(CameraParams {
+        msaa: 3,
+        ..params()
+    })
+    .err()
+    .expect("msaa 3 rejected");
+    assert!(
+        matches!(e, CameraError::Parameter { name: "msaa", .. }),
+        "{e}"
+    );
+    let e = Camera::new(CameraParams {
+        window: Some(PixelRect {
+            x: 300,
+            y: 0,
+            width: 64,
+            height: 64,
+        }),
+        ..params()
+    })
+    .err()
+    .expect("window outside rejected");
+    assert!(e.to_string().contains("window"), "{e}");
+    let mut cam = Camera::new(params()).expect("camera");
+    let mut bad = block(0.0);
+    bad.size.x = f64::NAN;
+    let e = cam.render(&[bad]).err().expect("NaN size rejected");
+    assert!(matches!(e, CameraError::Scene { index: 0, .. }), "{e}");
+}
