@@ -104,6 +104,6 @@ fn bad_parameters_are_errors_naming_the_parameter() {
     let mut cam = Camera::new(params()).expect("camera");
     let mut bad = block(0.0);
     bad.size.x = f64::NAN;
-    let e = cam.render(&[bad]).err().expect("NaN size rejected");
+    let e = cam.render(&[bad]).expect_err("NaN size rejected");
     assert!(matches!(e, CameraError::Scene { index: 0, .. }), "{e}");
 }
