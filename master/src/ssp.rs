@@ -324,6 +324,37 @@ mod tests {
     }
 
     #[test]
+    fn reads_parameters_from_an_ssv_file_with_a_prefix() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(
+            d.path().join("p.ssv"),
+            r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssv:ParameterSet version="1.0" name="p" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues">
+  <ssv:Parameters>
+    <ssv:Parameter name="tau"><ssv:Real value="0.25"/></ssv:Parameter>
+    <ssv:Parameter name="on"><ssv:Boolean value="true"/></ssv:Parameter>
+  </ssv:Parameters>
+</ssv:ParameterSet>"#,
+        )
+        .unwrap();
+        let text = SSD.replace(
+            "<ssd:Component name=\"b\" source=\"fmus/lag.fmu\"/>",
+            "<ssd:Component name=\"b\" source=\"fmus/lag.fmu\"><ssd:ParameterBindings>\
+             <ssd:ParameterBinding source=\"p.ssv\" prefix=\"sub.\"/></ssd:ParameterBindings></ssd:Component>",
+        );
+        let p = d.path().join("t.ssd");
+        std::fs::write(&p, text).unwrap();
+        let s = read(&p).unwrap();
+        assert_eq!(
+            s.components[1].parameters,
+            vec![
+                ("sub.tau".into(), Value::Real(0.25)),
+                ("sub.on".into(), Value::Boolean(true))
+            ]
+        );
+    }
+
+    #[test]
     fn refuses_what_it_cannot_read() {
         let d = tempfile::tempdir().unwrap();
         let p = d.path().join("t.ssd");
