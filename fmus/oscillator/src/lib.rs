@@ -65,20 +65,67 @@ impl Model for Oscillator {
             "oscillator",
             "Damped oscillator with an exact step (test FMU of the marths FMI layer)",
             vec![
-                Var::real(OMEGA, "omega").parameter().start(2.0 * std::f64::consts::PI).unit("rad/s").min(1e-6).doc("natural circular frequency"),
-                Var::real(ZETA, "zeta").parameter().start(0.05).unit("1").min(0.0).max(0.999).doc("damping ratio"),
-                Var::real(X0, "x0").parameter().start(1.0).unit("m").doc("initial displacement"),
-                Var::real(V0, "v0").parameter().start(0.0).unit("m/s").doc("initial velocity"),
-                Var::real(U, "u").input().start(0.0).unit("m").doc("equilibrium displacement (held over a step)"),
+                Var::real(OMEGA, "omega")
+                    .parameter()
+                    .start(2.0 * std::f64::consts::PI)
+                    .unit("rad/s")
+                    .min(1e-6)
+                    .doc("natural circular frequency"),
+                Var::real(ZETA, "zeta")
+                    .parameter()
+                    .start(0.05)
+                    .unit("1")
+                    .min(0.0)
+                    .max(0.999)
+                    .doc("damping ratio"),
+                Var::real(X0, "x0")
+                    .parameter()
+                    .start(1.0)
+                    .unit("m")
+                    .doc("initial displacement"),
+                Var::real(V0, "v0")
+                    .parameter()
+                    .start(0.0)
+                    .unit("m/s")
+                    .doc("initial velocity"),
+                Var::real(U, "u")
+                    .input()
+                    .start(0.0)
+                    .unit("m")
+                    .doc("equilibrium displacement (held over a step)"),
                 Var::real(X, "x").output().unit("m").doc("displacement"),
                 Var::real(V, "v").output().unit("m/s").doc("velocity"),
-                Var::integer(STEPS, "steps").output().doc("number of steps taken"),
-                Var::boolean(MOVING, "moving").output().doc("velocity is not zero"),
-                Var::string(LABEL, "label").parameter().start("osc").doc("a name echoed in label_out"),
-                Var::string(LABEL_OUT, "label_out").output().doc("label#steps"),
-                Var::real(PANIC_AT, "panic_at").parameter().start(-1.0).unit("s").doc("test fault: panic in fmi2DoStep once t >= panic_at (negative: never)"),
-                Var::real(FAIL_AT, "fail_at").parameter().start(-1.0).unit("s").doc("test fault: fmi2Error from fmi2DoStep once t >= fail_at (negative: never)"),
-                Var::real(GAIN, "gain").parameter().tunable().start(1.0).unit("1").doc("tunable output gain (scales nothing but itself; exercises tunable sets)"),
+                Var::integer(STEPS, "steps")
+                    .output()
+                    .doc("number of steps taken"),
+                Var::boolean(MOVING, "moving")
+                    .output()
+                    .doc("velocity is not zero"),
+                Var::string(LABEL, "label")
+                    .parameter()
+                    .start("osc")
+                    .doc("a name echoed in label_out"),
+                Var::string(LABEL_OUT, "label_out")
+                    .output()
+                    .doc("label#steps"),
+                Var::real(PANIC_AT, "panic_at")
+                    .parameter()
+                    .start(-1.0)
+                    .unit("s")
+                    .doc("test fault: panic in fmi2DoStep once t >= panic_at (negative: never)"),
+                Var::real(FAIL_AT, "fail_at")
+                    .parameter()
+                    .start(-1.0)
+                    .unit("s")
+                    .doc(
+                        "test fault: fmi2Error from fmi2DoStep once t >= fail_at (negative: never)",
+                    ),
+                Var::real(GAIN, "gain")
+                    .parameter()
+                    .tunable()
+                    .start(1.0)
+                    .unit("1")
+                    .doc("tunable output gain (scales nothing but itself; exercises tunable sets)"),
             ],
         );
         s.default_stop = 2.0;
@@ -104,7 +151,9 @@ impl Model for Oscillator {
         }
         let fail_at = vars.real(FAIL_AT);
         if fail_at >= 0.0 && time >= fail_at {
-            return Err(Error::new(format!("test fault: fail_at = {fail_at} reached at t = {time}")));
+            return Err(Error::new(format!(
+                "test fault: fail_at = {fail_at} reached at t = {time}"
+            )));
         }
         let u = vars.real(U);
         let (y, v) = free_response(vars.real(OMEGA), vars.real(ZETA), self.x - u, self.v, step);

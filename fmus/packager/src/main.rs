@@ -52,7 +52,10 @@ fn read_description(lib: &Path) -> Result<String, String> {
     // SAFETY: the function returns NULL or a static NUL-terminated string.
     let p = unsafe { f() };
     if p.is_null() {
-        return Err(format!("{}: the FMU's variable table is inconsistent (see stderr)", lib.display()));
+        return Err(format!(
+            "{}: the FMU's variable table is inconsistent (see stderr)",
+            lib.display()
+        ));
     }
     // SAFETY: non-NULL static C string owned by the library, copied before unloading.
     Ok(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
@@ -64,9 +67,16 @@ fn run() -> Result<(), String> {
     let md = ModelDescription::from_xml(&xml).map_err(|e| e.to_string())?;
     let problems = model_description::validate::validate(&md);
     if !problems.is_empty() {
-        return Err(format!("modelDescription.xml has problems:\n  {}", problems.join("\n  ")));
+        return Err(format!(
+            "modelDescription.xml has problems:\n  {}",
+            problems.join("\n  ")
+        ));
     }
-    let id = &md.co_simulation.as_ref().ok_or("no CoSimulation element")?.model_identifier;
+    let id = &md
+        .co_simulation
+        .as_ref()
+        .ok_or("no CoSimulation element")?
+        .model_identifier;
     let mut files: Vec<(String, Vec<u8>)> = vec![
         ("modelDescription.xml".into(), xml.into_bytes()),
         (
@@ -77,7 +87,11 @@ fn run() -> Result<(), String> {
     if let Some(list) = &a.resources {
         let text = std::fs::read_to_string(list).map_err(|e| format!("{}: {e}", list.display()))?;
         let data = BenchmarkDir::locate(None)?;
-        for line in text.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#')) {
+        for line in text
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        {
             let src = data.file(line)?;
             let bytes = std::fs::read(&src).map_err(|e| format!("{}: {e}", src.display()))?;
             files.push((format!("resources/{line}"), bytes));
@@ -93,12 +107,18 @@ fn run() -> Result<(), String> {
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
     for (name, bytes) in &files {
-        z.start_file(name.as_str(), opts).map_err(|e| e.to_string())?;
+        z.start_file(name.as_str(), opts)
+            .map_err(|e| e.to_string())?;
         z.write_all(bytes).map_err(|e| e.to_string())?;
     }
     z.finish().map_err(|e| e.to_string())?;
     std::fs::rename(&tmp, &a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
-    println!("packaged {} ({} files, GUID {})", a.out.display(), files.len(), md.guid);
+    println!(
+        "packaged {} ({} files, GUID {})",
+        a.out.display(),
+        files.len(),
+        md.guid
+    );
     Ok(())
 }
 
