@@ -218,7 +218,7 @@ pub fn duration(args: &RunArgs, sys: &System) -> Result<f64, String> {
         };
     }
     if let Some(Value::String(r)) = sys.value_of("structure", "record") {
-        if let Some(d) = crate::record::duration(&r) {
+        if let Some(d) = crate::ground_motion::duration(&r) {
             return Ok(d);
         }
     }

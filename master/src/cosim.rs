@@ -21,6 +21,7 @@ use model_description::Causality;
 
 use crate::fmu::instance::CallError;
 use crate::fmu::{Instance, VarType};
+pub use crate::recording::Recording;
 use crate::system::System;
 
 /// How results columns are named.
@@ -45,83 +46,6 @@ pub struct Config<'a> {
     pub echo_log: bool,
     /// Called after each step with the number of steps done.
     pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
-}
-
-/// Recorded results: `columns[0]` is `time`; `data` is row-major.
-#[derive(Clone, Debug, Default)]
-pub struct Recording {
-    pub columns: Vec<String>,
-    pub data: Vec<f64>,
-}
-
-impl Recording {
-    pub fn rows(&self) -> usize {
-        if self.columns.is_empty() {
-            0
-        } else {
-            self.data.len() / self.columns.len()
-        }
-    }
-    /// One column by name.
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let j = self.columns.iter().position(|c| c == name)?;
-        let n = self.columns.len();
-        Some(self.data.iter().skip(j).step_by(n).copied().collect())
-    }
-    /// Read a results CSV written by [`Recording::write_csv`] (or any CSV with a header line
-    /// and numeric rows); errors name the line.
-    pub fn read_csv(path: &std::path::Path) -> Result<Recording, String> {
-        let what = path.display();
-        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {what}: {e}"))?;
-        let mut lines = text.lines();
-        let header = lines.next().ok_or_else(|| format!("{what} is empty"))?;
-        let columns: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
-        let mut data = Vec::new();
-        for (i, line) in lines.enumerate() {
-            if line.trim().is_empty() {
-                continue;
-            }
-            let before = data.len();
-            for f in line.split(',') {
-                data.push(
-                    f.trim()
-                        .parse::<f64>()
-                        .map_err(|_| format!("{what} line {}: {f:?} is not a number", i + 2))?,
-                );
-            }
-            if data.len() - before != columns.len() {
-                return Err(format!(
-                    "{what} line {}: {} fields, the header has {}",
-                    i + 2,
-                    data.len() - before,
-                    columns.len()
-                ));
-            }
-        }
-        Ok(Recording { columns, data })
-    }
-
-    /// Write CSV: a header line, then one line per row, numbers in Rust's shortest
-    /// round-trip form (ryu), so that the file reads back bit for bit.
-    pub fn write_csv(&self, path: &std::path::Path) -> Result<(), String> {
-        use std::io::Write;
-        let f = std::fs::File::create(path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
-        let mut buf = ryu::Buffer::new();
-        let err = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
-        writeln!(w, "{}", self.columns.join(",")).map_err(err)?;
-        for row in self.data.chunks(self.columns.len().max(1)) {
-            for (j, x) in row.iter().enumerate() {
-                if j > 0 {
-                    w.write_all(b",").map_err(err)?;
-                }
-                w.write_all(buf.format(*x).as_bytes()).map_err(err)?;
-            }
-            w.write_all(b"\n").map_err(err)?;
-        }
-        w.flush().map_err(err)
-    }
 }
 
 /// Real-time pacing report.
