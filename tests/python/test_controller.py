@@ -57,7 +57,7 @@ def to_frame(s_mm):
 
 
 class Oracle:
-    def __init__(self, mode, q=1e-2, kp=(1.95, 3.0), ki=(0.71, 0.2), rho_ff=1e-6, rho_fb=1e-3, q_int=0.1, u_max=50.0):
+    def __init__(self, mode, q=1e-2, kp=(1.95, 3.0), ki=(0.71, 0.2), rho_ff=1e-6, rho_fb=1e-2, q_int=0.01, u_max=50.0):
         a, b, c = self.a, self.b, self.c = balanced_plant()
         n = a.shape[0]
         r = SENSOR_STD ** 2 * np.eye(2)
@@ -171,21 +171,27 @@ def synthetic_targets(n, fade_in=True):
 
 
 class MismatchedPlant:
-    """A plant unlike the controller's model (10 % less gain, a slower actuator pole), noisy."""
+    """A plant unlike the controller's model (by default 10 % less gain and a slower actuator
+    pole; optionally any gain and a delay of whole samples on the commands), noisy."""
 
-    def __init__(self, seed=3):
+    def __init__(self, seed=3, gain=0.9, pole=0.9, delay=0):
         a, b, c = (np.loadtxt(BENCH / "control_plant" / f"plantFRAME_SS_{m}.csv", delimiter=",") for m in "ABC")
         a = a.copy()
-        a[1, 1] *= 0.9
-        self.a, self.b, self.c, _, _ = signal.cont2discrete((a, 0.9 * b, c, np.zeros((2, 2))), H, method="zoh")
+        a[1, 1] *= pole
+        self.a, self.b, self.c, _, _ = signal.cont2discrete((a, gain * b, c, np.zeros((2, 2))), H, method="zoh")
         self.x = np.zeros(a.shape[0])
         self.rng = np.random.default_rng(seed)
+        self.queue = [np.zeros(2)] * delay
 
     def meas(self):
         return self.c @ self.x + SENSOR_STD * self.rng.standard_normal(2)
 
+    def true(self):
+        return self.c @ self.x
+
     def step(self, u):
-        self.x = self.a @ self.x + self.b @ u
+        self.queue.append(np.asarray(u))
+        self.x = self.a @ self.x + self.b @ self.queue.pop(0)
 
 
 def test_model_description_has_the_interface():
@@ -274,3 +280,26 @@ def test_nan_inputs_and_a_wrong_step_give_fmi2_error():
     assert c.step(0.0, 1e-3) == ERROR
     assert "1/1024" in c.last_message(), c.messages
     c.free()
+
+
+@pytest.mark.parametrize("gain,delay", [(1.0, 5), (0.3, 0), (3.0, 0)])
+def test_improved_mode_keeps_its_margins(make, gain, delay):
+    """The design rule of improved.rs: stable with 5 samples of unmodelled delay and with plant
+    gains from 0.3x to 3x (here on the FMU, in closed loop, 4 s)."""
+    n = 4096
+    x, th = synthetic_targets(n)
+    plant = MismatchedPlant(gain=gain, pole=1.0, delay=delay)
+    c = make(mode="improved")
+    err, tgt, peak = [], [], 0.0
+    for k in range(n):
+        meas = plant.meas()
+        out = c.step({"x_target": x[k], "theta_target": th[k], "stroke1_meas": meas[0],
+                      "stroke2_meas": meas[1]}, ["u1", "u2", "stroke1_target", "stroke2_target"])
+        plant.step(out[:2])
+        peak = max(peak, np.abs(out[:2]).max())
+        if k >= 2048:
+            err.append(plant.true() - out[2:])
+            tgt.append(out[2:])
+    j2 = np.std(err, axis=0) / np.std(tgt, axis=0) * 100
+    print(f"gain {gain}, delay {delay}: J2 of the true strokes {j2.round(2)} %, peak |u| {peak:.1f} mm")
+    assert peak < 50.0 and np.all(j2 < 20.0)

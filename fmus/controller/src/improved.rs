@@ -22,12 +22,18 @@
 //! (anti-windup), and `uff` is clamped before it drives the model, so model and plant see the
 //! same feedforward.
 //!
-//! Design rules behind the defaults (no record-specific tuning): `rho_ff = 1e-6` (mm^2 of
-//! command per mm^2 of output error) puts the model loop's bandwidth near the Nyquist frequency,
-//! where only the sampling zeros limit it; `rho_fb = 1e-3` and `q_int = 0.1` give a feedback loop
-//! some ten times slower than the feedforward, fast enough to cut the model error of the
-//! uncertain trials (a 6 % shift of the 2.65 Hz pole changes the plant by ~4 % in the 2-3 Hz band
-//! of the first structural mode) several times and slow enough not to pass the sensor noise.
+//! Design rules behind the defaults (no record-specific tuning):
+//! - `rho_ff = 1e-6` (mm^2 of command per mm^2 of output error) puts the model loop's bandwidth
+//!   near the Nyquist frequency, where only the sampling zeros limit it: the feedforward is the
+//!   plant's inverse over the whole band of the structure's response.
+//! - The feedback must fix the model error of the uncertain plant (a 6 % shift of the 2.65 Hz
+//!   pole changes the plant by ~4 % in the 2-3 Hz band of the first structural mode) without
+//!   passing the sensor noise, and it must survive what the identified model leaves out: the
+//!   rule is to keep the loop stable with at least 5 samples (~5 ms) of unmodelled delay and
+//!   plant gains from 0.3x to 3x the nominal, and within that to take the highest gain.
+//!   `rho_fb = 1e-2`, `q_int = 0.01` do that (stable up to 6 samples of added delay and from
+//!   0.3x to 3x gain, in closed loop with the Kalman filter; `rho_fb = 1e-3` or `q_int = 0.1`
+//!   lose the delay margin, tests/python/test_controller.py checks the margins).
 
 use marths_core::lti::DiscreteStateSpace;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -75,8 +81,8 @@ impl Default for ImprovedWeights {
     fn default() -> Self {
         ImprovedWeights {
             rho_ff: 1e-6,
-            rho_fb: 1e-3,
-            q_int: 0.1,
+            rho_fb: 1e-2,
+            q_int: 0.01,
         }
     }
 }
