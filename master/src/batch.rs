@@ -16,7 +16,8 @@
 //! record = "morgan"
 //! scale = 0.4
 //! ```
-//! Run options: system, plant, feedback, record, scale, trials, seed, duration, jacobi.
+//! Run options: system, plant, feedback, record, scale, trials, seed, duration, and the
+//! booleans jacobi, no_plots, save_trials.
 //! Runs are named run_000, run_001, ... in grid order, then list order; each writes
 //! OUT/run_NNN/ like `marths run --out`. summary.csv: run, the swept keys, status
 //! (ok | failed), the mean indices J1_1 .. J10_4 (entry order as in indices.json), wall_s,
@@ -51,8 +52,20 @@ pub struct Plan {
     pub runs: Vec<PlannedRun>,
 }
 
-const OPTIONS: [&str; 9] = [
-    "system", "plant", "feedback", "record", "scale", "trials", "seed", "duration", "jacobi",
+const FLAGS: [&str; 3] = ["jacobi", "no_plots", "save_trials"];
+
+const OPTIONS: [&str; 11] = [
+    "system",
+    "plant",
+    "feedback",
+    "record",
+    "scale",
+    "trials",
+    "seed",
+    "duration",
+    "jacobi",
+    "no_plots",
+    "save_trials",
 ];
 
 fn text(v: &toml::Value) -> Result<String, String> {
@@ -68,9 +81,11 @@ fn text(v: &toml::Value) -> Result<String, String> {
 fn args_of(pairs: &[(String, String)]) -> Result<Vec<String>, String> {
     let mut args = Vec::new();
     for (k, v) in pairs {
-        if k == "jacobi" {
-            if v == "true" {
-                args.push("--jacobi".to_string());
+        if FLAGS.contains(&k.as_str()) {
+            match v.as_str() {
+                "true" => args.push(format!("--{}", k.replace('_', "-"))),
+                "false" => {}
+                _ => return Err(format!("sweep key {k:?} must be true or false, not {v:?}")),
             }
         } else if OPTIONS.contains(&k.as_str()) {
             args.push(format!("--{k}"));
@@ -422,6 +437,18 @@ scale = 0.4
             plan.runs[4].args[4..],
             ["--record", "morgan", "--scale", "0.4"]
         );
+    }
+
+    #[test]
+    fn boolean_flags_become_switches() {
+        let pairs = [
+            ("no_plots".to_string(), "true".to_string()),
+            ("jacobi".into(), "false".into()),
+        ];
+        assert_eq!(args_of(&pairs).unwrap(), ["--no-plots"]);
+        assert!(args_of(&[("jacobi".into(), "yes".into())])
+            .unwrap_err()
+            .contains("true or false"));
     }
 
     #[test]
