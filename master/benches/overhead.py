@@ -68,7 +68,7 @@ def main():
             duration, grid = a.long * 10, '"c.k" = [1, 2, 3, 4, 5, 6, 7, 8]'
         with open(sweep, "w") as f:
             f.write(f'out = "{os.path.join(work, "batch")}"\n[base]\nsystem = "{system}"\ntrials = 1\n'
-                    f"duration = {duration}\n[grid]\n{grid}\n")
+                    f"duration = {duration}\nno_plots = true\n[grid]\n{grid}\n")
         t1 = timed([a.marths, "batch", sweep, "--workers", "1"])
         t2 = timed([a.marths, "batch", sweep, "--workers", "2"])
         print(f"batch of 8 runs ({systems[-1][0]}): 1 worker {t1:.2f} s, 2 workers {t2:.2f} s, throughput x{t1 / t2:.2f}"
