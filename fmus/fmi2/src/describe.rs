@@ -28,6 +28,9 @@ fn base_unit(name: &str) -> Option<md::BaseUnit> {
         "m/s" => (0, 1, -1, 0, None),
         "m/s2" => (0, 1, -2, 0, None),
         "rad/s" => (0, 0, -1, 1, None),
+        "1/s" => (0, 0, -1, 0, None),
+        "mm2" => (0, 2, 0, 0, Some(1e-6)),
+        "mm/s" => (0, 1, -1, 0, Some(1e-3)),
         "kg/m3" => (1, -3, 0, 0, None),
         "N/m" => (1, 0, -2, 0, None),
         "V" => {
