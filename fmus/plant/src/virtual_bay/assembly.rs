@@ -3,11 +3,13 @@
 //! Plane x (horizontal, actuator direction, +x towards the actuators) and y (up); joint 2 (left
 //! base) at the origin, joint 6 at `(0, Lc)`, joint 7 at `(Lb, Lc)`, joint 3 at `(Lb, 0)`.
 //!
-//! - Left multibody: ground -> left column segments (bottom to top) -> node 6 -> beam segments
-//!   -> beam end (a small body at joint 7). Right multibody: ground -> right column segments ->
-//!   coupler (joint 7). Revolute joints at every cut, with the implicit springs of chain.rs
-//!   (`set_spring`, backward Euler in the multibody solve); pinned bases have none.
-//! - A weld (fixed impulse joint) joins the beam end to the coupler: the bay's only loop.
+//! - Left multibody: ground -> left column segments (bottom to top) -> node 6 -> the beam's
+//!   left segments -> a stub at the beam's midspan. Right multibody: ground -> right column
+//!   segments -> coupler (joint 7) -> the beam's right segments (right to left). Revolute joints
+//!   at every cut, with the implicit springs of chain.rs (`set_spring`, backward Euler in the
+//!   multibody solve); pinned bases have none.
+//! - A weld (fixed impulse joint) joins the stub to the beam's right half at midspan: the bay's
+//!   only loop, where sway puts no moment through it (mod.rs).
 //! - Each actuator: ground -> rod on a horizontal slide (prismatic multibody joint) with the
 //!   servo spring `k (s_cmd - s)` (its rest position is the command) and damper `c`; the rod
 //!   holds the coupler's pin through a joint that locks the horizontal direction only (a long
@@ -185,17 +187,18 @@ pub(super) fn assemble(p: &BayParams) -> Result<(PhysicsWorld, Layout), String> 
         centre: [0.0, 0.0],
         half_extents: [COLUMN_DEPTH / 2.0, COLUMN_DEPTH / 2.0, COLUMN_FLANGE / 2.0],
     });
-    let (mut prev, mut anchor) = (node6, Vector::ZERO);
-    for i in 0..p.beam_segments {
+    // the beam: segments 0..cut hang from node 6 (left multibody) and end in a stub at the cut;
+    // segments cut..N hang from the coupler (right multibody); the stub is welded to segment
+    // `cut` at the cut, the beam's midspan for an even N (in sway, its inflection point)
+    let cut = p.beam_segments / 2;
+    let beam_segment = |w: &mut PhysicsWorld, drawn: &mut Vec<Drawn>, i: usize| {
         let s = body(
-            &mut w,
+            w,
             Vector::new((i as f64 + 0.5) * lbs, lc),
             Vector::ZERO,
             mbs,
             jbs,
         );
-        let k = if i == 0 { beam.end } else { beam.interior };
-        hinge(&mut w, prev, s, anchor, Vector::new(-lbs / 2.0, 0.0), k)?;
         drawn.push(Drawn {
             handle: s,
             name: format!("beam_{i}"),
@@ -203,12 +206,26 @@ pub(super) fn assemble(p: &BayParams) -> Result<(PhysicsWorld, Layout), String> 
             centre: [0.0, 0.0],
             half_extents: [lbs / 2.0, COLUMN_DEPTH / 2.0, COLUMN_FLANGE / 2.0],
         });
+        s
+    };
+    let (mut prev, mut anchor) = (node6, Vector::ZERO);
+    for i in 0..cut {
+        let s = beam_segment(&mut w, &mut drawn, i);
+        let k = if i == 0 { beam.end } else { beam.interior };
+        hinge(&mut w, prev, s, anchor, Vector::new(-lbs / 2.0, 0.0), k)?;
         (prev, anchor) = (s, Vector::new(lbs / 2.0, 0.0));
     }
-    let beam_end = body(&mut w, Vector::new(lb, lc), Vector::ZERO, mbs, jbs);
-    hinge(&mut w, prev, beam_end, anchor, Vector::ZERO, beam.end)?;
+    let stub = body(
+        &mut w,
+        Vector::new(cut as f64 * lbs, lc),
+        Vector::ZERO,
+        mbs,
+        jbs,
+    );
+    hinge(&mut w, prev, stub, anchor, Vector::ZERO, beam.interior)?;
 
-    // right multibody: column and coupler (node 7 with half of m_x and the plate)
+    // right multibody: column, coupler (node 7 with half of m_x and the plate), beam from the
+    // right
     let top_right = column(&mut w, &mut drawn, lb, "right")?;
     let (mc, cx) = (p.coupler.mass(), p.coupler.com_offset());
     let m7 = m_x / 2.0 + mc;
@@ -232,13 +249,24 @@ pub(super) fn assemble(p: &BayParams) -> Result<(PhysicsWorld, Layout), String> 
         centre: [cw / 2.0, 0.0],
         half_extents: [cw / 2.0, ch / 2.0, p.coupler.thickness / 2.0],
     });
+    let (mut prev, mut anchor) = (coupler, Vector::ZERO);
+    for i in (cut..p.beam_segments).rev() {
+        let s = beam_segment(&mut w, &mut drawn, i);
+        let k = if i == p.beam_segments - 1 {
+            beam.end
+        } else {
+            beam.interior
+        };
+        hinge(&mut w, prev, s, anchor, Vector::new(lbs / 2.0, 0.0), k)?;
+        (prev, anchor) = (s, Vector::new(-lbs / 2.0, 0.0));
+    }
 
-    // the loop: beam end welded to the coupler at joint 7
+    // the loop: the stub welded to the beam's right part at the cut
     let weld = FixedJointBuilder::new()
         .local_anchor1(Vector::ZERO)
-        .local_anchor2(Vector::ZERO)
+        .local_anchor2(anchor)
         .build();
-    w.impulse_joints.insert(beam_end, coupler, weld, true);
+    w.impulse_joints.insert(stub, prev, weld, true);
 
     let mut rods = Vec::new();
     if p.actuators {

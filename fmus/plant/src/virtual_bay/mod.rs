@@ -34,9 +34,12 @@
 //!   `rapier3d`): a multibody's cost grows with the square of its degrees of freedom times six
 //!   spatial rows in 3D against three in 2D; the 3D build stepped 2.2x slower. Poses are
 //!   reported in 3D (z = 0, rotation about z) for the camera.
-//! - Two multibodies (left column + beam, right column + coupler) welded at joint 7 cost about
-//!   a third of one tree through the whole frame; the weld is an iterative constraint, hence
-//!   16 solver iterations per substep (8 left a 1.9 % static error at one substep).
+//! - Two multibodies (left column, node 6 and the beam's left half; right column, coupler and
+//!   the beam's right half) welded at the beam's midspan cost about a third of one tree through
+//!   the whole frame. The weld is an iterative constraint: at joint 7, where it carries the full
+//!   joint moment, 16 solver iterations per substep still left the lateral stiffness 0.17 % low
+//!   (8: 3 %); at midspan, the beam's inflection point in sway, 4 iterations give 0.017 %. The
+//!   rod pins need 8 under the large moments of a turned coupler (4 let them slip by 4 um).
 //! - Two substeps per 1/1024 s step: the implicit solve's frequency error is
 //!   `atan(w h) / (w h) - 1` (-0.6 % at 44 Hz with two substeps, -2.3 % with one), and it damps
 //!   the first mode by about `w h / 2` = 6.7 % (two substeps), more than the benchmark's 5 %:

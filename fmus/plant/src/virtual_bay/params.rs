@@ -96,7 +96,8 @@ pub struct BayParams {
     pub frame: FrameParams,
     /// Rigid segments per column (the seed study's 8).
     pub column_segments: usize,
-    /// Rigid segments of the beam (any `N >= 2` is statically exact, chain.rs).
+    /// Rigid segments of the beam (any `N >= 2` is statically exact, chain.rs; an even `N` puts
+    /// the weld at midspan, assembly.rs).
     pub beam_segments: usize,
     pub supports: Supports,
     /// Mass of each member segment as a fraction of its steel (`rho A l`): the frame's mass is
@@ -116,7 +117,7 @@ pub struct BayParams {
     pub gravity: f64,
     /// Engine substeps per step (each an implicit multibody solve).
     pub substeps: usize,
-    /// Solver iterations per substep for the weld and the rod joints (mod.rs).
+    /// Solver iterations per substep for the midspan weld and the rod pins (mod.rs).
     pub solver_iterations: usize,
 }
 
@@ -143,7 +144,7 @@ impl Default for BayParams {
             stroke_limit_mm: 50.0,
             gravity: 9.81,
             substeps: 2,
-            solver_iterations: 16,
+            solver_iterations: 8,
         }
     }
 }
