@@ -139,3 +139,13 @@ def test_virtual_plant_with_camera_both_masters(marths, tmp_path):
 def test_camera_feedback_needs_the_virtual_plant(marths, tmp_path):
     r = subprocess.run([marths, "run", "--feedback", "camera", "--out", str(tmp_path)], capture_output=True, text=True)
     assert r.returncode == 1 and "--plant virtual" in r.stderr
+
+
+def test_jacobi_coupling_is_the_same_in_both_masters_and_differs_from_gauss_seidel(marths, tmp_path):
+    a, b = both(marths, tmp_path, ["--duration", "7", "--trials", "1", "--jacobi"])
+    assert open(a / "results.csv").read() == open(b / "results.csv").read()
+    gs = tmp_path / "gs"
+    r = subprocess.run([marths, "run", "--duration", "7", "--trials", "1", "--out", str(gs), "--quiet", "--no-plots"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert open(a / "results.csv").read() != open(gs / "results.csv").read()
