@@ -67,7 +67,10 @@ pub struct CameraParams {
 impl CameraParams {
     /// The seed study's camera: `width` x `height` sensor with the seed intrinsics, on the
     /// world Z axis through `target`, `SEED_DISTANCE_M` in front of it, looking at it along -Z
-    /// (image x = world X, image y = -world Y); the light 150 mm above the camera.
+    /// (image x = world X, image y = -world Y); the point light at the camera (a lens-mounted
+    /// light: its irradiance on the face is symmetric about the optical axis, so the
+    /// illumination does not pull a centred ROI's translation or rotation; a light 150 mm above
+    /// the camera made the rotation read 0.5 % too large).
     pub fn seed(width: u32, height: u32, target: Point3<f64>) -> Self {
         let position = target + Vector3::new(0.0, 0.0, SEED_DISTANCE_M);
         Self {
@@ -75,7 +78,7 @@ impl CameraParams {
             height,
             intrinsics: Intrinsics::seed(width, height),
             camera_from_world: facing_minus_z(position),
-            light_position: position + Vector3::new(0.0, 0.15, 0.0),
+            light_position: position,
             light_reference: target,
             ambient: 0.15,
             window: None,

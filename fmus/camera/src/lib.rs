@@ -8,6 +8,32 @@
 //! - [`Tracker`]: the seed's frame-to-frame Lucas-Kanade (`seed-lk`) and the drift-free
 //!   inverse-compositional rigid tracker (`improved`), both giving the node's horizontal
 //!   displacement [m] and rotation [rad] through the calibration.
+//!
+//! What the plant FMU does each camera frame:
+//!
+//! ```no_run
+//! use marths_camera::{Calibration, Camera, CameraParams, Material, PixelRect, SceneBox, Tracker, TrackerMode};
+//! use nalgebra::{Point3, Vector3};
+//!
+//! # fn main() -> Result<(), marths_camera::CameraError> {
+//! let coupler_face = Point3::new(0.0, 0.0, 0.0); // world point the camera looks at, 375 mm away
+//! let mut params = CameraParams::seed(640, 480, coupler_face);
+//! let roi = PixelRect::centred(319.5, 239.5, 96, 96);
+//! params.window = Some(PixelRect::centred(319.5, 239.5, 160, 160)); // ROI + motion margin
+//! let calibration = Calibration { intrinsics: params.intrinsics, distance_m: 0.375 };
+//! let mut camera = Camera::new(params)?; // clear error (with the apt packages) if no adapter
+//! let mut tracker = Tracker::new(TrackerMode::Improved, roi, calibration)?;
+//! for step in 0..1024 {
+//!     let x = 0.01 * (step as f64 / 1024.0 * std::f64::consts::TAU).sin();
+//!     let coupler = SceneBox::planar(Vector3::new(0.3, 0.15, 0.05), Point3::new(x, 0.0, -0.025), 0.0,
+//!         Material::Speckle { dark: 0.1, bright: 0.95, offset: [0.0, 0.0] });
+//!     let frame = camera.render(&[coupler])?;
+//!     let m = tracker.track(frame)?; // the first frame is the reference
+//!     let (_x_camera, _theta_camera) = (m.x_m, m.theta_rad);
+//! }
+//! # Ok(())
+//! # }
+//! ```
 
 pub mod calibration;
 pub mod camera;

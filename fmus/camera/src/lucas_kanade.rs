@@ -25,7 +25,10 @@
 //! by eps(f) ~ A sin(2 pi f) (0.012 px on the test pattern, same for bilinear and Keys cubic).
 //! Half of the template's pixels are therefore taken from the reference resampled on the grid
 //! shifted by (1/2, 1/2) px; those see the phase f + 1/2, whose error -A sin(2 pi f) cancels
-//! the first harmonic (measured: bias 0.012 -> 0.0013 px). In each grid only the fraction
+//! the first harmonic (measured: bias 0.012 -> 0.0013 px). The half-pixel grid is smoother
+//! (its values are 2 x 2 means), so its pixels are weighted to carry the same gradient energy
+//! as the whole-pixel grid; otherwise the cancellation is partial (the rendered rotation test
+//! read 0.5 % too large unweighted, 0.17 % weighted). In each grid only the fraction
 //! `keep` of the pixels with the strongest gradient is used (they carry most of the
 //! information, the estimate's covariance being H^-1 times the noise variance).
 
@@ -393,7 +396,7 @@ impl InverseCompositional {
         // Per grid: (|grad|^2, dx, dy, value, gx, gy) of every ROI pixel, strongest first.
         let n_roi = (roi.width * roi.height) as usize;
         let n_grid = ((n_roi as f64 * keep / 2.0).ceil() as usize).clamp(1, n_roi);
-        let mut pixels = Vec::with_capacity(2 * n_grid);
+        let mut grids = Vec::with_capacity(2);
         for (grid, offset) in [(&img, 0.0f32), (&half, 0.5f32)] {
             let mut cand = Vec::with_capacity(n_roi);
             for ry in 0..roi.height as usize {
@@ -415,7 +418,18 @@ impl InverseCompositional {
                 cand.select_nth_unstable_by(n_grid - 1, |a, b| b.0.total_cmp(&a.0));
                 cand.truncate(n_grid);
             }
-            pixels.extend(cand);
+            grids.push(cand);
+        }
+        // Weight the half-pixel grid (smoother, so weaker gradients) to carry the same
+        // information as the whole-pixel grid: the two biases then cancel (the weight sits in
+        // the first tuple field from here on).
+        let info =
+            |g: &Vec<(f32, f32, f32, f32, f32, f32)>| g.iter().map(|p| p.0 as f64).sum::<f64>();
+        let weight_b = (info(&grids[0]) / info(&grids[1]).max(1e-30)) as f32;
+        let mut pixels = Vec::with_capacity(2 * n_grid);
+        for (k, grid) in grids.into_iter().enumerate() {
+            let wgt = if k == 0 { 1.0 } else { weight_b };
+            pixels.extend(grid.into_iter().map(|p| (wgt, p.1, p.2, p.3, p.4, p.5)));
         }
         // Row-major order: the samples then walk the frame buffer forwards.
         pixels.sort_by(|a, b| {
@@ -439,16 +453,17 @@ impl InverseCompositional {
             interpolation: Interpolation::default(),
         };
         let mut hess = Matrix3::<f64>::zeros();
-        for &(_, dx, dy, value, gx, gy) in &pixels {
+        for &(wgt, dx, dy, value, gx, gy) in &pixels {
             let sd = [gx, gy, -gx * dy + gy * dx];
             t.dx.push(dx);
             t.dy.push(dy);
             t.template.push(value);
+            // Stored weighted, so that sum SD^T e is the weighted sum.
             for (column, v) in t.sd.iter_mut().zip(sd) {
-                column.push(v);
+                column.push(wgt * v);
             }
             let v = Vector3::new(sd[0] as f64, sd[1] as f64, sd[2] as f64);
-            hess += v * v.transpose();
+            hess += v * v.transpose() * wgt as f64;
         }
         t.hinv = hess.try_inverse().filter(|_| hess.determinant() > 1e-9).ok_or_else(|| CameraError::TrackingLost {
             frame: reference.index,
