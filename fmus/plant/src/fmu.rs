@@ -2,24 +2,46 @@
 //! the project's FMU table; BENCHMARK.md "Control plant", "Substructuring").
 //!
 //! Parameters `mode` (state-space | virtual), `trial` (0 nominal, n > 0 the n-th uncertain
-//! plant), `seed` (trials and sensor noise), `noise` (sensor noise on the measured strokes).
+//! plant), `seed` (trials and sensor noise), `noise` (sensor noise on the measured strokes);
+//! the camera of the virtual mode: `camera` (Boolean, default true; the state-space mode has no
+//! camera and ignores it and the other camera parameters), `camera_width` x `camera_height`
+//! [px] (default 320 x 240; seed intrinsics at every size), `camera_rate` [Hz] (default 1024),
+//! `tracker` (improved | seed-lk, default improved), `frames_dir` (PNG of every frame; empty:
+//! none), `roi_size` [px] (default 96).
 //! Inputs `u1`, `u2` [mm], held over the step. Outputs `stroke1_meas`, `stroke2_meas`,
 //! `stroke1`, `stroke2` [mm], `x_node` [m], `theta_node` [rad], `F27` [N], `M21`, `M29` [N.m],
 //! `load1`, `load2` [N], `x_camera` [m], `theta_camera` [rad], `frame` (0 without a camera).
 //!
+//! Engines: [`crate::state_space`] (`mode = state-space`) and [`crate::virtual_plant`]
+//! (`mode = virtual`), with the camera of [`crate::camera_link`] in the loop when `camera` is
+//! on. Opening the graphics adapter happens at initialization: without a GPU or Mesa's software
+//! renderer it is an fmi2Error naming the apt packages to install (or set `camera = false`).
+//!
 //! A communication step must be a whole number of plant samples (1/1024 s); the outputs are
 //! those at its end. A command beyond +/-50 mm or not finite is an fmi2Error and the step is
-//! not applied.
+//! not applied. A camera error (tracking lost, device lost) is an fmi2Error after the physics
+//! has advanced: restore an FMU state or terminate.
+//!
+//! FMU state: the parameters and the whole engine (the bay's rapier world included) are saved
+//! and restored bit-identically. The camera (GPU state) is not part of it: the instance keeps
+//! its camera (or builds one for the saved parameters, with the reference frame of the bay at
+//! rest), whose tracker starts the next frame from its last motion; after a restore the
+//! camera readings therefore agree with an uninterrupted run to the tracker's convergence
+//! tolerance (5e-3 px), not bit for bit.
 
 use std::path::PathBuf;
 
+use marths_camera::TrackerMode;
 use marths_core::data::BenchmarkDir;
 use marths_core::identified_plant::IdentifiedPlant;
 use marths_fmi2::{Context, Error, FmuSpec, Model, Result, Values, Var};
 use serde::{Deserialize, Serialize};
 
+use crate::camera_link::{self, CameraLink, CameraSettings};
 use crate::outputs::PlantOutputs;
 use crate::state_space::{check_commands, StateSpacePlant, STROKE_LIMIT_MM};
+use crate::virtual_bay::{BayParams, BodyPose, VirtualBay};
+use crate::virtual_plant::VirtualPlant;
 
 /// Value references of the FMU's variables.
 pub mod vr {
@@ -43,6 +65,13 @@ pub mod vr {
     pub const X_CAMERA: u32 = 17;
     pub const THETA_CAMERA: u32 = 18;
     pub const FRAME: u32 = 19;
+    pub const CAMERA: u32 = 20;
+    pub const CAMERA_WIDTH: u32 = 21;
+    pub const CAMERA_HEIGHT: u32 = 22;
+    pub const CAMERA_RATE: u32 = 23;
+    pub const TRACKER: u32 = 24;
+    pub const FRAMES_DIR: u32 = 25;
+    pub const ROI_SIZE: u32 = 26;
 }
 
 /// Default seed of the trials and the noise.
@@ -75,6 +104,8 @@ pub struct Params {
     pub trial: u32,
     pub seed: u64,
     pub noise: bool,
+    /// The camera of the virtual mode (None: no camera, or the state-space mode).
+    pub camera: Option<CameraSettings>,
 }
 
 impl Params {
@@ -86,13 +117,42 @@ impl Params {
             .map_err(|_| format!("trial = {trial} is negative; use 0 (nominal plant) or n > 0"))?;
         // every i32 is a distinct seed (negative ones too)
         let seed = u64::from(vars.integer(vr::SEED) as u32);
+        let camera = if mode == Mode::Virtual && vars.boolean(vr::CAMERA) {
+            Some(read_camera(vars)?)
+        } else {
+            None
+        };
         Ok(Params {
             mode,
             trial,
             seed,
             noise: vars.boolean(vr::NOISE),
+            camera,
         })
     }
+}
+
+/// The camera parameters (virtual mode with `camera` on).
+fn read_camera(vars: &Values) -> std::result::Result<CameraSettings, String> {
+    let px = |vr, name: &str| {
+        let v = vars.integer(vr);
+        u32::try_from(v).map_err(|_| format!("{name} = {v} px must be positive"))
+    };
+    let tracker = vars
+        .string(vr::TRACKER)
+        .parse::<TrackerMode>()
+        .map_err(|e| e.to_string())?;
+    let dir = vars.string(vr::FRAMES_DIR);
+    let s = CameraSettings {
+        width: px(vr::CAMERA_WIDTH, "camera_width")?,
+        height: px(vr::CAMERA_HEIGHT, "camera_height")?,
+        rate_hz: vars.real(vr::CAMERA_RATE),
+        tracker,
+        frames_dir: (!dir.is_empty()).then(|| PathBuf::from(dir)),
+        roi_px: px(vr::ROI_SIZE, "roi_size")?,
+    };
+    s.validate()?;
+    Ok(s)
 }
 
 /// The model behind the FMU, per mode. Each engine has the same shape: `sample_time()`,
@@ -100,23 +160,34 @@ impl Params {
 /// on an error, and Clone + serde for the FMU state.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 enum Engine {
-    StateSpace(StateSpacePlant),
+    StateSpace(Box<StateSpacePlant>),
+    Virtual(Box<VirtualPlant>),
 }
 
 impl Engine {
     fn sample_time(&self) -> f64 {
         match self {
             Engine::StateSpace(p) => p.sample_time(),
+            Engine::Virtual(p) => p.sample_time(),
         }
     }
     fn outputs(&self) -> &PlantOutputs {
         match self {
             Engine::StateSpace(p) => p.outputs(),
+            Engine::Virtual(p) => p.outputs(),
         }
     }
     fn step(&mut self, u: [f64; 2]) -> std::result::Result<(), String> {
         match self {
             Engine::StateSpace(p) => p.step(u).map(|_| ()),
+            Engine::Virtual(p) => p.step(u).map(|_| ()),
+        }
+    }
+    /// Poses to draw after the last sample when the camera takes a frame there.
+    fn due_poses(&self, camera: &CameraSettings) -> Option<Vec<BodyPose>> {
+        match self {
+            Engine::Virtual(p) if camera.due(p.samples()) => Some(p.body_poses()),
+            _ => None,
         }
     }
 }
@@ -133,6 +204,8 @@ struct Saved {
 pub struct Plant {
     resource_dir: Option<PathBuf>,
     built: Option<(Params, Engine)>,
+    /// The camera of the virtual mode (GPU state, outside the saved state).
+    camera: Option<CameraLink>,
 }
 
 impl Plant {
@@ -141,7 +214,13 @@ impl Plant {
         Plant {
             resource_dir,
             built: None,
+            camera: None,
         }
+    }
+
+    /// The camera's adapter (name, backend, device type), when a camera is on.
+    pub fn camera_adapter(&self) -> Option<&str> {
+        self.camera.as_ref().map(|c| c.adapter())
     }
 
     fn build(&self, p: &Params) -> std::result::Result<Engine, String> {
@@ -149,23 +228,42 @@ impl Plant {
             Mode::StateSpace => {
                 let dir = BenchmarkDir::locate(self.resource_dir.as_deref())?;
                 let nominal = IdentifiedPlant::load(&dir)?;
-                Ok(Engine::StateSpace(StateSpacePlant::new(
+                Ok(Engine::StateSpace(Box::new(StateSpacePlant::new(
                     &nominal, p.trial, p.seed, p.noise,
-                )?))
+                )?)))
             }
-            // TODO(virtual bay): build crate::virtual_bay::VirtualBay here once it lands.
-            Mode::Virtual => Err(
-                "plant mode \"virtual\" is not available in this build yet; \
-                                  use mode = \"state-space\""
-                    .to_string(),
-            ),
+            Mode::Virtual => {
+                let dir = BenchmarkDir::locate(self.resource_dir.as_deref())?;
+                let nominal = IdentifiedPlant::load(&dir)?;
+                Ok(Engine::Virtual(Box::new(VirtualPlant::new(
+                    &nominal,
+                    p.trial,
+                    p.seed,
+                    p.noise,
+                    &BayParams::default(),
+                )?)))
+            }
         }
     }
 
-    /// Read the parameters, build the plant at rest, write the outputs.
+    /// The camera for `p` looking at the bay of `engine` at rest (None without a camera).
+    fn build_camera(
+        p: &Params,
+        engine: &Engine,
+    ) -> std::result::Result<Option<CameraLink>, String> {
+        let (Some(settings), Engine::Virtual(v)) = (&p.camera, engine) else {
+            return Ok(None);
+        };
+        let rest = VirtualBay::new(v.bay().params())?.body_poses();
+        CameraLink::new(settings, &rest).map(Some)
+    }
+
+    /// Read the parameters, build the plant at rest (and its camera, whose reference frame is
+    /// the bay at rest), write the outputs.
     pub fn setup(&mut self, vars: &mut Values) -> Result<()> {
         let p = Params::read(vars).map_err(Error::new)?;
         let engine = self.build(&p).map_err(Error::new)?;
+        self.camera = Self::build_camera(&p, &engine).map_err(Error::new)?;
         write_outputs(vars, engine.outputs());
         self.built = Some((p, engine));
         Ok(())
@@ -173,7 +271,7 @@ impl Plant {
 
     /// Advance by `step` [s] (a whole number of plant samples) with the current commands.
     pub fn advance(&mut self, vars: &mut Values, step: f64) -> Result<()> {
-        let (_, engine) = self
+        let (params, engine) = self
             .built
             .as_mut()
             .ok_or_else(|| Error::new("do_step before initialization: the plant is not built"))?;
@@ -187,15 +285,35 @@ impl Plant {
                  ({ts} s); use a step of n/1024 s"
             )));
         }
+        // the physics first, all samples or none; then the frames due in them
+        let mut frames = Vec::new();
         if n == 1.0 {
             engine.step(u).map_err(Error::new)?;
+            if let Some(c) = &params.camera {
+                frames.extend(engine.due_poses(c));
+            }
         } else {
-            // several samples: all or none
             let mut trial = engine.clone();
             for _ in 0..n as u64 {
                 trial.step(u).map_err(Error::new)?;
+                if let Some(c) = &params.camera {
+                    frames.extend(trial.due_poses(c));
+                }
             }
             *engine = trial;
+        }
+        if !frames.is_empty() {
+            let camera = self
+                .camera
+                .as_mut()
+                .ok_or_else(|| Error::new("the plant's camera is not open (internal error)"))?;
+            let mut reading = camera.reading();
+            for poses in &frames {
+                reading = camera.capture(poses).map_err(Error::new)?;
+            }
+            if let Engine::Virtual(v) = engine {
+                v.set_camera(reading.x, reading.theta, reading.frame);
+            }
         }
         write_outputs(vars, engine.outputs());
         Ok(())
@@ -206,6 +324,14 @@ impl Plant {
     /// Restore a state from [`Model::save_state`] (of this or another instance).
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
         let s: Saved = marths_fmi2::state::decode(bytes)?;
+        let keep = match (&self.camera, &s.params.camera) {
+            (Some(c), Some(want)) => c.settings() == want,
+            (None, None) => true,
+            _ => false,
+        };
+        if !keep {
+            self.camera = Self::build_camera(&s.params, &s.engine).map_err(Error::new)?;
+        }
         self.built = Some((s.params, s.engine));
         Ok(())
     }
@@ -274,6 +400,40 @@ pub fn variables() -> Vec<Var> {
         out(vr::X_CAMERA, "x_camera", "m", "camera estimate of the node displacement (0 in state-space mode)"),
         out(vr::THETA_CAMERA, "theta_camera", "rad", "camera estimate of the node rotation (0 in state-space mode)"),
         Var::integer(vr::FRAME, "frame").output().doc("camera frame counter (0 in state-space mode)"),
+        Var::boolean(vr::CAMERA, "camera")
+            .parameter()
+            .start(true)
+            .doc("virtual mode: render the bay and track the coupler every camera frame (x_camera, theta_camera, frame); needs a GPU or Mesa's software renderer; ignored in state-space mode"),
+        Var::integer(vr::CAMERA_WIDTH, "camera_width")
+            .parameter()
+            .start(camera_link::DEFAULT_WIDTH as i32)
+            .min(16.0)
+            .doc("camera sensor width [px] (seed intrinsics, 0.406 mm per px on the coupler)"),
+        Var::integer(vr::CAMERA_HEIGHT, "camera_height")
+            .parameter()
+            .start(camera_link::DEFAULT_HEIGHT as i32)
+            .min(16.0)
+            .doc("camera sensor height [px]"),
+        Var::real(vr::CAMERA_RATE, "camera_rate")
+            .parameter()
+            .start(camera_link::DEFAULT_RATE_HZ)
+            .unit("Hz")
+            .min(0.0)
+            .max(1024.0)
+            .doc("camera frames per second (at most the plant's 1024; held between frames)"),
+        Var::string(vr::TRACKER, "tracker")
+            .parameter()
+            .start("improved")
+            .doc("node tracker: improved (drift-free inverse-compositional rigid alignment) | seed-lk (the seed study's frame-to-frame Lucas-Kanade)"),
+        Var::string(vr::FRAMES_DIR, "frames_dir")
+            .parameter()
+            .start("")
+            .doc("directory for a PNG of every camera frame (the drawn window); empty: none"),
+        Var::integer(vr::ROI_SIZE, "roi_size")
+            .parameter()
+            .start(camera_link::DEFAULT_ROI_PX as i32)
+            .min(8.0)
+            .doc("side of the square region of interest on the coupler face [px]"),
     ]
 }
 
@@ -282,7 +442,8 @@ impl Model for Plant {
         FmuSpec::new(
             "plant",
             "v-maRTHS experimental substructure: servo-hydraulic actuators, frame, load cells, \
-             sensor noise (state-space: the benchmark's identified 2x2 plant)",
+             sensor noise (state-space: the benchmark's identified 2x2 plant; virtual: the bay in \
+             rapier watched by a wgpu camera and a Lucas-Kanade tracker)",
             variables(),
         )
     }
@@ -291,8 +452,12 @@ impl Model for Plant {
         Ok(Plant::new(ctx.resource_dir.clone()))
     }
 
-    fn initialize(&mut self, vars: &mut Values, _ctx: &Context) -> Result<()> {
-        self.setup(vars)
+    fn initialize(&mut self, vars: &mut Values, ctx: &Context) -> Result<()> {
+        self.setup(vars)?;
+        if let Some(a) = self.camera_adapter() {
+            ctx.log_info(&format!("virtual camera on {a}"));
+        }
+        Ok(())
     }
 
     fn do_step(&mut self, vars: &mut Values, _time: f64, step: f64, _ctx: &Context) -> Result<()> {

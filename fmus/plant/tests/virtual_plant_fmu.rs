@@ -1,0 +1,151 @@
+//! The plant FMU in `mode = virtual` without the camera (issue 5): the FMU-level sine response
+//! against the state-space mode, refused commands, the FMU state, and the parameter checks of
+//! the camera (which need no graphics adapter: they fail before one is opened).
+//!
+//! Sine: 1 Hz, 10 mm command on both actuators for 3 s, noise off; normalised RMS
+//! `rms(virtual - state-space) / rms(state-space)` over 1-3 s of the true strokes, the measured
+//! strokes and the node displacement, each < 5 % (issue 5), printed.
+
+use std::f64::consts::PI;
+
+use marths_fmi2::{Model, Values};
+use plant::fmu::{vr, Plant};
+
+const H: f64 = 1.0 / 1024.0;
+
+fn ready(mode: &str, noise: bool) -> (Plant, Values) {
+    let mut vars = Values::from_spec(&Plant::spec());
+    vars.set_string(vr::MODE, mode);
+    vars.set_boolean(vr::NOISE, noise);
+    vars.set_boolean(vr::CAMERA, false);
+    let mut p = Plant::new(None);
+    p.setup(&mut vars).unwrap();
+    (p, vars)
+}
+
+fn nrms(a: &[f64], b: &[f64]) -> f64 {
+    let e: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+    let r: f64 = b.iter().map(|y| y * y).sum();
+    (e / r).sqrt()
+}
+
+#[test]
+fn sine_response_matches_the_state_space_mode_within_5_percent() {
+    let outs = [
+        vr::STROKE1,
+        vr::STROKE2,
+        vr::STROKE1_MEAS,
+        vr::STROKE2_MEAS,
+        vr::X_NODE,
+    ];
+    let mut rec = [vec![vec![]; outs.len()], vec![vec![]; outs.len()]];
+    for (m, mode) in ["virtual", "state-space"].iter().enumerate() {
+        let (mut p, mut vars) = ready(mode, false);
+        for k in 0..3 * 1024 {
+            let u = 10.0 * (2.0 * PI * k as f64 * H).sin();
+            vars.set_real(vr::U1, u);
+            vars.set_real(vr::U2, u);
+            p.advance(&mut vars, H).unwrap();
+            if k >= 1024 {
+                for (j, o) in outs.iter().enumerate() {
+                    rec[m][j].push(vars.real(*o));
+                }
+            }
+            assert_eq!(vars.integer(vr::FRAME), 0, "no camera: no frames");
+            assert_eq!(vars.real(vr::X_CAMERA), 0.0);
+        }
+    }
+    let e: Vec<f64> = (0..outs.len())
+        .map(|j| nrms(&rec[0][j], &rec[1][j]))
+        .collect();
+    println!(
+        "FMU, 1 Hz 10 mm sine, virtual vs state-space NRMS over 1-3 s: stroke1 {:.3} %, \
+         stroke2 {:.3} %, stroke1_meas {:.3} %, stroke2_meas {:.3} %, x_node {:.3} %",
+        100.0 * e[0],
+        100.0 * e[1],
+        100.0 * e[2],
+        100.0 * e[3],
+        100.0 * e[4]
+    );
+    for (j, v) in e.iter().enumerate() {
+        assert!(*v < 0.05, "output {j}: {:.3} % >= 5 %", 100.0 * v);
+    }
+    // the modes are different models: the bay's compliance shows
+    assert!(e[0] > 1e-4, "virtual identical to state-space: {}", e[0]);
+}
+
+#[test]
+fn refused_commands_leave_the_virtual_plant_alone() {
+    let (mut p, mut vars) = ready("virtual", true);
+    vars.set_real(vr::U1, 3.0);
+    for _ in 0..8 {
+        p.advance(&mut vars, H).unwrap();
+    }
+    let state = p.save_state().unwrap();
+    let outputs = vars.clone();
+    for bad in [60.0, -50.01, f64::NAN] {
+        vars.set_real(vr::U2, bad);
+        let e = p.advance(&mut vars, H).unwrap_err();
+        assert!(e.message.contains("u2"), "{}", e.message);
+        assert_eq!(p.save_state().unwrap(), state);
+    }
+    vars.set_real(vr::U2, outputs.real(vr::U2));
+    assert_eq!(vars, outputs, "outputs untouched");
+    // and it steps on
+    p.advance(&mut vars, H).unwrap();
+}
+
+#[test]
+fn saved_state_continues_bit_identically_in_a_fresh_instance() {
+    let drive = |k: usize| 6.0 * (2.0 * PI * 2.0 * k as f64 * H).sin();
+    let (mut a, mut va) = ready("virtual", true);
+    for k in 0..200 {
+        va.set_real(vr::U1, drive(k));
+        a.advance(&mut va, H).unwrap();
+    }
+    let bytes = a.save_state().unwrap();
+    let mut b = Plant::new(None);
+    b.restore(&bytes).unwrap();
+    assert!(b.restore(&bytes[..bytes.len() / 2]).is_err());
+    let mut vb = va.clone();
+    for k in 200..400 {
+        for (p, v) in [(&mut a, &mut va), (&mut b, &mut vb)] {
+            v.set_real(vr::U1, drive(k));
+            p.advance(v, H).unwrap();
+        }
+    }
+    assert_eq!(va, vb);
+    // several samples per communication step agree with single samples
+    let (mut c, mut vc) = ready("virtual", true);
+    let (mut d, mut vd) = ready("virtual", true);
+    vc.set_real(vr::U1, 4.0);
+    vd.set_real(vr::U1, 4.0);
+    c.advance(&mut vc, 8.0 * H).unwrap();
+    for _ in 0..8 {
+        d.advance(&mut vd, H).unwrap();
+    }
+    assert_eq!(vc, vd);
+    println!("virtual plant FMU state: {} bytes", bytes.len());
+}
+
+#[test]
+fn camera_parameters_are_checked_by_name() {
+    let err = |f: &dyn Fn(&mut Values)| {
+        let mut vars = Values::from_spec(&Plant::spec());
+        vars.set_string(vr::MODE, "virtual");
+        f(&mut vars);
+        Plant::new(None).setup(&mut vars).unwrap_err().message
+    };
+    let e = err(&|v| v.set_string(vr::TRACKER, "klt"));
+    assert!(e.contains("tracker") && e.contains("seed-lk"), "{e}");
+    let e = err(&|v| v.set_real(vr::CAMERA_RATE, 0.0));
+    assert!(e.contains("camera_rate"), "{e}");
+    let e = err(&|v| v.set_integer(vr::CAMERA_WIDTH, -320));
+    assert!(e.contains("camera_width"), "{e}");
+    let e = err(&|v| v.set_integer(vr::ROI_SIZE, 400));
+    assert!(e.contains("roi_size"), "{e}");
+    // the state-space mode has no camera: its parameters are not read there
+    let mut vars = Values::from_spec(&Plant::spec());
+    vars.set_string(vr::TRACKER, "klt");
+    Plant::new(None).setup(&mut vars).unwrap();
+}
