@@ -1,7 +1,7 @@
 """The v-maRTHS closed loop (structure -> controller -> plant, reference alongside) run by the
 Rust master and by scripts/fmpy_master.py through fmpy: the same results.csv byte for byte and
 the same indices.json; the default `marths run` (El Centro x0.8, 1 nominal + 3 uncertain
-trials) finishes, prints the J table and runs at least 100x faster than real time.
+trials) finishes and prints the J table (its speed is measured by scripts/bench, not tested).
 Skipped until scripts/build-fmus has built the suite's FMUs into target/fmu/."""
 
 import json
@@ -112,15 +112,6 @@ def test_default_run_finishes_and_prints_the_table(default_run):
         np.testing.assert_allclose(rep["mean"][k], np.mean([t[k] for t in rep["trials"][1:]], axis=0), rtol=1e-12)
     assert rep["tracker"] is None
     assert all(np.isfinite(v).all() for t in rep["trials"] for k, v in t.items() if k != "trial")
-
-
-def test_state_space_run_is_at_least_100x_faster_than_real_time(default_run):
-    """Timing on a shared machine: realtime_factor = simulated time / wall time of the stepping
-    loops (4 trials x 41.18 s)."""
-    r, out = default_run
-    assert r.returncode == 0, r.stderr
-    rep = json.load(open(out / "indices.json"))
-    assert rep["realtime_factor"] >= 100, rep["realtime_factor"]
 
 
 def test_virtual_plant_with_camera_both_masters(marths, tmp_path):
