@@ -22,3 +22,14 @@ def fmu_path(name):
 @pytest.fixture
 def oscillator_fmu():
     return fmu_path("oscillator")
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """Under CI (CI=true) nothing may be skipped: scripts/test builds every FMU and installs
+    every package first, so a skip there means something is missing, which is a failure."""
+    outcome = yield
+    rep = outcome.get_result()
+    if os.environ.get("CI") and rep.skipped:
+        rep.outcome = "failed"
+        rep.longrepr = f"skipped under CI, which must run everything: {rep.longrepr}"
