@@ -1,6 +1,7 @@
 //! Renders the validation block (full frame or a window), saves a PNG and prints the time per
 //! frame: `cargo run --release -p marths-camera --example render_demo -- [auto|gl|vulkan]
-//! [width] [height] [window px or 0] [out_dir]`
+//! [width] [height] [window px or 0] [out_dir]` (DEMO_PLAIN=1: a plain grey block instead of
+//! the speckled one, to separate the texture's cost)
 use marths_camera::validation::block;
 use marths_camera::{Backend, Camera, CameraParams, PixelRect};
 use nalgebra::Point3;

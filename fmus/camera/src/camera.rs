@@ -237,6 +237,35 @@ impl Camera {
         self.renderer.adapter()
     }
 
+    /// Moves the render window to full-image pixel (x, y), keeping its size: a window that
+    /// follows the tracked ROI from frame to frame (the next [`Camera::render`] draws there).
+    pub fn move_window(&mut self, x: u32, y: u32) -> Result<(), CameraError> {
+        let moved = PixelRect {
+            x,
+            y,
+            ..self.frame.rect
+        };
+        let full = PixelRect {
+            x: 0,
+            y: 0,
+            width: self.params.width,
+            height: self.params.height,
+        };
+        if !full.contains(&moved) {
+            return Err(CameraError::Parameter {
+                name: "window",
+                cause: format!(
+                    "render window moved to {moved:?} leaves the {}x{} sensor",
+                    self.params.width, self.params.height
+                ),
+            });
+        }
+        self.renderer.move_window(x, y);
+        self.frame.rect = moved;
+        self.params.window = Some(moved);
+        Ok(())
+    }
+
     /// Renders `boxes` at their poses and returns the picture (frame counter increments).
     pub fn render(&mut self, boxes: &[SceneBox]) -> Result<&Frame, CameraError> {
         for (index, b) in boxes.iter().enumerate() {

@@ -71,6 +71,8 @@ pub(crate) struct Renderer {
     object_layout: wgpu::BindGroupLayout,
     object_group: wgpu::BindGroup,
     frame_group: wgpu::BindGroup,
+    globals: Globals,
+    globals_buf: wgpu::Buffer,
     pipelines: [wgpu::RenderPipeline; 3],
     msaa_view: Option<wgpu::TextureView>,
     target: wgpu::Texture,
@@ -188,7 +190,7 @@ impl Renderer {
         let globals_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("globals"),
             contents: bytemuck::bytes_of(&globals),
-            usage: wgpu::BufferUsages::UNIFORM,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         // RGBA8 (grey in every channel): the format every backend filters on its common path
         // (on llvmpipe it measured faster than R8, noisily, on a loaded machine).
@@ -410,6 +412,8 @@ impl Renderer {
             object_layout,
             object_group,
             frame_group,
+            globals,
+            globals_buf,
             pipelines,
             msaa_view,
             target,
@@ -425,6 +429,17 @@ impl Renderer {
         };
         renderer.check_errors()?;
         Ok(renderer)
+    }
+
+    /// Moves the render window's origin to full-image pixel (x, y); its size stays (the
+    /// caller checks that it lies inside the sensor).
+    pub(crate) fn move_window(&mut self, x: u32, y: u32) {
+        self.window.x = x;
+        self.window.y = y;
+        self.globals.window[0] = x as f32;
+        self.globals.window[1] = y as f32;
+        self.queue
+            .write_buffer(&self.globals_buf, 0, bytemuck::bytes_of(&self.globals));
     }
 
     /// Adapter name, backend and device type.
