@@ -195,9 +195,24 @@ impl VirtualBay {
 
     /// A bay from [`Self::to_bytes`].
     pub fn from_bytes(bytes: &[u8]) -> Result<VirtualBay, String> {
-        postcard::from_bytes(bytes).map_err(|e| {
-            format!("virtual bay state: {e} (not bytes from VirtualBay::to_bytes of this build?)")
-        })
+        let hint = "(not bytes from VirtualBay::to_bytes of this build?)";
+        let bay: VirtualBay =
+            postcard::from_bytes(bytes).map_err(|e| format!("virtual bay state: {e} {hint}"))?;
+        let w = &bay.world;
+        let l = &bay.layout;
+        let bodies_ok = l.drawn.iter().all(|d| w.bodies.contains(d.handle))
+            && w.bodies.contains(l.node6)
+            && w.bodies.contains(l.coupler);
+        let rods_ok = l
+            .rods
+            .iter()
+            .all(|r| w.multibody_joints.get(r.slide).is_some() && w.impulse_joints.contains(r.pin));
+        if !(bodies_ok && rods_ok) {
+            return Err(format!(
+                "virtual bay state: bodies or joints missing {hint}"
+            ));
+        }
+        Ok(bay)
     }
 
     fn apply_node_load(&mut self) {

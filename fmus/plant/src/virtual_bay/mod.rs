@@ -45,6 +45,22 @@
 //!   the first mode by about `w h / 2` = 6.7 % (two substeps), more than the benchmark's 5 %:
 //!   no physical damping is added by default (`stiffness_damping` adds `beta k` to every joint).
 //!
+//! # Figures (defaults, h = 1/1024 s; `cargo test -p plant --test 'virtual_bay*' --
+//! --nocapture`, `cargo bench -p plant --bench virtual_bay`)
+//! - Bare pinned frame against the 5-DOF model with the coupler (8.88 kg, 0.321 kg m^2):
+//!   lateral stiffness 1.64083e6 N/m vs 1.64110e6 N/m (-0.017 %); first frequency 43.35 Hz vs
+//!   43.60 Hz (-0.58 %; the implicit integrator's -0.6 %), damping 6.6 % (numerical). Fixed
+//!   bases: 7.5492e6 vs 7.5495e6 N/m (-0.004 %).
+//! - Held strokes [3.2, 2.8] mm: the load cells' nodal force and moment are the 5-DOF frame's
+//!   `K T [x, theta]` to -0.04 % and +0.01 %; the strokes are the exact coupler transform of
+//!   the node motion to 0.1 um; each load cell equals its servo spring's force.
+//! - 1 Hz, 10 mm sine on both commands, driven through the identified plant: true strokes
+//!   differ from the state-space mode's by 1.7 % and 1.05 % normalised RMS, the node's x by
+//!   0.48 % (its rotation by 14 %: a small stroke difference against the joint's stiff
+//!   rotation, where the servo springs give).
+//! - One step: about 80 us wall time with the 2 cores moderately shared (load 3.5), 67-72 us
+//!   of CPU time under heavy sharing (load 5-7); one substep: 48 us. The state: 52 kB.
+//!
 //! See tests/virtual_bay_*.rs for the checks against the 5-DOF model and the identified plant,
 //! benches/virtual_bay.rs for the cost of a step.
 
