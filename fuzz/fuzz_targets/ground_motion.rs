@@ -2,7 +2,7 @@
 //! record or an error, never a panic, an endless loop or a huge allocation.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use structure::ground_motion::{parse_at2, parse_csv, parse_mat};
+use marths_core::ground_motion::{parse_at2, parse_csv, parse_mat};
 
 fuzz_target!(|data: &[u8]| {
     let _ = parse_mat(data);

@@ -13,7 +13,7 @@
 
 use std::path::Path;
 
-use marths_core::data::BenchmarkDir;
+use crate::data::BenchmarkDir;
 
 use crate::mat5;
 

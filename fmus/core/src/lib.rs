@@ -3,7 +3,9 @@
 
 pub mod data;
 pub mod force_model;
+pub mod ground_motion;
 pub mod identified_plant;
 pub mod lti;
+pub mod mat5;
 pub mod noise;
 pub mod transform;

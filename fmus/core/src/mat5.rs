@@ -311,7 +311,7 @@ pub(crate) mod tests {
 
     #[test]
     fn reads_the_benchmark_files() {
-        let dir = marths_core::data::BenchmarkDir::locate(None).unwrap();
+        let dir = crate::data::BenchmarkDir::locate(None).unwrap();
         let p = dir
             .file("ground_motions/ElCentroAccelNoScaling.mat")
             .unwrap();

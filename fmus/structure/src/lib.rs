@@ -4,8 +4,9 @@
 
 pub mod bay;
 pub mod fmu;
-pub mod ground_motion;
-pub mod mat5;
+/// The ground-motion readers live in marths-core (the master reads records too).
+pub use marths_core::ground_motion;
+pub use marths_core::mat5;
 pub mod modal;
 pub mod newmark;
 pub mod reference;
