@@ -35,8 +35,8 @@
 //!   spatial rows in 3D against three in 2D; the 3D build stepped 2.2x slower. Poses are
 //!   reported in 3D (z = 0, rotation about z) for the camera.
 //! - Two multibodies (left column, node 6 and the beam's left half; right column, coupler and
-//!   the beam's right half) welded at the beam's midspan cost about a third of one tree through
-//!   the whole frame. The weld is an iterative constraint: at joint 7, where it carries the full
+//!   the beam's right half) welded at the beam's midspan step 35 % faster than one tree through
+//!   the whole frame (a multibody's cost grows with the square of its size). The weld is an iterative constraint: at joint 7, where it carries the full
 //!   joint moment, 16 solver iterations per substep still left the lateral stiffness 0.17 % low
 //!   (8: 3 %); at midspan, the beam's inflection point in sway, 4 iterations give 0.017 %. The
 //!   rod pins need 8 under the large moments of a turned coupler (4 let them slip by 4 um).
@@ -58,8 +58,9 @@
 //!   differ from the state-space mode's by 1.7 % and 1.05 % normalised RMS, the node's x by
 //!   0.48 % (its rotation by 14 %: a small stroke difference against the joint's stiff
 //!   rotation, where the servo springs give).
-//! - One step: about 80 us wall time with the 2 cores moderately shared (load 3.5), 67-72 us
-//!   of CPU time under heavy sharing (load 5-7); one substep: 48 us. The state: 52 kB.
+//! - One step: 79-92 us wall time on the 2 shared cores (load 3.5-6), 67-72 us of the thread's
+//!   CPU time; with one substep 41-48 us, but then the first frequency is 2.3 % low from the
+//!   integrator alone. The state: 52 kB, saved and restored in 90-110 us.
 //!
 //! See tests/virtual_bay_*.rs for the checks against the 5-DOF model and the identified plant,
 //! benches/virtual_bay.rs for the cost of a step.
