@@ -107,3 +107,42 @@ fn bad_parameters_are_errors_naming_the_parameter() {
     let e = cam.render(&[bad]).expect_err("NaN size rejected");
     assert!(matches!(e, CameraError::Scene { index: 0, .. }), "{e}");
 }
+
+#[test]
+fn moved_window_is_the_crop_at_its_new_place() {
+    let mut full = Camera::new(params()).expect("camera");
+    let win = PixelRect {
+        x: 100,
+        y: 60,
+        width: 96,
+        height: 80,
+    };
+    let mut windowed = Camera::new(CameraParams {
+        window: Some(win),
+        ..params()
+    })
+    .expect("camera");
+    windowed.move_window(130, 90).expect("inside the sensor");
+    let scene = [block(-0.002)];
+    let a = full.render(&scene).expect("full").clone();
+    let b = windowed.render(&scene).expect("window").clone();
+    assert_eq!(
+        (b.rect.x, b.rect.y, b.rect.width, b.rect.height),
+        (130, 90, 96, 80)
+    );
+    let worst = (90..170)
+        .flat_map(|y| (130..226).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            (a.get(x, y).expect("full") as i32 - b.get(x, y).expect("window") as i32).abs()
+        })
+        .max()
+        .unwrap_or(0);
+    assert!(
+        worst <= 1,
+        "moved window differs from the crop by {worst} grey levels"
+    );
+    let e = windowed
+        .move_window(300, 0)
+        .expect_err("window leaving the sensor");
+    assert!(e.to_string().contains("window"), "{e}");
+}
