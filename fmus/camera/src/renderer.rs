@@ -14,7 +14,7 @@
 //! - Monochrome 8-bit target (R8Unorm), read back each frame; only the render window (the
 //!   whole sensor or a small window around the ROI) is drawn.
 //! - Adapter: a real GPU when present (discrete > integrated > virtual > CPU), else Mesa's
-//!   software renderers (Vulkan lavapipe or GL llvmpipe).
+//!   software renderers (GL llvmpipe preferred, Vulkan lavapipe otherwise).
 
 use std::collections::HashMap;
 use std::sync::{mpsc, Arc, Mutex};
@@ -119,15 +119,18 @@ impl Renderer {
             ..wgpu::InstanceDescriptor::new_without_display_handle()
         });
         let adapters = pollster::block_on(instance.enumerate_adapters(backends));
-        // Highest device class first; among software renderers Vulkan (lavapipe) first.
+        // Highest device class first; on a GPU Vulkan first, on the CPU GL (llvmpipe drew a
+        // 116 px window in 0.50 ms against lavapipe's 0.54 ms, best of 4, loaded 2-core machine).
         let adapter = adapters
             .into_iter()
             .max_by_key(|a| {
                 let info = a.get_info();
-                (
-                    rank(info.device_type),
-                    info.backend == wgpu::Backend::Vulkan,
-                )
+                let preferred = if info.device_type == wgpu::DeviceType::Cpu {
+                    wgpu::Backend::Gl
+                } else {
+                    wgpu::Backend::Vulkan
+                };
+                (rank(info.device_type), info.backend == preferred)
             })
             .ok_or_else(|| CameraError::NoAdapter {
                 tried: format!("{backends:?}"),
