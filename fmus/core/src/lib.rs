@@ -1,6 +1,7 @@
 //! Benchmark models shared by the marths FMUs and the master: FMI-free, plain Rust.
 //! Each module implements one section of ../shared/BENCHMARK.md.
 
+pub mod criteria;
 pub mod data;
 pub mod force_model;
 pub mod ground_motion;

@@ -10,6 +10,7 @@
 
 use controller::tracking::{Config, Mode, Tracking};
 use controller::voltage::command_voltage;
+use marths_core::criteria;
 use marths_core::data::BenchmarkDir;
 use marths_core::identified_plant::{IdentifiedPlant, SAMPLE_TIME};
 use marths_core::transform::Frame;
@@ -115,51 +116,29 @@ pub fn run(
     Ok(out)
 }
 
-/// BENCHMARK.md "Evaluation criteria": J1 the lag r (|r| <= 200 samples) maximising
-/// sum_k eta_ns[k] eta_m[k + r], in ms; J2 = std(eta_m - eta_ns) / std(eta_ns) * 100;
-/// J3 = max|eta_m - eta_ns| / max|eta_ns| * 100.
+/// BENCHMARK.md "Evaluation criteria" J1..J3 per actuator, by marths_core::criteria (the code
+/// the master uses), with the delay searched over |r| <= 200 samples.
 pub fn indices(target: &[[f64; 2]], meas: &[[f64; 2]]) -> Indices {
-    let n = target.len();
-    let std = |x: &dyn Fn(usize) -> f64| {
-        let mean = (0..n).map(x).sum::<f64>() / n as f64;
-        ((0..n).map(|k| (x(k) - mean).powi(2)).sum::<f64>() / n as f64).sqrt()
-    };
+    let col = |x: &[[f64; 2]], i: usize| x.iter().map(|v| v[i]).collect::<Vec<f64>>();
     let mut j = Indices {
         j1: [0.0; 2],
         j2: [0.0; 2],
         j3: [0.0; 2],
     };
     for i in 0..2 {
-        let (mut best, mut lag) = (f64::NEG_INFINITY, 0i64);
-        for r in -200i64..=200 {
-            let s: f64 = (0..n as i64)
-                .filter(|&k| k + r >= 0 && k + r < n as i64)
-                .map(|k| target[k as usize][i] * meas[(k + r) as usize][i])
-                .sum();
-            if s > best {
-                best = s;
-                lag = r;
-            }
-        }
+        let (t, m) = (col(target, i), col(meas, i));
+        let lag = criteria::delay_samples(&t, &m, 200).unwrap_or(0);
         j.j1[i] = lag as f64 * 1000.0 / FS;
-        j.j2[i] = std(&|k| meas[k][i] - target[k][i]) / std(&|k| target[k][i]) * 100.0;
-        let peak_e = (0..n)
-            .map(|k| (meas[k][i] - target[k][i]).abs())
-            .fold(0.0, f64::max);
-        let peak_r = (0..n).map(|k| target[k][i].abs()).fold(0.0, f64::max);
-        j.j3[i] = peak_e / peak_r * 100.0;
+        j.j2[i] = criteria::normalized_error(&t, &m);
+        j.j3[i] = criteria::peak_error(&t, &m);
     }
     j
 }
 
 /// std(x) / std(target) * 100 per actuator (J2's normalisation of any signal).
 pub fn normalised_std(x: &[[f64; 2]], target: &[[f64; 2]]) -> [f64; 2] {
-    let n = x.len() as f64;
-    let std = |v: &dyn Fn(usize) -> f64| {
-        let mean = (0..x.len()).map(v).sum::<f64>() / n;
-        ((0..x.len()).map(|k| (v(k) - mean).powi(2)).sum::<f64>() / n).sqrt()
-    };
-    [0, 1].map(|i| std(&|k| x[k][i]) / std(&|k| target[k][i]) * 100.0)
+    let col = |x: &[[f64; 2]], i: usize| x.iter().map(|v| v[i]).collect::<Vec<f64>>();
+    [0, 1].map(|i| criteria::std(&col(x, i)) / criteria::std(&col(target, i)) * 100.0)
 }
 
 /// A configuration of `mode` with every other setting at its default.
