@@ -80,6 +80,8 @@ struct Io {
     out_bool: Vec<u32>,
     out_str: Vec<u32>,
     real: Vec<f64>,
+    /// declared [min, max] of each Real output (the FMU's safe range; +/-inf if none)
+    real_range: Vec<(f64, f64)>,
     int: Vec<i32>,
     boolean: Vec<bool>,
     string: Vec<String>,
@@ -161,7 +163,12 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
             VarType::String => target.in_str.push((l.to_vr, l.from, s)),
         }
     }
-    for x in io.iter_mut() {
+    for (x, c) in io.iter_mut().zip(&sys.components) {
+        x.real_range = x
+            .out_real
+            .iter()
+            .map(|&vr| declared_range(&c.fmu.description, vr))
+            .collect();
         x.real = vec![0.0; x.out_real.len()];
         x.int = vec![0; x.out_int.len()];
         x.boolean = vec![false; x.out_bool.len()];
@@ -284,26 +291,66 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
     })
 }
 
-/// An error if a Real output of instance `i` is NaN or infinite: it is not passed on.
+/// The [min, max] an FMU declares for the Real variable `vr` (its safe operating range).
+fn declared_range(md: &model_description::ModelDescription, vr: u32) -> (f64, f64) {
+    md.model_variables
+        .variables
+        .iter()
+        .find_map(|v| match &v.kind {
+            model_description::VariableKind::Real(r) if v.value_reference == vr => Some((
+                r.min.unwrap_or(f64::NEG_INFINITY),
+                r.max.unwrap_or(f64::INFINITY),
+            )),
+            _ => None,
+        })
+        .unwrap_or((f64::NEG_INFINITY, f64::INFINITY))
+}
+
+/// The safety interlock on the outputs of instance `i`: an error if a Real output is NaN or
+/// infinite (it is not passed on: the response diverged) or leaves the [min, max] its FMU
+/// declares (an actuator stroke, a force, a command voltage past its limit), naming the
+/// output, its value, the limit, the time and the step.
 fn non_finite(sys: &System, i: usize, io: &Io, at: &dyn Fn() -> String) -> Option<String> {
-    let j = io.real.iter().position(|x| !x.is_finite())?;
+    let j = io
+        .real
+        .iter()
+        .zip(&io.real_range)
+        .position(|(x, (lo, hi))| !x.is_finite() || x < lo || x > hi)?;
     let c = &sys.components[i];
     let vr = io.out_real[j];
-    let name = c
+    let var = c
         .fmu
         .description
         .model_variables
         .variables
         .iter()
-        .find(|v| v.value_reference == vr && VarType::of(v) == VarType::Real)
-        .map_or_else(|| format!("with value reference {vr}"), |v| v.name.clone());
-    Some(format!(
-        "FMU {} ({}) at {}: output {name} is {}; a non-finite value is not passed on (check the FMU's parameters and inputs)",
-        c.name,
-        c.fmu.source.display(),
-        at(),
-        io.real[j]
-    ))
+        .find(|v| v.value_reference == vr && VarType::of(v) == VarType::Real);
+    let name = var.map_or_else(|| format!("with value reference {vr}"), |v| v.name.clone());
+    let unit = var
+        .and_then(|v| match &v.kind {
+            model_description::VariableKind::Real(r) => r.unit.clone(),
+            _ => None,
+        })
+        .unwrap_or_default();
+    let x = io.real[j];
+    let (lo, hi) = io.real_range[j];
+    Some(if x.is_finite() {
+        format!(
+            "FMU {} ({}) at {}: interlock: output {name} = {x} {unit} passed its limit \
+             [{lo}, {hi}] {unit}; the run is stopped as a lab's interlock would stop the test",
+            c.name,
+            c.fmu.source.display(),
+            at(),
+        )
+    } else {
+        format!(
+            "FMU {} ({}) at {}: output {name} is {x}; the response diverged and a non-finite \
+             value is not passed on (check the FMU's parameters and inputs)",
+            c.name,
+            c.fmu.source.display(),
+            at(),
+        )
+    })
 }
 
 fn read_outputs(inst: &mut Instance, io: &mut Io) -> Result<(), CallError> {

@@ -233,8 +233,8 @@ impl Model for Controller {
                 Var::real(STROKE2_EST, "stroke2_est").output().unit("mm").doc("Kalman estimate of stroke 2 at the end of the step"),
                 Var::real(X_EST, "x_est").output().unit("m").doc("estimated node displacement (see feedback)"),
                 Var::real(THETA_EST, "theta_est").output().unit("rad").doc("estimated node rotation, counterclockwise (see feedback)"),
-                Var::real(V1, "V1").output().unit("V").doc("command voltage of actuator 1"),
-                Var::real(V2, "V2").output().unit("V").doc("command voltage of actuator 2"),
+                Var::real(V1, "V1").output().unit("V").min(-10.0).max(10.0).doc("command voltage of actuator 1; [-10, 10] V is the servo-valve input range, a host may stop the test outside it (the marths master does)"),
+                Var::real(V2, "V2").output().unit("V").min(-10.0).max(10.0).doc("command voltage of actuator 2; [-10, 10] V is the servo-valve input range, a host may stop the test outside it (the marths master does)"),
                 Var::boolean(V_EXCEEDED, "V_exceeded").output().doc("|V1| or |V2| above 3.8 V (the realisability check)"),
             ],
         );
