@@ -8,16 +8,35 @@
 //! joint 7 at rest (on the plate, clear of the column in front of the node and of the actuator
 //! rods); seed intrinsics (f = 923.365 / 923.802 px, principal point at the image centre,
 //! Brown-Conrady k1 = -0.008, k2 = 0.074) at every sensor size, so a pixel is 0.406 mm on the
-//! face whatever `camera_width` x `camera_height`. The ROI (`roi_size` px square) is centred on
-//! the principal point; the tracker's anchor is joint 7's pixel, so the rigid image motion of the
-//! ROI is carried to the node (`marths_camera::Tracker::to_metric`: `x = Z (n(a').x - n(a).x)`,
-//! Z = 375 mm, n the undistorted normalised coordinates; theta from the turn of the ROI). The
-//! tracker converts pixels with the renderer's own lens (an exact calibration; the crate's
-//! virtual Zhang calibration recovers it within 0.1 %).
+//! face whatever `camera_width` x `camera_height`. The ROI (`roi_width` x `roi_height`) is
+//! centred on the principal point. The tracker measures the face point under the ROI's centre
+//! and the turn (`marths_camera::Tracker::to_metric`: `x_c = Z (n(c').x - n(c).x)`, Z = 375 mm,
+//! n the undistorted normalised coordinates; theta from the turn of the ROI), and the plate is
+//! rigid, so the node follows from the rest offset `d` of that point from joint 7 (metres on the
+//! face, from the ROI centre's pixel through the lens):
 //!
-//! Speed: only the render window ([`WINDOW_MARGIN_PX`] around the ROI, clipped to the sensor)
-//! is drawn and read back, and only the boxes whose image can reach that window are sent to the
-//! renderer (the coupler, in the default view). The scene buffer is reused frame after frame.
+//! `x_node = x_c - [(R(theta) - I) d].x = x_c + (1 - cos theta) d_x + sin theta d_y`.
+//!
+//! (Carrying the ROI's image motion to the node's pixel instead would misread x by the lens's
+//! change of scale between the two pixels: -0.15 % at 295 px from the centre.) The tracker
+//! converts pixels with the renderer's own lens (an exact calibration; the crate's virtual
+//! Zhang calibration recovers it within 0.1 %).
+//!
+//! Speed: only a render window [`WINDOW_MARGIN_PX`] larger than the ROI on each side is drawn
+//! and read back, and for the improved tracker (which aligns the moving ROI; `seed-lk` measures
+//! the flow through the fixed ROI, its window stays put) it follows the ROI: before each frame
+//! it is centred on where the ROI is
+//! predicted to be (the last image motion extrapolated at constant velocity, the tracker's own
+//! starting guess), so the window stays small however far the coupler moves. The margin holds
+//! the rotated ROI (64 px x |phi| for the default ROI), the bilinear sampling's pixel and the
+//! prediction error (hundredths of a pixel at 1024 Hz); a larger turn is a clear error. Only
+//! the boxes whose image can reach the window are sent to the renderer, and the coupler (292 x 305 mm, some 1900 triangles
+//! once tessellated for the lens) is drawn as the patch of it the window sees: a box of the
+//! plate's thickness, of fixed size (the window's footprint on the face plus 4 mm), centred on
+//! the plate point seen at the window's centre and kept inside the plate, with the speckle
+//! offset by the patch's centre so the pattern stays the plate's (`uv` is the box-local face
+//! position: `uv_patch + c = uv_plate`). The scene buffer is reused frame after frame. The PNG
+//! of `frames_dir` is that window.
 //!
 //! Timing: frame `j` is taken at the first plant sample `k` with `k >= j fs / camera_rate`
 //! (fs = 1024 Hz), from the poses at the end of that sample, and its reading is output in the
@@ -29,8 +48,8 @@ use std::path::PathBuf;
 
 use marths_camera::lucas_kanade::IC_MARGIN;
 use marths_camera::{
-    Calibration, Camera, CameraError, CameraParams, Material, PixelRect, SceneBox, Tracker,
-    TrackerMode,
+    Calibration, Camera, CameraError, CameraParams, Material, PixelRect, RigidMotion, SceneBox,
+    Tracker, TrackerMode,
 };
 use marths_core::identified_plant::SAMPLE_TIME;
 use nalgebra::{Isometry3, Point2, Point3, Vector3};
@@ -40,13 +59,21 @@ use crate::virtual_bay::{BodyKind, BodyPose};
 
 /// Horizontal distance from joint 7 to the face point the camera is aimed at [m].
 pub const AIM_OFFSET_M: f64 = 0.12;
-/// Border drawn around the ROI [px]: the ROI may move this far minus the tracker's own border
-/// (3 px) before it leaves the drawn window (37 px = 15 mm on the face).
-pub const WINDOW_MARGIN_PX: u32 = 40;
-/// Default sensor and ROI size [px].
+/// Border drawn around the predicted ROI [px] (module doc): for the default 128 px wide ROI it
+/// holds a turn of the coupler of (5 - 1 - 1) / 64 = 0.047 rad (the El Centro x0.8 loop turns
+/// it by 0.016 rad), one pixel for the bilinear samples and one for the rounding of the
+/// window's origin and the prediction error.
+pub const WINDOW_MARGIN_PX: u32 = 5;
+/// Margin of the coupler patch beyond the window's footprint on the face [m].
+const PATCH_MARGIN_M: f64 = 0.004;
+/// Default sensor size [px].
 pub const DEFAULT_WIDTH: u32 = 320;
 pub const DEFAULT_HEIGHT: u32 = 240;
-pub const DEFAULT_ROI_PX: u32 = 96;
+/// Default ROI width and height [px]: 52 x 13 mm on the face. A wide ROI measures the turn over
+/// a long lever for few pixels (the drawn pixels set the camera's cost on a software renderer):
+/// the rotation's variance goes as 1 / sum(r^2) over the ROI, W H (W^2 + H^2) / 12, 2.1 times
+/// that of a 64 px square for as many pixels.
+pub const DEFAULT_ROI_PX: [u32; 2] = [128, 32];
 /// Default camera rate [Hz] (every plant sample).
 pub const DEFAULT_RATE_HZ: f64 = 1024.0;
 
@@ -61,8 +88,8 @@ pub struct CameraSettings {
     pub tracker: TrackerMode,
     /// Save every frame (the drawn window) as PNG here.
     pub frames_dir: Option<PathBuf>,
-    /// Side of the square ROI [px].
-    pub roi_px: u32,
+    /// ROI width and height [px].
+    pub roi_px: [u32; 2],
 }
 
 impl Default for CameraSettings {
@@ -88,45 +115,61 @@ impl CameraSettings {
                 self.rate_hz
             ));
         }
-        let side = self.width.min(self.height);
         if !(16..=16384).contains(&self.width) || !(16..=16384).contains(&self.height) {
             return Err(format!(
                 "camera_width x camera_height = {} x {} px must be 16..16384 px on each side",
                 self.width, self.height
             ));
         }
-        let most = side.saturating_sub(2 * IC_MARGIN + 2);
-        if self.roi_px < 8 || self.roi_px > most {
-            return Err(format!(
-                "roi_size = {} px must be in 8..={most} px for a {} x {} px camera (the ROI and \
-                 the tracker's {IC_MARGIN} px border must lie inside the picture): shrink \
-                 roi_size or enlarge the camera",
-                self.roi_px, self.width, self.height
-            ));
+        for (name, roi, side) in [
+            ("roi_width", self.roi_px[0], self.width),
+            ("roi_height", self.roi_px[1], self.height),
+        ] {
+            let most = side.saturating_sub(2 * IC_MARGIN + 2);
+            if roi < 8 || roi > most {
+                return Err(format!(
+                    "{name} = {roi} px must be in 8..={most} px for a {} x {} px camera (the ROI \
+                     and the tracker's {IC_MARGIN} px border must lie inside the picture): \
+                     shrink {name} or enlarge the camera",
+                    self.width, self.height
+                ));
+            }
         }
         Ok(())
     }
 
-    /// The ROI: `roi_px` square centred on the principal point.
+    /// The ROI: `roi_px` centred on the principal point.
     pub fn roi(&self) -> PixelRect {
         PixelRect::centred(
             (self.width as f64 - 1.0) / 2.0,
             (self.height as f64 - 1.0) / 2.0,
-            self.roi_px,
-            self.roi_px,
+            self.roi_px[0],
+            self.roi_px[1],
         )
     }
 
-    /// The drawn window: the ROI grown by [`WINDOW_MARGIN_PX`], clipped to the sensor.
-    pub fn window(&self) -> PixelRect {
+    /// The drawn window for the ROI moved by `m`: the ROI grown by [`WINDOW_MARGIN_PX`] on
+    /// each side (at most the sensor), centred on the moved ROI, shifted inside the sensor.
+    pub fn window(&self, m: &RigidMotion) -> PixelRect {
         let r = self.roi();
-        let x = r.x.saturating_sub(WINDOW_MARGIN_PX);
-        let y = r.y.saturating_sub(WINDOW_MARGIN_PX);
+        let (w, h) = (
+            (r.width + 2 * WINDOW_MARGIN_PX).min(self.width),
+            (r.height + 2 * WINDOW_MARGIN_PX).min(self.height),
+        );
+        let (cx, cy) = r.centre();
+        let origin = |c: f64, size: u32, full: u32| {
+            let o = (c - (size as f64 - 1.0) / 2.0).round();
+            if o.is_finite() {
+                o.clamp(0.0, (full - size) as f64) as u32
+            } else {
+                0
+            }
+        };
         PixelRect {
-            x,
-            y,
-            width: (r.x + r.width + WINDOW_MARGIN_PX).min(self.width) - x,
-            height: (r.y + r.height + WINDOW_MARGIN_PX).min(self.height) - y,
+            x: origin(cx + m.tx, w, self.width),
+            y: origin(cy + m.ty, h, self.height),
+            width: w,
+            height: h,
         }
     }
 
@@ -158,6 +201,12 @@ pub struct CameraLink {
     tracker: Tracker,
     scene: Vec<SceneBox>,
     reading: CameraReading,
+    /// Image motion of the ROI in the last two frames (the window's prediction).
+    motion: [RigidMotion; 2],
+    /// Half size of the coupler patch [m] (fixed: one mesh in the renderer).
+    patch_half: [f64; 2],
+    /// The face point under the ROI's centre from joint 7, at rest [m] (module doc).
+    offset: [f64; 2],
 }
 
 impl std::fmt::Debug for CameraLink {
@@ -179,15 +228,20 @@ fn camera_error(e: CameraError) -> String {
     }
 }
 
+/// Speckle of the coupler face: `offset` [m] is the box centre in the plate's frame.
+fn coupler_speckle(offset: [f64; 2]) -> Material {
+    Material::Speckle {
+        dark: 0.1,
+        bright: 0.95,
+        offset: [offset[0] as f32, offset[1] as f32],
+    }
+}
+
 /// World from box of a drawn body (the bay is planar: a turn about +z).
 fn box_of(p: &BodyPose) -> SceneBox {
     let h = p.half_extents;
     let material = match p.kind {
-        BodyKind::Coupler => Material::Speckle {
-            dark: 0.1,
-            bright: 0.95,
-            offset: [0.0, 0.0],
-        },
+        BodyKind::Coupler => coupler_speckle([0.0, 0.0]),
         BodyKind::ActuatorRod => Material::Plain { albedo: 0.35 },
         _ => Material::Plain { albedo: 0.6 },
     };
@@ -197,6 +251,36 @@ fn box_of(p: &BodyPose) -> SceneBox {
         p.angle,
         material,
     )
+}
+
+/// The part of the coupler `plate` that the window centred at pixel `centre` sees: a box of
+/// half size `half` [m] (at most the plate's) centred on the plate point seen at `centre`,
+/// moved inside the plate (module doc).
+fn coupler_patch(
+    plate: &SceneBox,
+    half: [f64; 2],
+    centre: Point2<f64>,
+    cam: &Isometry3<f64>,
+    k: &marths_camera::Intrinsics,
+) -> SceneBox {
+    // the face is normal to the optical axis, 375 mm before the camera
+    let n = k.undistort(centre);
+    let z = marths_camera::camera::SEED_DISTANCE_M;
+    let world = cam.inverse() * Point3::new(n.x * z, n.y * z, z);
+    let local = plate.pose.inverse() * world;
+    let c = [0, 1].map(|i| {
+        let room = plate.size[i] / 2.0 - half[i];
+        if local[i].is_finite() {
+            local[i].clamp(-room, room)
+        } else {
+            0.0
+        }
+    });
+    SceneBox {
+        size: Vector3::new(2.0 * half[0], 2.0 * half[1], plate.size.z),
+        pose: plate.pose * nalgebra::Translation3::new(c[0], c[1], 0.0),
+        material: coupler_speckle(c),
+    }
 }
 
 /// Joint 7 on the coupler's face, world [m]: the plate's centre minus half its width along its
@@ -251,25 +335,36 @@ impl CameraLink {
         let node = node_on_face(coupler);
         let aim = node + Vector3::new(AIM_OFFSET_M, 0.0, 0.0);
         let mut params = CameraParams::seed(settings.width, settings.height, aim);
-        params.window = Some(settings.window());
+        params.window = Some(settings.window(&RigidMotion::default()));
         params.png_dir = settings.frames_dir.clone();
         let calibration = Calibration {
             intrinsics: params.intrinsics,
             distance_m: marths_camera::camera::SEED_DISTANCE_M,
         };
-        let anchor = params
-            .intrinsics
-            .project(&(params.camera_from_world * node));
+        // the face point under the ROI's centre at rest, from joint 7 (module doc)
+        let (cx, cy) = settings.roi().centre();
+        let n = params.intrinsics.undistort(Point2::new(cx, cy));
+        let z = marths_camera::camera::SEED_DISTANCE_M;
+        let seen = params.camera_from_world.inverse() * Point3::new(n.x * z, n.y * z, z);
+        let offset = [seen.x - node.x, seen.y - node.y];
+        // the window's footprint on the face: its half diagonal, metres at 375 mm
+        let win = settings.window(&RigidMotion::default());
+        let half_diag = 0.5 * (win.width as f64).hypot(win.height as f64);
+        let metres = half_diag * marths_camera::camera::SEED_DISTANCE_M / params.intrinsics.fx;
+        let h = coupler.half_extents;
+        let patch_half = [0, 1].map(|i| (metres + PATCH_MARGIN_M).min(h[i]));
         let camera = Camera::new(params).map_err(camera_error)?;
-        let tracker = Tracker::new(settings.tracker, settings.roi(), calibration)
-            .map_err(camera_error)?
-            .with_anchor(anchor);
+        let tracker =
+            Tracker::new(settings.tracker, settings.roi(), calibration).map_err(camera_error)?;
         let mut link = CameraLink {
             settings: settings.clone(),
             camera,
             tracker,
             scene: Vec::with_capacity(rest.len()),
             reading: CameraReading::default(),
+            motion: [RigidMotion::default(); 2],
+            patch_half,
+            offset,
         };
         let reference = link.capture(rest)?;
         debug_assert_eq!(reference, CameraReading::default());
@@ -291,37 +386,53 @@ impl CameraLink {
         self.reading
     }
 
-    /// Draw the bodies at `poses`, track the ROI and return the reading.
+    /// Draw the bodies at `poses` in the window around the predicted ROI, track the ROI and
+    /// return the reading.
     pub fn capture(&mut self, poses: &[BodyPose]) -> Result<CameraReading, String> {
+        // the improved tracker aligns the moving ROI: the window follows it; seed-lk measures
+        // the flow through the fixed ROI: the window stays on it
+        let [m0, m1] = self.motion;
+        let predicted = match self.settings.tracker {
+            TrackerMode::Improved => RigidMotion {
+                tx: 2.0 * m1.tx - m0.tx,
+                ty: 2.0 * m1.ty - m0.ty,
+                phi: 2.0 * m1.phi - m0.phi,
+            },
+            TrackerMode::SeedLk => RigidMotion::default(),
+        };
+        let window = self.settings.window(&predicted);
+        self.camera
+            .move_window(window.x, window.y)
+            .map_err(camera_error)?;
         let params = self.camera.params();
-        let (cam, k, window) = (
-            params.camera_from_world,
-            params.intrinsics,
-            params.window.unwrap_or(PixelRect {
-                x: 0,
-                y: 0,
-                width: params.width,
-                height: params.height,
-            }),
-        );
+        let (cam, k) = (params.camera_from_world, params.intrinsics);
+        let (cx, cy) = window.centre();
+        let (half, centre) = (self.patch_half, Point2::new(cx, cy));
         self.scene.clear();
         self.scene.extend(
             poses
                 .iter()
-                .map(box_of)
+                .map(|p| match p.kind {
+                    BodyKind::Coupler => coupler_patch(&box_of(p), half, centre, &cam, &k),
+                    _ => box_of(p),
+                })
                 .filter(|b| may_reach(b, &cam, &k, &window)),
         );
         let frame = self.camera.render(&self.scene).map_err(camera_error)?;
         let m = self.tracker.track(frame).map_err(|e| {
             format!(
-                "{} (the coupler moved more than the drawn window allows, {} px around the ROI, \
-                 or the ROI is off the speckled face: reduce the motion or roi_size)",
+                "{} (the ROI left the picture or the speckled face, or the coupler turned more \
+                 than the drawn window's {WINDOW_MARGIN_PX} px margin holds, about {:.3} rad: \
+                 reduce the motion or roi_size)",
                 camera_error(e),
-                WINDOW_MARGIN_PX
+                (WINDOW_MARGIN_PX as f64 - 2.0) / (0.5 * self.settings.roi_px[0] as f64)
             )
         })?;
+        self.motion = [m1, m.motion];
+        let (s, c) = m.theta_rad.sin_cos();
+        let [dx, dy] = self.offset;
         self.reading = CameraReading {
-            x: m.x_m,
+            x: m.x_m + (1.0 - c) * dx + s * dy,
             theta: m.theta_rad,
             frame: i32::try_from(frame.index).unwrap_or(i32::MAX),
         };
@@ -332,6 +443,51 @@ impl CameraLink {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The coupler patch draws the very pixels the whole plate draws in the window (needs a
+    /// graphics adapter, like the camera-loop tests).
+    #[test]
+    fn the_coupler_patch_looks_like_the_whole_plate() {
+        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+            std::env::set_var("XDG_RUNTIME_DIR", "/tmp");
+        }
+        let s = CameraSettings::default();
+        let plate = SceneBox::planar(
+            Vector3::new(0.2921, 0.3048, 0.0127),
+            Point3::new(0.02, -0.01, 0.0),
+            0.02,
+            coupler_speckle([0.0, 0.0]),
+        );
+        let mut p = CameraParams::seed(s.width, s.height, Point3::new(0.0, 0.0, 0.00635));
+        let moved = RigidMotion {
+            tx: 3.3,
+            ty: -1.2,
+            phi: 0.0,
+        };
+        let window = s.window(&moved);
+        p.window = Some(window);
+        let (cam, k) = (p.camera_from_world, p.intrinsics);
+        let mut camera = Camera::new(p).expect("a graphics adapter (see the camera-loop tests)");
+        let whole = camera.render(&[plate]).unwrap().pixels.clone();
+        let (cx, cy) = window.centre();
+        let patch = coupler_patch(&plate, [0.03, 0.03], Point2::new(cx, cy), &cam, &k);
+        assert!(patch.size.x < 0.1 && patch.size.y < 0.1, "{patch:?}");
+        let part = camera.render(&[patch]).unwrap().pixels.clone();
+        let worst = whole
+            .iter()
+            .zip(&part)
+            .map(|(a, b)| (*a as i32 - *b as i32).abs())
+            .max()
+            .unwrap();
+        let mean = whole
+            .iter()
+            .zip(&part)
+            .map(|(a, b)| (*a as f64 - *b as f64).abs())
+            .sum::<f64>()
+            / whole.len() as f64;
+        println!("patch vs whole plate: largest difference {worst} grey levels, mean {mean:.4}");
+        assert!(worst <= 1 && mean < 0.05, "{worst} {mean}");
+    }
 
     #[test]
     fn frames_are_due_at_the_camera_rate() {
@@ -358,8 +514,9 @@ mod tests {
         assert!(bad(|s| s.rate_hz = 2048.0).contains("camera_rate"));
         assert!(bad(|s| s.rate_hz = f64::NAN).contains("camera_rate"));
         assert!(bad(|s| s.width = 4).contains("camera_width"));
-        assert!(bad(|s| s.roi_px = 300).contains("roi_size"));
-        assert!(bad(|s| s.roi_px = 4).contains("roi_size"));
+        assert!(bad(|s| s.roi_px = [316, 32]).contains("roi_width"));
+        assert!(bad(|s| s.roi_px = [64, 4]).contains("roi_height"));
+        assert!(bad(|s| s.roi_px = [64, 300]).contains("roi_height"));
         CameraSettings::default().validate().unwrap();
     }
 
@@ -374,7 +531,7 @@ mod tests {
             let s = CameraSettings {
                 width: w,
                 height: h,
-                roi_px: r,
+                roi_px: [r, r / 2],
                 ..CameraSettings::default()
             };
             let full = PixelRect {
@@ -383,8 +540,23 @@ mod tests {
                 width: w,
                 height: h,
             };
-            assert!(s.window().contains(&s.roi()), "{s:?}");
-            assert!(full.contains(&s.window()), "{s:?}");
+            assert!(
+                s.window(&RigidMotion::default()).contains(&s.roi()),
+                "{s:?}"
+            );
+            for (tx, ty) in [(0.0, 0.0), (7.3, -2.6), (-400.0, 900.0), (f64::NAN, 0.0)] {
+                let m = RigidMotion { tx, ty, phi: 0.0 };
+                let win = s.window(&m);
+                assert!(full.contains(&win), "{s:?} {m:?}: {win:?}");
+                let moved = PixelRect {
+                    x: (s.roi().x as f64 + tx) as u32,
+                    y: (s.roi().y as f64 + ty) as u32,
+                    ..s.roi()
+                };
+                if full.contains(&moved) && tx.abs() < 100.0 && w >= 320 {
+                    assert!(win.contains(&moved), "{s:?} {m:?}: {win:?} {moved:?}");
+                }
+            }
         }
     }
 }

@@ -7,7 +7,7 @@
 //! camera and ignores it and the other camera parameters), `camera_width` x `camera_height`
 //! [px] (default 320 x 240; seed intrinsics at every size), `camera_rate` [Hz] (default 1024),
 //! `tracker` (improved | seed-lk, default improved), `frames_dir` (PNG of every frame; empty:
-//! none), `roi_size` [px] (default 96).
+//! none), `roi_width` x `roi_height` [px] (default 128 x 32).
 //! Inputs `u1`, `u2` [mm], held over the step. Outputs `stroke1_meas`, `stroke2_meas`,
 //! `stroke1`, `stroke2` [mm], `x_node` [m], `theta_node` [rad], `F27` [N], `M21`, `M29` [N.m],
 //! `load1`, `load2` [N], `x_camera` [m], `theta_camera` [rad], `frame` (0 without a camera).
@@ -71,7 +71,8 @@ pub mod vr {
     pub const CAMERA_RATE: u32 = 23;
     pub const TRACKER: u32 = 24;
     pub const FRAMES_DIR: u32 = 25;
-    pub const ROI_SIZE: u32 = 26;
+    pub const ROI_WIDTH: u32 = 26;
+    pub const ROI_HEIGHT: u32 = 27;
 }
 
 /// Default seed of the trials and the noise.
@@ -149,7 +150,10 @@ fn read_camera(vars: &Values) -> std::result::Result<CameraSettings, String> {
         rate_hz: vars.real(vr::CAMERA_RATE),
         tracker,
         frames_dir: (!dir.is_empty()).then(|| PathBuf::from(dir)),
-        roi_px: px(vr::ROI_SIZE, "roi_size")?,
+        roi_px: [
+            px(vr::ROI_WIDTH, "roi_width")?,
+            px(vr::ROI_HEIGHT, "roi_height")?,
+        ],
     };
     s.validate()?;
     Ok(s)
@@ -429,11 +433,16 @@ pub fn variables() -> Vec<Var> {
             .parameter()
             .start("")
             .doc("directory for a PNG of every camera frame (the drawn window); empty: none"),
-        Var::integer(vr::ROI_SIZE, "roi_size")
+        Var::integer(vr::ROI_WIDTH, "roi_width")
             .parameter()
-            .start(camera_link::DEFAULT_ROI_PX as i32)
+            .start(camera_link::DEFAULT_ROI_PX[0] as i32)
             .min(8.0)
-            .doc("side of the square region of interest on the coupler face [px]"),
+            .doc("width of the region of interest on the coupler face [px], centred on the image"),
+        Var::integer(vr::ROI_HEIGHT, "roi_height")
+            .parameter()
+            .start(camera_link::DEFAULT_ROI_PX[1] as i32)
+            .min(8.0)
+            .doc("height of the region of interest [px]"),
     ]
 }
 

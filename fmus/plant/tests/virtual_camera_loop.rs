@@ -33,12 +33,13 @@ fn ready(tracker: &str, set: impl Fn(&mut Values)) -> (Plant, Values) {
     (p, vars)
 }
 
-/// Sway at 2 Hz growing to 6 mm and a 3 Hz differential of 1.5 mm (the coupler turns).
+/// Sway at 2 Hz growing to 6 mm and a 3 Hz differential of 3 mm (the coupler turns): about the
+/// node motion of the El Centro x0.8 loop (x +/-5 mm, theta +/-0.015 rad).
 fn drive(k: usize) -> [f64; 2] {
     let t = k as f64 * H;
     let ramp = (t / 0.25).min(1.0);
     let sway = 6.0 * ramp * (2.0 * PI * 2.0 * t).sin();
-    let turn = 1.5 * ramp * (2.0 * PI * 3.0 * t).sin();
+    let turn = 3.0 * ramp * (2.0 * PI * 3.0 * t).sin();
     [sway + turn, sway - turn]
 }
 

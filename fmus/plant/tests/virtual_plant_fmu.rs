@@ -142,8 +142,10 @@ fn camera_parameters_are_checked_by_name() {
     assert!(e.contains("camera_rate"), "{e}");
     let e = err(&|v| v.set_integer(vr::CAMERA_WIDTH, -320));
     assert!(e.contains("camera_width"), "{e}");
-    let e = err(&|v| v.set_integer(vr::ROI_SIZE, 400));
-    assert!(e.contains("roi_size"), "{e}");
+    let e = err(&|v| v.set_integer(vr::ROI_WIDTH, 400));
+    assert!(e.contains("roi_width"), "{e}");
+    let e = err(&|v| v.set_integer(vr::ROI_HEIGHT, 0));
+    assert!(e.contains("roi_height"), "{e}");
     // the state-space mode has no camera: its parameters are not read there
     let mut vars = Values::from_spec(&Plant::spec());
     vars.set_string(vr::TRACKER, "klt");

@@ -1,0 +1,137 @@
+"""The plant FMU in mode = virtual (issues 5 and 6) through fmpy and through the Rust master.
+
+- Without the camera, through fmpy's FMU2Slave: the 1 Hz, 10 mm sine response against the
+  state-space mode of the same FMU (< 5 % normalised RMS on the strokes and the node
+  displacement), the servo dynamics against scipy (zpk2ss -> cont2discrete zoh: the strokes the
+  rods are driven to; the bay's strokes fall short of them by the frame's give), the FMU state
+  (get/set, serialize into a fresh instance) continuing bit for bit.
+- With the camera (needs a GPU or Mesa's lavapipe / llvmpipe): frame counter and camera outputs
+  through fmpy, and a short closed loop through `marths run` (structure + controller + virtual
+  plant + camera, 4 s of El Centro x0.8 from the start of the shaking, the improved controller,
+  feedback = camera): the tracker block of indices.json (normalised RMSE <= 0.2 % on
+  displacement and rotation, delay <= 1 sample against the true node motion) and J2 <= 5 %.
+  The whole record is a documented command (fmus/plant/README.md), not a CI test.
+"""
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, fmu_path
+from test_plant import H, Plant, scipy_response
+
+os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
+
+
+def sine(n, amplitude=10.0, f=1.0):
+    u = amplitude * np.sin(2 * np.pi * f * H * np.arange(n))
+    return np.column_stack([u, u])
+
+
+def nrms(a, b):
+    return np.sqrt(np.sum((a - b) ** 2) / np.sum(b ** 2))
+
+
+OUTS = ("stroke1", "stroke2", "stroke1_meas", "stroke2_meas", "x_node", "theta_node")
+
+
+def test_virtual_sine_follows_the_state_space_mode(tmp_path):
+    u = sine(3 * 1024)
+    virtual = Plant(tmp_path / "v", mode="virtual", camera=False, noise=False).run(u, OUTS)
+    state_space = Plant(tmp_path / "s", mode="state-space", noise=False).run(u, OUTS)
+    skip = 1024
+    e = [nrms(virtual[skip:, j], state_space[skip:, j]) for j in range(5)]
+    print("fmpy, 1 Hz 10 mm sine, virtual vs state-space NRMS over 1-3 s: "
+          + ", ".join(f"{n} {100 * v:.3f} %" for n, v in zip(OUTS, e)))
+    assert max(e) < 0.05, e
+    assert e[0] > 1e-4, "the bay's compliance must show"
+
+
+def test_servo_dynamics_are_the_identified_plant_and_the_bay_gives(tmp_path):
+    """Held commands: the rods are driven to scipy's response of the identified plant; at rest
+    the true strokes fall short of it by the servo springs' give, load / k (k = 2e8 N/m, the
+    bay's servo stiffness, virtual_bay/params.rs)."""
+    n = 2048
+    u = np.tile([4.0, 2.5], (n, 1))
+    p = Plant(tmp_path / "v", mode="virtual", camera=False, noise=False)
+    out = p.run(u, ("stroke1", "stroke2", "load1", "load2"))
+    drive = scipy_response(np.vstack([u, u[-1:]]))[1:]  # at the end of each step
+    give = drive[-1] - out[-1, :2]
+    load_over_k = out[-1, 2:] / 2e8 * 1e3
+    print(f"held u {u[0]} mm: scipy drive {drive[-1]} mm, bay strokes {out[-1, :2]} mm, "
+          f"give {give} mm, load / k {load_over_k} mm")
+    assert np.all(np.abs(give) > 1e-3), "the frame gives"
+    np.testing.assert_allclose(give, load_over_k, rtol=0.02)
+
+
+def test_virtual_fmu_state_roundtrip(tmp_path):
+    u = sine(600, amplitude=5.0, f=2.0)
+    a = Plant(tmp_path / "a", mode="virtual", camera=False)
+    a.run(u[:300], OUTS)
+    state = a.fmu.getFMUstate()
+    blob = a.fmu.serializeFMUstate(state)
+    first = a.run(u[300:], OUTS)
+    a.fmu.setFMUstate(state)
+    a.k = 300  # the restored FMU is at t = 300 h
+    again = a.run(u[300:], OUTS)
+    np.testing.assert_array_equal(first, again)
+    b = Plant(tmp_path / "b", mode="virtual", camera=False)
+    b.fmu.setFMUstate(b.fmu.deSerializeFMUstate(blob))
+    b.k = 300
+    np.testing.assert_array_equal(first, b.run(u[300:], OUTS))
+    a.fmu.freeFMUstate(state)
+
+
+def test_camera_outputs_through_fmpy(tmp_path):
+    # a sway and a turn of the coupler about as large as the El Centro x0.8 loop's (x +/-5 mm,
+    # theta +/-0.015 rad: the normalised RMSE is relative to the range), the drive of
+    # fmus/plant/tests/virtual_camera_loop.rs
+    n = 768
+    t = H * np.arange(n)
+    ramp = np.minimum(t / 0.25, 1.0)
+    sway, turn = 6 * ramp * np.sin(2 * np.pi * 2 * t), 3 * ramp * np.sin(2 * np.pi * 3 * t)
+    u = np.column_stack([sway + turn, sway - turn])
+    p = Plant(tmp_path / "c", mode="virtual")
+    out = p.run(u, ("x_node", "theta_node", "x_camera", "theta_camera"))
+    frames = p.fmu.getInteger([p.vr["frame"]])[0]
+    assert frames == n
+    x, th, xc, thc = out.T
+    ex = np.sqrt(np.mean((xc - x) ** 2)) / np.ptp(x) * 100
+    et = np.sqrt(np.mean((thc - th) ** 2)) / np.ptp(th) * 100
+    print(f"fmpy, camera on: {frames} frames, x range {np.ptp(x) * 1e3:.2f} mm NRMSE {ex:.4f} %, "
+          f"theta range {np.ptp(th):.4f} rad NRMSE {et:.4f} %")
+    assert ex < 0.2 and et < 0.2
+
+
+def marths_bin():
+    if os.environ.get("MARTHS_BIN"):
+        return os.environ["MARTHS_BIN"]
+    subprocess.run(["cargo", "build", "-q", "--release", "-p", "marths"], cwd=ROOT, check=True)
+    return str(ROOT / "target" / "release" / "marths")
+
+
+def test_short_closed_loop_with_the_camera_meets_the_tracker_and_j2_targets(tmp_path):
+    for name in ("structure", "controller", "plant"):
+        fmu_path(name)
+    # El Centro from 0.5 s before the shaking starts (the record has 5 s of zeros) to 4 s in
+    src = ROOT.parent / "shared" / "benchmark" / "ground_motions" / "ElCentroAccelNoScaling.csv"
+    rec = np.loadtxt(src, delimiter=",", comments="#")
+    keep = (rec[:, 0] >= 4.5) & (rec[:, 0] <= 9.0)
+    cut = tmp_path / "elcentro_cut.csv"
+    np.savetxt(cut, np.column_stack([rec[keep, 0] - 4.5, rec[keep, 1]]), delimiter=",",
+               header="time_s,accel_m_per_s2", comments="")
+    out = tmp_path / "run"
+    r = subprocess.run([marths_bin(), "run", "--plant", "virtual", "--feedback", "camera",
+                        "--record", str(cut), "--scale", "0.8", "--duration", "4", "--trials", "1",
+                        "--set", "controller.mode=improved", "--out", str(out), "--quiet",
+                        "--no-plots"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr + r.stdout
+    d = json.load(open(out / "indices.json"))
+    t, j2 = d["tracker"], d["trials"][0]["J2"]
+    print(f"closed loop, 4 s of El Centro x0.8, camera feedback: tracker {t}, J2 {j2}, "
+          f"real-time factor {d['realtime_factor']:.2f} (test build machine)")
+    assert t["disp_nrmse_pct"] <= 0.2 and t["rot_nrmse_pct"] <= 0.2, t
+    assert t["delay_samples"] is not None and abs(t["delay_samples"]) <= 1, t
+    assert max(j2) <= 5.0, j2
