@@ -29,7 +29,8 @@ def dump(tmp_path_factory):
     out = tmp_path_factory.mktemp("calibration")
     env = dict(os.environ, MARTHS_CALIBRATION_DUMP=str(out), XDG_RUNTIME_DIR=os.environ.get("XDG_RUNTIME_DIR", "/tmp"))
     subprocess.run(
-        ["cargo", "test", "--quiet", "-p", "marths-camera", "--test", "calibration",
+        # --release --workspace: the build scripts/test already made (same profile and features)
+        ["cargo", "test", "--quiet", "--release", "--workspace", "--test", "calibration",
          "virtual_calibration_recovers_the_renderer_camera"],
         cwd=ROOT, env=env, check=True, capture_output=True, timeout=1800)
     return out
