@@ -207,6 +207,8 @@ pub struct CameraLink {
     patch_half: [f64; 2],
     /// The face point under the ROI's centre from joint 7, at rest [m] (module doc).
     offset: [f64; 2],
+    /// The poses of the last frame (where a restored state's tracking picks up from).
+    last: Vec<BodyPose>,
 }
 
 impl std::fmt::Debug for CameraLink {
@@ -365,8 +367,9 @@ impl CameraLink {
             motion: [RigidMotion::default(); 2],
             patch_half,
             offset,
+            last: Vec::new(),
         };
-        let reference = link.capture(rest)?;
+        let reference = link.take(rest)?;
         debug_assert_eq!(reference, CameraReading::default());
         Ok(link)
     }
@@ -386,9 +389,69 @@ impl CameraLink {
         self.reading
     }
 
-    /// Draw the bodies at `poses` in the window around the predicted ROI, track the ROI and
-    /// return the reading.
+    /// Take the next frame of the bodies at `poses`: draw them in the window around the
+    /// predicted ROI, track the ROI and return the reading.
     pub fn capture(&mut self, poses: &[BodyPose]) -> Result<CameraReading, String> {
+        let mut r = self.take(poses)?;
+        r.frame = self.reading.frame.saturating_add(1);
+        self.reading = r;
+        Ok(r)
+    }
+
+    /// Pick the tracking up at `poses` (a restored FMU state whose reading was `reading`): the
+    /// camera films the bodies moving from where it saw them last to `poses` in steps of at
+    /// most half a pixel at the ROI (the tracker's warm start follows them; no physics is
+    /// replayed), then reports `reading` with its frame count. Those frames are not counted
+    /// (they are saved in `frames_dir` like any other).
+    pub fn resume(&mut self, poses: &[BodyPose], reading: CameraReading) -> Result<(), String> {
+        if self.last.len() != poses.len() {
+            return Err(
+                "virtual camera: the restored bay has other bodies than the one the \
+                        camera was built for (internal error)"
+                    .into(),
+            );
+        }
+        let z = marths_camera::camera::SEED_DISTANCE_M;
+        let px = self.camera.params().intrinsics.fx / z;
+        let lever =
+            0.5 * self.settings.roi_px[0] as f64 + px * self.offset[0].hypot(self.offset[1]);
+        let moved = self
+            .last
+            .iter()
+            .zip(poses)
+            .filter(|(_, p)| p.kind == BodyKind::Coupler)
+            .map(|(a, b)| {
+                let t = (b.translation[0] - a.translation[0])
+                    .hypot(b.translation[1] - a.translation[1]);
+                t * px + (b.angle - a.angle).abs() * lever
+            })
+            .fold(0.0, f64::max);
+        let steps = (moved / 0.5).ceil().min(1e5) as usize;
+        let from = std::mem::take(&mut self.last);
+        for k in 1..=steps {
+            let f = k as f64 / steps as f64;
+            let between: Vec<BodyPose> = from
+                .iter()
+                .zip(poses)
+                .map(|(a, b)| {
+                    let mut p = b.clone();
+                    for i in 0..3 {
+                        p.translation[i] =
+                            a.translation[i] + f * (b.translation[i] - a.translation[i]);
+                    }
+                    p.angle = a.angle + f * (b.angle - a.angle);
+                    p
+                })
+                .collect();
+            self.take(&between)?;
+        }
+        self.last = if steps == 0 { from } else { poses.to_vec() };
+        self.reading = reading;
+        Ok(())
+    }
+
+    /// Draw and track one frame (module doc); the reading's frame count is the caller's.
+    fn take(&mut self, poses: &[BodyPose]) -> Result<CameraReading, String> {
         // the improved tracker aligns the moving ROI: the window follows it; seed-lk measures
         // the flow through the fixed ROI: the window stays on it
         let [m0, m1] = self.motion;
@@ -429,14 +492,15 @@ impl CameraLink {
             )
         })?;
         self.motion = [m1, m.motion];
+        self.last.clear();
+        self.last.extend_from_slice(poses);
         let (s, c) = m.theta_rad.sin_cos();
         let [dx, dy] = self.offset;
-        self.reading = CameraReading {
+        Ok(CameraReading {
             x: m.x_m + (1.0 - c) * dx + s * dy,
             theta: m.theta_rad,
-            frame: i32::try_from(frame.index).unwrap_or(i32::MAX),
-        };
-        Ok(self.reading)
+            frame: self.reading.frame,
+        })
     }
 }
 

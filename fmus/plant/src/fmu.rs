@@ -22,12 +22,14 @@
 //! not applied. A camera error (tracking lost, device lost) is an fmi2Error after the physics
 //! has advanced: restore an FMU state or terminate.
 //!
-//! FMU state: the parameters and the whole engine (the bay's rapier world included) are saved
-//! and restored bit-identically. The camera (GPU state) is not part of it: the instance keeps
-//! its camera (or builds one for the saved parameters, with the reference frame of the bay at
-//! rest), whose tracker starts the next frame from its last motion; after a restore the
-//! camera readings therefore agree with an uninterrupted run to the tracker's convergence
-//! tolerance (5e-3 px), not bit for bit.
+//! FMU state: the parameters and the whole engine (the bay's rapier world included, and the
+//! camera's last reading) are saved and restored bit-identically. The camera itself (GPU and
+//! tracker state) is not part of it: the instance keeps its camera (or builds one for the
+//! saved parameters, with the reference frame of the bay at rest) and picks the tracking up at
+//! the restored pose (`CameraLink::resume`: it films the bodies moving there from where it saw
+//! them last, half a pixel per frame, without replaying any physics). Later camera readings
+//! agree with an uninterrupted run to the tracker's convergence tolerance (5e-3 px), not bit
+//! for bit.
 
 use std::path::PathBuf;
 
@@ -335,6 +337,17 @@ impl Plant {
         };
         if !keep {
             self.camera = Self::build_camera(&s.params, &s.engine).map_err(Error::new)?;
+        }
+        if let (Some(camera), Engine::Virtual(v)) = (&mut self.camera, &s.engine) {
+            let o = v.outputs();
+            let reading = camera_link::CameraReading {
+                x: o.x_camera,
+                theta: o.theta_camera,
+                frame: o.frame,
+            };
+            camera
+                .resume(&v.body_poses(), reading)
+                .map_err(Error::new)?;
         }
         self.built = Some((s.params, s.engine));
         Ok(())
