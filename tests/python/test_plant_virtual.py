@@ -10,7 +10,10 @@
   plant + camera, 4 s of El Centro x0.8 from the start of the shaking, the improved controller,
   feedback = camera): the tracker block of indices.json (normalised RMSE <= 0.2 % on
   displacement and rotation, delay <= 1 sample against the true node motion) and J2 <= 5 %.
-  The whole record is a documented command (fmus/plant/README.md), not a CI test.
+  The whole record (41 s, about 25 s of wall time) is a documented command, not a CI test:
+      XDG_RUNTIME_DIR=/tmp target/release/marths run --plant virtual --feedback camera \
+          --set controller.mode=improved [--trials 1] [--set plant.camera_width=640 ...]
+  (figures in the module doc of fmus/plant/src/camera_link.rs).
 """
 import json
 import os

@@ -43,6 +43,16 @@
 //! same communication step (no delay at `camera_rate` = 1024 Hz; a zero-order hold between
 //! frames at lower rates). The reference frame (frame 0, reading 0) is the bay at rest,
 //! rendered when the camera is built.
+//!
+//! Figures (El Centro x0.8, 41.18 s at 1024 Hz, improved controller, camera feedback, nominal
+//! plant; 2-core machine without a GPU, Mesa llvmpipe, shared with other builds, load 3-4):
+//! `XDG_RUNTIME_DIR=/tmp target/release/marths run --plant virtual --feedback camera
+//! --set controller.mode=improved --trials 1 [--set plant.camera_width=640
+//! --set plant.camera_height=480]`: tracker normalised RMSE 0.0057 % (x) / 0.075 % (theta),
+//! delay 0 samples, J2 1.39 % / 0.71 %, 1.7x real time at 320x240 and 1.8x at 640x480 (2.0x
+//! and 2.1x with `LP_NUM_THREADS=0`: llvmpipe rasterizing on the calling thread suits a window
+//! this small); `seed-lk`: 3.9 % / 6.9 %. `cargo bench -p plant --bench virtual_plant`: one
+//! step 76 us without the camera, 590 us with it.
 
 use std::path::PathBuf;
 
