@@ -273,7 +273,10 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
     if trials > 1 && !has_trial {
         return Err("--trials > 1 needs an instance `plant` with an Integer parameter `trial`; use --trials 1 for this system".into());
     }
-    let camera = matches!(sys.value_of("plant", "mode"), Some(Value::String(m)) if m == "virtual");
+    // the tracker is evaluated when the plant films the node: virtual mode with its camera on
+    // (the plant's `camera` parameter defaults to true)
+    let camera = matches!(sys.value_of("plant", "mode"), Some(Value::String(m)) if m == "virtual")
+        && !matches!(sys.value_of("plant", "camera"), Some(Value::Boolean(false)));
     let steps = cosim::step_count(0.0, stop, STEP);
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
