@@ -77,6 +77,11 @@ pub struct RunArgs {
     /// Seed of the plant's random draws (noise, uncertain parameters).
     #[arg(long)]
     pub seed: Option<i32>,
+    /// Safety interlock on a Real output, on top of the ranges the FMUs declare: the run
+    /// stops when it leaves the range (INSTANCE.OUTPUT=MAX for |x| <= MAX, or =MIN:MAX),
+    /// for example `--limit plant.load1=25000` for an actuator's force capacity [N].
+    #[arg(long = "limit", value_name = "INSTANCE.OUTPUT=[MIN:]MAX")]
+    pub limits: Vec<String>,
     /// Simulated time [s]; default: the whole record.
     #[arg(long)]
     pub duration: Option<f64>,
@@ -277,6 +282,11 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
     // (the plant's `camera` parameter defaults to true)
     let camera = matches!(sys.value_of("plant", "mode"), Some(Value::String(m)) if m == "virtual")
         && !matches!(sys.value_of("plant", "camera"), Some(Value::Boolean(false)));
+    let limits = args
+        .limits
+        .iter()
+        .map(|l| cosim::Limit::parse(l))
+        .collect::<Result<Vec<_>, _>>()?;
     let steps = cosim::step_count(0.0, stop, STEP);
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
@@ -320,6 +330,7 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
             naming: Naming::Prefixed,
             echo_log: !args.quiet,
             progress: Some(&progress),
+            limits: &limits,
         };
         let outcome = cosim::run(&sys, &cfg).map_err(|e| format!("trial {k}: {e}"))?;
         if let (Some(p), Some(s)) = (plant, saved) {

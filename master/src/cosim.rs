@@ -46,6 +46,54 @@ pub struct Config<'a> {
     pub echo_log: bool,
     /// Called after each step with the number of steps done.
     pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
+    /// Interlock limits set by the user, on top of the ranges the FMUs declare.
+    pub limits: &'a [Limit],
+}
+
+/// A user's interlock on one Real output: the run stops when it leaves [lo, hi]
+/// (`--limit plant.load1=25000` is symmetric, `--limit plant.load1=-1000:25000` is not).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Limit {
+    pub instance: String,
+    pub variable: String,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl Limit {
+    /// Parse `INSTANCE.OUTPUT=MAX` (|value| <= MAX) or `INSTANCE.OUTPUT=MIN:MAX`.
+    pub fn parse(text: &str) -> Result<Limit, String> {
+        let bad = |why: &str| {
+            format!("--limit {text:?}: {why}; write INSTANCE.OUTPUT=MAX or INSTANCE.OUTPUT=MIN:MAX")
+        };
+        let (name, range) = text.split_once('=').ok_or_else(|| bad("no '='"))?;
+        let (instance, variable) = name
+            .split_once('.')
+            .ok_or_else(|| bad("no INSTANCE. before the output"))?;
+        let num = |s: &str| {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| !x.is_nan())
+                .ok_or_else(|| bad("not a number"))
+        };
+        let (lo, hi) = match range.split_once(':') {
+            Some((a, b)) => (num(a)?, num(b)?),
+            None => {
+                let m = num(range)?;
+                (-m.abs(), m.abs())
+            }
+        };
+        if lo > hi {
+            return Err(bad("MIN is above MAX"));
+        }
+        Ok(Limit {
+            instance: instance.to_string(),
+            variable: variable.to_string(),
+            lo,
+            hi,
+        })
+    }
 }
 
 /// Real-time pacing report.
@@ -124,6 +172,16 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
             cfg.stop, cfg.start
         ));
     }
+    if let Some(l) = cfg
+        .limits
+        .iter()
+        .find(|l| !sys.components.iter().any(|c| c.name == l.instance))
+    {
+        return Err(format!(
+            "--limit {}.{}: there is no instance {:?} in the system",
+            l.instance, l.variable, l.instance
+        ));
+    }
     let n = sys.components.len();
     let mut io: Vec<Io> = (0..n).map(|_| Io::default()).collect();
     let mut columns = vec!["time".to_string()];
@@ -169,6 +227,24 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
             .iter()
             .map(|&vr| declared_range(&c.fmu.description, vr))
             .collect();
+        for l in cfg.limits.iter().filter(|l| l.instance == c.name) {
+            let vr = c
+                .fmu
+                .description
+                .variables_with(Causality::Output)
+                .find(|v| v.name == l.variable && VarType::of(v) == VarType::Real)
+                .map(|v| v.value_reference)
+                .ok_or_else(|| {
+                    format!(
+                        "--limit {}.{}: {} has no Real output {:?}",
+                        l.instance, l.variable, c.name, l.variable
+                    )
+                })?;
+            if let Some(j) = x.out_real.iter().position(|&o| o == vr) {
+                let r = &mut x.real_range[j];
+                *r = (r.0.max(l.lo), r.1.min(l.hi));
+            }
+        }
         x.real = vec![0.0; x.out_real.len()];
         x.int = vec![0; x.out_int.len()];
         x.boolean = vec![false; x.out_bool.len()];

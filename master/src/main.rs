@@ -125,6 +125,7 @@ fn simulate(
         naming: Naming::Plain,
         echo_log: true,
         progress: None,
+        limits: &[],
     };
     let outcome = cosim::run(&sys, &cfg)?;
     let path = out.unwrap_or_else(|| {

@@ -140,6 +140,7 @@ fn simulate_a_single_fmu_with_a_set_and_record_every_output() {
         naming: Naming::Plain,
         echo_log: false,
         progress: None,
+        limits: &[],
     };
     let out = cosim::run(&sys, &cfg).unwrap();
     assert!(out.error.is_none());

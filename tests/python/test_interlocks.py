@@ -46,3 +46,18 @@ def test_a_diverging_response_is_not_passed_on(tmp_path):
                         "--stop", "1", "--out", str(out)], capture_output=True, text=True, timeout=300)
     assert r.returncode != 0
     assert "is inf" in r.stderr and "diverged" in r.stderr, r.stderr
+
+
+def test_a_force_past_the_users_limit_stops_the_run(tmp_path):
+    # an actuator's force capacity given on the command line (--limit): El Centro x0.8 pushes
+    # load cell 1 past 1.5 kN early in the strong motion
+    fmu_path("plant")
+    r = subprocess.run([MARTHS, "run", "--trials", "1", "--quiet", "--no-plots", "--limit", "plant.load1=1500",
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert r.returncode != 0
+    assert "interlock: output load1" in r.stderr and "[-1500, 1500] N" in r.stderr, r.stderr
+    data = np.genfromtxt(tmp_path / "results.csv", delimiter=",", names=True)
+    assert 5.0 < data["time"][-1] < 41.0
+    bad = subprocess.run([MARTHS, "run", "--trials", "1", "--quiet", "--no-plots", "--limit", "plant.nope=1",
+                          "--out", str(tmp_path / "b")], capture_output=True, text=True, timeout=600)
+    assert bad.returncode != 0 and 'plant has no Real output "nope"' in bad.stderr
