@@ -25,3 +25,20 @@ pub struct PlantOutputs {
     /// Camera frame counter (0 without a camera).
     pub frame: i32,
 }
+
+/// Measured strokes: the true strokes plus one sample of the sensor noise (BENCHMARK.md
+/// "Control plant": band-limited white noise, 0.0124 mm std), or the true strokes when the
+/// noise is switched off. Shared by the state-space and the virtual plant.
+pub fn measured(
+    noise: &mut Option<marths_core::noise::BandLimitedWhiteNoise>,
+    stroke: [f64; 2],
+) -> [f64; 2] {
+    match noise {
+        Some(n) => {
+            let mut e = [0.0; 2];
+            n.sample_into(&mut e);
+            [stroke[0] + e[0], stroke[1] + e[1]]
+        }
+        None => stroke,
+    }
+}

@@ -16,6 +16,7 @@
 //! Commands beyond +/-[`STROKE_LIMIT_MM`] or not finite are rejected before anything
 //! changes: the plant stays where it was.
 
+use crate::outputs::measured;
 use marths_core::force_model::FeedbackForce;
 use marths_core::identified_plant::{IdentifiedPlant, SAMPLE_TIME};
 use marths_core::lti::DiscreteSimulator;
@@ -82,7 +83,7 @@ impl StateSpacePlant {
             saved,
         };
         // outputs at rest: zero motion and forces, the first noise sample on the measurements
-        p.out.stroke_meas = p.noisy([0.0; 2]);
+        p.out.stroke_meas = measured(&mut p.noise, [0.0; 2]);
         Ok(p)
     }
 
@@ -94,17 +95,6 @@ impl StateSpacePlant {
     /// The latest outputs.
     pub fn outputs(&self) -> &PlantOutputs {
         &self.out
-    }
-
-    fn noisy(&mut self, stroke: [f64; 2]) -> [f64; 2] {
-        match &mut self.noise {
-            Some(n) => {
-                let mut e = [0.0; 2];
-                n.sample_into(&mut e);
-                [stroke[0] + e[0], stroke[1] + e[1]]
-            }
-            None => stroke,
-        }
     }
 
     /// Advance one sample with the commands `u` [mm] held over it; returns the outputs at its
@@ -123,7 +113,7 @@ impl StateSpacePlant {
             }
         };
         let forces = self.force.step(node.x, node.theta);
-        let stroke_meas = self.noisy(stroke);
+        let stroke_meas = measured(&mut self.noise, stroke);
         self.out = PlantOutputs {
             stroke_meas,
             stroke,

@@ -24,6 +24,7 @@
 //! Commands beyond +/-50 mm or not finite, and servo strokes the bay's actuators cannot take,
 //! are rejected before anything changes.
 
+use crate::outputs::measured;
 use marths_core::force_model::FeedbackForce;
 use marths_core::identified_plant::{IdentifiedPlant, SAMPLE_TIME};
 use marths_core::lti::DiscreteSimulator;
@@ -72,7 +73,7 @@ impl VirtualPlant {
             saved,
         };
         // outputs at rest: zero motion and forces, the first noise sample on the measurements
-        p.out.stroke_meas = p.noisy([0.0; 2]);
+        p.out.stroke_meas = measured(&mut p.noise, [0.0; 2]);
         Ok(p)
     }
 
@@ -108,17 +109,6 @@ impl VirtualPlant {
         self.out.frame = frame;
     }
 
-    fn noisy(&mut self, stroke: [f64; 2]) -> [f64; 2] {
-        match &mut self.noise {
-            Some(n) => {
-                let mut e = [0.0; 2];
-                n.sample_into(&mut e);
-                [stroke[0] + e[0], stroke[1] + e[1]]
-            }
-            None => stroke,
-        }
-    }
-
     /// Advance one sample with the commands `u` [mm] held over it; returns the outputs at its
     /// end (the camera fields keep their last values). On an error nothing has changed.
     pub fn step(&mut self, u: [f64; 2]) -> Result<&PlantOutputs, String> {
@@ -137,7 +127,7 @@ impl VirtualPlant {
             }
         };
         let forces = self.force.step(s.x_node, s.theta_node);
-        let stroke_meas = self.noisy(s.stroke_mm);
+        let stroke_meas = measured(&mut self.noise, s.stroke_mm);
         self.samples += 1;
         self.out = PlantOutputs {
             stroke_meas,
