@@ -3,6 +3,8 @@ import os
 import pathlib
 import sys
 
+import subprocess
+
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -33,3 +35,11 @@ def pytest_runtest_makereport(item, call):
     if os.environ.get("CI") and rep.skipped:
         rep.outcome = "failed"
         rep.longrepr = f"skipped under CI, which must run everything: {rep.longrepr}"
+
+
+def marths_bin():
+    """The release `marths` (MARTHS_BIN if set; scripts/test sets it to the binary it built)."""
+    if os.environ.get("MARTHS_BIN"):
+        return os.environ["MARTHS_BIN"]
+    subprocess.run(["cargo", "build", "-q", "--release", "-p", "marths"], cwd=ROOT, check=True)
+    return os.path.join(ROOT, "target", "release", "marths")

@@ -9,17 +9,10 @@ import subprocess
 import sys
 
 import pytest
+from conftest import marths_bin
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 FMUS = ("structure", "controller", "plant")
-
-
-def marths_bin():
-    if os.environ.get("MARTHS_BIN"):
-        return os.environ["MARTHS_BIN"]
-    # the release binary, as scripts/test builds it (a no-op there)
-    subprocess.run(["cargo", "build", "-q", "--release", "-p", "marths"], cwd=ROOT, check=True)
-    return os.path.join(ROOT, "target", "release", "marths")
 
 
 @pytest.fixture(scope="module")

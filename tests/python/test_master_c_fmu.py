@@ -16,14 +16,7 @@ from fmpy import simulate_fmu
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import fmpy_master  # noqa: E402
-
-
-def marths_bin():
-    if os.environ.get("MARTHS_BIN"):
-        return os.environ["MARTHS_BIN"]
-    # the release binary, as scripts/test builds it (a no-op there)
-    subprocess.run(["cargo", "build", "-q", "--release", "-p", "marths"], cwd=ROOT, check=True)
-    return os.path.join(ROOT, "target", "release", "marths")
+from conftest import marths_bin
 
 
 @pytest.fixture(scope="module")

@@ -15,19 +15,12 @@ import pytest
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import fmpy_master  # noqa: E402
+from conftest import marths_bin
 
 FMUS = ("structure", "controller", "plant")
 pytestmark = pytest.mark.skipif(
     not all(os.path.isfile(os.path.join(ROOT, "target", "fmu", f"{n}.fmu")) for n in FMUS),
     reason="the suite's FMUs are not built (scripts/build-fmus)")
-
-
-def marths_bin():
-    if os.environ.get("MARTHS_BIN"):
-        return os.environ["MARTHS_BIN"]
-    # the release binary, as scripts/test builds it (a no-op there)
-    subprocess.run(["cargo", "build", "-q", "--release", "-p", "marths"], cwd=ROOT, check=True)
-    return os.path.join(ROOT, "target", "release", "marths")
 
 
 @pytest.fixture(scope="module")

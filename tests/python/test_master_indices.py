@@ -8,18 +8,11 @@ import subprocess
 
 import numpy as np
 import pytest
+from conftest import marths_bin
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 FS = 1024.0
 N = 6000
-
-
-def marths_bin():
-    if os.environ.get("MARTHS_BIN"):
-        return os.environ["MARTHS_BIN"]
-    # the release binary, as scripts/test builds it (a no-op there)
-    subprocess.run(["cargo", "build", "-q", "--release", "-p", "marths"], cwd=ROOT, check=True)
-    return os.path.join(ROOT, "target", "release", "marths")
 
 
 def burst(f, delay=0, amp=1.0, n=N):

@@ -13,18 +13,11 @@ import zipfile
 import pytest
 from lxml import etree
 from fmpy.ssp.ssd import read_ssd, validate_tree
+from conftest import marths_bin
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 SYSTEMS = [os.path.join(ROOT, "systems", f) for f in ("vmarths_state_space.ssd", "vmarths_virtual_camera.ssd")]
 BUILT = all(os.path.isfile(os.path.join(ROOT, "target", "fmu", f"{n}.fmu")) for n in ("structure", "controller", "plant"))
-
-
-def marths_bin():
-    if os.environ.get("MARTHS_BIN"):
-        return os.environ["MARTHS_BIN"]
-    # the release binary, as scripts/test builds it (a no-op there)
-    subprocess.run(["cargo", "build", "-q", "--release", "-p", "marths"], cwd=ROOT, check=True)
-    return os.path.join(ROOT, "target", "release", "marths")
 
 
 @pytest.mark.parametrize("ssd", SYSTEMS, ids=os.path.basename)
