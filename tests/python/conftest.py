@@ -3,6 +3,7 @@ import os
 import pathlib
 import sys
 
+import shutil
 import subprocess
 
 import pytest
@@ -43,3 +44,20 @@ def marths_bin():
         return os.environ["MARTHS_BIN"]
     subprocess.run(["cargo", "build", "-q", "--release", "-p", "marths"], cwd=ROOT, check=True)
     return os.path.join(ROOT, "target", "release", "marths")
+
+
+@pytest.fixture(scope="module")
+def marths():
+    """Path of the release `marths` binary (see marths_bin)."""
+    return marths_bin()
+
+
+@pytest.fixture(scope="module")
+def lag(tmp_path_factory):
+    """The C test FMUs (tests/c_fmu, compiled now against fmpy's FMI 2.0 headers) and their
+    three-FMU loop system, in a fresh directory."""
+    d = tmp_path_factory.mktemp("lag")
+    subprocess.run([os.path.join(ROOT, "tests", "c_fmu", "build.sh"), str(d), sys.executable], check=True,
+                   stdout=subprocess.DEVNULL)
+    shutil.copy(os.path.join(ROOT, "tests", "c_fmu", "lag_loop.ssd"), d / "lag_loop.ssd")
+    return d

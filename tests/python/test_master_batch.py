@@ -15,19 +15,6 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 FMUS = ("structure", "controller", "plant")
 
 
-@pytest.fixture(scope="module")
-def marths():
-    return marths_bin()
-
-
-@pytest.fixture(scope="module")
-def lag(tmp_path_factory):
-    d = tmp_path_factory.mktemp("lag")
-    subprocess.run([os.path.join(ROOT, "tests", "c_fmu", "build.sh"), str(d), sys.executable], check=True,
-                   stdout=subprocess.DEVNULL)
-    shutil.copy(os.path.join(ROOT, "tests", "c_fmu", "lag_loop.ssd"), d / "lag_loop.ssd")
-    return d
-
 
 def rows(path):
     with open(path) as f:

@@ -19,19 +19,6 @@ import fmpy_master  # noqa: E402
 from conftest import marths_bin
 
 
-@pytest.fixture(scope="module")
-def marths():
-    return marths_bin()
-
-
-@pytest.fixture(scope="module")
-def lag(tmp_path_factory):
-    d = tmp_path_factory.mktemp("lag")
-    subprocess.run([os.path.join(ROOT, "tests", "c_fmu", "build.sh"), str(d), sys.executable], check=True,
-                   stdout=subprocess.DEVNULL)
-    shutil.copy(os.path.join(ROOT, "tests", "c_fmu", "lag_loop.ssd"), d / "lag_loop.ssd")
-    return d
-
 
 def run(cmd, **kw):
     return subprocess.run(cmd, capture_output=True, text=True, **kw)

@@ -23,11 +23,6 @@ pytestmark = pytest.mark.skipif(
     reason="the suite's FMUs are not built (scripts/build-fmus)")
 
 
-@pytest.fixture(scope="module")
-def marths():
-    return marths_bin()
-
-
 def both(marths, tmp_path, args):
     a, b = tmp_path / "rust", tmp_path / "fmpy"
     r = subprocess.run([marths, "run", *args, "--out", str(a), "--quiet", "--no-plots"], capture_output=True, text=True)
