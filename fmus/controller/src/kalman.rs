@@ -115,21 +115,38 @@ impl KalmanEstimator {
         }
     }
 
-    /// Measurement update with `y[k]`; returns `x[k|k]`.
+    /// Measurement update with `y[k]`: `x[k|k] = x[k|k-1] + L (y[k] - C x[k|k-1])`; returns
+    /// `x[k|k]`. In place: a step allocates nothing.
     pub fn update(&mut self, y: &[f64]) -> &DVector<f64> {
-        let innovation = DVector::from_column_slice(y) - &self.c * &self.x_pred;
-        self.x_filt = &self.x_pred + &self.l * innovation;
+        // x_filt = x_pred + L y - L C x_pred, accumulated as L (y - C x_pred) row by row of C
+        self.x_filt.copy_from(&self.x_pred);
+        for (i, &yi) in y.iter().enumerate() {
+            let innovation = yi - self.c.row(i).tr_dot(&self.x_pred);
+            self.x_filt.axpy(innovation, &self.l.column(i), 1.0);
+        }
         &self.x_filt
     }
 
-    /// Time update with the input `u[k]` applied over the step: `x[k+1|k]`.
+    /// Time update with the input `u[k]` applied over the step: `x[k+1|k] = A x[k|k] + B u[k]`.
     pub fn predict(&mut self, u: &[f64]) {
-        self.x_pred = &self.a * &self.x_filt + &self.b * DVector::from_column_slice(u);
+        let u = nalgebra::DVectorView::from_slice(u, u.len());
+        self.x_pred.gemv(1.0, &self.a, &self.x_filt, 0.0);
+        self.x_pred.gemv(1.0, &self.b, &u, 1.0);
     }
 
-    /// Filtered output `C x[k|k]`.
-    pub fn filtered_output(&self) -> DVector<f64> {
-        &self.c * &self.x_filt
+    /// Output `i` of `C x`.
+    fn output(&self, x: &DVector<f64>, i: usize) -> f64 {
+        self.c.row(i).tr_dot(x)
+    }
+
+    /// The first two filtered outputs `(C x[k|k])[0..2]` (the two strokes).
+    pub fn filtered_strokes(&self) -> [f64; 2] {
+        [self.output(&self.x_filt, 0), self.output(&self.x_filt, 1)]
+    }
+
+    /// The first two predicted outputs `(C x[k+1|k])[0..2]` (after [`predict`](Self::predict)).
+    pub fn predicted_strokes(&self) -> [f64; 2] {
+        [self.output(&self.x_pred, 0), self.output(&self.x_pred, 1)]
     }
 
     /// Predicted output `C x[k+1|k]` (after [`predict`](Self::predict)).

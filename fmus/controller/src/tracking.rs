@@ -141,19 +141,19 @@ impl Tracking {
     /// One sample (module doc). Inputs must be finite (the FMU checks them first).
     pub fn step(&mut self, target: Frame, stroke_meas: [f64; 2]) -> StepOutput {
         let stroke_target = frame_to_actuators_mm(target);
-        let x_hat = self.estimator.update(&stroke_meas).clone();
+        self.estimator.update(&stroke_meas);
         let u = match &mut self.law {
             Law::SeedPi(pi) => {
-                let y = self.estimator.filtered_output();
+                let y = self.estimator.filtered_strokes();
                 pi.step(
                     [stroke_target[0] - y[0], stroke_target[1] - y[1]],
                     self.u_max,
                 )
             }
-            Law::Improved(c) => c.step(stroke_target, &x_hat, self.u_max),
+            Law::Improved(c) => c.step(stroke_target, self.estimator.filtered_state(), self.u_max),
         };
         self.estimator.predict(&u);
-        let y = self.estimator.predicted_output();
+        let y = self.estimator.predicted_strokes();
         StepOutput {
             u,
             stroke_target,

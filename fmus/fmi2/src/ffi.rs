@@ -6,38 +6,17 @@
 //! arguments for NULL, (3) runs the safe logic of `instance.rs` inside `catch_unwind`: a panic
 //! becomes fmi2Error (the instance moves to the error state), never an abort of the host.
 
-use std::collections::BTreeSet;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::Mutex;
 
 use crate::c_types::*;
 use crate::describe::Described;
 use crate::instance::{decode_snapshot, encode_snapshot, Instance, Snapshot};
 use crate::logger::{Logger, CATEGORIES};
 use crate::model::{Context, Model};
+use crate::registry::{self, Kind};
 use crate::state_machine::{Call, State};
 use crate::variables::{Value, VarType};
-
-/// Addresses of live instances and FMU-state snapshots handed to hosts.
-static LIVE: Mutex<BTreeSet<usize>> = Mutex::new(BTreeSet::new());
-
-fn live_insert(p: usize) {
-    LIVE.lock().unwrap_or_else(|e| e.into_inner()).insert(p);
-}
-fn live_remove(p: usize) -> bool {
-    let mut live = LIVE.lock().unwrap_or_else(|e| e.into_inner());
-    let removed = live.remove(&p);
-    if live.is_empty() {
-        // release the tree's nodes: nothing of ours stays allocated once the last instance is
-        // freed, so unloading the library leaks nothing
-        *live = BTreeSet::new();
-    }
-    removed
-}
-fn is_live(p: usize) -> bool {
-    LIVE.lock().unwrap_or_else(|e| e.into_inner()).contains(&p)
-}
 
 /// The text of a panic payload.
 fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
@@ -59,7 +38,7 @@ unsafe fn with<M: Model>(
     name: &str,
     f: impl FnOnce(&mut Instance<M>) -> Fmi2Status,
 ) -> Fmi2Status {
-    if c.is_null() || !is_live(c as usize) {
+    if c.is_null() || !registry::contains(c as usize, Kind::Instance) {
         eprintln!("{name}: the component pointer is NULL, freed or not an instance of this FMU");
         return Fmi2Status::Error;
     }
@@ -197,7 +176,7 @@ pub unsafe fn instantiate<M: Model>(
         match Instance::<M>::new(d, ctx) {
             Ok(inst) => {
                 let p = Box::into_raw(Box::new(inst));
-                live_insert(p as usize);
+                registry::insert(p as usize, Kind::Instance);
                 p as Fmi2Component
             }
             Err(e) => fail(&e.message),
@@ -217,7 +196,7 @@ pub unsafe fn instantiate<M: Model>(
 /// # Safety
 /// `c` must be NULL or a pointer this layer returned.
 pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
-    if c.is_null() || !live_remove(c as usize) {
+    if c.is_null() || !registry::remove(c as usize, Kind::Instance) {
         eprintln!("fmi2FreeInstance: the component is NULL or was already freed; ignored");
         return;
     }
@@ -375,24 +354,33 @@ pub unsafe fn get<M: Model, T: CValue>(
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            if T::TYPE == VarType::String {
-                i.strings.clear();
-            }
-            for (o, v) in out.iter_mut().zip(values) {
-                // write through the concrete type of T
-                let dst = o as *mut T;
-                match v {
-                    Value::Real(x) => *(dst as *mut Fmi2Real) = x,
-                    Value::Integer(x) => *(dst as *mut Fmi2Integer) = x,
-                    Value::Boolean(b) => {
-                        *(dst as *mut Fmi2Boolean) = if b { FMI2_TRUE } else { FMI2_FALSE }
-                    }
-                    Value::String(s) => {
-                        let cs = CString::new(s.replace('\0', "")).expect("NULs removed");
-                        *(dst as *mut Fmi2String) = cs.as_ptr();
-                        i.strings.push(cs);
+            if T::TYPE != VarType::String {
+                for (o, &vr) in out.iter_mut().zip(vrs) {
+                    // write through the concrete type of T (the types were checked by get)
+                    let dst = o as *mut T;
+                    match values.get(vr) {
+                        Some(Value::Real(x)) => *(dst as *mut Fmi2Real) = *x,
+                        Some(Value::Integer(x)) => *(dst as *mut Fmi2Integer) = *x,
+                        Some(Value::Boolean(b)) => {
+                            *(dst as *mut Fmi2Boolean) = if *b { FMI2_TRUE } else { FMI2_FALSE }
+                        }
+                        _ => {}
                     }
                 }
+                return Fmi2Status::Ok;
+            }
+            let texts: Vec<CString> = vrs
+                .iter()
+                .map(|&vr| match values.get(vr) {
+                    Some(Value::String(s)) => {
+                        CString::new(s.replace('\0', "")).expect("NULs removed")
+                    }
+                    _ => CString::default(),
+                })
+                .collect();
+            i.strings = texts;
+            for (o, cs) in out.iter_mut().zip(&i.strings) {
+                *(o as *mut T as *mut Fmi2String) = cs.as_ptr();
             }
             Fmi2Status::Ok
         })
@@ -414,14 +402,7 @@ pub unsafe fn set<M: Model, T: CValue>(
             let (Some(vrs), Some(vals)) = (slice(vr, n), slice(values, n)) else {
                 return i.error(&format!("{}: vr or value is NULL with nvr = {n}", T::SET));
             };
-            let mut vs = Vec::with_capacity(n);
-            for (k, v) in vals.iter().enumerate() {
-                match v.to_value() {
-                    Some(v) => vs.push(v),
-                    None => return i.error(&format!("{}: value {k} is NULL or not UTF-8", T::SET)),
-                }
-            }
-            status(i.set(vrs, vs, T::SET))
+            status(i.set(vrs, |k| vals[k].to_value(), T::SET))
         })
     }
 }
@@ -449,11 +430,11 @@ pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState
                 Err(s) => return s,
             };
             let old = *state;
-            if !old.is_null() && is_live(old as usize) {
+            if !old.is_null() && registry::contains(old as usize, Kind::State) {
                 *(old as *mut Snapshot) = snap;
             } else {
                 let p = Box::into_raw(Box::new(snap));
-                live_insert(p as usize);
+                registry::insert(p as usize, Kind::State);
                 *state = p as Fmi2FmuState;
             }
             Fmi2Status::Ok
@@ -463,7 +444,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState
 
 /// A live snapshot pointer, or an error message.
 unsafe fn snapshot_ref<'a>(p: Fmi2FmuState) -> Result<&'a Snapshot, &'static str> {
-    if p.is_null() || !is_live(p as usize) {
+    if p.is_null() || !registry::contains(p as usize, Kind::State) {
         Err("the FMU state is NULL, freed or not made by this FMU")
     } else {
         // SAFETY: registered snapshot pointers are live Box<Snapshot>.
@@ -504,7 +485,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuStat
             if p.is_null() {
                 return Fmi2Status::Ok; // freeing NULL is a no-op
             }
-            if !live_remove(p as usize) {
+            if !registry::remove(p as usize, Kind::State) {
                 return i.error(
                     "fmi2FreeFMUstate: the FMU state was already freed or not made by this FMU",
                 );
@@ -608,7 +589,7 @@ pub unsafe fn deserialize<M: Model>(
                 ),
                 Ok(s) => {
                     let p = Box::into_raw(Box::new(s));
-                    live_insert(p as usize);
+                    registry::insert(p as usize, Kind::State);
                     *state = p as Fmi2FmuState;
                     Fmi2Status::Ok
                 }

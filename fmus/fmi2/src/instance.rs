@@ -136,78 +136,92 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// fmi2Get{Real,Integer,Boolean,String}: values of `vrs` of type `ty`.
-    pub fn get(&mut self, vrs: &[u32], ty: VarType, name: &str) -> CallResult<Vec<Value>> {
+    /// fmi2Get{Real,Integer,Boolean,String}: check that the call is legal and that every
+    /// reference in `vrs` is a variable of type `ty`, initialize if needed, and return the
+    /// values for the caller to read `vrs` from (no copy, no allocation).
+    pub fn get(&mut self, vrs: &[u32], ty: VarType, name: &str) -> CallResult<&Values> {
         self.allow(Call::Get, name)?;
         for &vr in vrs {
             self.check_var(vr, ty, name)?;
         }
         self.ensure_initialized(name)?;
-        Ok(vrs
-            .iter()
-            .map(|&vr| self.values.get(vr).expect("checked").clone())
-            .collect())
+        Ok(&self.values)
     }
 
     /// fmi2Set*: check every value first (type, causality/variability vs state, finiteness,
-    /// bounds), then apply all of them, so a refused call changes nothing.
-    pub fn set(&mut self, vrs: &[u32], values: Vec<Value>, name: &str) -> CallResult {
+    /// bounds), then apply all of them, so a refused call changes nothing. `value(k)` is the
+    /// k-th value given (None if the host passed a NULL or non-UTF-8 string); it is called
+    /// twice per value, to check and to apply, so the numeric paths allocate nothing.
+    pub fn set(
+        &mut self,
+        vrs: &[u32],
+        value: impl Fn(usize) -> Option<Value>,
+        name: &str,
+    ) -> CallResult {
         self.allow(Call::Set, name)?;
-        let d = Arc::clone(&self.d);
-        for (&vr, value) in vrs.iter().zip(&values) {
-            let v = lookup(&d, vr, value.var_type(), name).map_err(|m| self.error(&m))?;
-            let settable = matches!(
-                (v.causality, v.variability, self.state),
-                (Causality::Input, _, _)
-                    | (Causality::Parameter, Variability::Tunable, _)
-                    | (
-                        Causality::Parameter,
-                        _,
-                        State::Instantiated | State::InitializationMode
-                    )
-            );
-            if !settable {
-                let why = match v.causality {
-                    Causality::Parameter => {
-                        "a fixed parameter can only be set before initialization ends"
-                    }
-                    Causality::Output => "it is an output, computed by the FMU",
-                    Causality::CalculatedParameter => "it is a calculated parameter",
-                    _ => "it is not an input or a parameter",
-                };
-                return Err(self.error(&format!(
-                    "{name}: cannot set {:?} (value reference {vr}) in state {}: {why}",
-                    v.name,
-                    self.state.name()
-                )));
-            }
-            let x = match value {
-                Value::Real(x) => Some(*x),
-                Value::Integer(i) => Some(*i as f64),
-                _ => None,
+        for (k, &vr) in vrs.iter().enumerate() {
+            let Some(value) = value(k) else {
+                return Err(self.error(&format!("{name}: value {k} is NULL or not UTF-8")));
             };
-            if let Some(x) = x {
-                if !x.is_finite() {
-                    return Err(self.error(&format!(
-                        "{name}: {x} for {:?} rejected: values must be finite numbers",
-                        v.name
-                    )));
-                }
-                if v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m) {
-                    return Err(self.error(&format!(
-                        "{name}: {x} for {:?} is outside [{}, {}]",
-                        v.name,
-                        v.min.unwrap_or(f64::NEG_INFINITY),
-                        v.max.unwrap_or(f64::INFINITY)
-                    )));
-                }
-            }
+            self.check_settable(vr, &value, name)?;
         }
-        for (&vr, value) in vrs.iter().zip(values) {
-            self.values.put(vr, value);
+        for (k, &vr) in vrs.iter().enumerate() {
+            self.values.put(vr, value(k).expect("checked above"));
         }
         if matches!(self.state, State::Instantiated | State::InitializationMode) {
             self.needs_init = true;
+        }
+        Ok(())
+    }
+
+    /// The set rules for one value: the variable exists with the value's type, its
+    /// causality/variability may be set in the current state, and a number is finite and
+    /// within the declared [min, max].
+    fn check_settable(&self, vr: u32, value: &Value, name: &str) -> CallResult {
+        let v = lookup(&self.d, vr, value.var_type(), name).map_err(|m| self.error(&m))?;
+        let settable = matches!(
+            (v.causality, v.variability, self.state),
+            (Causality::Input, _, _)
+                | (Causality::Parameter, Variability::Tunable, _)
+                | (
+                    Causality::Parameter,
+                    _,
+                    State::Instantiated | State::InitializationMode
+                )
+        );
+        if !settable {
+            let why = match v.causality {
+                Causality::Parameter => {
+                    "a fixed parameter can only be set before initialization ends"
+                }
+                Causality::Output => "it is an output, computed by the FMU",
+                Causality::CalculatedParameter => "it is a calculated parameter",
+                _ => "it is not an input or a parameter",
+            };
+            return Err(self.error(&format!(
+                "{name}: cannot set {:?} (value reference {vr}) in state {}: {why}",
+                v.name,
+                self.state.name()
+            )));
+        }
+        let x = match value {
+            Value::Real(x) => *x,
+            Value::Integer(i) => *i as f64,
+            _ => return Ok(()),
+        };
+        if !x.is_finite() {
+            return Err(self.error(&format!(
+                "{name}: {x} for {:?} rejected: values must be finite numbers",
+                v.name
+            )));
+        }
+        if v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m) {
+            return Err(self.error(&format!(
+                "{name}: {x} for {:?} is outside [{}, {}]",
+                v.name,
+                v.min.unwrap_or(f64::NEG_INFINITY),
+                v.max.unwrap_or(f64::INFINITY)
+            )));
         }
         Ok(())
     }

@@ -11,6 +11,7 @@ pub mod ffi;
 pub mod instance;
 pub mod logger;
 pub mod model;
+pub mod registry;
 pub mod state;
 pub mod state_machine;
 pub mod uri;

@@ -11,6 +11,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use marths_core::data::BenchmarkDir;
 use nalgebra::DVector;
 use structure::ground_motion::GroundMotion;
+use structure::modal_newmark::ModalNewmark;
 use structure::newmark::Newmark;
 use structure::reference::ReferenceStructure;
 use structure::simulation::{run, Mode, Simulation};
@@ -32,8 +33,16 @@ fn bench(c: &mut Criterion) {
     let mut nm = Newmark::new(r.m.clone(), r.c.clone(), r.k.clone(), H).unwrap();
     let f = -(&r.m * &r.iota) * 0.5;
     nm.start_at_rest(&DVector::zeros(29)).unwrap();
-    c.bench_function("newmark step (29 DOF)", |b| {
+    c.bench_function("newmark step (29 DOF), DOF form", |b| {
         b.iter(|| nm.step(black_box(&f)))
+    });
+    let shapes = [-(&r.m * &r.iota)];
+    let mut modal = ModalNewmark::new(&r.m, &r.c, &r.k, r.rayleigh, H, &shapes)
+        .unwrap()
+        .expect("the reference structure takes the modal form");
+    modal.start_at_rest(&DVector::zeros(29)).unwrap();
+    c.bench_function("newmark step (29 DOF), modal form", |b| {
+        b.iter(|| modal.step(black_box(&[0.5])))
     });
 
     let mut group = c.benchmark_group("El Centro run");

@@ -4,10 +4,12 @@
 
 pub mod bay;
 pub mod fmu;
+pub mod integrator;
 /// The ground-motion readers live in marths-core (the master reads records too).
 pub use marths_core::ground_motion;
 pub use marths_core::mat5;
 pub mod modal;
+pub mod modal_newmark;
 pub mod newmark;
 pub mod reference;
 pub mod simulation;

@@ -26,12 +26,64 @@ use serde::{Deserialize, Serialize};
 pub const GAMMA: f64 = 0.5;
 pub const BETA: f64 = 0.25;
 
-/// Displacement, velocity and acceleration at the current time.
+/// Displacement, velocity and acceleration at the current time, in the integrator's
+/// coordinates: DOFs ([`Newmark`]) or modes ([`crate::modal_newmark::ModalNewmark`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NewmarkState {
     pub u: Vec<f64>,
     pub v: Vec<f64>,
     pub a: Vec<f64>,
+    /// True for modal coordinates.
+    pub modal: bool,
+}
+
+impl NewmarkState {
+    /// Check that the state fits an integrator of `n` coordinates of the kind `modal`.
+    pub fn check(&self, n: usize, modal: bool) -> Result<(), String> {
+        if self.u.len() != n || self.v.len() != n || self.a.len() != n {
+            return Err(format!(
+                "Newmark state has {}/{}/{} entries, expected {n} (state of another model?)",
+                self.u.len(),
+                self.v.len(),
+                self.a.len()
+            ));
+        }
+        if self.modal != modal {
+            let kind = |m: bool| if m { "modal" } else { "DOF" };
+            return Err(format!(
+                "Newmark state is in {} coordinates, the integrator works in {} coordinates \
+                 (state of another model?)",
+                kind(self.modal),
+                kind(modal)
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The initial acceleration at rest under load `f0`: `M_mm a_m = f0_m` on the DOFs with mass,
+/// `a = 0` on the massless ones.
+pub fn initial_acceleration(m: &DMatrix<f64>, f0: &DVector<f64>) -> Result<DVector<f64>, String> {
+    let n = m.nrows();
+    let mut a = DVector::zeros(n);
+    let massive: Vec<usize> = (0..n)
+        .filter(|&i| (0..n).any(|j| m[(i, j)] != 0.0))
+        .collect();
+    if massive.iter().all(|&i| f0[i] == 0.0) {
+        return Ok(a);
+    }
+    let mm = DMatrix::from_fn(massive.len(), massive.len(), |i, j| {
+        m[(massive[i], massive[j])]
+    });
+    let fm = DVector::from_fn(massive.len(), |i, _| f0[massive[i]]);
+    let am = mm
+        .lu()
+        .solve(&fm)
+        .ok_or_else(|| "Newmark: the mass matrix of the DOFs with mass is singular".to_string())?;
+    for (i, &g) in massive.iter().enumerate() {
+        a[g] = am[i];
+    }
+    Ok(a)
 }
 
 /// The integrator for one linear system with preallocated work vectors.
@@ -204,26 +256,9 @@ impl Newmark {
     /// Start at rest under load `f0`: `u = v = 0`, `M_mm a_m = f0_m` on the DOFs with mass,
     /// `a = 0` on the massless ones.
     pub fn start_at_rest(&mut self, f0: &DVector<f64>) -> Result<(), String> {
-        let n = self.len();
         self.u.fill(0.0);
         self.v.fill(0.0);
-        self.a.fill(0.0);
-        let massive: Vec<usize> = (0..n)
-            .filter(|&i| (0..n).any(|j| self.m[(i, j)] != 0.0))
-            .collect();
-        if massive.iter().all(|&i| f0[i] == 0.0) {
-            return Ok(());
-        }
-        let mm = DMatrix::from_fn(massive.len(), massive.len(), |i, j| {
-            self.m[(massive[i], massive[j])]
-        });
-        let fm = DVector::from_fn(massive.len(), |i, _| f0[massive[i]]);
-        let am = mm.lu().solve(&fm).ok_or_else(|| {
-            "Newmark: the mass matrix of the DOFs with mass is singular".to_string()
-        })?;
-        for (i, &g) in massive.iter().enumerate() {
-            self.a[g] = am[i];
-        }
+        self.a = initial_acceleration(&self.m, f0)?;
         Ok(())
     }
 
@@ -290,20 +325,13 @@ impl Newmark {
             u: self.u.as_slice().to_vec(),
             v: self.v.as_slice().to_vec(),
             a: self.a.as_slice().to_vec(),
+            modal: false,
         }
     }
 
     /// Restore a state of a system of the same size.
     pub fn set_state(&mut self, s: &NewmarkState) -> Result<(), String> {
-        let n = self.len();
-        if s.u.len() != n || s.v.len() != n || s.a.len() != n {
-            return Err(format!(
-                "Newmark state has {}/{}/{} entries, expected {n} (state of another model?)",
-                s.u.len(),
-                s.v.len(),
-                s.a.len()
-            ));
-        }
+        s.check(self.len(), false)?;
         self.u.copy_from_slice(&s.u);
         self.v.copy_from_slice(&s.v);
         self.a.copy_from_slice(&s.a);
@@ -333,6 +361,7 @@ mod tests {
             u: vec![1.0],
             v: vec![0.0],
             a: vec![-w * w],
+            modal: false,
         })
         .unwrap();
         let f = DVector::zeros(1);
@@ -438,6 +467,7 @@ mod tests {
             u: vec![0.0],
             v: vec![0.0],
             a: vec![0.0],
+            modal: false,
         };
         assert!(nm.set_state(&bad).unwrap_err().contains("expected 2"));
     }

@@ -84,8 +84,9 @@ impl Dofs {
 pub struct ReferenceStructure {
     pub k: DMatrix<f64>,
     pub m: DMatrix<f64>,
-    /// Rayleigh damping, 5 % at 13.493 and 165.125 rad/s.
+    /// Rayleigh damping, 5 % at 13.493 and 165.125 rad/s: `C = rayleigh.0 M + rayleigh.1 K`.
     pub c: DMatrix<f64>,
+    pub rayleigh: (f64, f64),
     pub joints: Vec<JointDofs>,
     pub dofs: Dofs,
     /// `iota`: 1 on the floors' horizontal DOFs, 0 elsewhere.
@@ -160,6 +161,7 @@ impl ReferenceStructure {
             k,
             m,
             c,
+            rayleigh: modal::rayleigh_coefficients(DAMPING_RATIO, w1, w2),
             joints,
             dofs,
             iota,

@@ -13,7 +13,8 @@ use nalgebra::DVector;
 
 use crate::bay::IdealBay;
 use crate::ground_motion::GroundMotion;
-use crate::newmark::{Newmark, NewmarkState};
+use crate::integrator::Integrator;
+use crate::newmark::NewmarkState;
 use crate::reference::{Dofs, ReferenceStructure};
 use crate::substructure::{numerical_substructure, reference_matrices, StructuralMatrices};
 
@@ -64,10 +65,11 @@ pub struct Response {
 pub struct Simulation {
     pub mode: Mode,
     dofs: Dofs,
-    newmark: Newmark,
-    /// `-M iota`: the load per unit ground acceleration.
-    ground_load: DVector<f64>,
-    force: DVector<f64>,
+    /// Load shapes: `-M iota` (per unit ground acceleration), then in numerical mode the
+    /// interface inputs `-e27`, `+e21`, `+e29` (SAP2000 signs).
+    integrator: Integrator,
+    /// The shapes' coefficients of the current load: `a_g`, then `F27`, `M21`, `M29`.
+    load: Vec<f64>,
     ground: GroundMotion,
     scale: f64,
     ag: f64,
@@ -89,13 +91,18 @@ impl Simulation {
             Mode::Reference => reference_matrices(reference),
             Mode::Numerical => numerical_substructure(reference, &IdealBay::new(density)?),
         };
-        Simulation::with_matrices(mode, matrices, reference, ground, scale, h)
+        let rayleigh = Some(reference.rayleigh);
+        Simulation::with_matrices(mode, matrices, rayleigh, reference, ground, scale, h)
     }
 
     /// A model of given matrices on the reference's DOF map (tests, other substructurings).
+    /// `rayleigh`: the Rayleigh coefficients `(alpha, beta)` the damping is built on, which
+    /// lets the step run in modal coordinates (see [`Integrator::new`]); `None` keeps it in
+    /// DOFs.
     pub fn with_matrices(
         mode: Mode,
         mats: StructuralMatrices,
+        rayleigh: Option<(f64, f64)>,
         reference: &ReferenceStructure,
         ground: GroundMotion,
         scale: f64,
@@ -107,15 +114,36 @@ impl Simulation {
                  study's) or 0.4 (the benchmark tool's default)"
             ));
         }
-        let ground_load = -(&mats.m * &reference.iota);
         let n = mats.k.nrows();
-        let newmark = Newmark::new(mats.m, mats.c, mats.k, h)?;
+        let unit = |dof: usize, sign: f64| {
+            let mut e = DVector::zeros(n);
+            e[dof - 1] = sign;
+            e
+        };
+        let d = reference.dofs;
+        let mut shapes = vec![-(&mats.m * &reference.iota)];
+        if mode == Mode::Numerical {
+            shapes.push(unit(d.x1, -1.0));
+            shapes.push(unit(d.theta_interface, 1.0));
+            shapes.push(unit(d.theta_other, 1.0));
+        }
+        let load = vec![0.0; shapes.len()];
+        let mut integrator = Integrator::new(mats.m, mats.c, mats.k, rayleigh, h, shapes)?;
+        let out = [
+            d.x1,
+            d.theta_interface,
+            d.theta_other,
+            d.x2,
+            d.theta12,
+            d.x3,
+            d.theta16,
+        ];
+        integrator.set_output_dofs(&out.map(|dof| dof - 1))?;
         Ok(Simulation {
             mode,
             dofs: reference.dofs,
-            newmark,
-            ground_load,
-            force: DVector::zeros(n),
+            integrator,
+            load,
             ground,
             scale,
             ag: 0.0,
@@ -125,28 +153,25 @@ impl Simulation {
 
     /// Start at rest at time `t0` (zero interface forces).
     pub fn start(&mut self, t0: f64) -> Result<Response, String> {
-        self.load(t0, &InterfaceForces::default());
-        self.newmark.start_at_rest(&self.force)?;
+        self.set_load(t0, &InterfaceForces::default());
+        self.integrator.start_at_rest(&self.load)?;
         Ok(self.response())
     }
 
-    fn load(&mut self, t: f64, f: &InterfaceForces) {
+    fn set_load(&mut self, t: f64, f: &InterfaceForces) {
         self.ag = self.scale * self.ground.at_from(t, &mut self.cursor);
-        self.force.copy_from(&self.ground_load);
-        self.force *= self.ag;
+        self.load[0] = self.ag;
         if self.mode == Mode::Numerical {
-            self.force[self.dofs.x1 - 1] -= f.f27;
-            self.force[self.dofs.theta_interface - 1] += f.m21;
-            self.force[self.dofs.theta_other - 1] += f.m29;
+            self.load[1..].copy_from_slice(&[f.f27, f.m21, f.m29]);
         }
     }
 
     /// Advance to `t_next = t + h` with the interface forces `f` acting at `t_next`
     /// (refactorises when `h` changes). Allocation-free for a constant `h`.
     pub fn step(&mut self, t_next: f64, h: f64, f: &InterfaceForces) -> Result<Response, String> {
-        self.newmark.set_step_size(h)?;
-        self.load(t_next, f);
-        self.newmark.step(&self.force);
+        self.integrator.set_step_size(h)?;
+        self.set_load(t_next, f);
+        self.integrator.step(&self.load);
         let r = self.response();
         if !(r.x27.is_finite() && r.theta21.is_finite() && r.x13.is_finite()) {
             return Err(format!(
@@ -160,46 +185,46 @@ impl Simulation {
 
     /// The current response.
     pub fn response(&self) -> Response {
-        let u = self.newmark.u();
-        let d = &self.dofs;
+        // in the order of set_output_dofs in with_matrices
+        let u = self.integrator.outputs();
         Response {
-            x27: u[d.x1 - 1],
-            theta21: -u[d.theta_interface - 1],
-            theta29: -u[d.theta_other - 1],
-            x26: u[d.x2 - 1],
-            theta22: -u[d.theta12 - 1],
-            x13: u[d.x3 - 1],
-            theta3: -u[d.theta16 - 1],
+            x27: u[0],
+            theta21: -u[1],
+            theta29: -u[2],
+            x26: u[3],
+            theta22: -u[4],
+            x13: u[5],
+            theta3: -u[6],
             ag: self.ag,
         }
     }
 
     /// Velocity of the interface DOFs `(x27', theta21')`, counterclockwise.
     pub fn interface_velocity(&self) -> (f64, f64) {
-        let v = self.newmark.v();
-        (v[self.dofs.x1 - 1], -v[self.dofs.theta_interface - 1])
+        let v = |dof: usize| self.integrator.velocity(dof - 1);
+        (v(self.dofs.x1), -v(self.dofs.theta_interface))
     }
 
-    /// The integrator (displacements, velocities, accelerations of all DOFs).
-    pub fn newmark(&self) -> &Newmark {
-        &self.newmark
+    /// The integrator (its form, and the displacements, velocities, accelerations of all DOFs).
+    pub fn integrator(&self) -> &Integrator {
+        &self.integrator
     }
 
     /// The integrator's state and the last ground acceleration.
     pub fn state(&self) -> (NewmarkState, f64) {
-        (self.newmark.state(), self.ag)
+        (self.integrator.state(), self.ag)
     }
 
     /// Restore a state from [`Simulation::state`].
     pub fn set_state(&mut self, s: &NewmarkState, ag: f64) -> Result<(), String> {
-        self.newmark.set_state(s)?;
+        self.integrator.set_state(s)?;
         self.ag = ag;
         Ok(())
     }
 
     /// Step size the integrator is factorised for.
     pub fn step_size(&self) -> f64 {
-        self.newmark.step_size()
+        self.integrator.step_size()
     }
 }
 

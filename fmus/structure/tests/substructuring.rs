@@ -59,8 +59,16 @@ fn identity_monolithic_both_densities() {
         let bay = IdealBay::new(rho).unwrap();
         let mono = monolithic(&numerical_substructure(&r, &bay), &bay);
         // the ground load -M iota a_g of the assembled system acts on M_N and on m1
-        let mut sim =
-            Simulation::with_matrices(Mode::Reference, mono, &r, g.clone(), SCALE, H).unwrap();
+        let mut sim = Simulation::with_matrices(
+            Mode::Reference,
+            mono,
+            Some(r.rayleigh),
+            &r,
+            g.clone(),
+            SCALE,
+            H,
+        )
+        .unwrap();
         let got = run(&mut sim, H, elcentro_steps(&g)).unwrap();
         assert_identity(&got, &want, &format!("monolithic rho={rho}"));
     }
@@ -70,12 +78,12 @@ fn identity_monolithic_both_densities() {
 /// `KP q + CP q' + m1 (x'' + a_g)` in SAP2000 signs on (x27, theta29, theta21), rotations'
 /// moments turned counterclockwise.
 fn bay_forces(sim: &Simulation, bay: &IdealBay, ag: f64) -> InterfaceForces {
-    let nm = sim.newmark();
+    let [u, v, a] = sim.integrator().dof_vectors();
     let pick =
         |v: &nalgebra::DVector<f64>| nalgebra::DVector::from_fn(3, |i, _| v[BAY_DOFS[i] - 1]);
-    let f = &bay.kp * pick(nm.u()) + &bay.cp * pick(nm.v());
+    let f = &bay.kp * pick(&u) + &bay.cp * pick(&v);
     InterfaceForces {
-        f27: f[0] + bay.m1 * (nm.a()[26] + ag),
+        f27: f[0] + bay.m1 * (a[26] + ag),
         m29: -f[1],
         m21: -f[2],
     }
