@@ -135,6 +135,8 @@ struct Io {
     string: Vec<String>,
     /// (input vr, source instance, slot in the source's output vector) per type
     in_real: Vec<(u32, usize, usize)>,
+    /// the value references of `in_real`, in order (set in one call)
+    in_real_vrs: Vec<u32>,
     in_int: Vec<(u32, usize, usize)>,
     in_bool: Vec<(u32, usize, usize)>,
     in_str: Vec<(u32, usize, usize)>,
@@ -245,6 +247,7 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
                 *r = (r.0.max(l.lo), r.1.min(l.hi));
             }
         }
+        x.in_real_vrs = x.in_real.iter().map(|r| r.0).collect();
         x.real = vec![0.0; x.out_real.len()];
         x.int = vec![0; x.out_int.len()];
         x.boolean = vec![false; x.out_bool.len()];
@@ -283,11 +286,7 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
     }
 
     let steps = step_count(cfg.start, cfg.stop, cfg.step);
-    let width = columns.len();
-    let mut rec = Recording {
-        columns,
-        data: Vec::with_capacity(width * (steps as usize + 1)),
-    };
+    let mut rec = Recording::with_capacity(columns, steps as usize + 1);
     record(&mut rec, cfg.start, &io);
     let begin = Instant::now();
     let mut pacing = cfg.realtime.then(Pacing::default);
@@ -457,13 +456,9 @@ struct Scratch {
 fn set_inputs(inst: &mut Instance, io: &[Io], i: usize, s: &mut Scratch) -> Result<(), CallError> {
     let me = &io[i];
     if !me.in_real.is_empty() {
-        s.vrs.clear();
         s.real.clear();
-        for &(vr, f, k) in &me.in_real {
-            s.vrs.push(vr);
-            s.real.push(io[f].real[k]);
-        }
-        inst.set_real(&s.vrs, &s.real)?;
+        s.real.extend(me.in_real.iter().map(|&(_, f, k)| io[f].real[k]));
+        inst.set_real(&me.in_real_vrs, &s.real)?;
     }
     if !me.in_int.is_empty() {
         s.vrs.clear();
@@ -498,14 +493,12 @@ fn set_inputs(inst: &mut Instance, io: &[Io], i: usize, s: &mut Scratch) -> Resu
 fn record(rec: &mut Recording, t: f64, io: &[Io]) {
     rec.data.push(t);
     for x in io {
-        for &(ty, s) in &x.rec {
-            rec.data.push(match ty {
-                VarType::Real => x.real[s],
-                VarType::Integer => x.int[s] as f64,
-                VarType::Boolean => f64::from(u8::from(x.boolean[s])),
-                VarType::String => f64::NAN,
-            });
-        }
+        rec.data.extend(x.rec.iter().map(|&(ty, s)| match ty {
+            VarType::Real => x.real[s],
+            VarType::Integer => x.int[s] as f64,
+            VarType::Boolean => f64::from(u8::from(x.boolean[s])),
+            VarType::String => f64::NAN,
+        }));
     }
 }
 

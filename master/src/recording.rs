@@ -10,6 +10,16 @@ pub struct Recording {
 }
 
 impl Recording {
+    /// An empty recording with room for `rows` rows of `columns` (no reallocation while a run
+    /// records). On Linux the buffer is offered to transparent huge pages (`madvise`), so
+    /// that filling a whole record's rows (tens of MB) takes a few page faults instead of
+    /// thousands; elsewhere, and where the kernel declines, it is an ordinary allocation.
+    pub fn with_capacity(columns: Vec<String>, rows: usize) -> Recording {
+        let data = Vec::with_capacity(columns.len() * rows);
+        advise_huge_pages(&data);
+        Recording { columns, data }
+    }
+
     pub fn rows(&self) -> usize {
         if self.columns.is_empty() {
             0
@@ -78,3 +88,21 @@ impl Recording {
         w.flush().map_err(err)
     }
 }
+
+/// `madvise(MADV_HUGEPAGE)` over the 2 MiB pages inside the buffer's capacity (a hint: an
+/// error only means the kernel keeps small pages).
+#[cfg(target_os = "linux")]
+fn advise_huge_pages(data: &Vec<f64>) {
+    const HUGE: usize = 2 << 20;
+    let start = data.as_ptr() as usize;
+    let end = start + data.capacity() * std::mem::size_of::<f64>();
+    let (first, last) = (start.div_ceil(HUGE) * HUGE, end / HUGE * HUGE);
+    if last > first {
+        // SAFETY: the range lies inside this Vec's allocation and madvise only changes how the
+        // kernel backs it; no memory is read or written.
+        unsafe { libc::madvise(first as *mut libc::c_void, last - first, libc::MADV_HUGEPAGE) };
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn advise_huge_pages(_: &Vec<f64>) {}

@@ -169,16 +169,18 @@ impl Controller {
                  1/1024 s; use a step of 1/1024 s"
             )));
         }
-        let mut inputs = vec![
-            (X_TARGET, "x_target"),
-            (THETA_TARGET, "theta_target"),
-            (STROKE1_MEAS, "stroke1_meas"),
-            (STROKE2_MEAS, "stroke2_meas"),
-        ];
+        finite(
+            vars,
+            &[
+                (X_TARGET, "x_target"),
+                (THETA_TARGET, "theta_target"),
+                (STROKE1_MEAS, "stroke1_meas"),
+                (STROKE2_MEAS, "stroke2_meas"),
+            ],
+        )?;
         if self.feedback == Some(Feedback::Camera) {
-            inputs.extend([(X_CAMERA, "x_camera"), (THETA_CAMERA, "theta_camera")]);
+            finite(vars, &[(X_CAMERA, "x_camera"), (THETA_CAMERA, "theta_camera")])?;
         }
-        finite(vars, &inputs)?;
         let tracking = self
             .tracking
             .as_mut()

@@ -283,6 +283,46 @@ pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String>
     Ok(d)
 }
 
+/// When a variable may be set (FMI 2.0 section 4.2.4's rules as `Instance::set` applies them).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Settable {
+    /// Inputs and tunable parameters: in every state that allows fmi2Set*.
+    Always,
+    /// Fixed parameters: before fmi2ExitInitializationMode only.
+    BeforeInit,
+    /// Outputs, locals, calculated parameters.
+    Never,
+}
+
+/// What the per-call get/set checks need of one variable, packed in one small record (the
+/// full [`Var`](crate::Var) is read only to word an error).
+#[derive(Clone, Copy, Debug)]
+pub struct Access {
+    pub ty: crate::VarType,
+    pub settable: Settable,
+    /// The declared range (infinite where none is declared).
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Access {
+    fn of(v: &crate::Var) -> Access {
+        use crate::variables::{Causality, Variability};
+        Access {
+            ty: v.ty,
+            settable: match (v.causality, v.variability) {
+                (Causality::Input, _) | (Causality::Parameter, Variability::Tunable) => {
+                    Settable::Always
+                }
+                (Causality::Parameter, _) => Settable::BeforeInit,
+                _ => Settable::Never,
+            },
+            min: v.min.unwrap_or(f64::NEG_INFINITY),
+            max: v.max.unwrap_or(f64::INFINITY),
+        }
+    }
+}
+
 /// A spec with everything the layer derives from it, built once per FMU type.
 pub struct Described {
     pub spec: FmuSpec,
@@ -292,6 +332,8 @@ pub struct Described {
     pub xml_c: std::ffi::CString,
     /// Position in `spec.variables` of each value reference.
     by_vr: Vec<usize>,
+    /// The access record of each value reference.
+    access: Vec<Access>,
 }
 
 impl Described {
@@ -304,16 +346,24 @@ impl Described {
         for (i, v) in spec.variables.iter().enumerate() {
             by_vr[v.vr as usize] = i;
         }
+        let access = by_vr.iter().map(|&i| Access::of(&spec.variables[i])).collect();
         Ok(Described {
             spec,
             guid: d.guid,
             xml,
             xml_c,
             by_vr,
+            access,
         })
     }
 
     /// The variable with value reference `vr`.
+    /// The access record of value reference `vr`, if there is such a variable.
+    #[inline]
+    pub fn access(&self, vr: u32) -> Option<&Access> {
+        self.access.get(vr as usize)
+    }
+
     pub fn var(&self, vr: u32) -> Option<&Var> {
         self.by_vr
             .get(vr as usize)

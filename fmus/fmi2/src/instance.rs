@@ -6,7 +6,7 @@ use std::ffi::CString;
 use std::sync::Arc;
 
 use crate::c_types::Fmi2Status;
-use crate::describe::Described;
+use crate::describe::{Described, Settable};
 use crate::model::{Context, Error, Model, Severity, Values};
 use crate::state_machine::{Call, State};
 use crate::variables::{Causality, Value, VarType, Variability};
@@ -120,6 +120,9 @@ impl<M: Model> Instance<M> {
 
     /// Look up a value reference of the expected type (logged if it is not one).
     fn check_var(&self, vr: u32, ty: VarType, name: &str) -> CallResult {
+        if matches!(self.d.access(vr), Some(a) if a.ty == ty) {
+            return Ok(());
+        }
         lookup(&self.d, vr, ty, name)
             .map(|_| ())
             .map_err(|m| self.error(&m))
@@ -178,6 +181,25 @@ impl<M: Model> Instance<M> {
     /// causality/variability may be set in the current state, and a number is finite and
     /// within the declared [min, max].
     fn check_settable(&self, vr: u32, value: &Value, name: &str) -> CallResult {
+        if let Some(a) = self.d.access(vr) {
+            let in_state = match a.settable {
+                Settable::Always => true,
+                Settable::BeforeInit => {
+                    matches!(self.state, State::Instantiated | State::InitializationMode)
+                }
+                Settable::Never => false,
+            };
+            let number = match value {
+                Value::Real(x) => Some(*x),
+                Value::Integer(i) => Some(f64::from(*i)),
+                _ => None,
+            };
+            let in_range = number.is_none_or(|x| x.is_finite() && x >= a.min && x <= a.max);
+            if a.ty == value.var_type() && in_state && in_range {
+                return Ok(());
+            }
+        }
+        // refused: the full variable words the reason
         let v = lookup(&self.d, vr, value.var_type(), name).map_err(|m| self.error(&m))?;
         let settable = matches!(
             (v.causality, v.variability, self.state),

@@ -3,19 +3,18 @@
 //! here before dereferencing it, so a NULL, foreign, already freed or wrong-kind pointer is
 //! refused instead of followed.
 //!
-//! The check is on every call of the stepping loop, so it has a fast path: each thread
-//! remembers the last few instance pointers it found live, tagged with the registry's
-//! *removal generation* (a counter bumped under the lock on every removal, before the memory is
-//! freed). A remembered pointer is live while the generation is unchanged, because nothing
-//! was removed since it was seen; any removal invalidates every thread's memory and the next
-//! check takes the lock. (A host that frees an instance while another thread is inside a call
-//! on the same instance breaks FMI 2.0's one-thread-per-instance rule; the plain locked check
-//! could not catch that either.) The thread-local memory is plain `Copy` data without a
-//! destructor, so unloading the library leaves nothing registered with the thread.
+//! The check is on every call of the stepping loop, so it has a lock-free fast path: the
+//! first [`MIRRORED`] live instances are mirrored in an array of atomics, written under the
+//! registry's lock (an instance's slot is set when it is registered and cleared when it is
+//! removed, before its memory is freed) and read without it. A pointer found in a slot is
+//! live: a removal that happened before the call cleared the slot first. (A host that frees
+//! an instance while another thread is inside a call on the same instance breaks FMI 2.0's
+//! one-thread-per-instance rule; the locked check could not catch that either.) Other
+//! pointers take the locked path. Nothing is kept per thread, so unloading the library
+//! leaves nothing behind.
 
-use std::cell::Cell;
 use std::collections::BTreeSet;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 /// What a registered pointer points to.
@@ -46,16 +45,12 @@ static LIVE: Mutex<Live> = Mutex::new(Live {
     states: BTreeSet::new(),
 });
 
-/// Bumped on every removal; a thread's remembered pointers are valid for one generation.
-static REMOVALS: AtomicU64 = AtomicU64::new(0);
+/// How many live instances are mirrored for the lock-free check (a co-simulation holds a few
+/// instances of one FMU: the numerical and the reference structure, for example).
+pub const MIRRORED: usize = 8;
 
-/// How many instance pointers a thread remembers (a co-simulation loop alternates between a
-/// few instances of one FMU: the numerical and the reference structure, for example).
-const REMEMBERED: usize = 4;
-
-thread_local! {
-    static SEEN: Cell<[(usize, u64); REMEMBERED]> = const { Cell::new([(0, u64::MAX); REMEMBERED]) };
-}
+/// The mirrored instance pointers; 0 is a free slot (NULL is never registered).
+static MIRROR: [AtomicUsize; MIRRORED] = [const { AtomicUsize::new(0) }; MIRRORED];
 
 fn live() -> std::sync::MutexGuard<'static, Live> {
     LIVE.lock().unwrap_or_else(|e| e.into_inner())
@@ -63,15 +58,23 @@ fn live() -> std::sync::MutexGuard<'static, Live> {
 
 /// Register `p` as a live pointer of `kind`.
 pub fn insert(p: usize, kind: Kind) {
-    live().set(kind).insert(p);
+    let mut live = live();
+    live.set(kind).insert(p);
+    if kind == Kind::Instance {
+        if let Some(slot) = MIRROR.iter().find(|s| s.load(Ordering::Relaxed) == 0) {
+            slot.store(p, Ordering::Release);
+        }
+    }
 }
 
 /// Unregister `p`; false if it was not a live pointer of `kind`. Call before freeing it.
 pub fn remove(p: usize, kind: Kind) -> bool {
     let mut live = live();
     let removed = live.set(kind).remove(&p);
-    if removed {
-        REMOVALS.fetch_add(1, Ordering::AcqRel);
+    if removed && kind == Kind::Instance {
+        if let Some(slot) = MIRROR.iter().find(|s| s.load(Ordering::Relaxed) == p) {
+            slot.store(0, Ordering::Release);
+        }
     }
     if live.instances.is_empty() && live.states.is_empty() {
         // release the trees' nodes: nothing of ours stays allocated once the last instance is
@@ -86,25 +89,10 @@ pub fn remove(p: usize, kind: Kind) -> bool {
 
 /// Whether `p` is a live pointer of `kind`.
 pub fn contains(p: usize, kind: Kind) -> bool {
-    if kind == Kind::State {
-        return live().states.contains(&p);
-    }
-    let generation = REMOVALS.load(Ordering::Acquire);
-    // a thread being torn down has no memory left: take the locked path
-    let seen = SEEN.try_with(Cell::get).ok();
-    if seen.is_some_and(|s| s.contains(&(p, generation))) {
+    if kind == Kind::Instance && p != 0 && MIRROR.iter().any(|s| s.load(Ordering::Acquire) == p) {
         return true;
     }
-    let found = live().instances.contains(&p);
-    if found {
-        if let Some(mut s) = seen {
-            // forget the oldest entry
-            s.rotate_right(1);
-            s[0] = (p, generation);
-            let _ = SEEN.try_with(|c| c.set(s));
-        }
-    }
-    found
+    live().set(kind).contains(&p)
 }
 
 #[cfg(test)]
@@ -116,7 +104,7 @@ mod tests {
         let p = 0x1000_0008;
         insert(p, Kind::Instance);
         assert!(contains(p, Kind::Instance));
-        assert!(contains(p, Kind::Instance)); // remembered now
+        assert!(MIRROR.iter().any(|s| s.load(Ordering::Acquire) == p), "mirrored");
         assert!(!contains(p, Kind::State));
         assert!(remove(p, Kind::Instance));
         assert!(!contains(p, Kind::Instance));
@@ -136,8 +124,8 @@ mod tests {
     }
 
     #[test]
-    fn many_instances_from_one_thread_each_stay_live() {
-        let ps: Vec<usize> = (0..10).map(|k| 0x3000_0000 + 8 * k).collect();
+    fn more_instances_than_mirrored_each_stay_live() {
+        let ps: Vec<usize> = (0..2 * MIRRORED).map(|k| 0x3000_0000 + 8 * k).collect();
         for &p in &ps {
             insert(p, Kind::Instance);
         }
