@@ -457,7 +457,8 @@ fn set_inputs(inst: &mut Instance, io: &[Io], i: usize, s: &mut Scratch) -> Resu
     let me = &io[i];
     if !me.in_real.is_empty() {
         s.real.clear();
-        s.real.extend(me.in_real.iter().map(|&(_, f, k)| io[f].real[k]));
+        s.real
+            .extend(me.in_real.iter().map(|&(_, f, k)| io[f].real[k]));
         inst.set_real(&me.in_real_vrs, &s.real)?;
     }
     if !me.in_int.is_empty() {

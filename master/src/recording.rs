@@ -100,7 +100,13 @@ fn advise_huge_pages(data: &Vec<f64>) {
     if last > first {
         // SAFETY: the range lies inside this Vec's allocation and madvise only changes how the
         // kernel backs it; no memory is read or written.
-        unsafe { libc::madvise(first as *mut libc::c_void, last - first, libc::MADV_HUGEPAGE) };
+        unsafe {
+            libc::madvise(
+                first as *mut libc::c_void,
+                last - first,
+                libc::MADV_HUGEPAGE,
+            )
+        };
     }
 }
 

@@ -179,7 +179,10 @@ impl Controller {
             ],
         )?;
         if self.feedback == Some(Feedback::Camera) {
-            finite(vars, &[(X_CAMERA, "x_camera"), (THETA_CAMERA, "theta_camera")])?;
+            finite(
+                vars,
+                &[(X_CAMERA, "x_camera"), (THETA_CAMERA, "theta_camera")],
+            )?;
         }
         let tracking = self
             .tracking

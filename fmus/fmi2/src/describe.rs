@@ -346,7 +346,10 @@ impl Described {
         for (i, v) in spec.variables.iter().enumerate() {
             by_vr[v.vr as usize] = i;
         }
-        let access = by_vr.iter().map(|&i| Access::of(&spec.variables[i])).collect();
+        let access = by_vr
+            .iter()
+            .map(|&i| Access::of(&spec.variables[i]))
+            .collect();
         Ok(Described {
             spec,
             guid: d.guid,

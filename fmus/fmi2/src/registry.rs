@@ -104,7 +104,10 @@ mod tests {
         let p = 0x1000_0008;
         insert(p, Kind::Instance);
         assert!(contains(p, Kind::Instance));
-        assert!(MIRROR.iter().any(|s| s.load(Ordering::Acquire) == p), "mirrored");
+        assert!(
+            MIRROR.iter().any(|s| s.load(Ordering::Acquire) == p),
+            "mirrored"
+        );
         assert!(!contains(p, Kind::State));
         assert!(remove(p, Kind::Instance));
         assert!(!contains(p, Kind::Instance));
