@@ -308,13 +308,22 @@ impl ModalNewmark {
                 t[k] = dot(uk, w);
                 s[k] = dot(uk, y);
             }
-            for k in 0..r {
-                s[k] += (0..r).map(|l| self.p[l * r + k] * t[l]).sum::<f64>();
+            // small r x r products: (P t)_k, (G s)_k with column-major P, G
+            let times = |m: &[f64], v: &[f64; MAX_RANK], k: usize| -> f64 {
+                (0..r).map(|l| m[l * r + k] * v[l]).sum()
+            };
+            let pt: [f64; MAX_RANK] =
+                std::array::from_fn(|k| if k < r { times(&self.p, &t, k) } else { 0.0 });
+            for (sk, ptk) in s.iter_mut().zip(pt) {
+                *sk += ptk;
             }
-            let mut x = [0.0; MAX_RANK];
-            for k in 0..r {
-                x[k] = self.sigma[k] * t[k] - (0..r).map(|l| self.g[l * r + k] * s[l]).sum::<f64>();
-            }
+            let x: [f64; MAX_RANK] = std::array::from_fn(|k| {
+                if k < r {
+                    self.sigma[k] * t[k] - times(&self.g, &s, k)
+                } else {
+                    0.0
+                }
+            });
             combine_add(&self.z, &x[..r], y);
         }
         for i in 0..n {
