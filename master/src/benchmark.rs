@@ -307,6 +307,7 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
     let mut pacing = Vec::new();
     let mut simulated = 0.0;
     let mut stepping = 0.0;
+    let mut spare = Vec::new();
     for k in 0..trials {
         let saved = plant.map(|p| sys.components[p].parameters.clone());
         if let Some(p) = plant {
@@ -332,7 +333,8 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
             progress: Some(&progress),
             limits: &limits,
         };
-        let outcome = cosim::run(&sys, &cfg).map_err(|e| format!("trial {k}: {e}"))?;
+        let outcome = cosim::run_recycling(&sys, &cfg, std::mem::take(&mut spare))
+            .map_err(|e| format!("trial {k}: {e}"))?;
         if let (Some(p), Some(s)) = (plant, saved) {
             sys.components[p].parameters = s;
         }
@@ -365,6 +367,8 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         }
         if k == 0 {
             nominal = rec;
+        } else {
+            spare = rec.data; // the next trial records into this memory
         }
     }
     bar.finish_and_clear();

@@ -165,6 +165,13 @@ fn call_error(sys: &System, i: usize, e: CallError, at: &str) -> String {
 /// Run `sys` with `cfg`. An error before the first step (instantiation, parameters,
 /// initialization) is `Err`; an error while stepping ends the run with `Outcome::error`.
 pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
+    run_recycling(sys, cfg, Vec::new())
+}
+
+/// [`run`], recording into `buffer` (the `data` of an earlier recording no longer needed):
+/// its memory is already mapped, so a run of trials does not pay the page faults of a fresh
+/// allocation each time.
+pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Outcome, String> {
     if cfg.step.is_nan() || cfg.step <= 0.0 || !cfg.step.is_finite() {
         return Err(format!("step size {} must be a positive number", cfg.step));
     }
@@ -286,7 +293,7 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
     }
 
     let steps = step_count(cfg.start, cfg.stop, cfg.step);
-    let mut rec = Recording::with_capacity(columns, steps as usize + 1);
+    let mut rec = Recording::reusing(buffer, columns, steps as usize + 1);
     record(&mut rec, cfg.start, &io);
     let begin = Instant::now();
     let mut pacing = cfg.realtime.then(Pacing::default);

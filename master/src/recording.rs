@@ -15,9 +15,22 @@ impl Recording {
     /// that filling a whole record's rows (tens of MB) takes a few page faults instead of
     /// thousands; elsewhere, and where the kernel declines, it is an ordinary allocation.
     pub fn with_capacity(columns: Vec<String>, rows: usize) -> Recording {
-        let data = Vec::with_capacity(columns.len() * rows);
-        advise_huge_pages(&data);
-        Recording { columns, data }
+        Recording::reusing(Vec::new(), columns, rows)
+    }
+
+    /// [`Recording::with_capacity`] in the memory of `buffer` (emptied first) where it has
+    /// room, so that its pages need not be mapped again.
+    pub fn reusing(mut buffer: Vec<f64>, columns: Vec<String>, rows: usize) -> Recording {
+        buffer.clear();
+        let need = columns.len() * rows;
+        if buffer.capacity() < need {
+            buffer = Vec::with_capacity(need);
+            advise_huge_pages(&buffer);
+        }
+        Recording {
+            columns,
+            data: buffer,
+        }
     }
 
     pub fn rows(&self) -> usize {
