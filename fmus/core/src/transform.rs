@@ -34,6 +34,26 @@ pub fn alpha() -> [f64; 2] {
     [YV[0].atan2(XV), YV[1].atan2(XV)]
 }
 
+/// `dv`, `alpha_i` and their cosines and sine, computed once (the same values as [`dv`] and
+/// [`alpha`]: the transforms run every step and need no trigonometry of constants).
+struct Geometry {
+    dv: f64,
+    alpha: [f64; 2],
+    cos_alpha: [f64; 2],
+    /// `2 dv sin alpha2`, the stroke difference of a quarter turn.
+    span: f64,
+}
+
+static GEOMETRY: std::sync::LazyLock<Geometry> = std::sync::LazyLock::new(|| {
+    let (dv, alpha) = (dv(), alpha());
+    Geometry {
+        dv,
+        alpha,
+        cos_alpha: alpha.map(f64::cos),
+        span: 2.0 * dv * alpha[1].sin(),
+    }
+});
+
 /// Node motion: horizontal displacement `x` [m] and counterclockwise rotation `theta` [rad].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
@@ -54,8 +74,8 @@ impl std::error::Error for TransformError {}
 
 /// Exact frame -> actuator strokes [m].
 pub fn frame_to_actuators(frame: Frame) -> [f64; 2] {
-    let (dv, a) = (dv(), alpha());
-    [0, 1].map(|i| frame.x + dv * ((frame.theta + a[i]).cos() - a[i].cos()))
+    let g = &*GEOMETRY;
+    [0, 1].map(|i| frame.x + g.dv * ((frame.theta + g.alpha[i]).cos() - g.cos_alpha[i]))
 }
 
 /// Exact actuator strokes [m] -> frame. Errors when the strokes differ by more than the coupler
@@ -66,17 +86,17 @@ pub fn actuators_to_frame(strokes: [f64; 2]) -> Result<Frame, TransformError> {
             "actuator strokes {strokes:?} m are not finite; check the stroke inputs"
         )));
     }
-    let (dv, a) = (dv(), alpha());
-    let s = (strokes[0] - strokes[1]) / (2.0 * dv * a[1].sin());
+    let g = &*GEOMETRY;
+    let s = (strokes[0] - strokes[1]) / g.span;
     if s.abs() > 1.0 {
         return Err(TransformError(format!(
             "actuator strokes {strokes:?} m differ by more than the coupler allows \
              ({:.3} m); check the stroke units (m expected here, mm in the _mm helpers)",
-            2.0 * dv * a[1].sin()
+            g.span
         )));
     }
     let theta = s.asin();
-    let x = strokes[0] - dv * ((a[0] + theta).cos() - a[0].cos());
+    let x = strokes[0] - g.dv * ((g.alpha[0] + theta).cos() - g.cos_alpha[0]);
     Ok(Frame { x, theta })
 }
 

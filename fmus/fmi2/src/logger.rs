@@ -66,6 +66,7 @@ impl Logger {
         }
     }
 
+    #[inline]
     fn category_on(&self, category: &str) -> bool {
         self.debug && (self.enabled.is_empty() || self.enabled.iter().any(|c| c == category))
     }
@@ -82,6 +83,7 @@ impl Logger {
     }
 
     /// An informational message, if debug logging is on for `category`.
+    #[inline]
     pub fn log_ok(&self, instance: &str, category: &str, message: &str) {
         if self.category_on(category) {
             self.log(instance, Fmi2Status::Ok, category, message);
