@@ -11,9 +11,11 @@ pub struct Recording {
 
 impl Recording {
     /// An empty recording with room for `rows` rows of `columns` (no reallocation while a run
-    /// records). On Linux the buffer is offered to transparent huge pages (`madvise`), so
-    /// that filling a whole record's rows (tens of MB) takes a few page faults instead of
-    /// thousands; elsewhere, and where the kernel declines, it is an ordinary allocation.
+    /// records). The memory is touched here, before the run: a real-time loop takes no page
+    /// faults (the usual practice of real-time controllers, which lock and pre-fault their
+    /// memory), and the co-simulation loop only writes to mapped memory. On Linux the buffer is
+    /// offered to transparent huge pages (`madvise`) first, so that mapping a whole record's
+    /// rows (tens of MB) takes a few faults instead of thousands.
     pub fn with_capacity(columns: Vec<String>, rows: usize) -> Recording {
         Recording::reusing(Vec::new(), columns, rows)
     }
@@ -26,6 +28,9 @@ impl Recording {
         if buffer.capacity() < need {
             buffer = Vec::with_capacity(need);
             advise_huge_pages(&buffer);
+            // touch every page now (a recycled buffer's pages are mapped already)
+            buffer.resize(need, 0.0);
+            buffer.clear();
         }
         Recording {
             columns,
