@@ -546,6 +546,30 @@ mod tests {
         compare(2.5, 1);
     }
 
+    /// A new step size refactorises D, Z and G: the two forms still agree after it.
+    #[test]
+    fn a_new_step_size_keeps_the_forms_together() {
+        let (m, c, k) = system(2.0);
+        let shapes = [DVector::from_vec(vec![1.0, 0.0, 0.0, 0.0])];
+        let mut modal = ModalNewmark::new(&m, &c, &k, RAYLEIGH, 1e-3, &shapes)
+            .unwrap()
+            .unwrap();
+        let mut dense = Newmark::new(m, c, k, 1e-3).unwrap();
+        for (n, h) in [(200, 1e-3), (300, 2.5e-4), (100, 4e-3)] {
+            modal.set_step_size(h).unwrap();
+            dense.set_step_size(h).unwrap();
+            for _ in 0..n {
+                modal.step(&[1.0]);
+                dense.step(&shapes[0]);
+            }
+        }
+        let [u, _, _] = modal.dof_vectors();
+        let err = (&u - dense.u()).amax() / dense.u().amax();
+        assert!(err <= 1e-9, "{err:e}"); // rounding: a stale factor would be O(1)
+        assert!(dense.u().amax() > 1e-4);
+        assert!(modal.set_step_size(0.0).is_err());
+    }
+
     #[test]
     fn declines_what_it_cannot_take() {
         let (m, c, k) = system(0.0);
