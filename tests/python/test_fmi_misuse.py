@@ -159,6 +159,15 @@ def test_every_call_forbidden_in_a_state_is_refused(name, state):
         inst.free()
 
 
+def state_as_instance(fmu, inst):
+    """fmi2DoStep on an FMU-state pointer: the layer keeps instances and states apart."""
+    state = c_void_p()
+    assert inst.call("fmi2GetFMUstate", byref(state)) == OK
+    r = fmu.lib.fmi2DoStep(state, 0.0, H, 1)
+    assert inst.call("fmi2FreeFMUstate", byref(state)) == OK
+    return r
+
+
 @pytest.mark.parametrize("name", ALL)
 def test_bad_arguments_are_refused_and_the_instance_stays_usable(name):
     fmu = Fmu(fmu_path(name))
@@ -180,6 +189,8 @@ def test_bad_arguments_are_refused_and_the_instance_stays_usable(name):
         ("NULL FMU state", lambda: inst.call("fmi2GetFMUstate", None)),
         ("bad serialized state", lambda: inst.call("fmi2DeSerializeFMUstate", (c_char * 4)(*b"junk"), 4, byref(c_void_p()))),
         ("NULL setup experiment component", lambda: fmu.lib.fmi2SetupExperiment(None, 0, 0.0, 0.0, 0, 0.0)),
+        ("the instance passed as an FMU state", lambda: inst.call("fmi2SetFMUstate", c_void_p(inst.c))),
+        ("an FMU state passed as the instance", lambda: state_as_instance(fmu, inst)),
     ]
     if real_in is not None:
         for bad in (float("nan"), float("inf"), float("-inf")):
@@ -187,7 +198,8 @@ def test_bad_arguments_are_refused_and_the_instance_stays_usable(name):
     for what, f in cases:
         n = len(inst.messages)
         r = f()
-        logged = len(inst.messages) > n or "NULL setup" in what
+        # a call without a valid instance has no instance logger to log to (it writes stderr)
+        logged = len(inst.messages) > n or "NULL setup" in what or "as the instance" in what
         assert record(r in (ERROR, FATAL) and logged, f"{name}: {what} -> {r}"), (what, r, inst.messages[n:])
     assert inst.step(0.0, H) == OK, inst.messages
     # double free is harmless
