@@ -77,6 +77,20 @@ impl Dofs {
     pub fn bay_block(&self) -> [usize; 3] {
         [self.x1 - 1, self.theta_other - 1, self.theta_interface - 1]
     }
+
+    /// The DOFs of a [`Response`](crate::simulation::Response), in its order (x27, theta21,
+    /// theta29, x26, theta22, x13, theta3), 1-based.
+    pub fn responses(&self) -> [usize; 7] {
+        [
+            self.x1,
+            self.theta_interface,
+            self.theta_other,
+            self.x2,
+            self.theta12,
+            self.x3,
+            self.theta16,
+        ]
+    }
 }
 
 /// The reference structure's matrices and DOF map.
@@ -332,18 +346,7 @@ mod tests {
     fn dof_map_matches_the_benchmark() {
         let s = shared();
         let d = s.dofs;
-        assert_eq!(
-            [
-                d.x1,
-                d.theta_interface,
-                d.theta_other,
-                d.x2,
-                d.theta12,
-                d.x3,
-                d.theta16
-            ],
-            [27, 21, 29, 26, 22, 13, 3]
-        );
+        assert_eq!(d.responses(), [27, 21, 29, 26, 22, 13, 3]);
         assert_eq!(s.iota.sum(), 3.0);
         assert_eq!(rotation_dofs(&s.joints).len(), 14);
         let table: Vec<JointDofs> = BENCHMARK_JOINT_DOFS

@@ -129,15 +129,7 @@ impl Simulation {
         }
         let load = vec![0.0; shapes.len()];
         let mut integrator = Integrator::new(mats.m, mats.c, mats.k, rayleigh, h, shapes)?;
-        let out = [
-            d.x1,
-            d.theta_interface,
-            d.theta_other,
-            d.x2,
-            d.theta12,
-            d.x3,
-            d.theta16,
-        ];
+        let out = d.responses();
         integrator.set_output_dofs(&out.map(|dof| dof - 1))?;
         Ok(Simulation {
             mode,
@@ -185,7 +177,7 @@ impl Simulation {
 
     /// The current response.
     pub fn response(&self) -> Response {
-        // in the order of set_output_dofs in with_matrices
+        // in the order of Dofs::responses (set_output_dofs in with_matrices)
         let u = self.integrator.outputs();
         Response {
             x27: u[0],
