@@ -26,8 +26,9 @@
 //!
 //! then `q''` and `q'` are updated as in the DOF form. Loads are linear combinations of shapes
 //! given at construction (the ground load, the interface forces), projected on the modes once,
-//! and a response at one DOF is one row of `Phi`: a step of the 29-DOF frame is three passes
-//! over the modes, about (25 + 6 r + 2 loads) n operations, plus n per response read.
+//! and the responses at up to [`OUTPUTS`] DOFs are rows of `Phi`, read in one pass: a step of
+//! the 29-DOF frame is a few vector passes over the modes, about (25 + 6 r + 2 loads) n
+//! operations.
 //!
 //! A system that does not fit (K not positive definite, M, C or K not symmetric, a damping
 //! remainder on more than [`MAX_RANK`] DOFs) is declined: [`ModalNewmark::new`] returns `None`
@@ -177,7 +178,6 @@ impl ModalNewmark {
             .iter()
             .flat_map(|s| (&phi_t * s).iter().copied().collect::<Vec<_>>())
             .collect();
-        let r = sigma.len();
         let mut me = ModalNewmark {
             n,
             h: f64::NAN,
@@ -192,10 +192,10 @@ impl ModalNewmark {
             loads,
             shapes: shapes.len(),
             outputs: vec![0.0; n * OUTPUTS],
-            d_inv: vec![0.0; n],
-            z: vec![0.0; n * r],
-            g: vec![0.0; r * r],
-            p: vec![0.0; r * r],
+            d_inv: Vec::new(),
+            z: Vec::new(),
+            g: Vec::new(),
+            p: Vec::new(),
             q: vec![0.0; n],
             qv: vec![0.0; n],
             qa: vec![0.0; n],
@@ -226,7 +226,8 @@ impl ModalNewmark {
         self.h
     }
 
-    /// Use step `h` from now on: `D`, `Z` and `G` are recomputed if `h` changed.
+    /// Use step `h` from now on: `D`, `Z`, `G` and `P` are recomputed if `h` changed. A
+    /// refused `h` changes nothing.
     pub fn set_step_size(&mut self, h: f64) -> Result<(), String> {
         if h == self.h {
             return Ok(());
@@ -237,32 +238,35 @@ impl ModalNewmark {
         let (n, r) = (self.n, self.sigma.len());
         let a0 = 1.0 / (BETA * h * h);
         let a1 = GAMMA / (BETA * h);
-        for i in 0..n {
-            let d = 1.0 + a1 * self.c[i] + a0 * self.mu[i];
+        let mut d_inv = Vec::with_capacity(n);
+        for (c, mu) in self.c.iter().zip(&self.mu) {
+            let d = 1.0 + a1 * c + a0 * mu;
             if d.is_nan() || d <= 0.0 {
                 return Err(not_positive(a0, a1));
             }
-            self.d_inv[i] = 1.0 / d;
+            d_inv.push(1.0 / d);
         }
-        for k in 0..r {
-            for i in 0..n {
-                self.z[k * n + i] = self.d_inv[i] * self.u[k * n + i];
-            }
-        }
+        let u = DMatrix::from_column_slice(n, r, &self.u);
+        let z = DMatrix::from_fn(n, r, |i, k| d_inv[i] * u[(i, k)]);
+        let (mut g, mut p) = (Vec::new(), Vec::new());
         if r > 0 {
             // G = (I + S U^T Z)^-1 S with S = a1 Sigma; P = U^T Z Sigma
-            let ut = DMatrix::from_column_slice(n, r, &self.u).transpose();
-            let z = DMatrix::from_column_slice(n, r, &self.z);
             let sigma = DMatrix::from_diagonal(&DVector::from_column_slice(&self.sigma));
-            self.p.copy_from_slice((&ut * &z * sigma).as_slice());
-            let s = DMatrix::from_diagonal(&DVector::from_iterator(
-                r,
-                self.sigma.iter().map(|x| a1 * x),
-            ));
-            let inner = DMatrix::identity(r, r) + &s * ut * z;
-            let g = inner.lu().solve(&s).ok_or_else(|| not_positive(a0, a1))?;
-            self.g.copy_from_slice(g.as_slice());
+            let utz = u.transpose() * &z;
+            p = (&utz * &sigma).as_slice().to_vec();
+            let s = &sigma * a1;
+            let inner = DMatrix::identity(r, r) + &s * utz;
+            g = inner
+                .lu()
+                .solve(&s)
+                .ok_or_else(|| not_positive(a0, a1))?
+                .as_slice()
+                .to_vec();
         }
+        self.d_inv = d_inv;
+        self.z = z.as_slice().to_vec();
+        self.g = g;
+        self.p = p;
         self.h = h;
         Ok(())
     }
