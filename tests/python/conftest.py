@@ -10,6 +10,8 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "target" / "fmu"
+# the benchmark's data: MARTHS_BENCHMARK_DIR, or ../shared/benchmark beside the checkout
+BENCH = pathlib.Path(os.environ.get("MARTHS_BENCHMARK_DIR") or ROOT.parent / "shared" / "benchmark")
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 
 SUITE = ["structure", "controller", "plant"]

@@ -18,11 +18,10 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from scipy import signal
 
-from conftest import ROOT, fmu_path
+from conftest import BENCH, ROOT, fmu_path
 from fmi_host import ERROR, OK, Fmu
 
 H = 1.0 / 1024
-BENCH = ROOT.parent / "shared" / "benchmark"
 SENSOR_STD = np.sqrt(1.5e-7 * 1024)
 XV, YV = 0.2667, np.array([-0.127, 0.127])
 DV, ALPHA = np.hypot(XV, YV[1]), np.arctan2(YV, XV)

@@ -13,7 +13,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from scipy import signal
 
-from conftest import ROOT, fmu_path
+from conftest import BENCH, ROOT, fmu_path
 
 H = 1.0 / 1024
 NAMES = [["H11", "H12"], ["H21", "H22"]]
@@ -23,7 +23,7 @@ pytestmark = pytest.mark.filterwarnings("ignore::scipy.signal.BadCoefficients")
 
 
 def zpk_entries():
-    data = json.load(open(ROOT.parent / "shared" / "benchmark" / "control_plant" / "identified_plant_zpk.json"))
+    data = json.load(open(BENCH / "control_plant" / "identified_plant_zpk.json"))
     out = {}
     for name, e in data["zpk"].items():
         zeros = np.array([complex(z) for z in e["zeros_rad_s"]])

@@ -22,7 +22,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import ROOT, fmu_path
+from conftest import BENCH, ROOT, fmu_path, marths_bin
 from test_plant import H, Plant, scipy_response
 
 os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
@@ -108,18 +108,11 @@ def test_camera_outputs_through_fmpy(tmp_path):
     assert ex < 0.2 and et < 0.2
 
 
-def marths_bin():
-    if os.environ.get("MARTHS_BIN"):
-        return os.environ["MARTHS_BIN"]
-    subprocess.run(["cargo", "build", "-q", "--release", "-p", "marths"], cwd=ROOT, check=True)
-    return str(ROOT / "target" / "release" / "marths")
-
-
 def test_short_closed_loop_with_the_camera_meets_the_tracker_and_j2_targets(tmp_path):
     for name in ("structure", "controller", "plant"):
         fmu_path(name)
     # El Centro from 0.5 s before the shaking starts (the record has 5 s of zeros) to 4 s in
-    src = ROOT.parent / "shared" / "benchmark" / "ground_motions" / "ElCentroAccelNoScaling.csv"
+    src = BENCH / "ground_motions" / "ElCentroAccelNoScaling.csv"
     rec = np.loadtxt(src, delimiter=",", comments="#")
     keep = (rec[:, 0] >= 4.5) & (rec[:, 0] <= 9.0)
     cut = tmp_path / "elcentro_cut.csv"
