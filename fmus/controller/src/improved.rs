@@ -164,6 +164,9 @@ impl ImprovedDesign {
     }
 }
 
+/// Model orders whose step runs on the stack (the identified plant has 8 to 12 states).
+pub const STACK_ORDER: usize = 32;
+
 /// The running improved controller.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Improved {
@@ -196,20 +199,52 @@ impl Improved {
     }
 
     /// One sample: stroke targets `r` [mm] for the end of the step, the filtered estimate
-    /// `x_hat[k|k]`; returns the command [mm], clamped to `+/-u_max`.
+    /// `x_hat[k|k]`; returns the command [mm], clamped to `+/-u_max`:
+    ///
+    /// ```text
+    /// u_ff  = clamp(N_r r_hat - K_m x_m)           (r_hat: the predicted targets)
+    /// u     = clamp(u_ff - K_fb,x (x_hat - x_m) - K_fb,z z)
+    /// z    += C (x_hat - x_m)                      (only while u is not clamped: anti-windup)
+    /// x_m   = A x_m + B u_ff
+    /// ```
+    ///
+    /// A step allocates nothing for model orders up to [`STACK_ORDER`].
     pub fn step(&mut self, r: [f64; 2], x_hat: &DVector<f64>, u_max: f64) -> [f64; 2] {
-        let r_hat = DVector::from_fn(2, |i, _| self.predictors[i].step(r[i]));
-        let mut uff = &self.nr * r_hat - &self.km * &self.xm;
-        uff.apply(|v| *v = v.clamp(-u_max, u_max));
-        let e = x_hat - &self.xm;
         let n = self.xm.len();
-        let ufb = -(self.kfb.columns(0, n) * &e + self.kfb.columns(n, 2) * &self.z);
-        let unsat = &uff + ufb;
-        let u = [unsat[0].clamp(-u_max, u_max), unsat[1].clamp(-u_max, u_max)];
+        let r_hat = [self.predictors[0].step(r[0]), self.predictors[1].step(r[1])];
+        let xm = &self.xm;
+        let uff: [f64; 2] = std::array::from_fn(|i| {
+            let v =
+                self.nr[(i, 0)] * r_hat[0] + self.nr[(i, 1)] * r_hat[1] - self.km.row(i).tr_dot(xm);
+            v.clamp(-u_max, u_max)
+        });
+        // row i of m (first n columns) times e = x_hat - x_m, without forming e
+        let times_e = |m: &DMatrix<f64>, i: usize| -> f64 {
+            (0..n).map(|j| m[(i, j)] * (x_hat[j] - xm[j])).sum()
+        };
+        let unsat: [f64; 2] = std::array::from_fn(|i| {
+            let feedback = times_e(&self.kfb, i)
+                + self.kfb[(i, n)] * self.z[0]
+                + self.kfb[(i, n + 1)] * self.z[1];
+            uff[i] - feedback
+        });
+        let u = unsat.map(|v| v.clamp(-u_max, u_max));
         if unsat.iter().all(|v| v.abs() <= u_max) {
-            self.z += &self.c * &e;
+            let dz = [times_e(&self.c, 0), times_e(&self.c, 1)];
+            self.z[0] += dz[0];
+            self.z[1] += dz[1];
         }
-        self.xm = &self.a * &self.xm + &self.b * uff;
+        let next =
+            |i: usize| self.a.row(i).tr_dot(xm) + self.b[(i, 0)] * uff[0] + self.b[(i, 1)] * uff[1];
+        if n <= STACK_ORDER {
+            let mut buf = [0.0; STACK_ORDER];
+            for (i, x) in buf[..n].iter_mut().enumerate() {
+                *x = next(i);
+            }
+            self.xm.copy_from_slice(&buf[..n]);
+        } else {
+            self.xm = DVector::from_fn(n, |i, _| next(i));
+        }
         u
     }
 }
