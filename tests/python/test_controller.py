@@ -9,19 +9,16 @@ filter and the LQ gains with scipy.linalg.solve_discrete_are, and runs the seed'
 balanced realisation is unique up to state signs, to which every design here is invariant, so
 the FMU's outputs must agree with the oracle's to rounding.
 """
-import shutil
-
 import numpy as np
 import pytest
 import scipy.linalg as sl
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy import read_model_description
 from scipy import signal
 
-from conftest import BENCH, ROOT, fmu_path
+from conftest import BENCH, fmu_path
 from fmi_host import ERROR, OK, Fmu
+from fmpy_slave import H, FmpySlave, instances
 
-H = 1.0 / 1024
 SENSOR_STD = np.sqrt(1.5e-7 * 1024)
 XV, YV = 0.2667, np.array([-0.127, 0.127])
 DV, ALPHA = np.hypot(XV, YV[1]), np.arctan2(YV, XV)
@@ -110,50 +107,19 @@ class Oracle:
 
 
 # ---------------------------------------------------------------- FMU driver
-class Controller:
+class Controller(FmpySlave):
     def __init__(self, tmp, **params):
-        self.md = read_model_description(fmu_path("controller"))
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.dir = extract(fmu_path("controller"), unzipdir=str(tmp))
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="controller")
-        self.fmu.instantiate()
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        for k, v in params.items():
-            if isinstance(v, str):
-                self.fmu.setString([self.vr[k]], [v])
-            else:
-                self.fmu.setReal([self.vr[k]], [float(v)])
-        self.fmu.exitInitializationMode()
-        self.k = 0
+        super().__init__("controller", tmp, **params)
 
     def step(self, inputs, outputs):
         self.fmu.setReal([self.vr[n] for n in inputs], list(inputs.values()))
-        self.fmu.doStep(currentCommunicationPoint=self.k * H, communicationStepSize=H)
-        self.k += 1
-        return np.array(self.fmu.getReal([self.vr[n] for n in outputs]))
-
-    def close(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
-        shutil.rmtree(self.dir, ignore_errors=True)
+        super().step()
+        return np.array(self.get(*outputs))
 
 
 @pytest.fixture
 def make(tmp_path):
-    made = []
-
-    def f(**params):
-        c = Controller(tmp_path / f"c{len(made)}", **params)
-        made.append(c)
-        return c
-    yield f
-    for c in made:
-        try:
-            c.close()
-        except Exception:
-            pass
+    yield from instances(Controller, tmp_path, close_errors_ok=True)
 
 
 OUTS = ["u1", "u2", "stroke1_target", "stroke2_target", "stroke1_est", "stroke2_est", "x_est", "theta_est", "V1", "V2"]

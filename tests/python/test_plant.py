@@ -5,17 +5,14 @@ each entry of control_plant/identified_plant_zpk.json at 1/1024 s; a co-simulati
 t to t + h with the command held reports the stroke at t + h, i.e. sample k + 1 of dlsim.
 """
 import json
-import shutil
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
 from scipy import signal
 
-from conftest import BENCH, ROOT, fmu_path
+from conftest import BENCH
+from fmpy_slave import H, FmpySlave, instances
 
-H = 1.0 / 1024
 NAMES = [["H11", "H12"], ["H21", "H22"]]
 NOISE_STD = np.sqrt(1.5e-7 * 1024)
 # dfreqresp goes through a polynomial form of the zpk model; its conditioning warning is expected
@@ -49,61 +46,26 @@ def scipy_response(u):
     return y
 
 
-class Plant:
+class Plant(FmpySlave):
     """A plant instance driven step by step through fmpy's FMU2Slave."""
 
     def __init__(self, tmp, **params):
-        self.md = read_model_description(fmu_path("plant"))
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.dir = extract(fmu_path("plant"), unzipdir=str(tmp))
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="plant")
-        self.fmu.instantiate()
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        for k, v in params.items():
-            if isinstance(v, bool):
-                self.fmu.setBoolean([self.vr[k]], [v])
-            elif isinstance(v, int):
-                self.fmu.setInteger([self.vr[k]], [v])
-            else:
-                self.fmu.setString([self.vr[k]], [v])
-        self.fmu.exitInitializationMode()
-        self.t = 0.0
-        self.k = 0
-
-    def get(self, *names):
-        return self.fmu.getReal([self.vr[n] for n in names])
+        super().__init__("plant", tmp, **params)
 
     def run(self, u, outputs=("stroke1", "stroke2")):
         """Apply commands u (n x 2), return the outputs after each step (n x len(outputs))."""
         out = np.empty((len(u), len(outputs)))
         vrs_in = [self.vr["u1"], self.vr["u2"]]
-        vrs_out = [self.vr[n] for n in outputs]
         for k, uk in enumerate(u):
             self.fmu.setReal(vrs_in, list(uk))
-            self.fmu.doStep(currentCommunicationPoint=self.k * H, communicationStepSize=H)
-            self.k += 1
-            out[k] = self.fmu.getReal(vrs_out)
+            self.step()
+            out[k] = self.get(*outputs)
         return out
-
-    def close(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
-        shutil.rmtree(self.dir, ignore_errors=True)
 
 
 @pytest.fixture
 def make(tmp_path):
-    made = []
-
-    def f(**params):
-        p = Plant(tmp_path / f"p{len(made)}", **params)
-        made.append(p)
-        return p
-    yield f
-    for p in made:
-        p.close()
+    yield from instances(Plant, tmp_path)
 
 
 def test_step_response_matches_scipy_zoh(make):

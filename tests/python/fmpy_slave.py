@@ -1,0 +1,65 @@
+"""One FMU of the suite driven step by step through fmpy's FMU2Slave: the tests' single-FMU host
+(the controller and plant tests against their scipy oracles use it).
+
+Parameters are set before fmi2ExitInitializationMode with the setter of their declared type,
+the communication points are t_k = k h (h = 1/1024 s), and `close` terminates, frees and removes
+the unpacked copy.
+"""
+import shutil
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+from conftest import fmu_path
+
+H = 1.0 / 1024
+
+
+class FmpySlave:
+    def __init__(self, name, tmp, **params):
+        self.md = read_model_description(fmu_path(name))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        types = {v.name: v.type for v in self.md.modelVariables}
+        self.dir = extract(fmu_path(name), unzipdir=str(tmp))
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu.instantiate()
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        setters = {"Real": (self.fmu.setReal, float), "Integer": (self.fmu.setInteger, int),
+                   "Boolean": (self.fmu.setBoolean, bool), "String": (self.fmu.setString, str)}
+        for k, v in params.items():
+            setter, convert = setters[types[k]]
+            setter([self.vr[k]], [convert(v)])
+        self.fmu.exitInitializationMode()
+        self.k = 0
+
+    def get(self, *names):
+        return self.fmu.getReal([self.vr[n] for n in names])
+
+    def step(self):
+        """fmi2DoStep from t_k to t_k + h."""
+        self.fmu.doStep(currentCommunicationPoint=self.k * H, communicationStepSize=H)
+        self.k += 1
+
+    def close(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def instances(cls, tmp_path, close_errors_ok=False):
+    """A fixture body: yields `make(**params)`, a new `cls` instance per call, closed at teardown
+    (close failures ignored if `close_errors_ok`, for tests that leave an instance in error)."""
+    made = []
+
+    def make(**params):
+        made.append(cls(tmp_path / f"i{len(made)}", **params))
+        return made[-1]
+    yield make
+    for m in made:
+        try:
+            m.close()
+        except Exception:
+            if not close_errors_ok:
+                raise
