@@ -63,17 +63,19 @@ fn derivative(m2: f32, m1: f32, p1: f32, p2: f32) -> f32 {
     (m2 - 8.0 * m1 + 8.0 * p1 - p2) * (1.0 / 12.0)
 }
 
-/// Copies `rect` (full-image pixels) of `frame` as f32 scaled by `scale`.
+/// Copies `rect` (full-image pixels: `roi` grown by `margin`) of `frame` as f32 scaled by
+/// `scale`; a `rect` outside the frame is the tracker's error for its ROI and margin.
 fn crop(
     frame: &Frame,
+    (roi, margin): (&PixelRect, u32),
     rect: &PixelRect,
     scale: f32,
     out: &mut Vec<f32>,
 ) -> Result<(), CameraError> {
     if !frame.rect.contains(rect) {
         return Err(CameraError::RoiOutside {
-            roi: *rect,
-            margin: 0,
+            roi: *roi,
+            margin,
             frame: frame.rect,
         });
     }
@@ -133,13 +135,13 @@ impl SeedLk {
     pub fn new(roi: PixelRect, reference: &Frame, threshold: f32) -> Result<Self, CameraError> {
         let region = grown(&roi, SEED_MARGIN)?;
         let mut previous = Vec::new();
-        crop(reference, &region, 1.0 / 255.0, &mut previous).map_err(|_| {
-            CameraError::RoiOutside {
-                roi,
-                margin: SEED_MARGIN,
-                frame: reference.rect,
-            }
-        })?;
+        crop(
+            reference,
+            (&roi, SEED_MARGIN),
+            &region,
+            1.0 / 255.0,
+            &mut previous,
+        )?;
         let n = (region.width * region.height) as usize;
         Ok(Self {
             roi,
@@ -155,13 +157,13 @@ impl SeedLk {
 
     /// Flow from the previous frame to `frame`, fitted and accumulated; returns the total motion.
     pub fn track(&mut self, frame: &Frame) -> Result<RigidMotion, CameraError> {
-        crop(frame, &self.region, 1.0 / 255.0, &mut self.current).map_err(|_| {
-            CameraError::RoiOutside {
-                roi: self.roi,
-                margin: SEED_MARGIN,
-                frame: frame.rect,
-            }
-        })?;
+        crop(
+            frame,
+            (&self.roi, SEED_MARGIN),
+            &self.region,
+            1.0 / 255.0,
+            &mut self.current,
+        )?;
         let (w, h) = (self.region.width as usize, self.region.height as usize);
         // Products Ix^2, IxIy, Iy^2, IxIt, IyIt where the derivative kernel fits (2 px in).
         for p in self.products.iter_mut() {
@@ -365,11 +367,7 @@ impl InverseCompositional {
     pub fn new(roi: PixelRect, reference: &Frame, keep: f64) -> Result<Self, CameraError> {
         let region = grown(&roi, IC_MARGIN)?;
         let mut img = Vec::new();
-        crop(reference, &region, 1.0, &mut img).map_err(|_| CameraError::RoiOutside {
-            roi,
-            margin: IC_MARGIN,
-            frame: reference.rect,
-        })?;
+        crop(reference, (&roi, IC_MARGIN), &region, 1.0, &mut img)?;
         if !(keep > 0.0 && keep <= 1.0) {
             return Err(CameraError::Parameter {
                 name: "keep",

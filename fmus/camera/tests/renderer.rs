@@ -9,20 +9,25 @@ fn params() -> CameraParams {
     CameraParams::seed(320, 240, Point3::origin())
 }
 
-#[test]
-fn window_is_the_crop_of_the_full_frame() {
-    let mut full = Camera::new(params()).expect("camera");
+/// A full-frame camera and one rendering only the 96x80 window at (100, 60).
+fn full_and_windowed() -> (Camera, Camera, PixelRect) {
     let win = PixelRect {
         x: 100,
         y: 60,
         width: 96,
         height: 80,
     };
-    let mut windowed = Camera::new(CameraParams {
+    let windowed = Camera::new(CameraParams {
         window: Some(win),
         ..params()
     })
     .expect("camera");
+    (Camera::new(params()).expect("camera"), windowed, win)
+}
+
+#[test]
+fn window_is_the_crop_of_the_full_frame() {
+    let (mut full, mut windowed, win) = full_and_windowed();
     let scene = [block(0.0031)];
     let a = full.render(&scene).expect("full").clone();
     let b = windowed.render(&scene).expect("window").clone();
@@ -110,18 +115,7 @@ fn bad_parameters_are_errors_naming_the_parameter() {
 
 #[test]
 fn moved_window_is_the_crop_at_its_new_place() {
-    let mut full = Camera::new(params()).expect("camera");
-    let win = PixelRect {
-        x: 100,
-        y: 60,
-        width: 96,
-        height: 80,
-    };
-    let mut windowed = Camera::new(CameraParams {
-        window: Some(win),
-        ..params()
-    })
-    .expect("camera");
+    let (mut full, mut windowed, _) = full_and_windowed();
     windowed.move_window(130, 90).expect("inside the sensor");
     let scene = [block(-0.002)];
     let a = full.render(&scene).expect("full").clone();
