@@ -4,31 +4,18 @@
 //!
 //! Needs the project's Python venv (scripts/setup) or `MARTHS_PYTHON`.
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 
 use marths_core::force_model::FrameModel;
 use serde_json::Value;
 
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("MARTHS_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let root = std::fs::canonicalize(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.."))
-        .expect("the checkout root exists");
-    let venv = root.join(".venv/bin/python");
-    assert!(
-        venv.is_file(),
-        "no Python for the numpy oracle at {}: run scripts/setup, or set MARTHS_PYTHON",
-        venv.display()
-    );
-    venv
-}
-
 #[test]
 fn frame_model_matches_an_independent_assembly() {
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/frame_oracle.py");
-    let out = Command::new(python())
+    let out = Command::new(common::python())
         .arg(script)
         .output()
         .expect("start the oracle");

@@ -5,6 +5,8 @@
 //! Needs the project's Python venv (scripts/setup) or `MARTHS_PYTHON` naming a Python with
 //! numpy and scipy.
 
+mod common;
+
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
@@ -15,23 +17,6 @@ use marths_core::lti::DiscreteSimulator;
 use serde_json::{json, Value};
 
 const NAMES: [[&str; 2]; 2] = [["H11", "H12"], ["H21", "H22"]];
-
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("MARTHS_PYTHON") {
-        return PathBuf::from(p);
-    }
-    // the checkout's root, resolved first: Python finds its venv from the path it is started by
-    let root = std::fs::canonicalize(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.."))
-        .expect("the checkout root exists");
-    let venv = root.join(".venv/bin/python");
-    assert!(
-        venv.is_file(),
-        "no Python for the scipy oracle at {}: run scripts/setup, or set MARTHS_PYTHON to a \
-         Python with numpy and scipy",
-        venv.display()
-    );
-    venv
-}
 
 fn scipy(plant: &IdentifiedPlant, n: usize, w: &[f64]) -> Value {
     let mut entries = serde_json::Map::new();
@@ -48,7 +33,7 @@ fn scipy(plant: &IdentifiedPlant, n: usize, w: &[f64]) -> Value {
     }
     let req = json!({"ts": SAMPLE_TIME, "n": n, "w": w, "entries": entries});
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/scipy_lti.py");
-    let mut child = Command::new(python())
+    let mut child = Command::new(common::python())
         .arg(&script)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
