@@ -9,7 +9,7 @@ use crate::c_types::Fmi2Status;
 use crate::describe::{Described, Settable};
 use crate::model::{Context, Error, Model, Severity, Values};
 use crate::state_machine::{Call, State};
-use crate::variables::{Causality, Value, VarType, Variability};
+use crate::variables::{Causality, Value, VarType};
 
 /// A snapshot of an instance (fmi2GetFMUstate); serialized as postcard bytes without pointers.
 #[derive(Clone, serde::Serialize, serde::Deserialize)]
@@ -120,9 +120,6 @@ impl<M: Model> Instance<M> {
 
     /// Look up a value reference of the expected type (logged if it is not one).
     fn check_var(&self, vr: u32, ty: VarType, name: &str) -> CallResult {
-        if matches!(self.d.access(vr), Some(a) if a.ty == ty) {
-            return Ok(());
-        }
         lookup(&self.d, vr, ty, name)
             .map(|_| ())
             .map_err(|m| self.error(&m))
@@ -181,37 +178,18 @@ impl<M: Model> Instance<M> {
     /// causality/variability may be set in the current state, and a number is finite and
     /// within the declared [min, max].
     fn check_settable(&self, vr: u32, value: &Value, name: &str) -> CallResult {
-        if let Some(a) = self.d.access(vr) {
-            let in_state = match a.settable {
-                Settable::Always => true,
-                Settable::BeforeInit => {
-                    matches!(self.state, State::Instantiated | State::InitializationMode)
-                }
-                Settable::Never => false,
-            };
-            let number = match value {
-                Value::Real(x) => Some(*x),
-                Value::Integer(i) => Some(f64::from(*i)),
-                _ => None,
-            };
-            let in_range = number.is_none_or(|x| x.is_finite() && x >= a.min && x <= a.max);
-            if a.ty == value.var_type() && in_state && in_range {
-                return Ok(());
+        let a = lookup(&self.d, vr, value.var_type(), name).map_err(|m| self.error(&m))?;
+        // the full variable only words a refusal
+        let var = || self.d.var(vr).expect("looked up");
+        let in_state = match a.settable {
+            Settable::Always => true,
+            Settable::BeforeInit => {
+                matches!(self.state, State::Instantiated | State::InitializationMode)
             }
-        }
-        // refused: the full variable words the reason
-        let v = lookup(&self.d, vr, value.var_type(), name).map_err(|m| self.error(&m))?;
-        let settable = matches!(
-            (v.causality, v.variability, self.state),
-            (Causality::Input, _, _)
-                | (Causality::Parameter, Variability::Tunable, _)
-                | (
-                    Causality::Parameter,
-                    _,
-                    State::Instantiated | State::InitializationMode
-                )
-        );
-        if !settable {
+            Settable::Never => false,
+        };
+        if !in_state {
+            let v = var();
             let why = match v.causality {
                 Causality::Parameter => {
                     "a fixed parameter can only be set before initialization ends"
@@ -228,21 +206,21 @@ impl<M: Model> Instance<M> {
         }
         let x = match value {
             Value::Real(x) => *x,
-            Value::Integer(i) => *i as f64,
+            Value::Integer(i) => f64::from(*i),
             _ => return Ok(()),
         };
         if !x.is_finite() {
             return Err(self.error(&format!(
                 "{name}: {x} for {:?} rejected: values must be finite numbers",
-                v.name
+                var().name
             )));
         }
-        if v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m) {
+        if x < a.min || x > a.max {
             return Err(self.error(&format!(
                 "{name}: {x} for {:?} is outside [{}, {}]",
-                v.name,
-                v.min.unwrap_or(f64::NEG_INFINITY),
-                v.max.unwrap_or(f64::INFINITY)
+                var().name,
+                a.min,
+                a.max
             )));
         }
         Ok(())
@@ -372,19 +350,29 @@ impl<M: Model> Instance<M> {
 }
 
 /// The variable `vr` if it exists and has type `ty`, else the message saying why not.
+/// The access record of `vr` if it is a variable of type `ty`, else the error naming why.
+#[inline]
 fn lookup<'a>(
     d: &'a Described,
     vr: u32,
     ty: VarType,
     name: &str,
-) -> Result<&'a crate::Var, String> {
+) -> Result<&'a crate::describe::Access, String> {
+    match d.access(vr) {
+        Some(a) if a.ty == ty => Ok(a),
+        _ => Err(not_a_variable_of(d, vr, ty, name)),
+    }
+}
+
+/// Why `vr` is not a variable of type `ty` (the full variable is read only here).
+#[cold]
+fn not_a_variable_of(d: &Described, vr: u32, ty: VarType, name: &str) -> String {
     match d.var(vr) {
-        None => Err(format!("{name}: unknown value reference {vr}")),
-        Some(v) if v.ty != ty => Err(format!(
+        Some(v) => format!(
             "{name}: value reference {vr} ({:?}) is {:?}, not {ty:?}",
             v.name, v.ty
-        )),
-        Some(v) => Ok(v),
+        ),
+        None => format!("{name}: unknown value reference {vr}"),
     }
 }
 
