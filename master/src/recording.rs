@@ -11,17 +11,12 @@ pub struct Recording {
 
 impl Recording {
     /// An empty recording with room for `rows` rows of `columns` (no reallocation while a run
-    /// records). The memory is touched here, before the run: a real-time loop takes no page
-    /// faults (the usual practice of real-time controllers, which lock and pre-fault their
-    /// memory), and the co-simulation loop only writes to mapped memory. On Linux the buffer is
-    /// offered to transparent huge pages (`madvise`) first, so that mapping a whole record's
-    /// rows (tens of MB) takes a few faults instead of thousands.
-    pub fn with_capacity(columns: Vec<String>, rows: usize) -> Recording {
-        Recording::reusing(Vec::new(), columns, rows)
-    }
-
-    /// [`Recording::with_capacity`] in the memory of `buffer` (emptied first) where it has
-    /// room, so that its pages need not be mapped again.
+    /// records), in the memory of `buffer` (emptied first) where it has room, so that its pages
+    /// need not be mapped again. Fresh memory is touched here, before the run: a real-time loop
+    /// takes no page faults (the usual practice of real-time controllers, which lock and
+    /// pre-fault their memory), and the co-simulation loop only writes to mapped memory. On
+    /// Linux the buffer is offered to transparent huge pages (`madvise`) first, so that mapping
+    /// a whole record's rows (tens of MB) takes a few faults instead of thousands.
     pub fn reusing(mut buffer: Vec<f64>, columns: Vec<String>, rows: usize) -> Recording {
         buffer.clear();
         let need = columns.len() * rows;

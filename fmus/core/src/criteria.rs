@@ -24,28 +24,13 @@ pub fn delay_samples(a: &[f64], b: &[f64], max_lag: usize) -> Option<i64> {
             ((-r) as usize, 0usize)
         };
         let len = n - r.unsigned_abs() as usize;
-        let s = dot(&a[ka..ka + len], &b[kb..kb + len]);
+        let s = crate::vector::dot(&a[ka..ka + len], &b[kb..kb + len]);
         if s > best {
             best = s;
             arg = r;
         }
     }
     Some(arg)
-}
-
-/// Dot product with eight partial sums (vectorises; the order of the additions differs from
-/// a plain loop only in rounding).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 8];
-    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for k in 0..8 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
-    acc.iter().sum::<f64>() + tail
 }
 
 /// Delay in ms at sampling rate `fs` (J1, J4).

@@ -10,3 +10,4 @@ pub mod lti;
 pub mod mat5;
 pub mod noise;
 pub mod transform;
+pub mod vector;

@@ -101,14 +101,6 @@ impl Integrator {
         }
     }
 
-    /// Displacement of DOF `dof` (0-based).
-    pub fn displacement(&self, dof: usize) -> f64 {
-        match &self.form {
-            Form::Modal(x) => x.displacement(dof),
-            Form::Dofs(x) => x.u()[dof],
-        }
-    }
-
     /// Velocity of DOF `dof` (0-based).
     pub fn velocity(&self, dof: usize) -> f64 {
         match &self.form {

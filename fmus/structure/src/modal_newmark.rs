@@ -36,7 +36,11 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::newmark::{initial_acceleration, NewmarkState, BETA, GAMMA};
+use marths_core::vector::dot;
+
+use crate::newmark::{
+    gemv_cols, initial_acceleration, not_positive_definite, NewmarkState, BETA, GAMMA,
+};
 
 /// Relative size below which a mode's mass, or a damping coupling between modes, is rounding
 /// noise of the decomposition (about 1e4 machine epsilons).
@@ -242,7 +246,7 @@ impl ModalNewmark {
         for (c, mu) in self.c.iter().zip(&self.mu) {
             let d = 1.0 + a1 * c + a0 * mu;
             if d.is_nan() || d <= 0.0 {
-                return Err(not_positive(a0, a1));
+                return Err(not_positive_definite(a0, a1));
             }
             d_inv.push(1.0 / d);
         }
@@ -259,7 +263,7 @@ impl ModalNewmark {
             g = inner
                 .lu()
                 .solve(&s)
-                .ok_or_else(|| not_positive(a0, a1))?
+                .ok_or_else(|| not_positive_definite(a0, a1))?
                 .as_slice()
                 .to_vec();
         }
@@ -299,7 +303,9 @@ impl ModalNewmark {
         let (q, qv, qa) = (&mut self.q[..n], &mut self.qv[..n], &mut self.qa[..n]);
         let (y, w) = (&mut self.rhs[..n], &mut self.w[..n]);
         let (mu, c, d_inv) = (&self.mu[..n], &self.c[..n], &self.d_inv[..n]);
-        combine(&self.loads, coefficients, y);
+        // y = sum_j coefficients[j] loads_j
+        y.fill(0.0);
+        gemv_cols(&self.loads, n, 0, 0, coefficients, 1.0, y);
         for i in 0..n {
             w[i] = a1 * q[i] + cv * qv[i] + ca * qa[i];
             let rhs0 = y[i] + mu[i] * (a0 * q[i] + mv * qv[i] + ma * qa[i]) + c[i] * w[i];
@@ -328,7 +334,7 @@ impl ModalNewmark {
                     0.0
                 }
             });
-            combine_add(&self.z, &x[..r], y);
+            gemv_cols(&self.z, n, 0, 0, &x[..r], 1.0, y);
         }
         for i in 0..n {
             let a_new = a0 * (y[i] - q[i]) - mv * qv[i] - ma * qa[i];
@@ -406,75 +412,6 @@ impl ModalNewmark {
         self.qa.copy_from_slice(&s.a);
         Ok(())
     }
-}
-
-/// `y = sum_j x[j] cols[j]` (`y +=` for [`combine_add`]) over the columns `cols[j n..(j + 1) n]`
-/// of a column-major matrix, up to four columns per pass over `y`.
-fn combine(cols: &[f64], x: &[f64], y: &mut [f64]) {
-    y.fill(0.0);
-    combine_add(cols, x, y);
-}
-
-fn combine_add(cols: &[f64], x: &[f64], y: &mut [f64]) {
-    let n = y.len();
-    let col = |j: usize| &cols[j * n..(j + 1) * n];
-    for (j0, xs) in (0..x.len()).step_by(4).zip(x.chunks(4)) {
-        match *xs {
-            [a] => {
-                for (y, c0) in y.iter_mut().zip(col(j0)) {
-                    *y += a * c0;
-                }
-            }
-            [a, b] => {
-                for ((y, c0), c1) in y.iter_mut().zip(col(j0)).zip(col(j0 + 1)) {
-                    *y += a * c0 + b * c1;
-                }
-            }
-            [a, b, c] => {
-                let cs = col(j0).iter().zip(col(j0 + 1)).zip(col(j0 + 2));
-                for (y, ((c0, c1), c2)) in y.iter_mut().zip(cs) {
-                    *y += a * c0 + b * c1 + c * c2;
-                }
-            }
-            [a, b, c, d] => {
-                let cs = col(j0)
-                    .iter()
-                    .zip(col(j0 + 1))
-                    .zip(col(j0 + 2))
-                    .zip(col(j0 + 3));
-                for (y, (((c0, c1), c2), c3)) in y.iter_mut().zip(cs) {
-                    *y += a * c0 + b * c1 + c * c2 + d * c3;
-                }
-            }
-            _ => unreachable!("chunks of 1 to 4"),
-        }
-    }
-}
-
-/// `a . b` with four independent partial sums (a single running sum is one dependent add
-/// per element; four let the additions overlap and vectorise).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    let mut acc = [0.0; 4];
-    for (x, y) in ca.zip(cb) {
-        for i in 0..4 {
-            acc[i] += x[i] * y[i];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
-}
-
-fn not_positive(a0: f64, a1: f64) -> String {
-    format!(
-        "Newmark: the effective stiffness K + {a1:.4e} C + {a0:.4e} M is not positive \
-         definite (check that K, C and M describe a stable structure)"
-    )
 }
 
 #[cfg(test)]

@@ -123,9 +123,17 @@ impl Factor {
     }
 }
 
+/// The error of an effective stiffness `K + a1 C + a0 M` that is not positive definite.
+pub(crate) fn not_positive_definite(a0: f64, a1: f64) -> String {
+    format!(
+        "Newmark: the effective stiffness K + {a1:.4e} C + {a0:.4e} M is not positive \
+         definite (check that K, C and M describe a stable structure)"
+    )
+}
+
 /// `y += alpha A[row0.., col0..col0 + x.len()] x` for a column-major A with leading dimension
-/// `lda` and `y.len()` rows, [`BLOCK`] columns per pass over `y`.
-fn gemv_cols(
+/// `lda` and `y.len()` rows, [`BLOCK`] columns per pass over `y` (the last 1 to 3 in one pass).
+pub(crate) fn gemv_cols(
     a: &[f64],
     lda: usize,
     row0: usize,
@@ -150,12 +158,28 @@ fn gemv_cols(
         }
         c += BLOCK;
     }
-    while c < x.len() {
-        let (a0, x0) = (col(c), alpha * x[c]);
-        for i in 0..m {
-            y[i] += a0[i] * x0;
+    match x.len() - c {
+        0 => {}
+        1 => {
+            let (a0, x0) = (col(c), alpha * x[c]);
+            for i in 0..m {
+                y[i] += a0[i] * x0;
+            }
         }
-        c += 1;
+        2 => {
+            let (a0, a1) = (col(c), col(c + 1));
+            let (x0, x1) = (alpha * x[c], alpha * x[c + 1]);
+            for i in 0..m {
+                y[i] += a0[i] * x0 + a1[i] * x1;
+            }
+        }
+        _ => {
+            let (a0, a1, a2) = (col(c), col(c + 1), col(c + 2));
+            let (x0, x1, x2) = (alpha * x[c], alpha * x[c + 1], alpha * x[c + 2]);
+            for i in 0..m {
+                y[i] += a0[i] * x0 + a1[i] * x1 + a2[i] * x2;
+            }
+        }
     }
 }
 
@@ -175,12 +199,9 @@ fn factorise(
     }
     let a0 = 1.0 / (BETA * h * h);
     let a1 = GAMMA / (BETA * h);
-    let chol = (k + c * a1 + m * a0).cholesky().ok_or_else(|| {
-        format!(
-            "Newmark: the effective stiffness K + {a1:.4e} C + {a0:.4e} M is not positive \
-             definite (check that K, C and M describe a stable structure)"
-        )
-    })?;
+    let chol = (k + c * a1 + m * a0)
+        .cholesky()
+        .ok_or_else(|| not_positive_definite(a0, a1))?;
     let inv = chol.inverse();
     let inv = (&inv + inv.transpose()) * 0.5; // exactly symmetric
     Ok(Factor {
