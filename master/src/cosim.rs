@@ -133,15 +133,28 @@ struct Io {
     int: Vec<i32>,
     boolean: Vec<bool>,
     string: Vec<String>,
-    /// (input vr, source instance, slot in the source's output vector) per type
-    in_real: Vec<(u32, usize, usize)>,
-    /// the value references of `in_real`, in order (set in one call)
-    in_real_vrs: Vec<u32>,
-    in_int: Vec<(u32, usize, usize)>,
-    in_bool: Vec<(u32, usize, usize)>,
-    in_str: Vec<(u32, usize, usize)>,
+    /// connected inputs per type
+    in_real: Inputs,
+    in_int: Inputs,
+    in_bool: Inputs,
+    in_str: Inputs,
     /// recorded outputs: (type, slot)
     rec: Vec<(VarType, usize)>,
+}
+
+/// The connected inputs of one type of an instance: set in one call with `vrs`, the values
+/// taken from `from` = (source instance, slot in the source's output vector), in order.
+#[derive(Default)]
+struct Inputs {
+    vrs: Vec<u32>,
+    from: Vec<(usize, usize)>,
+}
+
+impl Inputs {
+    fn push(&mut self, vr: u32, source: usize, slot: usize) {
+        self.vrs.push(vr);
+        self.from.push((source, slot));
+    }
 }
 
 fn slot(list: &mut Vec<u32>, vr: u32) -> usize {
@@ -224,10 +237,10 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
         };
         let target = &mut io[l.to];
         match l.ty {
-            VarType::Real => target.in_real.push((l.to_vr, l.from, s)),
-            VarType::Integer => target.in_int.push((l.to_vr, l.from, s)),
-            VarType::Boolean => target.in_bool.push((l.to_vr, l.from, s)),
-            VarType::String => target.in_str.push((l.to_vr, l.from, s)),
+            VarType::Real => target.in_real.push(l.to_vr, l.from, s),
+            VarType::Integer => target.in_int.push(l.to_vr, l.from, s),
+            VarType::Boolean => target.in_bool.push(l.to_vr, l.from, s),
+            VarType::String => target.in_str.push(l.to_vr, l.from, s),
         }
     }
     for (x, c) in io.iter_mut().zip(&sys.components) {
@@ -254,7 +267,6 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
                 *r = (r.0.max(l.lo), r.1.min(l.hi));
             }
         }
-        x.in_real_vrs = x.in_real.iter().map(|r| r.0).collect();
         x.real = vec![0.0; x.out_real.len()];
         x.int = vec![0; x.out_int.len()];
         x.boolean = vec![false; x.out_bool.len()];
@@ -454,7 +466,6 @@ fn read_outputs(inst: &mut Instance, io: &mut Io) -> Result<(), CallError> {
 /// Reusable buffers for input values (no allocation per step).
 #[derive(Default)]
 struct Scratch {
-    vrs: Vec<u32>,
     real: Vec<f64>,
     int: Vec<i32>,
     boolean: Vec<bool>,
@@ -462,38 +473,32 @@ struct Scratch {
 
 fn set_inputs(inst: &mut Instance, io: &[Io], i: usize, s: &mut Scratch) -> Result<(), CallError> {
     let me = &io[i];
-    if !me.in_real.is_empty() {
+    if !me.in_real.vrs.is_empty() {
         s.real.clear();
         s.real
-            .extend(me.in_real.iter().map(|&(_, f, k)| io[f].real[k]));
-        inst.set_real(&me.in_real_vrs, &s.real)?;
+            .extend(me.in_real.from.iter().map(|&(f, k)| io[f].real[k]));
+        inst.set_real(&me.in_real.vrs, &s.real)?;
     }
-    if !me.in_int.is_empty() {
-        s.vrs.clear();
+    if !me.in_int.vrs.is_empty() {
         s.int.clear();
-        for &(vr, f, k) in &me.in_int {
-            s.vrs.push(vr);
-            s.int.push(io[f].int[k]);
-        }
-        inst.set_integer(&s.vrs, &s.int)?;
+        s.int
+            .extend(me.in_int.from.iter().map(|&(f, k)| io[f].int[k]));
+        inst.set_integer(&me.in_int.vrs, &s.int)?;
     }
-    if !me.in_bool.is_empty() {
-        s.vrs.clear();
+    if !me.in_bool.vrs.is_empty() {
         s.boolean.clear();
-        for &(vr, f, k) in &me.in_bool {
-            s.vrs.push(vr);
-            s.boolean.push(io[f].boolean[k]);
-        }
-        inst.set_boolean(&s.vrs, &s.boolean)?;
+        s.boolean
+            .extend(me.in_bool.from.iter().map(|&(f, k)| io[f].boolean[k]));
+        inst.set_boolean(&me.in_bool.vrs, &s.boolean)?;
     }
-    if !me.in_str.is_empty() {
-        let vrs: Vec<u32> = me.in_str.iter().map(|x| x.0).collect();
+    if !me.in_str.vrs.is_empty() {
         let vals: Vec<&str> = me
             .in_str
+            .from
             .iter()
-            .map(|&(_, f, k)| io[f].string[k].as_str())
+            .map(|&(f, k)| io[f].string[k].as_str())
             .collect();
-        inst.set_string(&vrs, &vals)?;
+        inst.set_string(&me.in_str.vrs, &vals)?;
     }
     Ok(())
 }
