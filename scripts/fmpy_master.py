@@ -11,7 +11,7 @@ Rules mirrored from the Rust master (master/README.md):
 - order: strongly connected groups in topological order (first-listed first), inside a group
   depth-first preorder from its first-listed member, then direct-feedthrough connections
   forward; a loop of direct-feedthrough connections is an algebraic loop (error).
-- t_n = t0 + n h, h = 1/1024, N = floor((stop - t0)/h + 1e-9); instantiate in .ssd order,
+- t_n = t0 + n h, h = --step (default 1/1024), N = floor((stop - t0)/h + 1e-9); instantiate in .ssd order,
   setupExperiment(t0, stop), parameters, enter/exit initialization in execution order,
   outputs read at t0; Gauss-Seidel: per instance set inputs, doStep, get outputs (Jacobi:
   set all, step all, get all).
@@ -40,6 +40,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 STEP = 1.0 / 1024.0
+MAX_STEP = 0.01
 HERE = os.path.dirname(os.path.abspath(__file__))
 RECORDS = {
     "elcentro": "ground_motions/ElCentroAccelNoScaling.csv",
@@ -404,7 +405,7 @@ class Run:
         self.outputs = [[v for v in c.md.modelVariables if v.causality == "output"] for c in comps]
         self.columns = ["time"] + [f"{c.name}.{v.name}" for c, vs in zip(comps, self.outputs) for v in vs if v.type != "String"]
 
-    def simulate(self, stop, jacobi=False, realtime=False):
+    def simulate(self, stop, step=STEP, jacobi=False, realtime=False):
         comps = self.comps
         slaves = []
         try:
@@ -449,12 +450,12 @@ class Run:
             for i in self.order:
                 read(i)
             rows = [row(self.start)]
-            n = step_count(self.start, stop, STEP)
+            n = step_count(self.start, stop, step)
             begin = time.perf_counter()
             overruns = 0
             error = None
             for k in range(n):
-                t = self.start + k * STEP
+                t = self.start + k * step
                 current = None
                 try:
                     if jacobi:
@@ -463,7 +464,7 @@ class Run:
                             write(i)
                         for i in self.order:
                             current = i
-                            slaves[i].doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+                            slaves[i].doStep(currentCommunicationPoint=t, communicationStepSize=step)
                         for i in self.order:
                             current = i
                             read(i)
@@ -471,14 +472,14 @@ class Run:
                         for i in self.order:
                             current = i
                             write(i)
-                            slaves[i].doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+                            slaves[i].doStep(currentCommunicationPoint=t, communicationStepSize=step)
                             read(i)
                 except Exception as e:  # fmpy raises FMICallException
                     error = f"FMU {comps[current].name} at t = {t} s (step {k}): {e}; the run stopped, {len(rows)} rows are kept"
                     break
-                rows.append(row(self.start + (k + 1) * STEP))
+                rows.append(row(self.start + (k + 1) * step))
                 if realtime:
-                    late = time.perf_counter() - begin - (k + 1) * STEP
+                    late = time.perf_counter() - begin - (k + 1) * step
                     if late < 0:
                         time.sleep(-late)
                     else:
@@ -523,6 +524,7 @@ def main(argv=None):
     p.add_argument("--trials", type=int, default=None, help="default: 4, or 1 without a plant.trial parameter")
     p.add_argument("--seed", type=int)
     p.add_argument("--duration", type=float)
+    p.add_argument("--step", type=float, default=STEP, help="communication step [s] (default 1/1024)")
     p.add_argument("--realtime", action="store_true")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="INSTANCE.VARIABLE=VALUE")
     p.add_argument("--out", default="results")
@@ -531,6 +533,8 @@ def main(argv=None):
     p.add_argument("--no-plots", action="store_true", help="accepted for compatibility; this script writes no plots")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
+    if not (math.isfinite(a.step) and 0.0 < a.step <= MAX_STEP):
+        p.error(f"--step {a.step} s must be a number in (0, {MAX_STEP}] s (for example 0.001, or the default 1/1024)")
     os.makedirs(a.out, exist_ok=True)
     try:
         report = run(a)
@@ -603,11 +607,11 @@ def run(a):
         saved = list(plant.params) if plant else None
         if plant is not None and "trial" in plant.vars:
             plant.set("trial", str(k))
-        rows, error, loop_s = sim.simulate(t0 + stop, jacobi=a.jacobi, realtime=a.realtime)
+        rows, error, loop_s = sim.simulate(t0 + stop, step=a.step, jacobi=a.jacobi, realtime=a.realtime)
         stepping += loop_s
         if plant is not None:
             plant.params = saved
-        simulated += (len(rows) - 1) * STEP
+        simulated += (len(rows) - 1) * a.step
         if k == 0 or a.save_trials:
             write_csv(os.path.join(a.out, "results.csv" if k == 0 else f"results_trial{k}.csv"), sim.columns, rows)
         if error:
@@ -615,9 +619,9 @@ def run(a):
         data = np.array(rows)
         col = {c: data[:, j] for j, c in enumerate(sim.columns)}
         if all(c in col for c in BENCH_COLUMNS):
-            out.append(dict(trial=k, **indices(col, 1.0 / STEP)))
+            out.append(dict(trial=k, **indices(col, 1.0 / a.step)))
             if k == 0 and camera:
-                tr = tracker(col, 1.0 / STEP)
+                tr = tracker(col, 1.0 / a.step)
     wall = time.perf_counter() - begin
     unc = [t for t in out if t["trial"] > 0] or out
     mean = {j: (np.mean([t[j] for t in unc], axis=0).tolist() if unc else []) for j in (f"J{i}" for i in range(1, 11))}

@@ -24,8 +24,12 @@ use crate::indices::{self, Indices, Tracker};
 use crate::ssp;
 use crate::system::System;
 
-/// Communication step of the benchmark: 1/1024 s.
+/// Communication step of the benchmark: 1/1024 s (the default of `--step`).
 pub const STEP: f64 = 1.0 / 1024.0;
+
+/// Longest communication step `--step` takes [s]: the indices need a few samples per period
+/// of the structure's first modes (about 1-3 Hz).
+pub const MAX_STEP: f64 = 0.01;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum PlantMode {
@@ -85,6 +89,11 @@ pub struct RunArgs {
     /// Simulated time [s]; default: the whole record.
     #[arg(long)]
     pub duration: Option<f64>,
+    /// Communication step [s] (the FMUs keep their own sample clocks: the controller and the
+    /// sensors at 1024 Hz, the camera at its rate); the indices are evaluated at 1/step
+    /// [default: 1/1024 = 0.0009765625].
+    #[arg(long)]
+    pub step: Option<f64>,
     /// Pace the steps to the wall clock and report overruns.
     #[arg(long)]
     pub realtime: bool,
@@ -254,6 +263,18 @@ fn is_benchmark(rec: &Recording) -> bool {
     .all(|cols| cols.iter().all(|c| rec.columns.iter().any(|x| x == c)))
 }
 
+/// The communication step of `--step`, checked.
+pub fn step_size(args: &RunArgs) -> Result<f64, String> {
+    let h = args.step.unwrap_or(STEP);
+    if !(h.is_finite() && h > 0.0 && h <= MAX_STEP) {
+        return Err(format!(
+            "--step {h} s must be a number in (0, {MAX_STEP}] s (for example 0.001, or the \
+             default 1/1024 = 0.0009765625)"
+        ));
+    }
+    Ok(h)
+}
+
 /// Run all trials and write the outputs. An error after some results exist still writes
 /// them (and error.txt) before returning it.
 pub fn run(args: &RunArgs) -> Result<RunResult, String> {
@@ -287,7 +308,8 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         .iter()
         .map(|l| cosim::Limit::parse(l))
         .collect::<Result<Vec<_>, _>>()?;
-    let steps = cosim::step_count(0.0, stop, STEP);
+    let h = step_size(args)?;
+    let steps = cosim::step_count(0.0, stop, h);
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -325,7 +347,7 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         let cfg = cosim::Config {
             start: sys.start_time.unwrap_or(0.0),
             stop: sys.start_time.unwrap_or(0.0) + stop,
-            step: STEP,
+            step: h,
             jacobi: args.jacobi,
             realtime: args.realtime,
             naming: Naming::Prefixed,
@@ -338,7 +360,7 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         if let (Some(p), Some(s)) = (plant, saved) {
             sys.components[p].parameters = s;
         }
-        simulated += outcome.steps as f64 * STEP;
+        simulated += outcome.steps as f64 * h;
         stepping += outcome.wall_s;
         let rec = outcome.recording;
         if k == 0 || args.save_trials {
@@ -359,10 +381,10 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         if is_benchmark(&rec) {
             per_trial.push(TrialIndices {
                 trial: k,
-                indices: indices::evaluate(&rec, 1.0 / STEP)?,
+                indices: indices::evaluate(&rec, 1.0 / h)?,
             });
             if k == 0 && camera {
-                tracker = Some(indices::tracker(&rec, 1.0 / STEP)?);
+                tracker = Some(indices::tracker(&rec, 1.0 / h)?);
             }
         }
         if k == 0 {

@@ -7,12 +7,19 @@
 //! camera-tracked pose `x_camera`, `theta_camera`. The stroke loop runs on the Kalman estimate
 //! of the measured strokes in both.
 //!
+//! Sampled data: the controller is discretised at 1/1024 s and runs on its own clock
+//! (`marths_core::sample_clock`): a communication step from `t` to `t + h` executes every
+//! sample instant `k / 1024` s after the start time in `(t, t + h]` with the inputs held at
+//! their values at `t`, and the outputs hold the last sample's values (the DAC's zero-order
+//! hold); a step without an instant changes nothing.
+//!
 //! Errors (fmi2Error with the cause and the remedy): unknown `mode`/`feedback`, bad gains or
-//! covariances (from the designs), a communication step other than 1/1024 s (the controller is
-//! discretised there), non-finite inputs (named), estimates that no coupler pose can give.
+//! covariances (from the designs), non-finite inputs (named), estimates that no coupler pose
+//! can give.
 
 use marths_core::data::BenchmarkDir;
 use marths_core::identified_plant::{IdentifiedPlant, SAMPLE_TIME};
+use marths_core::sample_clock::SampleClock;
 use marths_core::transform::{actuators_mm_to_frame, Frame};
 use marths_fmi2::{state, Context, Error, FmuSpec, Model, Result, Values, Var};
 use serde::{Deserialize, Serialize};
@@ -77,6 +84,8 @@ impl Feedback {
 pub struct Controller {
     tracking: Option<Tracking>,
     feedback: Option<Feedback>,
+    /// The start time [s] and the sample clock.
+    clock: Option<(f64, SampleClock)>,
 }
 
 fn config(vars: &Values) -> std::result::Result<Config, String> {
@@ -146,7 +155,12 @@ impl Controller {
 impl Controller {
     /// `initialize` without the FMI context: read the parameters, load the identified plant
     /// from the benchmark data (`resources`, see `BenchmarkDir::locate`), design, write outputs.
-    pub fn setup(&mut self, vars: &mut Values, resources: Option<&std::path::Path>) -> Result<()> {
+    pub fn setup(
+        &mut self,
+        vars: &mut Values,
+        resources: Option<&std::path::Path>,
+        start: f64,
+    ) -> Result<()> {
         let cfg = config(vars)?;
         let feedback = Feedback::parse(vars.string(FEEDBACK))?;
         let dir = BenchmarkDir::locate(resources)?;
@@ -154,6 +168,7 @@ impl Controller {
         let tracking = Tracking::for_identified(&plant, &cfg)?;
         self.tracking = Some(tracking);
         self.feedback = Some(feedback);
+        self.clock = Some((start, SampleClock::new(1.0 / SAMPLE_TIME)?));
         let target = marths_core::transform::frame_to_actuators_mm(Frame {
             x: vars.real(X_TARGET),
             theta: vars.real(THETA_TARGET),
@@ -161,13 +176,17 @@ impl Controller {
         self.write_outputs(vars, [0.0; 2], target, [0.0; 2])
     }
 
-    /// `do_step` without the FMI context: one sample from `time` (module doc).
+    /// `do_step` without the FMI context: the samples of the step from `time` by `step`
+    /// (module doc).
     pub fn advance(&mut self, vars: &mut Values, time: f64, step: f64) -> Result<()> {
-        if (step - SAMPLE_TIME).abs() > 1e-9 * SAMPLE_TIME {
-            return Err(Error::new(format!(
-                "communication step {step} s at t = {time} s: the controller is discretised at \
-                 1/1024 s; use a step of 1/1024 s"
-            )));
+        let (start, clock) = self
+            .clock
+            .as_ref()
+            .ok_or_else(|| Error::new("controller stepped before initialization"))?;
+        let mut clock = clock.clone();
+        let n = clock.take_until(time + step - start);
+        if n == 0 {
+            return Ok(());
         }
         finite(
             vars,
@@ -192,7 +211,17 @@ impl Controller {
             x: vars.real(X_TARGET),
             theta: vars.real(THETA_TARGET),
         };
-        let out = tracking.step(target, [vars.real(STROKE1_MEAS), vars.real(STROKE2_MEAS)]);
+        let meas = [vars.real(STROKE1_MEAS), vars.real(STROKE2_MEAS)];
+        // every sample of the step or none: a diverged sample leaves the controller as it was
+        let mut trial = (n > 1).then(|| tracking.clone());
+        let law = trial.as_mut().unwrap_or(tracking);
+        let mut out = law.step(target, meas);
+        for _ in 1..n {
+            if out.u.iter().chain(&out.stroke_est).any(|v| !v.is_finite()) {
+                break;
+            }
+            out = law.step(target, meas);
+        }
         if out.u.iter().chain(&out.stroke_est).any(|v| !v.is_finite()) {
             return Err(Error::new(format!(
                 "controller output is not finite at t = {time} s (u = {:?} mm); the loop \
@@ -200,7 +229,12 @@ impl Controller {
                 out.u
             )));
         }
-        self.write_outputs(vars, out.u, out.stroke_target, out.stroke_est)
+        if let Some(t) = trial {
+            *tracking = t;
+        }
+        self.write_outputs(vars, out.u, out.stroke_target, out.stroke_est)?;
+        self.clock = Some((*start, clock));
+        Ok(())
     }
 }
 
@@ -232,18 +266,17 @@ impl Model for Controller {
                 Var::real(THETA_CAMERA, "theta_camera").input().start(0.0).unit("rad").doc("camera-tracked node rotation (feedback = camera)"),
                 Var::real(U1, "u1").output().unit("mm").doc("command of actuator 1"),
                 Var::real(U2, "u2").output().unit("mm").doc("command of actuator 2"),
-                Var::real(STROKE1_TARGET, "stroke1_target").output().unit("mm").doc("actuator 1 target (exact frame -> actuator transform)"),
-                Var::real(STROKE2_TARGET, "stroke2_target").output().unit("mm").doc("actuator 2 target (exact frame -> actuator transform)"),
+                Var::real(STROKE1_TARGET, "stroke1_target").output().unit("mm").initially_from(&[X_TARGET, THETA_TARGET]).doc("actuator 1 target (exact frame -> actuator transform)"),
+                Var::real(STROKE2_TARGET, "stroke2_target").output().unit("mm").initially_from(&[X_TARGET, THETA_TARGET]).doc("actuator 2 target (exact frame -> actuator transform)"),
                 Var::real(STROKE1_EST, "stroke1_est").output().unit("mm").doc("Kalman estimate of stroke 1 at the end of the step"),
                 Var::real(STROKE2_EST, "stroke2_est").output().unit("mm").doc("Kalman estimate of stroke 2 at the end of the step"),
-                Var::real(X_EST, "x_est").output().unit("m").doc("estimated node displacement (see feedback)"),
-                Var::real(THETA_EST, "theta_est").output().unit("rad").doc("estimated node rotation, counterclockwise (see feedback)"),
-                Var::real(V1, "V1").output().unit("V").min(-10.0).max(10.0).doc("command voltage of actuator 1; [-10, 10] V is the servo-valve input range, a host may stop the test outside it (the marths master does)"),
-                Var::real(V2, "V2").output().unit("V").min(-10.0).max(10.0).doc("command voltage of actuator 2; [-10, 10] V is the servo-valve input range, a host may stop the test outside it (the marths master does)"),
+                Var::real(X_EST, "x_est").output().unit("m").initially_from(&[X_CAMERA, THETA_CAMERA]).doc("estimated node displacement (see feedback)"),
+                Var::real(THETA_EST, "theta_est").output().unit("rad").initially_from(&[X_CAMERA, THETA_CAMERA]).doc("estimated node rotation, counterclockwise (see feedback)"),
+                Var::real(V1, "V1").output().unit("V").min(-10.0).max(10.0).doc("command voltage of actuator 1, V1 = u1 / (1.053 * 7.4921) - 0.0092 / 7.4921: -0.001228 V at u1 = 0 (the valve's calibration offset); [-10, 10] V is the servo-valve input range, a host may stop the test outside it (the marths master does)"),
+                Var::real(V2, "V2").output().unit("V").min(-10.0).max(10.0).doc("command voltage of actuator 2, V2 = u2 / (1.055 * 7.3907) + 0.0059 / 7.3907: +0.000798 V at u2 = 0 (the valve's calibration offset); [-10, 10] V is the servo-valve input range, a host may stop the test outside it (the marths master does)"),
                 Var::boolean(V_EXCEEDED, "V_exceeded").output().doc("|V1| or |V2| above 3.8 V (the realisability check)"),
             ],
         );
-        s.variable_step = false;
         s.default_stop = 41.0;
         s
     }
@@ -253,7 +286,7 @@ impl Model for Controller {
     }
 
     fn initialize(&mut self, vars: &mut Values, ctx: &Context) -> Result<()> {
-        self.setup(vars, ctx.resource_dir.as_deref())
+        self.setup(vars, ctx.resource_dir.as_deref(), ctx.start_time)
     }
 
     fn do_step(&mut self, vars: &mut Values, time: f64, step: f64, _ctx: &Context) -> Result<()> {
@@ -279,7 +312,7 @@ mod tests {
         vars.set_string(MODE, mode);
         vars.set_string(FEEDBACK, feedback);
         let mut c = Controller::default();
-        c.setup(&mut vars, None).unwrap();
+        c.setup(&mut vars, None, 0.0).unwrap();
         (c, vars)
     }
 
@@ -301,8 +334,67 @@ mod tests {
         vars.set_real(THETA_CAMERA, f64::INFINITY);
         let e = step(&mut c, &mut vars, 0).unwrap_err();
         assert!(e.message.contains("theta_camera"), "{e}");
-        let e = c.advance(&mut vars, 0.0, 1e-3).unwrap_err();
-        assert!(e.message.contains("1/1024"), "{e}");
+    }
+
+    #[test]
+    fn any_step_executes_the_samples_in_it_with_the_inputs_held() {
+        // reference: one sample per step, the inputs changed only at whole 4-sample blocks
+        let hold = |k: usize| 4 * (k / 4);
+        let (mut a, mut va) = ready("improved", "actuators");
+        for k in 0..64 {
+            let j = hold(k);
+            va.set_real(X_TARGET, 1e-3 * (j as f64 * 0.02).sin());
+            va.set_real(STROKE1_MEAS, 0.5 * (j as f64 * 0.02 - 0.1).sin());
+            a.advance(&mut va, k as f64 * SAMPLE_TIME, SAMPLE_TIME)
+                .unwrap();
+        }
+        // one step of 4 samples per block: the same samples, the same outputs, bit for bit
+        let (mut b, mut vb) = ready("improved", "actuators");
+        for blk in 0..16 {
+            let k = 4 * blk;
+            vb.set_real(X_TARGET, 1e-3 * (k as f64 * 0.02).sin());
+            vb.set_real(STROKE1_MEAS, 0.5 * (k as f64 * 0.02 - 0.1).sin());
+            b.advance(&mut vb, k as f64 * SAMPLE_TIME, 4.0 * SAMPLE_TIME)
+                .unwrap();
+        }
+        for vr in [U1, U2, STROKE1_EST, V1] {
+            assert_eq!(va.real(vr).to_bits(), vb.real(vr).to_bits(), "vr {vr}");
+        }
+        // steps of 0.3 samples: outputs change only at the steps that hold an instant (the
+        // seed PI's integrator moves the command every sample while the target is off)
+        let (mut c, mut vc) = ready("seed-pi", "actuators");
+        vc.set_real(X_TARGET, 2e-3);
+        let mut t = 0.0;
+        let mut last = vc.real(U1);
+        let mut changes = vec![];
+        for j in 0..20 {
+            let h = 0.3 * SAMPLE_TIME;
+            c.advance(&mut vc, t, h).unwrap();
+            t += h;
+            if vc.real(U1) != last {
+                changes.push(j);
+                last = vc.real(U1);
+            }
+        }
+        // instants 1..6 fall at the ends of steps 3, 6, 9, 13, 16, 19 (step j ends at 0.3 (j + 1))
+        assert_eq!(changes, [3, 6, 9, 13, 16, 19]);
+    }
+
+    #[test]
+    fn initial_outputs_declare_the_inputs_they_are_computed_from() {
+        let ctx = Context::new("controller", None);
+        for feedback in ["actuators", "camera"] {
+            let undeclared = marths_fmi2::initial_dependencies::undeclared_initial_dependencies::<
+                Controller,
+            >(&ctx, &|v| v.set_string(FEEDBACK, feedback))
+            .unwrap();
+            assert!(undeclared.is_empty(), "{feedback}: {undeclared:?}");
+        }
+        // the check sees a dependency: the targets follow x_target at initialization
+        let spec = Controller::spec();
+        assert!(spec.variables[STROKE1_TARGET as usize]
+            .init_inputs
+            .contains(&X_TARGET));
     }
 
     #[test]

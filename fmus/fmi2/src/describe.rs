@@ -5,7 +5,8 @@
 //! once in ModelStructure/Outputs with `dependencies=""` (the layer recomputes outputs only in
 //! initialization and fmi2DoStep, so no output changes when an input is set: no direct
 //! feedthrough); InitialUnknowns holds the outputs with initial approx/calculated and the
-//! calculated parameters. Units come from a table of SI exponents; the GUID from the content.
+//! calculated parameters, each depending on every parameter and on the inputs its variable
+//! declares (`Var::initially_from`: the inputs initialization reads for it). Units come from a table of SI exponents; the GUID from the content.
 
 use std::collections::BTreeSet;
 
@@ -169,6 +170,19 @@ pub fn check_spec(spec: &FmuSpec) -> Result<(), String> {
                 spec.model_identifier, v.name
             ));
         }
+        for &i in &v.init_inputs {
+            let is_input = spec
+                .variables
+                .iter()
+                .any(|w| w.vr == i && w.causality == Causality::Input);
+            if v.causality != Causality::Output || !is_input {
+                return Err(format!(
+                    "{}: {:?} is initially computed from value reference {i}, which must be an \
+                     input (and {:?} an output)",
+                    spec.model_identifier, v.name, v.name
+                ));
+            }
+        }
         if let Some(s) = &v.start {
             if s.var_type() != v.ty {
                 return Err(format!(
@@ -210,6 +224,14 @@ pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String>
         .filter(|(_, v)| v.causality == Causality::Output)
         .map(|(i, _)| unknown(i))
         .collect();
+    // every parameter is a known of initialization (indices are 1-based)
+    let parameters: Vec<u32> = spec
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Parameter)
+        .map(|(i, _)| i as u32 + 1)
+        .collect();
     let initial_unknowns: Vec<md::Unknown> = spec
         .variables
         .iter()
@@ -222,10 +244,24 @@ pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String>
                 ))
                 || v.causality == Causality::CalculatedParameter
         })
-        .map(|(i, _)| md::Unknown {
-            index: i as u32 + 1,
-            dependencies: None,
-            dependencies_kind: None,
+        .map(|(i, v)| {
+            let mut deps: Vec<u32> = parameters
+                .iter()
+                .copied()
+                .chain(v.init_inputs.iter().map(|vr| vr + 1))
+                .collect();
+            deps.sort_unstable();
+            deps.dedup();
+            md::Unknown {
+                index: i as u32 + 1,
+                dependencies: Some(
+                    deps.iter()
+                        .map(u32::to_string)
+                        .collect::<Vec<_>>()
+                        .join(" "),
+                ),
+                dependencies_kind: None,
+            }
         })
         .collect();
     let mut d = md::ModelDescription {

@@ -8,6 +8,7 @@
 pub mod c_types;
 pub mod describe;
 pub mod ffi;
+pub mod initial_dependencies;
 pub mod instance;
 pub mod logger;
 pub mod model;

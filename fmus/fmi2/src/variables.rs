@@ -93,6 +93,9 @@ pub struct Var {
     pub description: String,
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// Outputs: the inputs whose values at initialization the initial value is computed from
+    /// (ModelStructure/InitialUnknowns lists these and every parameter).
+    pub init_inputs: Vec<u32>,
 }
 
 impl Var {
@@ -113,6 +116,7 @@ impl Var {
             description: String::new(),
             min: None,
             max: None,
+            init_inputs: Vec::new(),
         }
     }
     /// A Real variable (continuous, local until a causality is chosen).
@@ -185,6 +189,12 @@ impl Var {
     /// Upper bound (Real/Integer), written to modelDescription.xml and checked on set.
     pub fn max(mut self, v: f64) -> Var {
         self.max = Some(v);
+        self
+    }
+    /// An output's initial value is computed from these inputs (value references), besides the
+    /// parameters ([`Var::init_inputs`]).
+    pub fn initially_from(mut self, inputs: &[u32]) -> Var {
+        self.init_inputs = inputs.to_vec();
         self
     }
 }

@@ -26,7 +26,8 @@ fn step(p: &mut Plant, vars: &mut Values, k: u64) -> f64 {
     let u = drive(k);
     vars.set_real(vr::U1, u[0]);
     vars.set_real(vr::U2, u[1]);
-    p.advance(vars, H).expect("virtual plant step");
+    p.advance(vars, k as f64 * H, H)
+        .expect("virtual plant step");
     vars.real(vr::X_CAMERA)
 }
 
@@ -46,7 +47,7 @@ fn virtual_plant(c: &mut Criterion) {
         vars.set_integer(vr::CAMERA_WIDTH, w);
         vars.set_integer(vr::CAMERA_HEIGHT, h);
         let mut p = Plant::new(None);
-        if let Err(e) = p.setup(&mut vars) {
+        if let Err(e) = p.setup(&mut vars, 0.0) {
             eprintln!("{name} skipped: {}", e.message);
             continue;
         }

@@ -38,10 +38,10 @@
 //! position: `uv_patch + c = uv_plate`). The scene buffer is reused frame after frame. The PNG
 //! of `frames_dir` is that window.
 //!
-//! Timing: frame `j` is taken at the first plant sample `k` with `k >= j fs / camera_rate`
-//! (fs = 1024 Hz), from the poses at the end of that sample, and its reading is output in the
-//! same communication step (no delay at `camera_rate` = 1024 Hz; a zero-order hold between
-//! frames at lower rates). The reference frame (frame 0, reading 0) is the bay at rest,
+//! Timing: frame `j` is taken at the instant `j / camera_rate` (the plant cuts its step there,
+//! `marths_core::sample_clock`), from the poses at that instant, and its reading is output in
+//! the same communication step (no delay at `camera_rate` = 1024 Hz; a zero-order hold between
+//! frames). The reference frame (frame 0, reading 0) is the bay at rest,
 //! rendered when the camera is built.
 //!
 //! Figures (El Centro x0.8, 41.18 s at 1024 Hz, improved controller, camera feedback, nominal
@@ -181,16 +181,6 @@ impl CameraSettings {
             width: w,
             height: h,
         }
-    }
-
-    /// True when a frame is taken at plant sample `k` (k >= 1; module doc).
-    pub fn due(&self, k: u64) -> bool {
-        let fs = 1.0 / SAMPLE_TIME;
-        if self.rate_hz >= fs {
-            return k >= 1;
-        }
-        let frames = |k: u64| (k as f64 * self.rate_hz / fs + 1e-9).floor();
-        k >= 1 && frames(k) > frames(k - 1)
     }
 }
 
@@ -561,21 +551,6 @@ mod tests {
             / whole.len() as f64;
         println!("patch vs whole plate: largest difference {worst} grey levels, mean {mean:.4}");
         assert!(worst <= 1 && mean < 0.05, "{worst} {mean}");
-    }
-
-    #[test]
-    fn frames_are_due_at_the_camera_rate() {
-        let at = |rate: f64| {
-            let s = CameraSettings {
-                rate_hz: rate,
-                ..CameraSettings::default()
-            };
-            (1..=1024).filter(|&k| s.due(k)).count()
-        };
-        assert_eq!(at(1024.0), 1024);
-        assert_eq!(at(512.0), 512);
-        assert_eq!(at(100.0), 100);
-        assert_eq!(at(1.0), 1);
     }
 
     #[test]

@@ -17,8 +17,12 @@
 //! on. Opening the graphics adapter happens at initialization: without a GPU or Mesa's software
 //! renderer it is an fmi2Error naming the apt packages to install (or set `camera = false`).
 //!
-//! A communication step must be a whole number of plant samples (1/1024 s); the outputs are
-//! those at its end. A command beyond +/-50 mm or not finite is an fmi2Error and the step is
+//! Any communication step: the continuous dynamics advance exactly over the step with the
+//! commands held, cut at the instants of the sensors (1024 Hz) and the camera (`camera_rate`)
+//! that fall in it (`marths_core::sample_clock`: instants `k / fs` after the start time in
+//! `(t, t + h]`); the sensor outputs (`stroke*_meas`, `F27`, `M21`, `M29`, `load*`) and the
+//! camera outputs are the samples of the last instant, held; `stroke*`, `x_node`, `theta_node`
+//! are the true motion at `t + h`. A command beyond +/-50 mm or not finite is an fmi2Error and the step is
 //! not applied. A camera error (tracking lost, device lost) is an fmi2Error after the physics
 //! has advanced: restore an FMU state or terminate.
 //!
@@ -35,7 +39,9 @@ use std::path::PathBuf;
 
 use marths_camera::TrackerMode;
 use marths_core::data::BenchmarkDir;
-use marths_core::identified_plant::IdentifiedPlant;
+use marths_core::hold_simulator::Hold;
+use marths_core::identified_plant::{IdentifiedPlant, SAMPLE_TIME};
+use marths_core::sample_clock::{SampleClock, Segment, Segments};
 use marths_fmi2::{Context, Error, FmuSpec, Model, Result, Values, Var};
 use serde::{Deserialize, Serialize};
 
@@ -161,9 +167,9 @@ fn read_camera(vars: &Values) -> std::result::Result<CameraSettings, String> {
     Ok(s)
 }
 
-/// The model behind the FMU, per mode. Each engine has the same shape: `sample_time()`,
-/// `outputs() -> &PlantOutputs`, `step(u) -> Result<&PlantOutputs, String>` that changes nothing
-/// on an error, and Clone + serde for the FMU state.
+/// The model behind the FMU, per mode. Each engine has the same shape: `outputs() ->
+/// &PlantOutputs`, `advance(u, hold, sample)` that changes nothing on an error, and Clone + serde
+/// for the FMU state.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 enum Engine {
     StateSpace(Box<StateSpacePlant>),
@@ -171,45 +177,88 @@ enum Engine {
 }
 
 impl Engine {
-    fn sample_time(&self) -> f64 {
-        match self {
-            Engine::StateSpace(p) => p.sample_time(),
-            Engine::Virtual(p) => p.sample_time(),
-        }
-    }
     fn outputs(&self) -> &PlantOutputs {
         match self {
             Engine::StateSpace(p) => p.outputs(),
             Engine::Virtual(p) => p.outputs(),
         }
     }
-    fn step(&mut self, u: [f64; 2]) -> std::result::Result<(), String> {
+    fn advance(
+        &mut self,
+        u: [f64; 2],
+        hold: Hold,
+        sample: bool,
+    ) -> std::result::Result<(), String> {
         match self {
-            Engine::StateSpace(p) => p.step(u).map(|_| ()),
-            Engine::Virtual(p) => p.step(u).map(|_| ()),
+            Engine::StateSpace(p) => p.advance(u, hold, sample).map(|_| ()),
+            Engine::Virtual(p) => p.advance(u, hold, sample).map(|_| ()),
         }
     }
-    /// Poses to draw after the last sample when the camera takes a frame there.
-    fn due_poses(&self, camera: &CameraSettings) -> Option<Vec<BodyPose>> {
+    /// Poses of the bay's bodies now, for the camera (None without a bay).
+    fn body_poses(&self) -> Option<Vec<BodyPose>> {
         match self {
-            Engine::Virtual(p) if camera.due(p.samples()) => Some(p.body_poses()),
-            _ => None,
+            Engine::Virtual(p) => Some(p.body_poses()),
+            Engine::StateSpace(_) => None,
         }
     }
 }
 
-/// What `save_state` stores: the parameters and the whole engine (small: the plant's matrices,
-/// its state, the noise generator and the force-model history).
+/// Bit of the sensor clock and of the camera clock in a [`Segment`].
+const SENSORS: usize = 0;
+const CAMERA: usize = 1;
+
+/// The plant's sample clocks from the experiment's start time: the sensors (load cells, the
+/// stroke transducers and the force model) at 1024 Hz and the camera at `camera_rate`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Clocks {
+    start: f64,
+    sensors: SampleClock,
+    camera: Option<SampleClock>,
+}
+
+impl Clocks {
+    fn new(start: f64, p: &Params) -> std::result::Result<Clocks, String> {
+        Ok(Clocks {
+            start,
+            sensors: SampleClock::new(1.0 / SAMPLE_TIME)?,
+            camera: p
+                .camera
+                .as_ref()
+                .map(|c| SampleClock::new(c.rate_hz))
+                .transpose()?,
+        })
+    }
+
+    /// The segments of the step from `time` by `step` [s] (the clocks advance).
+    fn segments(&mut self, time: f64, step: f64) -> Vec<Segment> {
+        let (start, end) = (time - self.start, time + step - self.start);
+        match &mut self.camera {
+            Some(camera) => Segments::new(&mut [&mut self.sensors, camera], start, end).collect(),
+            None => Segments::new(&mut [&mut self.sensors], start, end).collect(),
+        }
+    }
+}
+
+/// What `save_state` stores: the parameters, the whole engine (small: the plant's matrices,
+/// its state, the noise generator and the force-model history) and the clocks.
 #[derive(Serialize, Deserialize)]
 struct Saved {
     params: Params,
     engine: Engine,
+    clocks: Clocks,
+}
+
+/// The plant as built at initialization.
+struct Built {
+    params: Params,
+    engine: Engine,
+    clocks: Clocks,
 }
 
 /// The FMU's instance.
 pub struct Plant {
     resource_dir: Option<PathBuf>,
-    built: Option<(Params, Engine)>,
+    built: Option<Built>,
     /// The camera of the virtual mode (GPU state, outside the saved state).
     camera: Option<CameraLink>,
 }
@@ -264,50 +313,51 @@ impl Plant {
         CameraLink::new(settings, &rest).map(Some)
     }
 
-    /// Read the parameters, build the plant at rest (and its camera, whose reference frame is
-    /// the bay at rest), write the outputs.
-    pub fn setup(&mut self, vars: &mut Values) -> Result<()> {
+    /// Read the parameters, build the plant at rest at `start` [s] (and its camera, whose
+    /// reference frame is the bay at rest), write the outputs.
+    pub fn setup(&mut self, vars: &mut Values, start: f64) -> Result<()> {
         let p = Params::read(vars).map_err(Error::new)?;
         let engine = self.build(&p).map_err(Error::new)?;
+        let clocks = Clocks::new(start, &p).map_err(Error::new)?;
         self.camera = Self::build_camera(&p, &engine).map_err(Error::new)?;
         write_outputs(vars, engine.outputs());
-        self.built = Some((p, engine));
+        self.built = Some(Built {
+            params: p,
+            engine,
+            clocks,
+        });
         Ok(())
     }
 
-    /// Advance by `step` [s] (a whole number of plant samples) with the current commands.
-    pub fn advance(&mut self, vars: &mut Values, step: f64) -> Result<()> {
-        let (params, engine) = self
+    /// Advance from `time` by `step` [s] with the current commands held (module doc).
+    pub fn advance(&mut self, vars: &mut Values, time: f64, step: f64) -> Result<()> {
+        let built = self
             .built
             .as_mut()
             .ok_or_else(|| Error::new("do_step before initialization: the plant is not built"))?;
         let u = [vars.real(vr::U1), vars.real(vr::U2)];
         check_commands(u).map_err(Error::new)?;
-        let ts = engine.sample_time();
-        let n = (step / ts).round();
-        if !(n >= 1.0 && (n * ts - step).abs() <= 1e-9 * step) {
-            return Err(Error::new(format!(
-                "communication step {step} s is not a whole number of plant samples \
-                 ({ts} s); use a step of n/1024 s"
-            )));
-        }
-        // the physics first, all samples or none; then the frames due in them
+        let mut clocks = built.clocks.clone();
+        let segments = clocks.segments(time, step);
+        // the physics first, all segments or none; then the frames due in them
         let mut frames = Vec::new();
-        if n == 1.0 {
-            engine.step(u).map_err(Error::new)?;
-            if let Some(c) = &params.camera {
-                frames.extend(engine.due_poses(c));
-            }
-        } else {
-            let mut trial = engine.clone();
-            for _ in 0..n as u64 {
-                trial.step(u).map_err(Error::new)?;
-                if let Some(c) = &params.camera {
-                    frames.extend(trial.due_poses(c));
+        let mut run = |engine: &mut Engine| -> std::result::Result<(), String> {
+            for seg in &segments {
+                engine.advance(u, Hold::Seconds(seg.duration), seg.fires(SENSORS))?;
+                if seg.fires(CAMERA) {
+                    frames.extend(engine.body_poses());
                 }
             }
-            *engine = trial;
+            Ok(())
+        };
+        if segments.len() == 1 {
+            run(&mut built.engine).map_err(Error::new)?;
+        } else {
+            let mut trial = built.engine.clone();
+            run(&mut trial).map_err(Error::new)?;
+            built.engine = trial;
         }
+        built.clocks = clocks;
         if !frames.is_empty() {
             let camera = self
                 .camera
@@ -317,11 +367,11 @@ impl Plant {
             for poses in &frames {
                 reading = camera.capture(poses).map_err(Error::new)?;
             }
-            if let Engine::Virtual(v) = engine {
+            if let Engine::Virtual(v) = &mut built.engine {
                 v.set_camera(reading.x, reading.theta, reading.frame);
             }
         }
-        write_outputs(vars, engine.outputs());
+        write_outputs(vars, built.engine.outputs());
         Ok(())
     }
 }
@@ -349,7 +399,11 @@ impl Plant {
                 .resume(&v.body_poses(), reading)
                 .map_err(Error::new)?;
         }
-        self.built = Some((s.params, s.engine));
+        self.built = Some(Built {
+            params: s.params,
+            engine: s.engine,
+            clocks: s.clocks,
+        });
         Ok(())
     }
 }
@@ -475,25 +529,26 @@ impl Model for Plant {
     }
 
     fn initialize(&mut self, vars: &mut Values, ctx: &Context) -> Result<()> {
-        self.setup(vars)?;
+        self.setup(vars, ctx.start_time)?;
         if let Some(a) = self.camera_adapter() {
             ctx.log_info(&format!("virtual camera on {a}"));
         }
         Ok(())
     }
 
-    fn do_step(&mut self, vars: &mut Values, _time: f64, step: f64, _ctx: &Context) -> Result<()> {
-        self.advance(vars, step)
+    fn do_step(&mut self, vars: &mut Values, time: f64, step: f64, _ctx: &Context) -> Result<()> {
+        self.advance(vars, time, step)
     }
 
     fn save_state(&self) -> Result<Vec<u8>> {
-        let (params, engine) = self
+        let b = self
             .built
             .as_ref()
             .ok_or_else(|| Error::new("no plant state before initialization"))?;
         marths_fmi2::state::encode(&Saved {
-            params: params.clone(),
-            engine: engine.clone(),
+            params: b.params.clone(),
+            engine: b.engine.clone(),
+            clocks: b.clocks.clone(),
         })
     }
 
@@ -510,8 +565,22 @@ mod tests {
         let mut vars = Values::from_spec(&Plant::spec());
         vars.set_boolean(vr::NOISE, noise);
         let mut p = Plant::new(None);
-        p.setup(&mut vars).unwrap();
+        p.setup(&mut vars, 0.0).unwrap();
         (p, vars)
+    }
+
+    const TS: f64 = 1.0 / 1024.0;
+
+    #[test]
+    fn initial_outputs_depend_on_no_input() {
+        let ctx = Context::new("plant", None);
+        let undeclared =
+            marths_fmi2::initial_dependencies::undeclared_initial_dependencies::<Plant>(
+                &ctx,
+                &|_| {},
+            )
+            .unwrap();
+        assert!(undeclared.is_empty(), "{undeclared:?}");
     }
 
     #[test]
@@ -526,12 +595,12 @@ mod tests {
     fn bad_commands_are_errors_and_leave_the_plant_alone() {
         let (mut p, mut vars) = ready(true);
         vars.set_real(vr::U1, 3.0);
-        p.advance(&mut vars, 1.0 / 1024.0).unwrap();
+        p.advance(&mut vars, 0.0, TS).unwrap();
         let state = p.save_state().unwrap();
         let outputs = vars.clone();
         for bad in [60.0, -50.01, f64::NAN] {
             vars.set_real(vr::U2, bad);
-            let e = p.advance(&mut vars, 1.0 / 1024.0).unwrap_err();
+            let e = p.advance(&mut vars, TS, TS).unwrap_err();
             assert!(e.message.contains("u2"), "{}", e.message);
             assert_eq!(p.save_state().unwrap(), state);
         }
@@ -540,21 +609,70 @@ mod tests {
     }
 
     #[test]
-    fn steps_must_be_whole_samples_and_multiples_agree() {
+    fn a_step_of_whole_samples_is_those_samples_bit_for_bit() {
         let (mut a, mut va) = ready(true);
         let (mut b, mut vb) = ready(true);
         va.set_real(vr::U1, 2.0);
         vb.set_real(vr::U1, 2.0);
-        assert!(a
-            .advance(&mut va, 1.5 / 1024.0)
-            .unwrap_err()
-            .message
-            .contains("n/1024"));
-        a.advance(&mut va, 4.0 / 1024.0).unwrap();
-        for _ in 0..4 {
-            b.advance(&mut vb, 1.0 / 1024.0).unwrap();
+        a.advance(&mut va, 0.0, 4.0 * TS).unwrap();
+        for k in 0..4 {
+            b.advance(&mut vb, k as f64 * TS, TS).unwrap();
         }
         assert_eq!(va, vb);
+    }
+
+    #[test]
+    fn any_step_sequence_reaches_the_same_continuous_motion_and_samples() {
+        // 3 samples of time as 10 steps of 0.3 Ts, or two of 1.5 Ts, or three of Ts: the
+        // true motion is the continuous plant's at 3 Ts (to rounding), the sensors sampled
+        // three times (noise on: the same three noise samples)
+        let run = |steps: &[f64]| {
+            let (mut p, mut v) = ready(true);
+            v.set_real(vr::U1, 2.0);
+            v.set_real(vr::U2, -1.0);
+            let mut t = 0.0;
+            for &h in steps {
+                p.advance(&mut v, t, h * TS).unwrap();
+                t += h * TS;
+            }
+            v
+        };
+        let a = run(&[0.3; 10]);
+        let b = run(&[1.5, 1.5]);
+        let c = run(&[1.0, 1.0, 1.0]);
+        for r in [vr::STROKE1, vr::STROKE2, vr::X_NODE, vr::THETA_NODE] {
+            for other in [&b, &c] {
+                let (x, y) = (a.real(r), other.real(r));
+                assert!((x - y).abs() <= 1e-12 * y.abs(), "vr {r}: {x} vs {y}");
+            }
+        }
+        for r in [vr::STROKE1_MEAS, vr::F27, vr::LOAD1] {
+            for other in [&b, &c] {
+                let (x, y) = (a.real(r), other.real(r));
+                assert!(
+                    (x - y).abs() <= 1e-12 * y.abs(),
+                    "vr {r}: {x} vs {y}: sampled at the same instants"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn sensors_hold_between_their_samples() {
+        // steps of a quarter sample: the sensor outputs change once every four steps
+        let (mut p, mut v) = ready(true);
+        v.set_real(vr::U1, 5.0);
+        let mut changes = 0;
+        let mut last = v.real(vr::STROKE1_MEAS);
+        for k in 0..16 {
+            p.advance(&mut v, k as f64 * TS / 4.0, TS / 4.0).unwrap();
+            if v.real(vr::STROKE1_MEAS) != last {
+                changes += 1;
+                last = v.real(vr::STROKE1_MEAS);
+                assert_eq!(k % 4, 3, "a sample at the end of step {k}");
+            }
+        }
+        assert_eq!(changes, 4);
     }
 
     #[test]
@@ -562,14 +680,14 @@ mod tests {
         let mut vars = Values::from_spec(&Plant::spec());
         vars.set_string(vr::MODE, "hydraulic");
         assert!(Plant::new(None)
-            .setup(&mut vars)
+            .setup(&mut vars, 0.0)
             .unwrap_err()
             .message
             .contains("state-space"));
         let mut vars = Values::from_spec(&Plant::spec());
         vars.set_integer(vr::TRIAL, -1);
         assert!(Plant::new(None)
-            .setup(&mut vars)
+            .setup(&mut vars, 0.0)
             .unwrap_err()
             .message
             .contains("negative"));
@@ -580,7 +698,7 @@ mod tests {
         let (mut a, mut va) = ready(true);
         for k in 0..50 {
             va.set_real(vr::U1, (k as f64 * 0.1).sin() * 10.0);
-            a.advance(&mut va, 1.0 / 1024.0).unwrap();
+            a.advance(&mut va, k as f64 * TS, TS).unwrap();
         }
         let bytes = a.save_state().unwrap();
         let mut b = Plant::new(None);
@@ -594,7 +712,7 @@ mod tests {
         for k in 50..100 {
             for (p, v) in [(&mut a, &mut va), (&mut b, &mut vb)] {
                 v.set_real(vr::U1, (k as f64 * 0.1).sin() * 10.0);
-                p.advance(v, 1.0 / 1024.0).unwrap();
+                p.advance(v, k as f64 * TS, TS).unwrap();
             }
         }
         assert_eq!(va, vb);

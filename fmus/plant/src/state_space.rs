@@ -1,25 +1,30 @@
 //! The plant in `mode = state-space` (BENCHMARK.md "Control plant", "Substructuring"): the
 //! benchmark's own representation of the actuators and the frame.
 //!
-//! Each sample of Ts = 1/1024 s, with the commands `u` [mm] held over the sample:
-//! 1. true strokes `x(t + Ts) = C x_d[k+1]`, `x_d[k+1] = Ad x_d[k] + Bd u[k]`: the identified
+//! Over each hold interval `d` of a communication step (the whole step, or the piece up to a
+//! sensor sample; `marths_core::sample_clock`), with the commands `u` [mm] held:
+//! 1. true strokes `x(t + d) = C x(t + d)`, `x(t + d) = Ad(d) x(t) + Bd(d) u`: the identified
 //!    2x2 plant (trial `n` of the uncertain plant, `marths_core::identified_plant`), exact
-//!    zero-order hold;
-//! 2. measured strokes = true strokes + band-limited white noise (power 1.5e-7, Ts 1/1024 s,
+//!    zero-order hold for that `d` (`marths_core::hold_simulator`; `d = Ts = 1/1024 s` is the
+//!    discrete plant at Ts);
+//! 2. node motion as in 3 below, at every interval's end (the true outputs are continuous).
+//!
+//! At each sample instant of the sensors (1024 Hz, the DAQ of the lab), held in between:
+//! 1. measured strokes = true strokes + band-limited white noise (power 1.5e-7, Ts 1/1024 s,
 //!    std 0.0124 mm; `marths_core::noise`, seeded), or the true strokes with `noise = false`;
-//! 3. node motion `(x, theta)` from the true strokes through the exact actuator -> frame
+//! 2. node motion `(x, theta)` from the true strokes through the exact actuator -> frame
 //!    transform (`marths_core::transform::actuators_mm_to_frame`);
-//! 4. F27, M21, M29 from the 5-DOF feedback force model on the true node motion
+//! 3. F27, M21, M29 from the 5-DOF feedback force model on the true node motion
 //!    (`marths_core::force_model`), as a load cell on the specimen sees it;
-//! 5. load-cell forces of the two actuators from F27 and M21 ([`crate::load_cells`]).
+//! 4. load-cell forces of the two actuators from F27 and M21 ([`crate::load_cells`]).
 //!
 //! Commands beyond +/-[`STROKE_LIMIT_MM`] or not finite are rejected before anything
 //! changes: the plant stays where it was.
 
 use crate::outputs::measured;
 use marths_core::force_model::FeedbackForce;
+use marths_core::hold_simulator::{Hold, HoldSimulator};
 use marths_core::identified_plant::{IdentifiedPlant, SAMPLE_TIME};
-use marths_core::lti::DiscreteSimulator;
 use marths_core::noise::{stream, BandLimitedWhiteNoise};
 use marths_core::transform::actuators_mm_to_frame;
 use serde::{Deserialize, Serialize};
@@ -56,7 +61,7 @@ pub fn check_commands(u: [f64; 2]) -> Result<(), String> {
 /// Serializable as a whole (FMU state save/restore restores it bit-identically).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StateSpacePlant {
-    sim: DiscreteSimulator,
+    sim: HoldSimulator,
     noise: Option<BandLimitedWhiteNoise>,
     force: FeedbackForce,
     out: PlantOutputs,
@@ -72,11 +77,11 @@ impl StateSpacePlant {
         seed: u64,
         noise: bool,
     ) -> Result<StateSpacePlant, String> {
-        let sys = nominal.trial(seed, trial).discrete()?;
-        let saved = vec![0.0; sys.dims().0];
+        let sim = HoldSimulator::new(nominal.trial(seed, trial).state_space()?, SAMPLE_TIME)?;
+        let saved = vec![0.0; sim.states()];
         let noise = noise.then(|| BandLimitedWhiteNoise::benchmark(2, seed, stream::STROKE_NOISE));
         let mut p = StateSpacePlant {
-            sim: DiscreteSimulator::new(sys),
+            sim,
             noise,
             force: FeedbackForce::benchmark(),
             out: PlantOutputs::default(),
@@ -97,13 +102,24 @@ impl StateSpacePlant {
         &self.out
     }
 
-    /// Advance one sample with the commands `u` [mm] held over it; returns the outputs at its
-    /// end. On an error nothing has changed.
+    /// Advance one sample with the commands `u` [mm] held over it and take the sensor sample
+    /// at its end; returns the outputs there. On an error nothing has changed.
     pub fn step(&mut self, u: [f64; 2]) -> Result<&PlantOutputs, String> {
+        self.advance(u, Hold::Period, true)
+    }
+
+    /// Hold the commands `u` [mm] over `hold`, then take the sensor sample when `sample`
+    /// (module doc); returns the outputs at the end. On an error nothing has changed.
+    pub fn advance(
+        &mut self,
+        u: [f64; 2],
+        hold: Hold,
+        sample: bool,
+    ) -> Result<&PlantOutputs, String> {
         check_commands(u)?;
         // The transform may refuse the new strokes: keep the old state to undo the step.
         self.saved.copy_from_slice(self.sim.state().as_slice());
-        let y = self.sim.advance(&u);
+        let y = self.sim.advance(&u, hold)?;
         let stroke = [y[0], y[1]];
         let node = match actuators_mm_to_frame(stroke) {
             Ok(node) => node,
@@ -112,19 +128,15 @@ impl StateSpacePlant {
                 return Err(format!("plant strokes: {e}"));
             }
         };
-        let forces = self.force.step(node.x, node.theta);
-        let stroke_meas = measured(&mut self.noise, stroke);
-        self.out = PlantOutputs {
-            stroke_meas,
-            stroke,
-            x_node: node.x,
-            theta_node: node.theta,
-            forces,
-            load: actuator_forces(forces.f27, forces.m21, node.theta),
-            x_camera: 0.0,
-            theta_camera: 0.0,
-            frame: 0,
-        };
+        self.out.stroke = stroke;
+        self.out.x_node = node.x;
+        self.out.theta_node = node.theta;
+        if sample {
+            let forces = self.force.step(node.x, node.theta);
+            self.out.stroke_meas = measured(&mut self.noise, stroke);
+            self.out.forces = forces;
+            self.out.load = actuator_forces(forces.f27, forces.m21, node.theta);
+        }
         Ok(&self.out)
     }
 }

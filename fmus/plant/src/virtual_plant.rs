@@ -2,18 +2,23 @@
 //! substructure", "Control plant", "Substructuring"): the servo-hydraulic actuators drive the
 //! physical bay in rapier, and the sensors read the bay.
 //!
-//! Each sample of Ts = 1/1024 s, with the commands `u` [mm] held over the sample:
-//! 1. servo-hydraulic dynamics: `s_drive(t + Ts) = C x_d[k+1]`, `x_d[k+1] = Ad x_d[k] + Bd u[k]`,
-//!    the identified 2x2 plant (trial `n` of the uncertain plant, exact zero-order hold), the
-//!    stroke the valve and its inner loop push each rod towards (the state-space mode's true
-//!    stroke);
-//! 2. the bay ([`crate::virtual_bay`]) advances Ts with its rods driven towards `s_drive`; the
-//!    rods reach it only as far as the frame's compliance and inertia let them: the true
-//!    strokes are the rods' slides (the LVDTs), the node motion `(x, theta)` is the coupler's
-//!    pose, the load cells the rod pins' joint forces;
-//! 3. measured strokes = true strokes + band-limited white noise (power 1.5e-7, std 0.0124 mm,
+//! Over each hold interval `d <= Ts = 1/1024 s` of a communication step (a communication step
+//! is cut at the sensor and camera instants, `marths_core::sample_clock`), with the commands
+//! `u` [mm] held:
+//! 1. servo-hydraulic dynamics: `s_drive(t + d) = C x(t + d)`, `x(t + d) = Ad(d) x + Bd(d) u`,
+//!    the identified 2x2 plant (trial `n` of the uncertain plant, exact zero-order hold,
+//!    `marths_core::hold_simulator`), the stroke the valve and its inner loop push each rod
+//!    towards (the state-space mode's true stroke);
+//! 2. the bay ([`crate::virtual_bay`]) advances `d` (one rapier step) with its rods driven
+//!    towards `s_drive`; the rods reach it only as far as the frame's compliance and inertia
+//!    let them: the true strokes are the rods' slides (the LVDTs), the node motion
+//!    `(x, theta)` is the coupler's pose.
+//!
+//! At each sample instant of the sensors (1024 Hz), held in between:
+//! 1. the load cells: the rod pins' joint forces;
+//! 2. measured strokes = true strokes + band-limited white noise (power 1.5e-7, std 0.0124 mm,
 //!    seeded; the state-space mode's stream), or the true strokes with `noise = false`;
-//! 4. F27, M21, M29 from the 5-DOF feedback force model (`marths_core::force_model`) on the
+//! 3. F27, M21, M29 from the 5-DOF feedback force model (`marths_core::force_model`) on the
 //!    bay's true node motion, as the benchmark's load-cell model sees it (the interface the
 //!    structure FMU expects, in both modes).
 //!
@@ -26,8 +31,8 @@
 
 use crate::outputs::measured;
 use marths_core::force_model::FeedbackForce;
+use marths_core::hold_simulator::{Hold, HoldSimulator};
 use marths_core::identified_plant::{IdentifiedPlant, SAMPLE_TIME};
-use marths_core::lti::DiscreteSimulator;
 use marths_core::noise::{stream, BandLimitedWhiteNoise};
 use serde::{Deserialize, Serialize};
 
@@ -39,7 +44,7 @@ use crate::virtual_bay::{BayParams, BodyPose, VirtualBay};
 /// Clone and serde as a whole (the FMU state).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct VirtualPlant {
-    servo: DiscreteSimulator,
+    servo: HoldSimulator,
     bay: VirtualBay,
     noise: Option<BandLimitedWhiteNoise>,
     force: FeedbackForce,
@@ -60,11 +65,11 @@ impl VirtualPlant {
         noise: bool,
         bay: &BayParams,
     ) -> Result<VirtualPlant, String> {
-        let sys = nominal.trial(seed, trial).discrete()?;
-        let saved = vec![0.0; sys.dims().0];
+        let servo = HoldSimulator::new(nominal.trial(seed, trial).state_space()?, SAMPLE_TIME)?;
+        let saved = vec![0.0; servo.states()];
         let noise = noise.then(|| BandLimitedWhiteNoise::benchmark(2, seed, stream::STROKE_NOISE));
         let mut p = VirtualPlant {
-            servo: DiscreteSimulator::new(sys),
+            servo,
             bay: VirtualBay::new(bay)?,
             noise,
             force: FeedbackForce::benchmark(),
@@ -87,7 +92,7 @@ impl VirtualPlant {
         &self.out
     }
 
-    /// Samples taken since rest.
+    /// Sensor samples taken since rest.
     pub fn samples(&self) -> u64 {
         self.samples
     }
@@ -109,14 +114,42 @@ impl VirtualPlant {
         self.out.frame = frame;
     }
 
-    /// Advance one sample with the commands `u` [mm] held over it; returns the outputs at its
-    /// end (the camera fields keep their last values). On an error nothing has changed.
+    /// Advance one sample with the commands `u` [mm] held over it and take the sensor sample
+    /// at its end; returns the outputs there (the camera fields keep their last values). On an
+    /// error nothing has changed.
     pub fn step(&mut self, u: [f64; 2]) -> Result<&PlantOutputs, String> {
+        self.advance(u, Hold::Period, true)
+    }
+
+    /// Hold the commands `u` [mm] over `hold` (at most a sample), then take the sensor sample
+    /// when `sample` (module doc); returns the outputs at the end. On an error nothing has
+    /// changed.
+    pub fn advance(
+        &mut self,
+        u: [f64; 2],
+        hold: Hold,
+        sample: bool,
+    ) -> Result<&PlantOutputs, String> {
         check_commands(u)?;
+        let dt = hold.seconds(SAMPLE_TIME);
+        if dt > SAMPLE_TIME {
+            return Err(format!(
+                "virtual plant: a hold of {dt} s is longer than the bay's step of {SAMPLE_TIME} s \
+                 (internal error: the FMU cuts longer steps)"
+            ));
+        }
+        if dt == 0.0 {
+            // an instant at the start of the interval: sample only
+            if sample {
+                let s = *self.bay.state();
+                self.sample(s.x_node, s.theta_node, s.stroke_mm, s.load);
+            }
+            return Ok(&self.out);
+        }
         self.saved.copy_from_slice(self.servo.state().as_slice());
-        let y = self.servo.advance(&u);
+        let y = self.servo.advance(&u, hold)?;
         let drive = [y[0], y[1]];
-        let s = match self.bay.step(drive, SAMPLE_TIME) {
+        let s = match self.bay.step(drive, dt) {
             Ok(s) => s,
             Err(e) => {
                 self.servo.set_state(&self.saved).expect("same size");
@@ -126,19 +159,21 @@ impl VirtualPlant {
                 ));
             }
         };
-        let forces = self.force.step(s.x_node, s.theta_node);
-        let stroke_meas = measured(&mut self.noise, s.stroke_mm);
-        self.samples += 1;
-        self.out = PlantOutputs {
-            stroke_meas,
-            stroke: s.stroke_mm,
-            x_node: s.x_node,
-            theta_node: s.theta_node,
-            forces,
-            load: s.load,
-            ..self.out
-        };
+        self.out.stroke = s.stroke_mm;
+        self.out.x_node = s.x_node;
+        self.out.theta_node = s.theta_node;
+        if sample {
+            self.sample(s.x_node, s.theta_node, s.stroke_mm, s.load);
+        }
         Ok(&self.out)
+    }
+
+    /// The sensors' sample of the bay now: load cells, measured strokes, the force model.
+    fn sample(&mut self, x_node: f64, theta_node: f64, stroke: [f64; 2], load: [f64; 2]) {
+        self.out.forces = self.force.step(x_node, theta_node);
+        self.out.stroke_meas = measured(&mut self.noise, stroke);
+        self.out.load = load;
+        self.samples += 1;
     }
 }
 

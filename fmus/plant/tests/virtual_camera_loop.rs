@@ -28,7 +28,7 @@ fn ready(tracker: &str, set: impl Fn(&mut Values)) -> (Plant, Values) {
     vars.set_string(vr::TRACKER, tracker);
     set(&mut vars);
     let mut p = Plant::new(None);
-    p.setup(&mut vars)
+    p.setup(&mut vars, 0.0)
         .unwrap_or_else(|e| panic!("virtual plant with camera: {}", e.message));
     (p, vars)
 }
@@ -63,7 +63,7 @@ fn run(p: &mut Plant, vars: &mut Values, steps: usize) -> Run {
         let u = drive(k);
         vars.set_real(vr::U1, u[0]);
         vars.set_real(vr::U2, u[1]);
-        p.advance(vars, H)
+        p.advance(vars, k as f64 * H, H)
             .unwrap_or_else(|e| panic!("step {k}: {}", e.message));
         r.x.push(vars.real(vr::X_NODE));
         r.theta.push(vars.real(vr::THETA_NODE));
@@ -205,7 +205,7 @@ fn restored_states_pick_the_tracking_up() {
                 let u = drive(k);
                 v.set_real(vr::U1, u[0]);
                 v.set_real(vr::U2, u[1]);
-                p.advance(v, H)
+                p.advance(v, k as f64 * H, H)
                     .unwrap_or_else(|e| panic!("step {k}: {}", e.message));
                 [
                     vr::STROKE1,

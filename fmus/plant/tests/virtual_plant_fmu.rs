@@ -19,7 +19,7 @@ fn ready(mode: &str, noise: bool) -> (Plant, Values) {
     vars.set_boolean(vr::NOISE, noise);
     vars.set_boolean(vr::CAMERA, false);
     let mut p = Plant::new(None);
-    p.setup(&mut vars).unwrap();
+    p.setup(&mut vars, 0.0).unwrap();
     (p, vars)
 }
 
@@ -45,7 +45,7 @@ fn sine_response_matches_the_state_space_mode_within_5_percent() {
             let u = 10.0 * (2.0 * PI * k as f64 * H).sin();
             vars.set_real(vr::U1, u);
             vars.set_real(vr::U2, u);
-            p.advance(&mut vars, H).unwrap();
+            p.advance(&mut vars, k as f64 * H, H).unwrap();
             if k >= 1024 {
                 for (j, o) in outs.iter().enumerate() {
                     rec[m][j].push(vars.real(*o));
@@ -78,21 +78,21 @@ fn sine_response_matches_the_state_space_mode_within_5_percent() {
 fn refused_commands_leave_the_virtual_plant_alone() {
     let (mut p, mut vars) = ready("virtual", true);
     vars.set_real(vr::U1, 3.0);
-    for _ in 0..8 {
-        p.advance(&mut vars, H).unwrap();
+    for k in 0..8 {
+        p.advance(&mut vars, k as f64 * H, H).unwrap();
     }
     let state = p.save_state().unwrap();
     let outputs = vars.clone();
     for bad in [60.0, -50.01, f64::NAN] {
         vars.set_real(vr::U2, bad);
-        let e = p.advance(&mut vars, H).unwrap_err();
+        let e = p.advance(&mut vars, 8.0 * H, H).unwrap_err();
         assert!(e.message.contains("u2"), "{}", e.message);
         assert_eq!(p.save_state().unwrap(), state);
     }
     vars.set_real(vr::U2, outputs.real(vr::U2));
     assert_eq!(vars, outputs, "outputs untouched");
     // and it steps on
-    p.advance(&mut vars, H).unwrap();
+    p.advance(&mut vars, 8.0 * H, H).unwrap();
 }
 
 #[test]
@@ -101,7 +101,7 @@ fn saved_state_continues_bit_identically_in_a_fresh_instance() {
     let (mut a, mut va) = ready("virtual", true);
     for k in 0..200 {
         va.set_real(vr::U1, drive(k));
-        a.advance(&mut va, H).unwrap();
+        a.advance(&mut va, k as f64 * H, H).unwrap();
     }
     let bytes = a.save_state().unwrap();
     let mut b = Plant::new(None);
@@ -111,7 +111,7 @@ fn saved_state_continues_bit_identically_in_a_fresh_instance() {
     for k in 200..400 {
         for (p, v) in [(&mut a, &mut va), (&mut b, &mut vb)] {
             v.set_real(vr::U1, drive(k));
-            p.advance(v, H).unwrap();
+            p.advance(v, k as f64 * H, H).unwrap();
         }
     }
     assert_eq!(va, vb);
@@ -120,9 +120,9 @@ fn saved_state_continues_bit_identically_in_a_fresh_instance() {
     let (mut d, mut vd) = ready("virtual", true);
     vc.set_real(vr::U1, 4.0);
     vd.set_real(vr::U1, 4.0);
-    c.advance(&mut vc, 8.0 * H).unwrap();
-    for _ in 0..8 {
-        d.advance(&mut vd, H).unwrap();
+    c.advance(&mut vc, 0.0, 8.0 * H).unwrap();
+    for k in 0..8 {
+        d.advance(&mut vd, k as f64 * H, H).unwrap();
     }
     assert_eq!(vc, vd);
     println!("virtual plant FMU state: {} bytes", bytes.len());
@@ -134,7 +134,7 @@ fn camera_parameters_are_checked_by_name() {
         let mut vars = Values::from_spec(&Plant::spec());
         vars.set_string(vr::MODE, "virtual");
         f(&mut vars);
-        Plant::new(None).setup(&mut vars).unwrap_err().message
+        Plant::new(None).setup(&mut vars, 0.0).unwrap_err().message
     };
     let e = err(&|v| v.set_string(vr::TRACKER, "klt"));
     assert!(e.contains("tracker") && e.contains("seed-lk"), "{e}");
@@ -149,5 +149,5 @@ fn camera_parameters_are_checked_by_name() {
     // the state-space mode has no camera: its parameters are not read there
     let mut vars = Values::from_spec(&Plant::spec());
     vars.set_string(vr::TRACKER, "klt");
-    Plant::new(None).setup(&mut vars).unwrap();
+    Plant::new(None).setup(&mut vars, 0.0).unwrap();
 }

@@ -254,6 +254,16 @@ mod tests {
     }
 
     #[test]
+    fn initial_outputs_depend_on_no_input() {
+        let ctx = marths_fmi2::Context::new("structure", None);
+        let undeclared = marths_fmi2::initial_dependencies::undeclared_initial_dependencies::<
+            Structure,
+        >(&ctx, &|_| {})
+        .unwrap();
+        assert!(undeclared.is_empty(), "{undeclared:?}");
+    }
+
+    #[test]
     fn value_references_are_dense_and_named_as_the_interface() {
         let spec = Structure::spec();
         for (i, v) in spec.variables.iter().enumerate() {
