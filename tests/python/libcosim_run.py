@@ -11,6 +11,7 @@ import os
 
 from libcosimpy.CosimEnums import CosimVariableCausality, CosimVariableType
 from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 from libcosimpy.CosimObserver import CosimObserver
 
 NS = 1_000_000_000
@@ -20,6 +21,7 @@ def run_ssp(ssd, step_ns, stop_s, strings=None, out_csv=None):
     """Run `ssd` for floor(stop_s / step) steps of `step_ns`; `strings` maps
     (instance, variable) to a String start value set before the start (over the .ssd's own
     binding). Returns (columns, rows) and writes `out_csv` when given."""
+    log_output_level(CosimLogLevel.WARNING)
     ex = CosimExecution.from_ssp_file(str(ssd), step_size=step_ns)
     slaves = {s.name.decode(): s.index for s in ex.slave_infos()}
     for (inst, var), value in (strings or {}).items():

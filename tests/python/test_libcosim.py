@@ -1,0 +1,54 @@
+"""The v-maRTHS state-space system in libcosim (Open Simulation Platform), loaded by libcosim's
+own SSP parser from systems/vmarths_state_space.ssd as shipped, stepped with libcosim's
+integer-nanosecond fixed step (1/1024 s -> 976562 ns) over the whole El Centro x0.8 record;
+`marths indices` evaluates what libcosim recorded.
+
+libcosim's fixed-step master is Jacobi-type, so the seed PI is compared with
+`marths run --jacobi`; the improved controller must meet its tracking goals there too.
+"""
+import json
+import subprocess
+
+import pytest
+
+from conftest import ROOT
+from libcosim_run import run_ssp
+
+SSD = ROOT / "systems" / "vmarths_state_space.ssd"
+STEP_NS = 976_562
+RECORD_S = 41.18
+
+
+def indices(marths, csv):
+    out = subprocess.run([marths, "indices", str(csv), "--fs", repr(1e9 / STEP_NS)], check=True,
+                         capture_output=True, text=True).stdout
+    return json.loads(out)["indices"]
+
+
+@pytest.fixture(scope="module")
+def improved(marths, tmp_path_factory):
+    csv = tmp_path_factory.mktemp("libcosim") / "improved" / "results.csv"
+    _, rows = run_ssp(SSD, STEP_NS, RECORD_S, strings={("controller", "mode"): "improved"}, out_csv=str(csv))
+    assert len(rows) == RECORD_S * 1e9 // STEP_NS
+    return indices(marths, csv)
+
+
+def test_improved_controller_tracks_in_libcosim(improved):
+    print(f"libcosim, improved: J1 = {improved['J1']} ms, J2 = {improved['J2']} %")
+    assert max(improved["J2"]) <= 2.0
+    assert max(abs(j) for j in improved["J1"]) <= 1.0
+
+
+def test_seed_pi_in_libcosim_is_marths_jacobi(marths, tmp_path):
+    csv = tmp_path / "seed" / "results.csv"
+    run_ssp(SSD, STEP_NS, RECORD_S, out_csv=str(csv))
+    lc = indices(marths, csv)
+    subprocess.run([marths, "run", "--jacobi", "--trials", "1", "--no-plots", "--quiet", "--out",
+                    str(tmp_path / "m")], check=True)
+    ref = json.load(open(tmp_path / "m" / "indices.json"))["trials"][0]
+    print(f"seed PI: libcosim J2 = {lc['J2']}, marths --jacobi J2 = {ref['J2']}; "
+          f"J1 {lc['J1']} vs {ref['J1']} ms")
+    for a, b in zip(lc["J2"], ref["J2"]):
+        assert abs(a - b) <= 1.0
+    for a, b in zip(lc["J1"], ref["J1"]):
+        assert abs(a - b) <= 1.0
