@@ -21,8 +21,9 @@
 //! Runs are named run_000, run_001, ... in grid order, then list order; each writes
 //! OUT/run_NNN/ like `marths run --out`. summary.csv: run, the swept keys, status
 //! (ok | failed), the mean indices J1_1 .. J10_4 (entry order as in indices.json), wall_s,
-//! realtime_factor, error. `--plan` prints the runs as JSON (scripts/dask_sweep.py uses it)
-//! and `--summarize` writes summary.csv from existing run directories.
+//! realtime_factor, error; summary.html (crate::summary_page) shows the same table and plots.
+//! `--plan` prints the runs as JSON (scripts/dask_sweep.py uses it) and `--summarize` writes
+//! both summaries from existing run directories.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -250,9 +251,11 @@ pub fn run_args(plan: &Plan, run: &PlannedRun) -> Result<RunArgs, String> {
         plan.out.join(&run.name).display().to_string(),
         "--quiet".into(),
     ]);
-    RunCli::try_parse_from(argv)
+    let mut args = RunCli::try_parse_from(&argv)
         .map(|c| c.args)
-        .map_err(|e| format!("{}: {e}", run.name))
+        .map_err(|e| format!("{}: {e}", run.name))?;
+    args.invocation = std::iter::once("marths".to_string()).chain(argv).collect();
+    Ok(args)
 }
 
 /// Run every planned run on `plan.workers` threads, then write the summary.
@@ -328,52 +331,76 @@ pub fn summarize(plan: &Plan) -> Result<PathBuf, String> {
     }
     header.extend(jcols.iter().cloned());
     header.extend(["wall_s".into(), "realtime_factor".into(), "error".into()]);
+    // rows of text as the CSV has them (before quoting) and as the page shows them
+    let mut page_rows: Vec<Vec<String>> = Vec::new();
+    let mut index_values: Vec<Vec<f64>> = vec![Vec::new(); jcols.len()];
+    let full = |x: f64| ryu::Buffer::new().format(x).to_string();
     for (r, rep) in plan.runs.iter().zip(&reports) {
         let mut row = vec![r.name.clone()];
-        for k in &plan.keys {
-            row.push(
-                r.params
-                    .iter()
-                    .find(|(x, _)| x == k)
-                    .map(|(_, v)| csv_field(v))
-                    .unwrap_or_default(),
-            );
-        }
+        row.extend(plan.keys.iter().map(|k| param(r, k)));
+        let mut shown = row.clone();
         match rep {
             Ok(rep) => {
                 row.push("ok".into());
+                shown.push("ok".into());
                 let vals: Vec<f64> = rep
                     .mean
                     .lists()
                     .iter()
                     .flat_map(|l| l.iter().copied())
                     .collect();
-                for j in 0..jcols.len() {
-                    row.push(
-                        vals.get(j)
-                            .map(|x| ryu::Buffer::new().format(*x).to_string())
-                            .unwrap_or_default(),
-                    );
+                for (j, column) in index_values.iter_mut().enumerate() {
+                    let v = vals.get(j).copied();
+                    row.push(v.map(full).unwrap_or_default());
+                    shown.push(v.map(|x| crate::html::number(x, 3)).unwrap_or_default());
+                    column.push(v.unwrap_or(f64::NAN));
                 }
-                row.push(ryu::Buffer::new().format(rep.wall_s).to_string());
-                row.push(ryu::Buffer::new().format(rep.realtime_factor).to_string());
-                row.push(String::new());
+                row.extend([full(rep.wall_s), full(rep.realtime_factor), String::new()]);
+                shown.extend([
+                    crate::html::number(rep.wall_s, 2),
+                    crate::html::number(rep.realtime_factor, 1),
+                    String::new(),
+                ]);
             }
             Err(e) => {
-                row.push("failed".into());
-                row.extend(std::iter::repeat_n(String::new(), jcols.len() + 2));
-                row.push(csv_field(e));
+                for cells in [&mut row, &mut shown] {
+                    cells.push("failed".into());
+                    cells.extend(std::iter::repeat_n(String::new(), jcols.len() + 2));
+                    cells.push(e.clone());
+                }
+                index_values.iter_mut().for_each(|c| c.push(f64::NAN));
             }
         }
         rows.push(row);
+        page_rows.push(shown);
     }
     let mut text = header.join(",") + "\n";
-    for r in rows {
-        text += &(r.join(",") + "\n");
+    for r in &rows {
+        text += &(r.iter().map(|c| csv_field(c)).collect::<Vec<_>>().join(",") + "\n");
     }
     let path = plan.out.join("summary.csv");
     std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    crate::summary_page::write(&crate::summary_page::Sweep {
+        out: &plan.out,
+        header,
+        rows: page_rows,
+        keys: plan
+            .keys
+            .iter()
+            .map(|k| (k.clone(), plan.runs.iter().map(|r| param(r, k)).collect()))
+            .collect(),
+        indices: jcols.into_iter().zip(index_values).collect(),
+    })?;
     Ok(path)
+}
+
+/// The value run `r` gives swept key `k` (empty when it gives none).
+fn param(r: &PlannedRun, k: &str) -> String {
+    r.params
+        .iter()
+        .find(|(x, _)| x == k)
+        .map(|(_, v)| v.clone())
+        .unwrap_or_default()
 }
 
 fn csv_field(s: &str) -> String {

@@ -10,7 +10,9 @@
 //! plant.trial = k.
 //!
 //! Outputs in `--out DIR`: results.csv (the nominal trial; `--save-trials` adds
-//! results_trial<k>.csv), indices.json, plots/*.png; error.txt when the run failed.
+//! results_trial<k>.csv), indices.json (with the frequency-domain indicator of every trial,
+//! crate::frequency_response), plots/*.png, report.html (crate::report); error.txt when the run
+//! failed.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -20,6 +22,7 @@ use serde::Serialize;
 
 use crate::cosim::{self, Naming, Recording};
 use crate::fmu::Value;
+use crate::frequency_response::{self, Indicator};
 use crate::indices::{self, Indices, Tracker};
 use crate::ssp;
 use crate::system::System;
@@ -106,6 +109,9 @@ pub struct RunArgs {
     /// No progress bar and no table.
     #[arg(long)]
     pub quiet: bool,
+    /// The command line report.html shows (empty: this process's own).
+    #[arg(skip)]
+    pub invocation: Vec<String>,
 }
 
 /// One trial's indices as indices.json lists them.
@@ -114,6 +120,10 @@ pub struct TrialIndices {
     pub trial: u32,
     #[serde(flatten)]
     pub indices: Indices,
+    /// The frequency-domain tracking indicator, [actuator 1, actuator 2] (absent in the
+    /// indices.json of scripts/fmpy_master.py).
+    #[serde(default)]
+    pub frequency: Vec<Indicator>,
 }
 
 /// indices.json.
@@ -288,6 +298,8 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         .map(|l| cosim::Limit::parse(l))
         .collect::<Result<Vec<_>, _>>()?;
     let steps = cosim::step_count(0.0, stop, STEP);
+    // the sampling rate of the indices, the frequency response and the plots
+    let fs = 1.0 / STEP;
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -359,10 +371,11 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         if is_benchmark(&rec) {
             per_trial.push(TrialIndices {
                 trial: k,
-                indices: indices::evaluate(&rec, 1.0 / STEP)?,
+                indices: indices::evaluate(&rec, fs)?,
+                frequency: frequency_response::evaluate(&rec, fs)?,
             });
             if k == 0 && camera {
-                tracker = Some(indices::tracker(&rec, 1.0 / STEP)?);
+                tracker = Some(indices::tracker(&rec, fs)?);
             }
         }
         if k == 0 {
@@ -394,17 +407,48 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         .map_err(|e| format!("cannot encode indices.json: {e}"))?;
     std::fs::write(out.join("indices.json"), json + "\n")
         .map_err(|e| format!("cannot write {}: {e}", out.join("indices.json").display()))?;
-    if !args.no_plots {
-        if let Err(e) = crate::plots::write_all(&nominal, &out.join("plots")) {
+    let figures = if args.no_plots {
+        Err("skipped (--no-plots)".to_string())
+    } else {
+        crate::plots::write_all(&nominal, &out.join("plots"), fs).inspect_err(|e| {
             eprintln!("warning: plots not written: {e}");
-        }
-    }
+        })
+    };
+    let page = out.join("report.html");
+    let context = crate::report::Context {
+        report: &report,
+        figures,
+        command: if args.invocation.is_empty() {
+            std::env::args().collect()
+        } else {
+            args.invocation.clone()
+        },
+        system_file: system_file(args).display().to_string(),
+        components: crate::report::Component::of(&sys),
+        pacing: &pacing,
+        fs,
+    };
+    crate::report::write(&page, &context)?;
     Ok(RunResult {
         report,
         nominal,
         pacing,
     })
 }
+
+/// The J table's rows: index, unit, entry names (the entry order of crate::indices).
+pub const ROWS: [(&str, &str, &[&str]); 10] = [
+    ("J1", "ms", &["act1", "act2"]),
+    ("J2", "%", &["act1", "act2"]),
+    ("J3", "%", &["act1", "act2"]),
+    ("J4", "ms", &["act1", "act2"]),
+    ("J5", "%", &["x27", "th21"]),
+    ("J6", "%", &["x27", "th21"]),
+    ("J7", "%", &["x27", "th21"]),
+    ("J8", "%", &["x26", "th22", "x13", "th3"]),
+    ("J9", "%", &["x27", "th21"]),
+    ("J10", "%", &["x26", "th22", "x13", "th3"]),
+];
 
 /// The J table as printed by `marths run`.
 pub fn table(report: &Report) -> String {
@@ -414,18 +458,6 @@ pub fn table(report: &Report) -> String {
             report.wall_s, report.realtime_factor
         );
     }
-    const ROWS: [(&str, &str, &[&str]); 10] = [
-        ("J1", "ms", &["act1", "act2"]),
-        ("J2", "%", &["act1", "act2"]),
-        ("J3", "%", &["act1", "act2"]),
-        ("J4", "ms", &["act1", "act2"]),
-        ("J5", "%", &["x27", "th21"]),
-        ("J6", "%", &["x27", "th21"]),
-        ("J7", "%", &["x27", "th21"]),
-        ("J8", "%", &["x26", "th22", "x13", "th3"]),
-        ("J9", "%", &["x27", "th21"]),
-        ("J10", "%", &["x26", "th22", "x13", "th3"]),
-    ];
     let mut s = format!("{:<14}", "index");
     for t in &report.trials {
         s += &format!("{:>11}", format!("trial {}", t.trial));
@@ -454,6 +486,20 @@ pub fn table(report: &Report) -> String {
             t.rot_nrmse_pct,
             t.delay_samples.map_or("-".to_string(), |d| d.to_string())
         );
+    }
+    if let Some(t) = report.trials.first() {
+        for (a, i) in t.frequency.iter().enumerate() {
+            s += &format!(
+                "frequency response act{} (trial {}): at {:.2} Hz amplitude ratio {:.4}, phase {:.2} deg, delay {:.2} ms (J1 {:.2} ms)\n",
+                a + 1,
+                t.trial,
+                i.dominant_hz,
+                i.amplitude,
+                i.phase_deg,
+                i.delay_ms,
+                t.indices.J1.get(a).copied().unwrap_or(f64::NAN)
+            );
+        }
     }
     s += &format!(
         "wall {:.2} s, {:.1}x real time\n",

@@ -20,12 +20,12 @@ use crate::cosim::Recording;
 pub use marths_core::criteria::*;
 
 /// JSON has no NaN: serde_json writes it as `null`; read `null` back as NaN.
-fn nan_list<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+pub(crate) fn nan_list<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
     let v: Vec<Option<f64>> = serde::Deserialize::deserialize(d)?;
     Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
 }
 
-fn nan_value<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+pub(crate) fn nan_value<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     let v: Option<f64> = serde::Deserialize::deserialize(d)?;
     Ok(v.unwrap_or(f64::NAN))
 }

@@ -56,8 +56,8 @@ enum Command {
         /// The .ssd or .ssp file.
         file: PathBuf,
     },
-    /// Evaluate J1..J10 (and the tracker, when the camera columns are not all zero) of a
-    /// results.csv; prints JSON.
+    /// Evaluate J1..J10, the frequency-domain tracking indicator of each actuator (and the
+    /// tracker, when the camera columns are not all zero) of a results.csv; prints JSON.
     Indices {
         /// results.csv of a run (columns named INSTANCE.VARIABLE).
         csv: PathBuf,
@@ -116,10 +116,11 @@ fn simulate(
             .map_err(|e| format!("--set {s}: {e}"))?;
     }
     let start = start.or(de.start_time).unwrap_or(0.0);
+    let step = step.or(de.step_size).unwrap_or(1.0 / 1024.0);
     let cfg = cosim::Config {
         start,
         stop: stop.or(de.stop_time).unwrap_or(start + 1.0),
-        step: step.or(de.step_size).unwrap_or(1.0 / 1024.0),
+        step,
         jacobi: false,
         realtime: false,
         naming: Naming::Plain,
@@ -136,7 +137,7 @@ fn simulate(
     });
     outcome.recording.write_csv(&path)?;
     if let Some(d) = plot_dir {
-        plots::write_all(&outcome.recording, &d)?;
+        plots::write_all(&outcome.recording, &d, 1.0 / step)?;
     }
     match outcome.error {
         Some(e) => Err(format!("{e}\nresults so far in {}", path.display())),
@@ -217,7 +218,9 @@ fn main() -> ExitCode {
             } else {
                 None
             };
-            let json = serde_json::json!({ "indices": j, "tracker": tracker });
+            let frequency = marths::frequency_response::evaluate(&rec, fs)?;
+            let json =
+                serde_json::json!({ "indices": j, "frequency": frequency, "tracker": tracker });
             say(&(serde_json::to_string_pretty(&json).map_err(|e| e.to_string())? + "\n"));
             Ok(())
         })(),
@@ -246,7 +249,7 @@ fn main() -> ExitCode {
                 batch::execute(&p, true)?
             };
             say(&format!(
-                "{} runs on {} workers in {:.2} s; summary in {}\n",
+                "{} runs on {} workers in {:.2} s; summary in {} and summary.html beside it\n",
                 p.runs.len(),
                 p.workers,
                 begin.elapsed().as_secs_f64(),

@@ -1,0 +1,364 @@
+//! report.html of a `marths run`: one self-contained page (html.rs) with the J1..J10 table of
+//! every trial and the mean, the seed study's reported values beside them where it reported
+//! one (seed_study.rs), the frequency-domain tracking indicator of every trial and actuator
+//! with J1 beside its delay at the dominant frequency, the tracker's accuracy, the real-time
+//! pacing, the plots (embedded PNG), the command line, the FMUs (GUID, version, generation
+//! tool, file) and the machine (machine.rs).
+
+use std::path::Path;
+
+use crate::benchmark::{Report, ROWS};
+use crate::cosim::Pacing;
+use crate::html::{self, escape, number};
+use crate::plots::{Figure, Kind};
+use crate::seed_study;
+use crate::system::System;
+
+/// One FMU instance of the run.
+#[derive(Clone, Debug)]
+pub struct Component {
+    pub name: String,
+    pub model: String,
+    pub guid: String,
+    pub version: Option<String>,
+    pub generation_tool: Option<String>,
+    pub source: String,
+}
+
+impl Component {
+    /// The instances of a loaded system.
+    pub fn of(sys: &System) -> Vec<Component> {
+        sys.components
+            .iter()
+            .map(|c| Component {
+                name: c.name.clone(),
+                model: c.fmu.description.model_name.clone(),
+                guid: c.fmu.description.guid.clone(),
+                version: c.fmu.description.version.clone(),
+                generation_tool: c.fmu.description.generation_tool.clone(),
+                source: c.fmu.source.display().to_string(),
+            })
+            .collect()
+    }
+}
+
+/// Everything the page shows.
+pub struct Context<'a> {
+    pub report: &'a Report,
+    /// The plots, or why there are none.
+    pub figures: Result<Vec<Figure>, String>,
+    pub command: Vec<String>,
+    pub system_file: String,
+    pub components: Vec<Component>,
+    pub pacing: &'a [Pacing],
+    /// Sampling rate of the indices [Hz].
+    pub fs: f64,
+}
+
+/// A command line as one string, arguments with spaces or quotes in single quotes.
+fn command_text(args: &[String]) -> String {
+    args.iter()
+        .map(|a| {
+            if a.is_empty() || a.contains([' ', '\'', '"', '$', '\\']) {
+                format!("'{}'", a.replace('\'', "'\\''"))
+            } else {
+                a.clone()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn indices_section(r: &Report) -> String {
+    let mut header = vec!["index".to_string()];
+    header.extend(r.trials.iter().map(|t| format!("trial {}", t.trial)));
+    header.extend(["mean".to_string(), "seed study".to_string()]);
+    let mut rows = Vec::new();
+    for (k, (name, unit, entries)) in ROWS.iter().enumerate() {
+        for (j, e) in entries.iter().enumerate() {
+            let mut row = vec![format!("{name} {e} [{unit}]")];
+            let cell = |l: &Vec<f64>| number(l.get(j).copied().unwrap_or(f64::NAN), 3);
+            row.extend(r.trials.iter().map(|t| cell(t.indices.lists()[k])));
+            row.push(cell(r.mean.lists()[k]));
+            row.push(seed_study::index(k + 1, j).unwrap_or("").to_string());
+            rows.push(row);
+        }
+    }
+    format!(
+        "<h2>Evaluation indices</h2>\n<p class=\"note\">mean: over the uncertain trials (trial &gt; 0), or the nominal one when it is the only trial. Seed study: the values the seed study reported (with its virtual-realistic plant and camera), where it reported one.</p>\n{}",
+        html::table(&header, &rows, false)
+    )
+}
+
+fn frequency_section(r: &Report) -> String {
+    let header: Vec<String> = [
+        "trial",
+        "actuator",
+        "dominant [Hz]",
+        "amplitude ratio",
+        "phase [deg]",
+        "delay at dominant [ms]",
+        "J1 [ms]",
+        "FEI amplitude",
+        "FEI delay [ms]",
+        "f_eq [Hz]",
+        "band [Hz]",
+        "delay across band [ms]",
+        "segments",
+    ]
+    .map(String::from)
+    .to_vec();
+    let mut rows = Vec::new();
+    for t in &r.trials {
+        for (a, i) in t.frequency.iter().enumerate() {
+            rows.push(vec![
+                t.trial.to_string(),
+                (a + 1).to_string(),
+                number(i.dominant_hz, 2),
+                number(i.amplitude, 4),
+                number(i.phase_deg, 2),
+                number(i.delay_ms, 2),
+                number(t.indices.J1.get(a).copied().unwrap_or(f64::NAN), 2),
+                number(i.fei_amplitude, 4),
+                number(i.fei_delay_ms, 2),
+                number(i.equivalent_hz, 2),
+                format!("{} - {}", number(i.band_hz[0], 2), number(i.band_hz[1], 2)),
+                format!(
+                    "{} - {}",
+                    number(i.band_delay_ms[0], 2),
+                    number(i.band_delay_ms[1], 2)
+                ),
+                format!("{} x {}", i.segments, i.segment_samples),
+            ]);
+        }
+    }
+    let mut s = String::from("<h2>Frequency-domain tracking</h2>\n<p class=\"note\">H1 = Pxy / Pxx of measured over target stroke (Welch: Hann, half overlap); delay = -phase / (2 pi f), positive when the measurement lags. FEI: the frequency evaluation index, H1 weighted by the target's power over the band, at the power-weighted frequency f_eq. J1 is the time-domain delay (cross-correlation peak) of the same signals.</p>\n");
+    if let Some(t) = r.trials.first() {
+        let beside: Vec<String> = t
+            .frequency
+            .iter()
+            .enumerate()
+            .map(|(a, i)| {
+                format!(
+                    "actuator {}: J1 = {} ms, frequency-domain delay at {} Hz = {} ms",
+                    a + 1,
+                    number(t.indices.J1.get(a).copied().unwrap_or(f64::NAN), 2),
+                    number(i.dominant_hz, 2),
+                    number(i.delay_ms, 2)
+                )
+            })
+            .collect();
+        if !beside.is_empty() {
+            s += &format!(
+                "<p id=\"delay-beside-j1\">Trial {}: {}.</p>\n",
+                t.trial,
+                escape(&beside.join("; "))
+            );
+        }
+    }
+    s + &html::table(&header, &rows, false)
+}
+
+fn tracker_section(r: &Report) -> String {
+    let Some(t) = &r.tracker else {
+        return "<h2>Camera tracker</h2>\n<p>No camera in this run (the tracker is evaluated with the virtual plant and its camera on).</p>\n".into();
+    };
+    let header = ["tracker (nominal trial)", "this run", "seed study"].map(String::from);
+    let rows = vec![
+        vec![
+            "displacement RMSE [mm]".into(),
+            number(t.disp_rmse_mm, 4),
+            String::new(),
+        ],
+        vec![
+            "displacement NRMSE [%]".into(),
+            number(t.disp_nrmse_pct, 3),
+            seed_study::TRACKER_DISP_NRMSE.into(),
+        ],
+        vec![
+            "rotation NRMSE [%]".into(),
+            number(t.rot_nrmse_pct, 3),
+            seed_study::TRACKER_ROT_NRMSE.into(),
+        ],
+        vec![
+            "delay [samples]".into(),
+            t.delay_samples.map_or("-".into(), |d| d.to_string()),
+            seed_study::TRACKER_DELAY.into(),
+        ],
+    ];
+    format!(
+        "<h2>Camera tracker</h2>\n{}",
+        html::table(&header, &rows, false)
+    )
+}
+
+fn timing_section(r: &Report, pacing: &[Pacing]) -> String {
+    let mut rows = vec![
+        vec!["wall time of the run [s]".into(), number(r.wall_s, 2)],
+        vec![
+            "real-time factor (simulated / stepping wall time)".into(),
+            number(r.realtime_factor, 1),
+        ],
+    ];
+    if pacing.is_empty() {
+        rows.push(vec![
+            "deadlines".into(),
+            "not paced (run without --realtime)".into(),
+        ]);
+    }
+    for (k, p) in pacing.iter().enumerate() {
+        rows.push(vec![
+            format!("trial {k}: overrun steps / worst lateness [ms]"),
+            format!("{} / {}", p.overruns, number(p.max_late_s * 1000.0, 3)),
+        ]);
+    }
+    format!(
+        "<h2>Timing and deadlines</h2>\n{}",
+        html::table(&["what".into(), "value".into()], &rows, false)
+    )
+}
+
+fn plots_section(figures: &Result<Vec<Figure>, String>) -> Result<String, String> {
+    let figures = match figures {
+        Ok(f) => f,
+        Err(why) => {
+            return Ok(format!(
+                "<h2>Plots</h2>\n<p>No plots: {}</p>\n",
+                escape(why)
+            ))
+        }
+    };
+    let mut s = String::new();
+    for kind in Kind::ALL {
+        let of: Vec<&Figure> = figures.iter().filter(|f| f.kind == kind).collect();
+        if of.is_empty() {
+            continue;
+        }
+        s += &format!("<h2>{}</h2>\n", escape(kind.heading()));
+        for f in of {
+            s += &html::png_figure(&f.path, &f.title)?;
+        }
+    }
+    Ok(s)
+}
+
+fn provenance_section(c: &Context) -> String {
+    let header = [
+        "instance",
+        "model",
+        "GUID",
+        "version",
+        "generation tool",
+        "file",
+    ]
+    .map(String::from);
+    let rows: Vec<Vec<String>> = c
+        .components
+        .iter()
+        .map(|x| {
+            vec![
+                x.name.clone(),
+                x.model.clone(),
+                x.guid.clone(),
+                x.version.clone().unwrap_or_else(|| "-".into()),
+                x.generation_tool.clone().unwrap_or_else(|| "-".into()),
+                x.source.clone(),
+            ]
+        })
+        .collect();
+    let machine: Vec<Vec<String>> = crate::machine::describe()
+        .into_iter()
+        .map(|(k, v)| vec![k.to_string(), v])
+        .collect();
+    format!(
+        "<h2>Run</h2>\n<pre id=\"command\">{}</pre>\n<p>System {}, sampled at {} Hz.</p>\n<h3>FMUs</h3>\n{}<h3>Machine</h3>\n{}",
+        escape(&command_text(&c.command)),
+        escape(&c.system_file),
+        c.fs,
+        html::table(&header, &rows, false),
+        html::table(&["what".into(), "value".into()], &machine, false)
+    )
+}
+
+/// The page.
+pub fn html(c: &Context) -> Result<String, String> {
+    let r = c.report;
+    let mut body = String::new();
+    if r.trials.is_empty() {
+        body += "<p>No J1..J10: the system lacks the benchmark's instances/columns (structure, controller, plant, reference).</p>\n";
+    } else {
+        body += &indices_section(r);
+        body += &frequency_section(r);
+        body += &tracker_section(r);
+    }
+    body += &timing_section(r, c.pacing);
+    body += &plots_section(&c.figures)?;
+    body += &provenance_section(c);
+    Ok(html::page("marths run report", &body))
+}
+
+/// Write the page to `path`.
+pub fn write(path: &Path, c: &Context) -> Result<(), String> {
+    std::fs::write(path, html(c)?).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::benchmark::TrialIndices;
+    use crate::frequency_response::Indicator;
+    use crate::indices::Indices;
+
+    fn report() -> Report {
+        let ind = Indices {
+            J1: vec![14.6, 4.9],
+            J2: vec![1.0, 2.0],
+            ..Default::default()
+        };
+        let freq = Indicator {
+            dominant_hz: 1.5,
+            delay_ms: 12.25,
+            band_hz: vec![0.25, 9.0],
+            band_delay_ms: vec![3.0, 15.0],
+            ..Indicator::none()
+        };
+        Report {
+            trials: vec![TrialIndices {
+                trial: 0,
+                indices: ind.clone(),
+                frequency: vec![freq.clone(), Indicator::none()],
+            }],
+            mean: ind,
+            tracker: None,
+            wall_s: 1.0,
+            realtime_factor: 10.0,
+        }
+    }
+
+    #[test]
+    fn the_page_has_the_table_the_seed_values_and_the_delay_beside_j1() {
+        let rep = report();
+        let c = Context {
+            report: &rep,
+            figures: Err("--no-plots".into()),
+            command: vec!["marths".into(), "run".into(), "--set".into(), "a b".into()],
+            system_file: "s.ssd".into(),
+            components: vec![],
+            pacing: &[],
+            fs: 1024.0,
+        };
+        let p = html(&c).unwrap();
+        assert!(p.starts_with("<!DOCTYPE html>") && p.contains("<title>marths run report</title>"));
+        assert!(
+            p.contains("<td>J2 act1 [%]</td><td>1.000</td><td>1.000</td><td>42.6</td>"),
+            "{p}"
+        );
+        assert!(
+            p.contains("actuator 1: J1 = 14.60 ms, frequency-domain delay at 1.50 Hz = 12.25 ms")
+        );
+        assert!(p.contains("actuator 2: J1 = 4.90 ms, frequency-domain delay at - Hz = - ms"));
+        assert!(p.contains("marths run --set &#39;a b&#39;"));
+        assert!(p.contains("No plots: --no-plots"));
+        assert!(!p.contains("http://") && !p.contains("https://"));
+    }
+}
