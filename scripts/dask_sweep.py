@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """Run a `marths batch` sweep on a Dask cluster (dask.distributed) when one machine is not
-enough, and write the same OUT/summary.csv as `marths batch`.
+enough, and write the same OUT/summary.csv and OUT/summary.html as `marths batch`.
 
 The sweep file is expanded by `marths batch SWEEP.toml --plan` (one source of truth for the
 grid/list rules); each Dask task is one `marths run ARGS --out OUT/run_NNN` (or, with
 --engine fmpy, one scripts/fmpy_master.py run with the same arguments); the summary is
-then written by `marths batch SWEEP.toml --summarize` from the run directories. The workers
+then written by `marths batch SWEEP.toml --summarize` from the run directories (summary.csv,
+and summary.html: the sortable table and every index plotted against each swept key). The workers
 must see the same file system as this script (a LocalCluster does; on a real cluster use a
 shared directory for OUT, the FMUs and the systems).
 
@@ -87,7 +88,7 @@ def main(argv=None):
     failed = [name for name, ok, _ in results if not ok]
     summary = [marths, "batch", a.sweep, "--summarize", "--out", out]
     subprocess.run(summary, check=True, stdout=subprocess.DEVNULL)
-    print(f"{len(results)} runs on Dask in {wall:.2f} s ({len(failed)} failed); summary in {os.path.join(out, 'summary.csv')}")
+    print(f"{len(results)} runs on Dask in {wall:.2f} s ({len(failed)} failed); summary in {os.path.join(out, 'summary.csv')} and summary.html")
     return 1 if failed else 0
 
 

@@ -62,6 +62,8 @@ def dask_vs_batch(marths, sweep, tmp_path, engine="marths"):
     ta, tb = rows(a / "summary.csv"), rows(b / "summary.csv")
     assert len(ta) == len(tb) == 4
     assert comparable(ta) == comparable(tb)
+    for d in (a, b):
+        assert "<table class=\"sortable\">" in (d / "summary.html").read_text(encoding="utf-8")
     return ta
 
 
