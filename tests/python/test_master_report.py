@@ -21,7 +21,7 @@ pytestmark = pytest.mark.skipif(
 
 # tracking x2, error x4 (2 actuators, 2 node DOFs), frequency x2, node response x2
 PLOTS = 10
-INDEX_ROWS = 2 * 7 + 4 * 2  # J1..J7, J9 have 2 entries; J8, J10 have 4
+INDEX_ROWS = 2 * 8 + 4 * 2  # J1..J7 and J9 have 2 entries; J8 and J10 have 4
 
 
 def png_size(path):
