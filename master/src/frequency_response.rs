@@ -392,7 +392,7 @@ mod tests {
 
     #[test]
     fn unwrapping_starts_at_the_anchor_and_removes_whole_turns() {
-        let steps: Vec<f64> = (0..8).map(|k| -1.0 * k as f64).collect();
+        let steps: Vec<f64> = (0..8).map(|k| -(k as f64)).collect();
         let wrapped: Vec<f64> = steps
             .iter()
             .map(|p| (p + PI).rem_euclid(2.0 * PI) - PI)

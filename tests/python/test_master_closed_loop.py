@@ -99,7 +99,10 @@ def test_default_run_finishes_and_prints_the_table(default_run):
     for k in ("J2", "J8"):
         np.testing.assert_allclose(rep["mean"][k], np.mean([t[k] for t in rep["trials"][1:]], axis=0), rtol=1e-12)
     assert rep["tracker"] is None
-    assert all(np.isfinite(v).all() for t in rep["trials"] for k, v in t.items() if k != "trial")
+    assert all(np.isfinite(t[f"J{i}"]).all() for t in rep["trials"] for i in range(1, 11))
+    # the frequency-domain indicator of both actuators in every trial
+    assert all(len(t["frequency"]) == 2 and all(np.isfinite(f["delay_ms"]) and f["amplitude"] > 0
+                                                for f in t["frequency"]) for t in rep["trials"])
 
 
 def test_virtual_plant_with_camera_both_masters(marths, tmp_path):
