@@ -16,6 +16,7 @@ pub mod recording;
 pub mod report;
 pub mod seed_study;
 pub mod ssp;
+pub mod ssp_pack;
 pub mod summary_page;
 pub mod system;
 pub mod welch;

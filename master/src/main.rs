@@ -56,6 +56,15 @@ enum Command {
         /// The .ssd or .ssp file.
         file: PathBuf,
     },
+    /// Pack an .ssd and the FMUs it names into one .ssp archive (SystemStructure.ssd and
+    /// resources/*.fmu) that other SSP tools (OMSimulator, libcosim) open as it is.
+    Pack {
+        /// The .ssd file.
+        ssd: PathBuf,
+        /// The .ssp archive to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Evaluate J1..J10, the frequency-domain tracking indicator of each actuator (and the
     /// tracker, when the camera columns are not all zero) of a results.csv; prints JSON.
     Indices {
@@ -178,6 +187,8 @@ fn main() -> ExitCode {
             out,
             plots,
         } => simulate(fmu, start, stop, step, sets, out, plots),
+        Command::Pack { ssd, out } => marths::ssp_pack::pack(&ssd, &out)
+            .map(|names| say(&format!("{}: {}\n", out.display(), names.join(", ")))),
         Command::System { file } => (|| {
             let sys = System::load(marths::ssp::read(&file)?)?;
             let comps: Vec<serde_json::Value> = sys

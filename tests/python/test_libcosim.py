@@ -52,3 +52,11 @@ def test_seed_pi_in_libcosim_is_marths_jacobi(marths, tmp_path):
         assert abs(a - b) <= 1.0
     for a, b in zip(lc["J1"], ref["J1"]):
         assert abs(a - b) <= 1.0
+
+
+def test_a_packed_ssp_archive_runs_in_libcosim_as_the_ssd(marths, tmp_path):
+    ssp = tmp_path / "vmarths.ssp"
+    subprocess.run([marths, "pack", str(SSD), "--out", str(ssp)], check=True)
+    _, a = run_ssp(ssp, STEP_NS, 0.2)
+    _, b = run_ssp(SSD, STEP_NS, 0.2)
+    assert len(a) == 204 and a == b

@@ -110,9 +110,27 @@ fn backends_of(b: Backend) -> wgpu::Backends {
     }
 }
 
+/// Mesa's Vulkan device-select layer asks the display server which GPU drives the screen and,
+/// on a machine without one (no `XDG_RUNTIME_DIR`, `WAYLAND_DISPLAY` or `DISPLAY`: a headless
+/// server, CI), prints "error: XDG_RUNTIME_DIR is invalid or not set" on every instance. There
+/// is no screen to follow then, so the layer is switched off (`NODEVICE_SELECT=1`, read by the
+/// layer when the Vulkan instance is created); the adapter choice below does not depend on it.
+fn quiet_headless_vulkan() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let headless = ["XDG_RUNTIME_DIR", "WAYLAND_DISPLAY", "DISPLAY"]
+            .iter()
+            .all(|v| std::env::var_os(v).is_none());
+        if headless && std::env::var_os("NODEVICE_SELECT").is_none() {
+            std::env::set_var("NODEVICE_SELECT", "1");
+        }
+    });
+}
+
 impl Renderer {
     pub(crate) fn new(p: &CameraParams, window: PixelRect) -> Result<Self, CameraError> {
         let backends = backends_of(p.backend);
+        quiet_headless_vulkan();
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
             backends,
             flags: wgpu::InstanceFlags::empty(),

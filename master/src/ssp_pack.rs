@@ -1,0 +1,154 @@
+//! `marths pack`: an SSP system file and the FMUs it names as one `.ssp` archive (SSP 1.0,
+//! section 7: a ZIP with `SystemStructure.ssd` at its root), which OMSimulator, libcosim and
+//! other SSP tools open as it is.
+//!
+//! Rule: every `ssd:Component` `source` is resolved as the reader resolves it (relative to the
+//! `.ssd`), its FMU stored once as `resources/<file name>`, and the `source` attribute of the
+//! stored `.ssd` rewritten to that path; nothing else of the file changes (comments,
+//! annotations and parameter bindings included). Two different FMUs with one file name are an
+//! error, since they would overwrite each other.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Pack `ssd` and its FMUs into `out` (overwritten); returns the archive's member names.
+pub fn pack(ssd: &Path, out: &Path) -> Result<Vec<String>, String> {
+    let sys = crate::ssp::read(ssd)?;
+    if sys.unpacked.is_some() {
+        return Err(format!(
+            "{} is already an .ssp archive; pack its .ssd instead",
+            ssd.display()
+        ));
+    }
+    let text =
+        std::fs::read_to_string(ssd).map_err(|e| format!("cannot read {} ({e})", ssd.display()))?;
+    let mut stored: BTreeMap<String, PathBuf> = BTreeMap::new();
+    let mut rewritten = text.clone();
+    for c in &sys.components {
+        let file = c
+            .source
+            .file_name()
+            .and_then(|f| f.to_str())
+            .ok_or_else(|| {
+                format!(
+                    "component {:?}: source {} has no file name",
+                    c.name,
+                    c.source.display()
+                )
+            })?
+            .to_string();
+        if !c.source.is_file() {
+            return Err(format!(
+                "component {:?}: {} does not exist; build the FMUs first (scripts/build-fmus)",
+                c.name,
+                c.source.display()
+            ));
+        }
+        match stored.get(&file) {
+            Some(p) if p != &c.source => {
+                return Err(format!(
+                    "components use two FMUs named {file} ({} and {}); rename one",
+                    p.display(),
+                    c.source.display()
+                ))
+            }
+            _ => {
+                stored.insert(file.clone(), c.source.clone());
+            }
+        }
+        let original = source_attribute(&text, &c.name)?;
+        rewritten = rewritten.replace(
+            &format!("source=\"{original}\""),
+            &format!("source=\"resources/{file}\""),
+        );
+    }
+    let f =
+        std::fs::File::create(out).map_err(|e| format!("cannot create {} ({e})", out.display()))?;
+    let mut zip = zip::ZipWriter::new(f);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    let err = |e: zip::result::ZipError| format!("cannot write {}: {e}", out.display());
+    let io = |e: std::io::Error| format!("cannot write {}: {e}", out.display());
+    zip.start_file("SystemStructure.ssd", opts).map_err(err)?;
+    zip.write_all(rewritten.as_bytes()).map_err(io)?;
+    let mut names = vec!["SystemStructure.ssd".to_string()];
+    for (file, path) in &stored {
+        let bytes =
+            std::fs::read(path).map_err(|e| format!("cannot read {} ({e})", path.display()))?;
+        let name = format!("resources/{file}");
+        zip.start_file(name.as_str(), opts).map_err(err)?;
+        zip.write_all(&bytes).map_err(io)?;
+        names.push(name);
+    }
+    zip.finish().map_err(err)?;
+    Ok(names)
+}
+
+/// The `source` attribute text of the component `name` as written in the file.
+fn source_attribute<'a>(text: &'a str, name: &str) -> Result<&'a str, String> {
+    let tag = text
+        .match_indices("<ssd:Component")
+        .map(|(i, _)| &text[i..i + text[i..].find('>').unwrap_or(text.len() - i)])
+        .find(|t| t.contains(&format!("name=\"{name}\"")))
+        .ok_or_else(|| format!("component {name:?}: its ssd:Component tag was not found"))?;
+    let start = tag
+        .find("source=\"")
+        .ok_or_else(|| format!("component {name:?} has no source attribute"))?
+        + "source=\"".len();
+    let len = tag[start..]
+        .find('"')
+        .ok_or_else(|| format!("component {name:?}: unterminated source attribute"))?;
+    Ok(&tag[start..start + len])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_packed_system_reads_back_with_the_same_components_and_parameters() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::create_dir(d.path().join("fmus")).unwrap();
+        std::fs::write(d.path().join("fmus/a.fmu"), b"not really an fmu").unwrap();
+        let ssd = d.path().join("s.ssd");
+        std::fs::write(
+            &ssd,
+            r#"<?xml version="1.0"?>
+<ssd:SystemStructureDescription version="1.0" name="s"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues">
+  <ssd:System name="s"><ssd:Elements>
+    <ssd:Component name="x" type="application/x-fmu-sharedlibrary" source="fmus/a.fmu">
+      <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
+        <ssv:ParameterSet version="1.0" name="p"><ssv:Parameters>
+          <ssv:Parameter name="k"><ssv:Real value="2.5"/></ssv:Parameter>
+        </ssv:Parameters></ssv:ParameterSet>
+      </ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+    </ssd:Component>
+    <ssd:Component name="y" type="application/x-fmu-sharedlibrary" source="fmus/a.fmu"/>
+  </ssd:Elements></ssd:System>
+</ssd:SystemStructureDescription>"#,
+        )
+        .unwrap();
+        let out = d.path().join("s.ssp");
+        let names = pack(&ssd, &out).unwrap();
+        assert_eq!(names, ["SystemStructure.ssd", "resources/a.fmu"]);
+        let back = crate::ssp::read(&out).unwrap();
+        assert_eq!(back.components.len(), 2);
+        for c in &back.components {
+            assert!(
+                c.source.ends_with("resources/a.fmu"),
+                "{}",
+                c.source.display()
+            );
+            assert_eq!(std::fs::read(&c.source).unwrap(), b"not really an fmu");
+        }
+        assert_eq!(back.components[0].parameters.len(), 1);
+        // a missing FMU is named
+        std::fs::remove_file(d.path().join("fmus/a.fmu")).unwrap();
+        let e = pack(&ssd, &out).unwrap_err();
+        assert!(e.contains("a.fmu") && e.contains("build-fmus"), "{e}");
+    }
+}
