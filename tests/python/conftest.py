@@ -29,15 +29,36 @@ def oscillator_fmu():
     return fmu_path("oscillator")
 
 
-@pytest.hookimpl(hookwrapper=True)
-def pytest_runtest_makereport(item, call):
+def pytest_configure(config):
+    """Every skip prints its reason in the summary (as -rs would): outside CI a skip is allowed,
+    never silent."""
+    chars = config.option.reportchars
+    if "s" not in chars and "a" not in chars and "A" not in chars:
+        config.option.reportchars = chars + "s"
+
+
+def _no_skip_under_ci(rep):
     """Under CI (CI=true) nothing may be skipped: scripts/test builds every FMU and installs
-    every package first, so a skip there means something is missing, which is a failure."""
-    outcome = yield
-    rep = outcome.get_result()
+    every package first, so a skip there means something is missing, which is a failure.
+    Outside CI a skip stays a skip, and pytest's summary (-rs) prints its reason."""
     if os.environ.get("CI") and rep.skipped:
         rep.outcome = "failed"
         rep.longrepr = f"skipped under CI, which must run everything: {rep.longrepr}"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """A test's skip (pytest.skip, skipif) under CI is a failure (see _no_skip_under_ci)."""
+    outcome = yield
+    _no_skip_under_ci(outcome.get_result())
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    """A module's skip at collection (pytest.importorskip at import time) under CI is a
+    failure too: pytest_runtest_makereport never sees a module that was not collected."""
+    outcome = yield
+    _no_skip_under_ci(outcome.get_result())
 
 
 def marths_bin():
