@@ -79,3 +79,76 @@ pub fn nrmse_pct(a: &[f64], b: &[f64]) -> f64 {
         });
     rmse(a, b) / (hi - lo) * 100.0
 }
+
+/// Each criterion against values computed by hand from its definition (BENCHMARK.md
+/// "Evaluation criteria"), on signals short enough to check on paper.
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn delay_is_the_lag_of_b_behind_a_in_samples_and_ms() {
+        // b is a delayed by 2 samples: sum_k a[k] b[k+2] = 1*1 + 2*2 + 3*3 = 14 is the maximum
+        let a = [1.0, 2.0, 3.0, 0.0, 0.0, 0.0];
+        let b = [0.0, 0.0, 1.0, 2.0, 3.0, 0.0];
+        assert_eq!(delay_samples(&a, &b, 4), Some(2));
+        assert_eq!(delay_samples(&b, &a, 4), Some(-2)); // b leads: a negative lag
+        assert_eq!(delay_samples(&a, &a, 4), Some(0));
+        // 2 samples at 1024 Hz = 2000 / 1024 ms
+        assert_eq!(delay_ms(&a, &b, 1024.0), 1.953125);
+        assert_eq!(delay_ms(&b, &a, 1024.0), -1.953125);
+    }
+
+    #[test]
+    fn delay_of_an_all_zero_signal_is_undefined() {
+        let z = [0.0; 5];
+        let a = [1.0, 2.0, 3.0, 0.0, 0.0];
+        assert_eq!(delay_samples(&z, &a, 2), None);
+        assert_eq!(delay_samples(&a, &z, 2), None);
+        assert_eq!(delay_samples(&[], &[], 2), None);
+        assert!(delay_ms(&a, &z, 1024.0).is_nan());
+    }
+
+    #[test]
+    fn std_is_the_population_standard_deviation() {
+        // mean 5, squared deviations 9+1+1+1+0+0+4+16 = 32, 32 / 8 = 4
+        assert_eq!(std(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]), 2.0);
+    }
+
+    #[test]
+    fn normalised_error_is_std_of_the_error_over_std_of_the_reference() {
+        // a: mean 0, std 1; b - a = [1, 0, 0, 0]: mean 1/4, variance (9/16 + 3/16) / 4 = 3/16
+        let a = [1.0, -1.0, 1.0, -1.0];
+        let b = [2.0, -1.0, 1.0, -1.0];
+        let want = 3f64.sqrt() / 4.0 * 100.0;
+        assert!((normalized_error(&a, &b) - want).abs() < 1e-12);
+        // a constant offset is no error (std removes the mean)
+        assert_eq!(normalized_error(&a, &a.map(|x| x + 5.0)), 0.0);
+        // the reference is the first signal: std(b) = sqrt(27) / 4, so sqrt(3) / sqrt(27) = 1/3
+        assert!((normalized_error(&b, &a) - 100.0 / 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn peak_error_is_the_largest_error_over_the_largest_reference() {
+        // |b - a| = [0.1, 0.5, 0]: 0.5 over max|a| = 2
+        let a = [1.0, -2.0, 0.5];
+        let b = [1.1, -2.5, 0.5];
+        assert!((peak_error(&a, &b) - 25.0).abs() < 1e-12);
+        // the reference is a: over max|b| = 2.5 it would be 20
+        assert!((peak_error(&b, &a) - 20.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rmse_and_normalised_rmse() {
+        // b - a = [1, 0, 2]: sqrt(5 / 3)
+        assert_eq!(
+            rmse(&[1.0, 2.0, 3.0], &[2.0, 2.0, 5.0]),
+            (5.0f64 / 3.0).sqrt()
+        );
+        // b - a = [1, 0, 0, 0]: rmse 1/2 over the range of a (4 - 0): 12.5 %
+        assert_eq!(
+            nrmse_pct(&[0.0, 2.0, 4.0, 1.0], &[1.0, 2.0, 4.0, 1.0]),
+            12.5
+        );
+    }
+}
