@@ -120,4 +120,56 @@ mod tests {
         assert!(!Call::FreeInstance.legal_in(State::Fatal));
         assert!(!Call::Terminate.legal_in(State::Instantiated));
     }
+
+    /// The standard's table of allowed calls (FMI 2.0.4 section 4.2.4, co-simulation),
+    /// transcribed row by row, for every call in every state (fatal included): one column per
+    /// state, in the order of [`State`], `x` allowed, `-` not.
+    #[test]
+    fn every_call_in_every_state_is_as_the_standard_says() {
+        const STATES: [State; 9] = [
+            State::Instantiated,
+            State::InitializationMode,
+            State::StepComplete,
+            State::StepInProgress,
+            State::StepFailed,
+            State::StepCanceled,
+            State::Terminated,
+            State::Error,
+            State::Fatal,
+        ];
+        // inst init complete inProgress failed canceled terminated error fatal
+        let table: &[(Call, &str)] = &[
+            (Call::FreeInstance, "xxx-xxxx-"),
+            (Call::SetDebugLogging, "xxxxxxxx-"),
+            (Call::SetupExperiment, "x--------"),
+            (Call::EnterInitializationMode, "x--------"),
+            (Call::ExitInitializationMode, "-x-------"),
+            (Call::Terminate, "--x-x----"),
+            (Call::Reset, "xxx-xxxx-"),
+            (Call::Get, "-xx-xxxx-"),
+            (Call::Set, "xxx------"),
+            (Call::GetFmuState, "xxx-xxxx-"),
+            (Call::SetFmuState, "xxx-xxxx-"),
+            (Call::FreeFmuState, "xxx-xxxx-"),
+            (Call::SerializedFmuStateSize, "xxx-xxxx-"),
+            (Call::SerializeFmuState, "xxx-xxxx-"),
+            (Call::DeSerializeFmuState, "xxx-xxxx-"),
+            (Call::GetDirectionalDerivative, "-xx-xxxx-"),
+            (Call::SetRealInputDerivatives, "xxx------"),
+            (Call::GetRealOutputDerivatives, "--x-xxxx-"),
+            (Call::DoStep, "--x------"),
+            (Call::CancelStep, "---x-----"),
+            (Call::GetStatus, "--xxx-x--"),
+        ];
+        for (call, row) in table {
+            for (state, mark) in STATES.iter().zip(row.chars()) {
+                assert_eq!(
+                    call.legal_in(*state),
+                    mark == 'x',
+                    "{call:?} in {}",
+                    state.name()
+                );
+            }
+        }
+    }
 }
