@@ -369,4 +369,137 @@ mod tests {
         std::fs::write(&p, "<fmiModelDescription/>").unwrap();
         assert!(read(&p).unwrap_err().contains("not an SSP 1.0 file"));
     }
+
+    /// The SSD above with `from` replaced by `to` (which must occur), written as t.ssd in `d`.
+    fn variant(d: &Path, from: &str, to: &str) -> PathBuf {
+        assert!(SSD.contains(from), "{from:?} is not in the test SSD");
+        let p = d.join("t.ssd");
+        std::fs::write(&p, SSD.replacen(from, to, 1)).unwrap();
+        p
+    }
+
+    /// Every refusal of the reader, one case per message: what is wrong, and the words the
+    /// message must have (the cause, and where one exists, the remedy).
+    #[test]
+    fn each_refusal_names_its_cause() {
+        const B: &str = r#"<ssd:Component name="b" source="fmus/lag.fmu"/>"#;
+        const K: &str = r#"<ssv:Parameter name="k"><ssv:Real value="3.5"/></ssv:Parameter>"#;
+        const CONN: &str = r#"<ssd:Connection startElement="a" startConnector="y" endElement="b" endConnector="u"/>"#;
+        let cases: &[(&str, &str, &str, &str)] = &[
+            ("nested system", B, r#"<ssd:System name="inner"/>"#,
+             "nested systems are not supported; flatten the system into one ssd:System"),
+            ("an element that is not a component", B, r#"<ssd:SignalDictionaryReference name="x"/>"#,
+             "element <SignalDictionaryReference> is not supported; only ssd:Component"),
+            ("a component without a name", B, r#"<ssd:Component source="fmus/lag.fmu"/>"#,
+             "a component has no name"),
+            ("a component that is not an FMU", B,
+             r#"<ssd:Component name="b" type="application/x-ssp-package" source="sub.ssp"/>"#,
+             r#"component "b" has type "application/x-ssp-package"; only FMUs (application/x-fmu-sharedlibrary) are supported"#),
+            ("a component without a source", B, r#"<ssd:Component name="b"/>"#,
+             r#"component "b" has no source (the FMU path)"#),
+            ("a connector without a name", r#"<ssd:Connector name="u" kind="input">"#,
+             r#"<ssd:Connector kind="input">"#, r#"a connector of "a" has no name"#),
+            ("a parameter without a name", K, r#"<ssv:Parameter><ssv:Real value="1"/></ssv:Parameter>"#,
+             "an ssv:Parameter has no name"),
+            ("a parameter without a value", K, r#"<ssv:Parameter name="k"><ssv:Real/></ssv:Parameter>"#,
+             r#"parameter "k" has no value attribute"#),
+            ("a parameter without a typed value", K, r#"<ssv:Parameter name="k"><ssv:Unit/></ssv:Parameter>"#,
+             r#"parameter "k" has no ssv:Real/Integer/Boolean/String value"#),
+            ("an Enumeration parameter", K,
+             r#"<ssv:Parameter name="k"><ssv:Enumeration value="fast"/></ssv:Parameter>"#,
+             r#"parameter "k" is an ssv:Enumeration; give its integer value as ssv:Integer instead"#),
+            ("a parameter value of the wrong type", r#"<ssv:Real value="3.5"/>"#, r#"<ssv:Real value="fast"/>"#,
+             r#"parameter "k": "#),
+            ("a connection to the system's own connector", CONN,
+             r#"<ssd:Connection startConnector="y" endElement="b" endConnector="u"/>"#,
+             "a connection to the system's own connectors (y -> u) is not supported; connect components directly"),
+            ("a connection without a start connector", CONN,
+             r#"<ssd:Connection startElement="a" endElement="b" endConnector="u"/>"#,
+             "a connection from a has no startConnector"),
+            ("a connection without an end connector", CONN,
+             r#"<ssd:Connection startElement="a" startConnector="y" endElement="b"/>"#,
+             "a connection to b has no endConnector"),
+            ("a DefaultExperiment that is not a number", r#"stopTime="2.5""#, r#"stopTime="soon""#,
+             r#"DefaultExperiment stopTime="soon" is not a number"#),
+        ];
+        let d = tempfile::tempdir().unwrap();
+        for (what, from, to, want) in cases {
+            let p = variant(d.path(), from, to);
+            let e = read(&p).expect_err(what);
+            assert!(e.contains(want), "{what}: {e}");
+            assert!(e.starts_with(&format!("{}: ", p.display())), "{what}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_missing_ssv_file_is_named_with_the_os_reason() {
+        let d = tempfile::tempdir().unwrap();
+        let p = variant(
+            d.path(),
+            r#"<ssd:Component name="b" source="fmus/lag.fmu"/>"#,
+            r#"<ssd:Component name="b" source="fmus/lag.fmu"><ssd:ParameterBindings><ssd:ParameterBinding source="gone.ssv"/></ssd:ParameterBindings></ssd:Component>"#,
+        );
+        let e = read(&p).unwrap_err();
+        let gone = d.path().join("gone.ssv");
+        assert!(
+            e.starts_with(&format!("cannot read {} (", gone.display())),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_malformed_ssv_file_is_named() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(d.path().join("p.ssv"), "<ssv:ParameterSet><ssv:Parameters>").unwrap();
+        let p = variant(
+            d.path(),
+            r#"<ssd:Component name="b" source="fmus/lag.fmu"/>"#,
+            r#"<ssd:Component name="b" source="fmus/lag.fmu"><ssd:ParameterBindings><ssd:ParameterBinding source="p.ssv"/></ssd:ParameterBindings></ssd:Component>"#,
+        );
+        let e = read(&p).unwrap_err();
+        let ssv = d.path().join("p.ssv");
+        assert!(
+            e.starts_with(&format!("{}: ", ssv.display()))
+                && e.contains("the document ends before its root element is closed"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn malformed_xml_no_system_and_a_missing_file_are_named() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("t.ssd");
+        std::fs::write(&p, &SSD[..SSD.len() / 2]).unwrap();
+        let e = read(&p).unwrap_err();
+        assert!(e.starts_with(&format!("{}: ", p.display())), "{e}");
+        std::fs::write(
+            &p,
+            r#"<ssd:SystemStructureDescription version="1.0" name="t"/>"#,
+        )
+        .unwrap();
+        let e = read(&p).unwrap_err();
+        assert_eq!(e, format!("{}: no <ssd:System>", p.display()));
+        let gone = d.path().join("gone.ssd");
+        let e = read(&gone).unwrap_err();
+        assert!(
+            e.starts_with(&format!("cannot read {} (", gone.display())),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn an_ssp_without_a_system_structure_is_refused() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("s.ssp");
+        let mut z = zip::ZipWriter::new(std::fs::File::create(&p).unwrap());
+        z.start_file("other.ssd", zip::write::SimpleFileOptions::default())
+            .unwrap();
+        std::io::Write::write_all(&mut z, SSD.as_bytes()).unwrap();
+        z.finish().unwrap();
+        let e = read(&p).unwrap_err();
+        assert!(
+            e.contains("has no SystemStructure.ssd at its root; it is not an SSP archive"),
+            "{e}"
+        );
+    }
 }

@@ -89,3 +89,55 @@ pub fn parse(text: &str) -> Result<Element, String> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn prefixes_and_namespace_declarations_are_dropped_and_values_unescaped() {
+        let e = parse(
+            r#"<?xml version="1.0"?><ssd:A xmlns:ssd="urn:x" ssd:name="a &amp; b" k="1">
+               <ssd:B/><C><ssd:B n="2"/></C><B/></ssd:A>"#,
+        )
+        .unwrap();
+        assert_eq!(e.name, "A");
+        assert_eq!(
+            e.attrs,
+            [
+                ("name".to_string(), "a & b".to_string()),
+                ("k".into(), "1".into())
+            ]
+        );
+        assert_eq!(e.all("B").count(), 2);
+        assert_eq!(e.child("C").unwrap().children[0].attr("n"), Some("2"));
+        assert_eq!(e.attr("missing"), None);
+        assert!(e.child("D").is_none());
+    }
+
+    #[test]
+    fn an_unclosed_document_is_refused() {
+        assert_eq!(
+            parse("<a><b/>").unwrap_err(),
+            "the document ends before its root element is closed"
+        );
+        assert_eq!(
+            parse("").unwrap_err(),
+            "the document ends before its root element is closed"
+        );
+    }
+
+    #[test]
+    fn an_xml_error_gives_its_byte_position() {
+        let e = parse("<a><b></c></a>").unwrap_err();
+        assert!(e.starts_with("XML error at byte "), "{e}");
+    }
+
+    #[test]
+    fn a_bad_attribute_is_refused() {
+        let e = parse(r#"<a k="1" k="2"/>"#).unwrap_err();
+        assert!(e.starts_with("bad attribute: "), "{e}");
+        let e = parse(r#"<a k="&nope;"/>"#).unwrap_err();
+        assert!(e.starts_with("bad attribute value: "), "{e}");
+    }
+}
