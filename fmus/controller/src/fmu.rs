@@ -325,27 +325,50 @@ mod tests {
         }
     }
 
+    /// The BENCHMARK.md formulas written out again here, not the crate's transforms or
+    /// voltage function: the node's attachment point `(xv, yv_i)` = (0.2667, -/+0.127) m turned
+    /// as a rigid body by `theta` and moved by `x` moves horizontally by
+    /// `x + xv (cos theta - 1) - yv_i sin theta` [m]; the servo-valve voltages are
+    /// `V1 = u1 / (1.053 * 7.4921) - 0.0092 / 7.4921`, `V2 = u2 / (1.055 * 7.3907) + 0.0059 / 7.3907`.
+    fn strokes_mm_of(x: f64, theta: f64) -> [f64; 2] {
+        [-0.127, 0.127].map(|yv: f64| 1e3 * (x + 0.2667 * (theta.cos() - 1.0) - yv * theta.sin()))
+    }
+
     #[test]
-    fn outputs_are_consistent() {
+    fn outputs_follow_the_benchmark_formulas() {
         let (mut c, mut vars) = ready("seed-pi", "actuators");
         for k in 0..50 {
+            vars.set_real(THETA_TARGET, 0.01 * (k as f64 * 0.05).cos());
             step(&mut c, &mut vars, k).unwrap();
         }
-        let est = [vars.real(STROKE1_EST), vars.real(STROKE2_EST)];
-        let node = actuators_mm_to_frame(est).unwrap();
-        assert_eq!(
-            (vars.real(X_EST), vars.real(THETA_EST)),
-            (node.x, node.theta)
+        let close = |a: f64, b: f64, what: &str| {
+            assert!(
+                (a - b).abs() <= 1e-12 * b.abs().max(1.0),
+                "{what}: {a} vs {b}"
+            );
+        };
+        // targets: the node target turned into strokes
+        let want = strokes_mm_of(vars.real(X_TARGET), vars.real(THETA_TARGET));
+        assert!(want[0] != want[1], "a rotation is in the targets: {want:?}");
+        close(vars.real(STROKE1_TARGET), want[0], "stroke1_target");
+        close(vars.real(STROKE2_TARGET), want[1], "stroke2_target");
+        // the node estimate is the pose whose strokes are the estimated strokes
+        let back = strokes_mm_of(vars.real(X_EST), vars.real(THETA_EST));
+        close(
+            back[0],
+            vars.real(STROKE1_EST),
+            "stroke1 of (x_est, theta_est)",
         );
-        let v = command_voltage([vars.real(U1), vars.real(U2)]);
-        assert_eq!((vars.real(V1), vars.real(V2)), (v[0], v[1]));
-        let target = marths_core::transform::frame_to_actuators_mm(Frame {
-            x: vars.real(X_TARGET),
-            theta: vars.real(THETA_TARGET),
-        });
-        assert_eq!(
-            [vars.real(STROKE1_TARGET), vars.real(STROKE2_TARGET)],
-            target
+        close(
+            back[1],
+            vars.real(STROKE2_EST),
+            "stroke2 of (x_est, theta_est)",
         );
+        assert!(vars.real(THETA_EST) != 0.0);
+        // command voltages
+        let (u1, u2) = (vars.real(U1), vars.real(U2));
+        assert!(u1 != 0.0 && u2 != 0.0);
+        close(vars.real(V1), u1 / (1.053 * 7.4921) - 0.0092 / 7.4921, "V1");
+        close(vars.real(V2), u2 / (1.055 * 7.3907) + 0.0059 / 7.3907, "V2");
     }
 }
