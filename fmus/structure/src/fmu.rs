@@ -293,35 +293,67 @@ mod tests {
         assert!(s.save().is_err());
     }
 
+    /// Where a test of an FMU's resources/ gets the benchmark data: MARTHS_BENCHMARK_DIR
+    /// overrides resources/, so where it is set (the README's setup) the test runs again in a
+    /// child process of this test binary without it, which gets the data directory through
+    /// MARTHS_TEST_DATA_DIR; `None` then (the child passed). Otherwise the data directory.
+    fn data_for_a_resources_test(test: &str) -> Option<PathBuf> {
+        const FORWARD: &str = "MARTHS_TEST_DATA_DIR";
+        let Some(dir) = std::env::var_os(marths_core::data::ENV_VAR) else {
+            return Some(match std::env::var_os(FORWARD) {
+                Some(d) => PathBuf::from(d),
+                None => BenchmarkDir::locate(None).unwrap().root,
+            });
+        };
+        let out = std::process::Command::new(std::env::current_exe().unwrap())
+            .args([test, "--exact", "--nocapture", "--test-threads", "1"])
+            .env_remove(marths_core::data::ENV_VAR)
+            .env(FORWARD, &dir)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success() && stdout.contains("test result: ok. 1 passed"),
+            "{test} without {}: {stdout}{}",
+            marths_core::data::ENV_VAR,
+            String::from_utf8_lossy(&out.stderr)
+        );
+        None
+    }
+
     #[test]
     fn bad_matrix_file_is_an_initialization_error() {
+        if data_for_a_resources_test("fmu::tests::bad_matrix_file_is_an_initialization_error")
+            .is_none()
+        {
+            return; // it ran without MARTHS_BENCHMARK_DIR in a child process, and passed
+        }
         let tmp = std::env::temp_dir().join(format!("marths-structure-fmu-{}", std::process::id()));
         let d = tmp.join("reference_structure");
         std::fs::create_dir_all(&d).unwrap();
         std::fs::write(d.join("K_matrix.csv"), "1,2\n3,4\n").unwrap();
         std::fs::write(d.join("M_matrix.csv"), "1,0\n0,1\n").unwrap();
-        // MARTHS_BENCHMARK_DIR would take precedence over resources/; tests do not set it
-        if std::env::var_os(marths_core::data::ENV_VAR).is_none() {
-            let e = Structure::new(Some(&tmp))
-                .setup(&mut vars(), 0.0)
-                .unwrap_err();
-            assert!(
-                e.message.contains("K_matrix.csv") && e.message.contains("not symmetric"),
-                "{}",
-                e.message
-            );
-        }
+        let e = Structure::new(Some(&tmp))
+            .setup(&mut vars(), 0.0)
+            .unwrap_err();
         std::fs::remove_dir_all(&tmp).unwrap();
+        assert!(
+            e.message.contains("K_matrix.csv") && e.message.contains("not symmetric"),
+            "{}",
+            e.message
+        );
     }
 
     /// The official companion package's layout (Support_files/..., no joint_dof.csv, records
     /// only as .mat) gives the same model as ../shared/benchmark.
     #[test]
     fn companion_package_layout_gives_the_same_response() {
-        if std::env::var_os(marths_core::data::ENV_VAR).is_some() {
-            return; // the variable overrides resources/
-        }
-        let shared = BenchmarkDir::locate(None).unwrap();
+        let Some(root) = data_for_a_resources_test(
+            "fmu::tests::companion_package_layout_gives_the_same_response",
+        ) else {
+            return; // it ran without MARTHS_BENCHMARK_DIR in a child process, and passed
+        };
+        let shared = BenchmarkDir::at(&root);
         let tmp = std::env::temp_dir().join(format!("marths-companion-{}", std::process::id()));
         let fe = tmp.join("Support_files/FE_Model/REF_SAP2000_Model");
         let gm = tmp.join("Support_files/Ground_motions");
@@ -337,7 +369,7 @@ mod tests {
         std::fs::copy(src, gm.join("ElCentroAccelNoScaling.mat")).unwrap();
         let mut x = vars();
         x.put(vr::MODE, "reference".into());
-        let (mut a, mut b) = (Structure::new(None), Structure::new(Some(&tmp)));
+        let (mut a, mut b) = (Structure::new(Some(&root)), Structure::new(Some(&tmp)));
         let (mut xa, mut xb) = (x.clone(), x);
         a.setup(&mut xa, 0.0).unwrap();
         b.setup(&mut xb, 0.0).unwrap();
@@ -385,28 +417,58 @@ mod tests {
 
     #[test]
     fn a_new_step_size_matches_a_model_built_for_it() {
-        // two steps of h/2 from the same state vs a fresh model stepped at h/2 throughout
+        // at t = 6 s the FMU goes on at h/2; a Simulation built for h/2, given the same state,
+        // takes the same two steps
         let mut x = vars();
         x.put(vr::MODE, "reference".into());
-        let (mut a, mut b) = (Structure::new(None), Structure::new(None));
-        a.setup(&mut x.clone(), 0.0).unwrap();
-        b.setup(&mut x, 0.0).unwrap();
-        let (mut xa, mut xb) = (x.clone(), x.clone());
+        let mut a = Structure::new(None);
+        a.setup(&mut x, 0.0).unwrap();
         for k in 0..6144 {
-            a.advance(&mut xa, k as f64 * STEP, STEP).unwrap();
-            b.advance(&mut xb, k as f64 * STEP, STEP).unwrap();
+            a.advance(&mut x, k as f64 * STEP, STEP).unwrap();
         }
+        let mut one_step = x.clone();
+        let mut same = Structure::new(None);
+        same.restore(&a.save().unwrap()).unwrap();
+        same.advance(&mut one_step, 6.0, STEP).unwrap();
+        let (state, ag) = a.built.as_ref().unwrap().1.state();
+        let dir = BenchmarkDir::locate(None).unwrap();
         let h2 = STEP / 2.0;
+        let mut built = Simulation::new(
+            Mode::Reference,
+            &ReferenceStructure::load(&dir).unwrap(),
+            x.real(vr::DENSITY),
+            GroundMotion::load(x.string(vr::RECORD), Some(&dir)).unwrap(),
+            x.real(vr::SCALE),
+            h2,
+        )
+        .unwrap();
+        built.set_state(&state, ag).unwrap();
+        let no_force = InterfaceForces {
+            f27: 0.0,
+            m21: 0.0,
+            m29: 0.0,
+        };
+        let mut want = built.response();
         for k in 0..2 {
-            a.advance(&mut xa, 6.0 + k as f64 * h2, h2).unwrap();
+            let t = 6.0 + k as f64 * h2;
+            a.advance(&mut x, t, h2).unwrap();
+            want = built.step(t + h2, h2, &no_force).unwrap();
         }
-        b.advance(&mut xb, 6.0, STEP).unwrap();
-        // same time, different integration step: close, not equal
-        let (ra, rb) = (xa.real(vr::X27), xb.real(vr::X27));
+        assert_eq!(a.built.as_ref().unwrap().1.step_size(), h2);
+        let got = a.response().unwrap();
+        for (name, g, w) in [
+            ("x27", got.x27, want.x27),
+            ("theta21", got.theta21, want.theta21),
+            ("x13", got.x13, want.x13),
+        ] {
+            assert!((g - w).abs() <= 1e-12 * w.abs(), "{name}: {g} vs {w}");
+        }
+        // the step did change: one step of h from the same state lands elsewhere
+        let (ra, rb) = (x.real(vr::X27), one_step.real(vr::X27));
         assert!(
-            ra != rb && (ra - rb).abs() < 1e-3 * rb.abs().max(1e-6),
+            ra != rb && (ra - rb).abs() < 1e-3 * rb.abs(),
             "{ra} vs {rb}"
         );
-        assert_eq!(xa.real(vr::AG), xb.real(vr::AG));
+        assert_eq!(x.real(vr::AG), one_step.real(vr::AG));
     }
 }
