@@ -104,26 +104,6 @@ mod tests {
     }
 
     #[test]
-    fn trapezoidal_rule_would_be_too_flexible() {
-        // the rule the module doc rejects, for the record: 1/(2 N^2) too flexible
-        let (ei, length, n) = (1.0, 1.0, 8usize);
-        let l = length / n as f64;
-        let defl: f64 = (0..=n)
-            .map(|i| {
-                let x = i as f64 * l;
-                let k = if i == 0 || i == n {
-                    2.0 * ei / l
-                } else {
-                    ei / l
-                };
-                (length - x) * (length - x) / k
-            })
-            .sum();
-        let excess = defl / (1.0 / 3.0) - 1.0;
-        assert!((excess - 1.0 / (2.0 * 64.0)).abs() < 1e-12, "{excess}");
-    }
-
-    #[test]
     fn bad_members_are_rejected() {
         assert!(chain_springs(1.0, 1.0, 1)
             .unwrap_err()
