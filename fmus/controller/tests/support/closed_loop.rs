@@ -127,7 +127,13 @@ pub fn indices(target: &[[f64; 2]], meas: &[[f64; 2]]) -> Indices {
     };
     for i in 0..2 {
         let (t, m) = (col(target, i), col(meas, i));
-        let lag = criteria::delay_samples(&t, &m, 200).unwrap_or(0);
+        // no delay of an all-zero signal: a failed run, not J1 = 0
+        let lag = criteria::delay_samples(&t, &m, 200).unwrap_or_else(|| {
+            panic!(
+                "actuator {}: no delay between an all-zero target or measurement",
+                i + 1
+            )
+        });
         j.j1[i] = lag as f64 * 1000.0 / FS;
         j.j2[i] = criteria::normalized_error(&t, &m);
         j.j3[i] = criteria::peak_error(&t, &m);
