@@ -24,6 +24,13 @@ def fmu_path(name):
     return str(p)
 
 
+@pytest.fixture(scope="module")
+def suite_fmus():
+    """The suite's packaged FMUs by name: a missing one fails with the remedy (fmu_path), it
+    does not skip the tests that need it."""
+    return {n: fmu_path(n) for n in SUITE}
+
+
 @pytest.fixture
 def oscillator_fmu():
     return fmu_path("oscillator")

@@ -2,7 +2,7 @@
 Rust master and by scripts/fmpy_master.py through fmpy: the same results.csv byte for byte and
 the same indices.json; the default `marths run` (El Centro x0.8, 1 nominal + 3 uncertain
 trials) finishes and prints the J table (its speed is measured by scripts/bench, not tested).
-Skipped until scripts/build-fmus has built the suite's FMUs into target/fmu/."""
+A missing FMU (scripts/build-fmus builds them into target/fmu/) is a failure."""
 
 import json
 import os
@@ -17,10 +17,7 @@ sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import fmpy_master  # noqa: E402
 from conftest import marths_bin
 
-FMUS = ("structure", "controller", "plant")
-pytestmark = pytest.mark.skipif(
-    not all(os.path.isfile(os.path.join(ROOT, "target", "fmu", f"{n}.fmu")) for n in FMUS),
-    reason="the suite's FMUs are not built (scripts/build-fmus)")
+pytestmark = pytest.mark.usefixtures("suite_fmus")
 
 
 def both(marths, tmp_path, args):
@@ -104,10 +101,6 @@ def test_default_run_finishes_and_prints_the_table(default_run):
 
 def test_virtual_plant_with_camera_both_masters(marths, tmp_path):
     args = ["--plant", "virtual", "--duration", "0.25", "--trials", "1"]
-    probe = subprocess.run([marths, "run", *args, "--out", str(tmp_path / "probe"), "--quiet", "--no-plots"],
-                           capture_output=True, text=True)
-    if "is not available in this build yet" in probe.stderr:
-        pytest.skip("the plant FMU has no virtual mode yet")
     a, b = both(marths, tmp_path, args)
     assert open(a / "results.csv").read() == open(b / "results.csv").read()
     ja = assert_same_indices(a, b)

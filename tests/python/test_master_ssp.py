@@ -17,7 +17,6 @@ from conftest import marths_bin
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 SYSTEMS = [os.path.join(ROOT, "systems", f) for f in ("vmarths_state_space.ssd", "vmarths_virtual_camera.ssd")]
-BUILT = all(os.path.isfile(os.path.join(ROOT, "target", "fmu", f"{n}.fmu")) for n in ("structure", "controller", "plant"))
 
 
 @pytest.mark.parametrize("ssd", SYSTEMS, ids=os.path.basename)
@@ -42,7 +41,7 @@ def fmpy_view(ssd, tmp_path):
     return comps, conns
 
 
-@pytest.mark.skipif(not BUILT, reason="the suite's FMUs are not built (scripts/build-fmus)")
+@pytest.mark.usefixtures("suite_fmus")
 @pytest.mark.parametrize("ssd", SYSTEMS, ids=os.path.basename)
 def test_fmpy_reads_what_the_master_reads_and_the_order_is_the_loop(ssd, tmp_path):
     r = subprocess.run([marths_bin(), "system", ssd], capture_output=True, text=True)
