@@ -115,19 +115,20 @@ CASES = {
     "absolute entry path": (case_absolute, "absolute"),
     "symlink entry": (case_symlink, "link"),
     "zip bomb (5 GiB of zeros)": (case_bomb, "zip bomb"),
-    "truncated archive": (case_truncated, ""),
+    "truncated archive": (case_truncated, "is not a valid zip archive"),
     "missing modelDescription.xml": (case_no_model_description, "modelDescription.xml"),
     "malformed modelDescription.xml": (case_malformed_model_description, "modelDescription"),
     "binary for another platform only": (case_other_platform, "linux64"),
-    "corrupt binary": (case_not_a_library, ""),
+    "corrupt binary": (case_not_a_library, "the binary is corrupt or built for another system"),
     "GUID mismatch": (case_guid_mismatch, "GUID"),
-    "not a zip": (case_not_a_zip, ""),
+    "not a zip": (case_not_a_zip, "is not a valid zip archive"),
 }
 
 
 @pytest.mark.parametrize("what", list(CASES))
 def test_hostile_archive_is_refused_and_leaves_nothing(what, tmp_path):
     make, needle = CASES[what]
+    assert needle, f"{what}: name the message the refusal must give"
     work = tmp_path / "work" / "deep"
     work.mkdir(parents=True)
     tmpdir = tmp_path / "tmp"
