@@ -1,11 +1,13 @@
 """The FMI 2.0 layer seen from hosts that are not ours: fmpy (validate, simulate) and a ctypes
 host (fmi_host.py) that sees raw status codes and log messages."""
 import csv
+import ctypes
 import math
+import os
 import subprocess
 import sys
 import threading
-from ctypes import POINTER, byref, c_char, c_double, c_int, c_size_t, c_uint, c_void_p
+from ctypes import POINTER, byref, c_char, c_char_p, c_double, c_int, c_size_t, c_uint, c_void_p
 
 import numpy as np
 import pytest
@@ -13,6 +15,7 @@ import pytest
 from conftest import ROOT, SUITE, fmu_path
 from fmi_host import ERROR, FMI2_FUNCTIONS, OK, Fmu
 
+MARTHS = os.environ.get("MARTHS_BIN", str(ROOT / "target" / "release" / "marths"))
 FMPY = [sys.executable, "-m", "fmpy.command_line"]
 ALL = ["oscillator"] + SUITE
 H = 1.0 / 1024
@@ -38,6 +41,18 @@ def test_fmpy_simulate_runs(name, tmp_path):
     assert rows[0][0] == "time"
     assert len(rows) - 1 == 257  # t = 0 .. 0.25 s at 1/1024
     assert abs(float(rows[-1][0]) - 0.25) < 1e-12
+    # the values are the FMU's: the same as the marths master's run of it (another host)
+    ours = tmp_path / "ours.csv"
+    r = subprocess.run([MARTHS, "simulate", fmu_path(name), "--stop", "0.25", "--out", str(ours)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    theirs = np.genfromtxt(out, delimiter=",", names=True, dtype=None, encoding=None)
+    mine = np.genfromtxt(ours, delimiter=",", names=True, dtype=None, encoding=None)
+    shared = [c for c in theirs.dtype.names if c in mine.dtype.names and theirs[c].dtype.kind == "f"]
+    assert len(shared) > 1, (theirs.dtype.names, mine.dtype.names)
+    for c in shared:
+        # fmpy's CSV prints 17 significant digits
+        np.testing.assert_allclose(theirs[c], mine[c], rtol=1e-15, atol=0, err_msg=c)
 
 
 @pytest.mark.parametrize("name", ALL)
@@ -61,7 +76,9 @@ def test_oscillator_through_fmpy_matches_the_analytic_solution():
     r = simulate_fmu(fmu_path("oscillator"), stop_time=3.0, output_interval=H, start_values=p)
     ref = analytic(r["time"], **p)
     err = np.max(np.abs(r["x"] - ref)) / np.max(np.abs(ref))
-    assert err < 1e-6, err
+    # each step is exact up to rounding: a few ulp per step over the 3072 steps, no more
+    n = 3 * 1024
+    assert err < n * 4 * np.finfo(float).eps, err
     assert len(r["time"]) == 3 * 1024 + 1
 
 
@@ -155,9 +172,17 @@ def test_percent_signs_in_messages_reach_the_host_verbatim(osc):
     osc.set("label", "100% %s %d")
     osc.init()
     assert osc.get("label_out") == "100% %s %d#0"
-    # an error message carrying % is passed with % doubled (a printf-style host prints it once)
-    osc.call("fmi2GetReal", (c_uint * 1)(4242), 1, (c_double * 1)())
-    assert "4242" in osc.last_message()
+    # an error message carrying % (here the unknown category's name) is passed as a printf
+    # format with every % doubled: this host sees the format, a printf-style host (vsnprintf,
+    # as the marths master's logger.c) prints the text once
+    cats = (c_char_p * 1)(b"100%s%d%")
+    assert osc.call("fmi2SetDebugLogging", 1, 1, cats) == ERROR
+    raw = osc.last_message()
+    assert 'unknown log category "100%%s%%d%%"' in raw, raw
+    libc = ctypes.CDLL(None)
+    out = ctypes.create_string_buffer(4096)
+    libc.snprintf(out, len(out), raw.encode())
+    assert 'unknown log category "100%s%d%"' in out.value.decode(), out.value
 
 
 def test_a_panic_in_do_step_becomes_fmi2error_and_the_host_survives(osc):
