@@ -7,6 +7,8 @@ FMU must answer fmi2Error (fmi2Fatal where the instance is fatal) with a log mes
 instance must stay usable: after the whole sweep it is reset and simulated normally.
 """
 import json
+import os
+import xml.etree.ElementTree as ET
 from ctypes import byref, c_char, c_char_p, c_double, c_int, c_size_t, c_uint, c_void_p
 
 import pytest
@@ -69,6 +71,8 @@ def into_state(fmu, state):
     assert inst.c, inst.messages
     if state == I:
         return inst
+    if state == ERR:  # a model error in fmi2DoStep: the oscillator's test fault at t = 0
+        assert inst.set("fail_at", 0.0) == OK, inst.messages
     assert inst.call("fmi2SetupExperiment", 0, c_double(0.0), c_double(0.0), 0, c_double(0.0)) == OK
     assert inst.call("fmi2EnterInitializationMode") == OK, inst.messages
     if state == INIT:
@@ -79,8 +83,38 @@ def into_state(fmu, state):
     if state == TERM:
         assert inst.call("fmi2Terminate") == OK
         return inst
+    if state == ERR:
+        assert inst.step(0.0, H) == ERROR and "fail_at" in inst.last_message(), inst.messages
+        return inst
     inst.free()
     return None
+
+
+# Legal calls that an FMU refuses today, with the message it gives: defects, not rules. The
+# standard allows fmi2GetFMUstate in instantiated and initializationMode; the structure and
+# plant models have no state to save before initialization. Each entry is checked to still
+# fail exactly so, and is recorded as a failure in the reliability report.
+KNOWN_REFUSALS = {
+    **{("structure", "fmi2GetFMUstate", s): "cannot save the state before initialization" for s in (I, INIT)},
+    **{("plant", "fmi2GetFMUstate", s): "no plant state before initialization" for s in (I, INIT)},
+}
+
+
+def declared_unsupported(fmu):
+    """The calls whose capability flags (<CoSimulation> in modelDescription.xml) say the FMU
+    does not provide them: there fmi2Error with a reason is the right answer to a legal call."""
+    cs = ET.parse(os.path.join(fmu.dir, "modelDescription.xml")).getroot().find("CoSimulation")
+    flag = lambda k: cs.get(k, "false") == "true"  # noqa: E731
+    out = set()
+    if not flag("providesDirectionalDerivative"):
+        out.add("fmi2GetDirectionalDerivative")
+    if not flag("canInterpolateInputs"):
+        out.add("fmi2SetRealInputDerivatives")
+    if int(cs.get("maxOutputDerivativeOrder", "0")) < 1:
+        out.add("fmi2GetRealOutputDerivatives")
+    if not flag("canGetAndSetFMUstate"):
+        out.add("fmi2GetFMUstate")
+    return out
 
 
 def first_of(fmu, tag, causality=None):
@@ -138,8 +172,14 @@ def make_call(inst, fn):
     raise AssertionError(fn)
 
 
-@pytest.mark.parametrize("name", ALL)
-@pytest.mark.parametrize("state", [I, INIT, DONE, TERM])
+# the error state is reached through a model error in fmi2DoStep, which only the oscillator
+# can be asked for (its fail_at fault); the layer that answers is the same in every FMU.
+# stepFailed and stepCanceled are unreachable: no FMU returns fmi2Discard from fmi2DoStep,
+# nor fmi2Pending (the fmi2 crate's state-machine test covers those columns of the table).
+SWEEP = [(n, s) for n in ALL for s in (I, INIT, DONE, TERM)] + [("oscillator", ERR)]
+
+
+@pytest.mark.parametrize("name,state", SWEEP)
 def test_every_call_forbidden_in_a_state_is_refused(name, state):
     fmu = Fmu(fmu_path(name))
     for fn, allowed in ALLOWED.items():
@@ -152,8 +192,18 @@ def test_every_call_forbidden_in_a_state_is_refused(name, state):
         if state not in allowed:
             ok = r == ERROR and any("not allowed in state " + state in m[2] for m in inst.messages[n:])
             assert record(ok, f"{name}: {fn} in {state} -> {r}"), (fn, state, r, inst.messages[n:])
+        elif fn in declared_unsupported(fmu):
+            # legal, but the capability flags say the FMU does not provide it
+            ok = r == ERROR and "is not supported" in inst.last_message()
+            assert record(ok, f"{name}: {fn} in {state} -> {r}"), (fn, state, r, inst.messages[n:])
+        elif (name, fn, state) in KNOWN_REFUSALS:
+            # a defect on record (see KNOWN_REFUSALS): fails as soon as the answer changes
+            ok = r == ERROR and KNOWN_REFUSALS[name, fn, state] in inst.last_message()
+            record(False, f"{name}: {fn} in {state} -> {r} (known defect)")
+            assert ok, (fn, state, r, inst.messages[n:], "fixed? remove it from KNOWN_REFUSALS")
         else:
-            assert r in (OK, ERROR), (fn, state, r)  # legal call: may fail on arguments, never crash
+            # legal, with good arguments: it must succeed
+            assert record(r == OK, f"{name}: {fn} in {state} -> {r}"), (fn, state, r, inst.messages[n:])
         # the instance is still freeable and, after a reset, usable
         assert inst.call("fmi2Reset") == OK, inst.messages
         inst.free()
@@ -207,3 +257,27 @@ def test_bad_arguments_are_refused_and_the_instance_stays_usable(name):
     inst.free()
     fmu.lib.fmi2FreeInstance(c_void_p(c))
     assert record(fmu.lib.fmi2DoStep(c_void_p(c), H, H, 1) == ERROR, f"{name}: step after free")
+
+
+def test_a_state_of_one_fmu_is_refused_by_another():
+    """An FMU state is only good for the FMU that made it: its pointer (not in the other
+    library's registry) and its serialized bytes (another GUID) are both refused."""
+    a = into_state(Fmu(fmu_path("controller")), DONE)
+    b = into_state(Fmu(fmu_path("oscillator")), DONE)
+    state = c_void_p()
+    assert a.call("fmi2GetFMUstate", byref(state)) == OK, a.messages
+    assert b.call("fmi2SetFMUstate", state) == ERROR
+    assert "the FMU state is NULL, freed or not made by this FMU" in b.last_message(), b.messages
+    size = c_size_t()
+    assert a.call("fmi2SerializedFMUstateSize", state, byref(size)) == OK
+    buf = (c_char * size.value)()
+    assert a.call("fmi2SerializeFMUstate", state, buf, size) == OK
+    other = c_void_p()
+    assert b.call("fmi2DeSerializeFMUstate", buf, size, byref(other)) == ERROR
+    assert "the state belongs to another FMU (GUID differs)" in b.last_message(), b.messages
+    assert not other.value
+    # both instances go on
+    assert a.call("fmi2FreeFMUstate", byref(state)) == OK
+    assert a.step(0.0, H) == OK and b.step(0.0, H) == OK
+    a.free()
+    b.free()
