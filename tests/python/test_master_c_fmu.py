@@ -16,7 +16,7 @@ from fmpy import simulate_fmu
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import fmpy_master  # noqa: E402
-from conftest import marths_bin
+from conftest import fmu_path, marths_bin
 
 
 
@@ -221,9 +221,7 @@ def test_ryu_layout_of_the_python_writer():
 
 
 def test_oscillator_fmu_matches_fmpy(marths, tmp_path):
-    fmu = os.path.join(ROOT, "target", "fmu", "oscillator.fmu")
-    if not os.path.isfile(fmu):
-        pytest.skip("target/fmu/oscillator.fmu not built (scripts/build-fmus)")
+    fmu = fmu_path("oscillator")
     out = tmp_path / "osc.csv"
     r = run([marths, "simulate", fmu, "--stop", "2", "--out", str(out)])
     assert r.returncode == 0, r.stderr
@@ -235,15 +233,19 @@ def test_oscillator_fmu_matches_fmpy(marths, tmp_path):
         np.testing.assert_array_equal(ours[n], ref[n].astype(float), err_msg=n)
 
 
-def test_realtime_pacing_follows_the_wall_clock(marths, lag, tmp_path):
-    import time
-    t = time.perf_counter()
-    r = run([marths, "run", "--system", str(lag / "lag_loop.ssd"), "--trials", "1", "--duration", "0.5", "--realtime",
-             "--no-plots", "--out", str(tmp_path / "rt")])
-    wall = time.perf_counter() - t
-    assert r.returncode == 0, r.stderr
-    assert wall >= 0.5  # 512 steps of 1/1024 s paced to the clock
-    assert "real-time pacing:" in r.stdout and "overrun steps" in r.stdout
+def test_realtime_pacing_does_not_change_the_results(marths, lag, tmp_path):
+    """--realtime only waits: the rows are those of the same run without it, byte for byte, and
+    the pacing report is printed. (How the waiting follows the clock is a question for the
+    pacing logic's own tests, with a fake clock; wall time is measured by scripts/bench.)"""
+    args = ["run", "--system", str(lag / "lag_loop.ssd"), "--trials", "1", "--duration", "0.5", "--no-plots"]
+    paced = run([marths, *args, "--realtime", "--out", str(tmp_path / "rt")])
+    assert paced.returncode == 0, paced.stderr
+    assert "real-time pacing:" in paced.stdout and "overrun steps" in paced.stdout, paced.stdout
+    free = run([marths, *args, "--quiet", "--out", str(tmp_path / "free")])
+    assert free.returncode == 0, free.stderr
+    a = (tmp_path / "rt" / "results.csv").read_text()
+    assert a == (tmp_path / "free" / "results.csv").read_text()
+    assert len(a.splitlines()) == 1 + 513  # header, t = 0 .. 0.5 s at 1/1024
 
 
 def test_trials_default_to_one_without_a_plant_trial_parameter(marths, lag, tmp_path):
