@@ -7,6 +7,7 @@ the unpacked copy.
 """
 import shutil
 
+import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
@@ -63,3 +64,36 @@ def instances(cls, tmp_path, close_errors_ok=False):
         except Exception:
             if not close_errors_ok:
                 raise
+
+
+def state_runs(make, drive, n0, n, close=None):
+    """The FMU state through the FMI calls: after n0 steps, fmi2GetFMUstate and
+    fmi2SerializeFMUstate; n steps (`first`); fmi2SetFMUstate and the same n steps again
+    (`again`); a fresh instance given the state by fmi2DeSerializeFMUstate + fmi2SetFMUstate
+    takes the same n steps too (`fresh`). `make()` is a new initialised instance,
+    `drive(slave, k)` sets the inputs of step k, steps, and returns the outputs after it."""
+    a = make()
+    for k in range(n0):
+        drive(a, k)
+    state = a.fmu.getFMUstate()
+    blob = a.fmu.serializeFMUstate(state)
+    first = np.array([drive(a, k) for k in range(n0, n0 + n)])
+    a.fmu.setFMUstate(state)
+    a.k = n0  # the restored instance is back at t = n0 h
+    again = np.array([drive(a, k) for k in range(n0, n0 + n)])
+    a.fmu.freeFMUstate(state)
+    if close:
+        close(a)
+    b = make()
+    b.fmu.setFMUstate(b.fmu.deSerializeFMUstate(blob))
+    b.k = n0
+    fresh = np.array([drive(b, k) for k in range(n0, n0 + n)])
+    return first, again, fresh
+
+
+def assert_state_continues_identically(make, drive, n0, n):
+    """state_runs: the three runs must be bit for bit the same, and every output must move."""
+    first, again, fresh = state_runs(make, drive, n0, n)
+    np.testing.assert_array_equal(first, again, err_msg="after fmi2SetFMUstate")
+    np.testing.assert_array_equal(first, fresh, err_msg="in a fresh instance")
+    assert np.all(np.ptp(first, axis=0) > 0), "an output did not move"

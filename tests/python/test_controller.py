@@ -17,7 +17,7 @@ from scipy import signal
 
 from conftest import BENCH, fmu_path
 from fmi_host import ERROR, OK, Fmu
-from fmpy_slave import H, FmpySlave, instances
+from fmpy_slave import H, FmpySlave, assert_state_continues_identically, instances
 
 SENSOR_STD = np.sqrt(1.5e-7 * 1024)
 XV, YV = 0.2667, np.array([-0.127, 0.127])
@@ -268,3 +268,23 @@ def test_improved_mode_keeps_its_margins(make, gain, delay):
     j2 = np.std(err, axis=0) / np.std(tgt, axis=0) * 100
     print(f"gain {gain}, delay {delay}: J2 of the true strokes {j2.round(2)} %, peak |u| {peak:.1f} mm")
     assert peak < 50.0 and np.all(j2 < 20.0)
+
+
+@pytest.mark.parametrize("mode", ["seed-pi", "improved"])
+def test_fmu_state_through_the_fmi_calls_continues_identically(make, mode):
+    """Get, set, serialize, and restore in a fresh instance, in closed loop with the test plant
+    (the plant's own state is replayed: it is driven by the same commands again)."""
+    n0, n = 600, 400
+    x, th = synthetic_targets(n0 + n)
+    # one closed-loop run's measurements, recorded, then replayed to every run
+    plant, ref = MismatchedPlant(), make(mode=mode)
+    meas = []
+
+    def drive(c, k):
+        return c.step({"x_target": x[k], "theta_target": th[k], "stroke1_meas": meas[k][0],
+                       "stroke2_meas": meas[k][1]}, OUTS)
+
+    for k in range(n0 + n):
+        meas.append(plant.meas())
+        plant.step(drive(ref, k)[:2])
+    assert_state_continues_identically(lambda: make(mode=mode), drive, n0, n)

@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 from conftest import BENCH, ROOT, fmu_path, marths_bin
+from fmpy_slave import assert_state_continues_identically, state_runs
 from test_plant import H, Plant, scipy_response
 
 os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
@@ -69,22 +70,38 @@ def test_servo_dynamics_are_the_identified_plant_and_the_bay_gives(tmp_path):
     np.testing.assert_allclose(give, load_over_k, rtol=0.02)
 
 
-def test_virtual_fmu_state_roundtrip(tmp_path):
+@pytest.mark.parametrize("camera", [False, True], ids=["camera off", "camera on"])
+def test_virtual_fmu_state_roundtrip(tmp_path, camera):
     u = sine(600, amplitude=5.0, f=2.0)
-    a = Plant(tmp_path / "a", mode="virtual", camera=False)
-    a.run(u[:300], OUTS)
-    state = a.fmu.getFMUstate()
-    blob = a.fmu.serializeFMUstate(state)
-    first = a.run(u[300:], OUTS)
-    a.fmu.setFMUstate(state)
-    a.k = 300  # the restored FMU is at t = 300 h
-    again = a.run(u[300:], OUTS)
-    np.testing.assert_array_equal(first, again)
-    b = Plant(tmp_path / "b", mode="virtual", camera=False)
-    b.fmu.setFMUstate(b.fmu.deSerializeFMUstate(blob))
-    b.k = 300
-    np.testing.assert_array_equal(first, b.run(u[300:], OUTS))
-    a.fmu.freeFMUstate(state)
+    outs = OUTS + (("x_camera", "theta_camera") if camera else ())
+    made = []
+
+    def make():
+        made.append(Plant(tmp_path / f"p{len(made)}", mode="virtual", camera=camera))
+        return made[-1]
+
+    def drive(p, k):
+        p.fmu.setReal([p.vr["u1"], p.vr["u2"]], list(u[k]))
+        p.step()
+        return p.get(*outs) + ([float(p.fmu.getInteger([p.vr["frame"]])[0])] if camera else [])
+
+    if not camera:
+        assert_state_continues_identically(make, drive, 300, 300)
+    else:
+        # the plant's own outputs and the frame counter continue bit for bit; the camera's
+        # (x_camera, theta_camera) do not today, a defect of the state the camera link saves
+        # (differences of about 0.4 um): this fails once they do, to be checked bit for bit
+        # one camera instance at a time: freeing the second of two live ones panics in
+        # wgpu-hal (gles/egl.rs) and aborts the host, another defect of the camera link
+        first, again, fresh = state_runs(make, drive, 300, 300, close=lambda p: (p.close(), made.remove(p)))
+        plant = [i for i, name in enumerate(outs + ("frame",)) if "camera" not in name]
+        cam = [i for i, name in enumerate(outs) if "camera" in name]
+        for other, what in ((again, "after fmi2SetFMUstate"), (fresh, "in a fresh instance")):
+            np.testing.assert_array_equal(first[:, plant], other[:, plant], err_msg=what)
+            assert not np.array_equal(first[:, cam], other[:, cam]), \
+                f"camera outputs now continue identically {what}: check them bit for bit"
+    for p in made:
+        p.close()
 
 
 def test_camera_outputs_through_fmpy(tmp_path):
