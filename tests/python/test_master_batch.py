@@ -3,6 +3,8 @@ same sweep on a Dask LocalCluster, the same summary). Runs the C test FMU's loop
 (tests/c_fmu) always, and the v-maRTHS state-space system when the suite's FMUs are built."""
 
 import csv
+import json
+import math
 import os
 import shutil
 import subprocess
@@ -71,19 +73,22 @@ def test_dask_4_run_sweep_equals_the_batch_summary(marths, lag, tmp_path):
     assert all(t["status"] == "ok" for t in table)
 
 
-def suite_built():
-    return all(os.path.isfile(os.path.join(ROOT, "target", "fmu", f"{n}.fmu")) for n in FMUS)
+def j_columns(indices_json):
+    """The summary's J columns (J<k>_<j>) of one run's indices.json: its trial mean."""
+    mean = json.load(open(indices_json))["mean"]
+    return {f"J{k}_{j + 1}": math.nan if v is None else v for k in range(1, 11) for j, v in enumerate(mean[f"J{k}"])}
 
 
-@pytest.mark.skipif(not suite_built(), reason="the suite's FMUs are not built (scripts/build-fmus)")
+@pytest.mark.usefixtures("suite_fmus")
 def test_dask_sweep_of_the_benchmark_with_fmpy_tasks_equals_the_batch(marths, tmp_path):
     """4 closed-loop runs (two gains x two records, 7 s each): J columns equal whether each
-    task is a marths run or an fmpy-driven run on Dask, and equal the in-process batch."""
+    task is a marths run or an fmpy-driven run on Dask, and equal the in-process batch; the
+    first run's row equals a plain `marths run` and a plain scripts/fmpy_master.py run of the
+    same arguments, made without batch or Dask."""
     system = os.path.join(ROOT, "systems", "vmarths_state_space.ssd")
     s = sweep_file(tmp_path / "s.toml", tmp_path / "unused", system, 'record = ["elcentro", "kobe"]\n"controller.kp1" = [1.95, 2.5]', 7.0)
     table = dask_vs_batch(marths, s, tmp_path, engine="marths")
     assert all(t["status"] == "ok" for t in table), table
-    assert "J2_1" in table[0] and float(table[0]["J2_1"]) >= 0
     r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "dask_sweep.py"), str(s), "--out",
                         str(tmp_path / "fmpy"), "--workers", "2", "--engine", "fmpy"], capture_output=True, text=True,
                        env=dict(os.environ, MARTHS_BIN=marths), timeout=600)
@@ -93,3 +98,22 @@ def test_dask_sweep_of_the_benchmark_with_fmpy_tasks_equals_the_batch(marths, tm
         for k in x:
             if k.startswith("J"):
                 assert float(x[k]) == pytest.approx(float(y[k]), rel=1e-9, abs=1e-12), (x["run"], k)
+    # run_000 again, by hand: one marths run and one fmpy run outside batch and Dask
+    plan = json.loads(subprocess.run([marths, "batch", str(s), "--plan"], check=True, capture_output=True,
+                                     text=True).stdout)
+    args = plan["runs"][0]["args"]
+    alone = tmp_path / "alone"
+    r = subprocess.run([marths, "run", *args, "--out", str(alone), "--quiet", "--no-plots"], capture_output=True,
+                       text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    import fmpy_master
+    assert fmpy_master.main([*args, "--out", str(tmp_path / "alone_fmpy"), "--quiet"]) == 0
+    for row, indices in ((table[0], alone), (tf[0], tmp_path / "alone_fmpy")):
+        want = j_columns(indices / "indices.json")
+        got = {k: float(v) for k, v in row.items() if k.startswith("J")}
+        assert got.keys() == want.keys() and len(want) > 10
+        for k in want:
+            assert got[k] == want[k] or (math.isnan(got[k]) and math.isnan(want[k])), (k, got[k], want[k])
+    # and the parameters reached the runs: another gain, another J2
+    assert table[0]["J2_1"] != table[1]["J2_1"], (table[0], table[1])
