@@ -25,7 +25,9 @@ def test_a_stroke_past_its_limit_stops_the_run_and_keeps_the_rows(tmp_path):
     data = np.genfromtxt(tmp_path / "results.csv", delimiter=",", names=True)
     t_stop = float(err.split("at t = ")[1].split(" s")[0])
     assert 5.0 < t_stop < 41.0 and abs(data["time"][-1] - t_stop) < 1e-9
-    assert np.all(np.abs(data["plantstroke1"]) <= 50) if "plantstroke1" in data.dtype.names else True
+    # the rows kept are those before the refusal: every recorded stroke inside the stroke
+    assert "plantstroke1" in data.dtype.names and "plantstroke2" in data.dtype.names, data.dtype.names
+    assert np.all(np.abs(data["plantstroke1"]) <= 50) and np.all(np.abs(data["plantstroke2"]) <= 50)
     assert np.isfinite(data["structurex27"]).all()
 
 
