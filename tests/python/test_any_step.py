@@ -204,3 +204,13 @@ def test_camera_at_240_hz_under_a_1ms_host_step(marths, tmp_path):
     assert tr["disp_nrmse_pct"] <= 0.2 * scale and tr["rot_nrmse_pct"] <= 0.2 * scale
     assert 0 <= tr["delay_samples"] <= 1000.0 / 240.0
     assert max(rep["trials"][0]["J2"]) <= 5.0
+
+
+def test_the_virtual_plant_is_quiet_on_a_headless_machine(marths, tmp_path):
+    """No display server and no XDG_RUNTIME_DIR (a server, CI): nothing on stderr."""
+    env = {k: v for k, v in os.environ.items() if k not in ("XDG_RUNTIME_DIR", "DISPLAY", "WAYLAND_DISPLAY")}
+    r = subprocess.run([marths, "run", "--plant", "virtual", "--feedback", "camera", "--trials", "1",
+                        "--duration", "0.05", "--no-plots", "--quiet", "--out", str(tmp_path / "q")],
+                       env=env, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == "", r.stderr

@@ -229,7 +229,7 @@ def test_bad_parameters_give_fmi2_error_with_the_cause(params, says):
     c.free()
 
 
-def test_nan_inputs_and_a_wrong_step_give_fmi2_error():
+def test_nan_inputs_and_a_bad_step_give_fmi2_error_and_any_other_step_runs():
     fmu = Fmu(fmu_path("controller"))
     c = fmu.instantiate("controller")
     c.init()
@@ -242,8 +242,11 @@ def test_nan_inputs_and_a_wrong_step_give_fmi2_error():
     c.free()
     c = fmu.instantiate("controller2")
     c.init()
-    assert c.step(0.0, 1e-3) == ERROR
-    assert "1/1024" in c.last_message(), c.messages
+    # a 1 ms step runs (the controller keeps its own 1024 Hz clock); a step that is not a
+    # positive finite length is refused by name
+    assert c.step(0.0, 1e-3) == OK
+    assert c.step(1e-3, float("nan")) == ERROR
+    assert "communicationStepSize NaN must be positive" in c.last_message(), c.messages
     c.free()
 
 
