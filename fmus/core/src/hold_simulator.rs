@@ -16,7 +16,7 @@ use std::sync::{Arc, Mutex};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::lti::{DiscreteStateSpace, StateSpace};
+use crate::lti::{DiscreteSimulator, DiscreteStateSpace, StateSpace};
 
 /// Most interval lengths kept at once.
 pub const CACHE_CAPACITY: usize = 4096;
@@ -60,14 +60,12 @@ impl PartialEq for ZohCache {
     }
 }
 
-/// The simulator: the continuous system, its discretisation at the sample period, the state.
+/// The simulator: the continuous system, its discrete simulator at the sample period (which
+/// holds the state), the cache.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HoldSimulator {
     continuous: StateSpace,
-    sampled: DiscreteStateSpace,
-    x: DVector<f64>,
-    x_next: DVector<f64>,
-    y: DVector<f64>,
+    sim: DiscreteSimulator,
     #[serde(skip)]
     cache: ZohCache,
 }
@@ -75,84 +73,53 @@ pub struct HoldSimulator {
 impl HoldSimulator {
     /// A simulator of `sys` at rest whose sample period is `ts` [s].
     pub fn new(sys: StateSpace, ts: f64) -> Result<HoldSimulator, String> {
-        let sampled = sys.zoh(ts)?;
-        let (n, _, p) = sys.dims();
+        let sim = DiscreteSimulator::new(sys.zoh(ts)?);
         Ok(HoldSimulator {
             continuous: sys,
-            sampled,
-            x: DVector::zeros(n),
-            x_next: DVector::zeros(n),
-            y: DVector::zeros(p),
+            sim,
             cache: ZohCache::default(),
         })
     }
 
     /// The discretisation at the sample period.
     pub fn sampled(&self) -> &DiscreteStateSpace {
-        &self.sampled
+        self.sim.system()
     }
 
     /// Number of states.
     pub fn states(&self) -> usize {
-        self.x.len()
+        self.sim.state().len()
     }
 
     /// Current state.
     pub fn state(&self) -> &DVector<f64> {
-        &self.x
+        self.sim.state()
     }
 
     /// Replace the state (length must be the number of states).
     pub fn set_state(&mut self, x: &[f64]) -> Result<(), String> {
-        if x.len() != self.x.len() {
-            return Err(format!(
-                "state has {} entries, the system {}",
-                x.len(),
-                self.x.len()
-            ));
-        }
-        self.x.copy_from_slice(x);
-        Ok(())
+        self.sim.set_state(x)
     }
 
     /// Output of the last advance (zeros at rest).
     pub fn output(&self) -> &DVector<f64> {
-        &self.y
+        self.sim.output()
     }
 
-    /// Advance over `hold` with `u` held, output at the end (returned). Panics if `u` does
-    /// not have one entry per input (a programming error).
+    /// Advance over `hold` with `u` held, output at the end (returned); an interval of zero
+    /// changes nothing. Panics if `u` does not have one entry per input (a programming error).
     pub fn advance(&mut self, u: &[f64], hold: Hold) -> Result<&DVector<f64>, String> {
-        let (_, m, _) = self.continuous.dims();
-        assert_eq!(
-            u.len(),
-            m,
-            "HoldSimulator::advance: {} inputs, {m} expected",
-            u.len()
-        );
-        let u = nalgebra::DVectorView::from_slice(u, m);
         match hold {
-            _ if hold.is_period(self.sampled.ts) => {
-                self.x_next.gemv(1.0, &self.sampled.a, &self.x, 0.0);
-                self.x_next.gemv(1.0, &self.sampled.b, &u, 1.0);
-                std::mem::swap(&mut self.x, &mut self.x_next);
-            }
+            _ if hold.is_period(self.sim.system().ts) => Ok(self.sim.advance(u)),
             Hold::Seconds(d) if d > 0.0 => {
                 let ab = self.hold(d)?;
-                self.x_next.gemv(1.0, &ab.0, &self.x, 0.0);
-                self.x_next.gemv(1.0, &ab.1, &u, 1.0);
-                std::mem::swap(&mut self.x, &mut self.x_next);
+                Ok(self.sim.advance_with(&ab.0, &ab.1, u))
             }
-            Hold::Seconds(0.0) => {}
-            _ => {
-                return Err(format!(
-                    "hold interval {hold:?} is negative or not a number (internal error)"
-                ))
-            }
+            Hold::Seconds(0.0) => Ok(self.sim.output()),
+            _ => Err(format!(
+                "hold interval {hold:?} is negative or not a number (internal error)"
+            )),
         }
-        self.y.gemv(1.0, &self.continuous.c, &self.x, 0.0);
-        self.y.gemv(1.0, &self.continuous.d, &u, 1.0);
-        Ok(&self.y)
     }
 
     /// `(Ad, Bd)` for an interval of `d` seconds, from the cache (lengths within half a

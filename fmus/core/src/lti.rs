@@ -427,6 +427,29 @@ impl DiscreteStateSpace {
     }
 }
 
+/// `x <- a x + b u`, then `y = c x + d u`, in the buffers given (no allocation).
+fn hold_step(
+    x: &mut DVector<f64>,
+    x_next: &mut DVector<f64>,
+    y: &mut DVector<f64>,
+    (a, b, c, d): (&DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>),
+    u: &[f64],
+) {
+    let m = b.ncols();
+    assert_eq!(
+        u.len(),
+        m,
+        "hold step: {} inputs given, {m} expected",
+        u.len()
+    );
+    let u = nalgebra::DVectorView::from_slice(u, m);
+    x_next.gemv(1.0, a, x, 0.0);
+    x_next.gemv(1.0, b, &u, 1.0);
+    std::mem::swap(x, x_next);
+    y.gemv(1.0, c, x, 0.0);
+    y.gemv(1.0, d, &u, 1.0);
+}
+
 /// Simulates a [`DiscreteStateSpace`] step by step with preallocated buffers: no allocation
 /// per step. The state is serializable (FMU state save/restore).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -488,19 +511,26 @@ impl DiscreteSimulator {
     /// co-simulation step from `t` to `t + Ts` reports at `t + Ts`; for a strictly proper system
     /// it equals the next sample of [`step`](Self::step).
     pub fn advance(&mut self, u: &[f64]) -> &DVector<f64> {
-        let (_, m, _) = self.sys.dims();
+        let DiscreteSimulator { sys, x, x_next, y } = self;
+        hold_step(x, x_next, y, (&sys.a, &sys.b, &sys.c, &sys.d), u);
+        &self.y
+    }
+
+    /// One hold interval of another length: [`advance`](Self::advance) with `(a, b)` in place
+    /// of `(A, B)` (the same system discretised for that length, `crate::hold_simulator`).
+    pub fn advance_with(&mut self, a: &DMatrix<f64>, b: &DMatrix<f64>, u: &[f64]) -> &DVector<f64> {
         assert_eq!(
-            u.len(),
-            m,
-            "DiscreteSimulator::advance: {} inputs given, {m} expected",
-            u.len()
+            a.shape(),
+            self.sys.a.shape(),
+            "advance_with: A of another size"
         );
-        let u = nalgebra::DVectorView::from_slice(u, m);
-        self.x_next.gemv(1.0, &self.sys.a, &self.x, 0.0);
-        self.x_next.gemv(1.0, &self.sys.b, &u, 1.0);
-        std::mem::swap(&mut self.x, &mut self.x_next);
-        self.y.gemv(1.0, &self.sys.c, &self.x, 0.0);
-        self.y.gemv(1.0, &self.sys.d, &u, 1.0);
+        assert_eq!(
+            b.shape(),
+            self.sys.b.shape(),
+            "advance_with: B of another size"
+        );
+        let DiscreteSimulator { sys, x, x_next, y } = self;
+        hold_step(x, x_next, y, (a, b, &sys.c, &sys.d), u);
         &self.y
     }
 
