@@ -121,7 +121,8 @@ impl VirtualPlant {
         self.advance(u, Hold::Period, true)
     }
 
-    /// Hold the commands `u` [mm] over `hold` (at most a sample), then take the sensor sample
+    /// Hold the commands `u` [mm] over `hold` (at most a sample plus the sample clock's
+    /// tolerance, an eighth of a sample), then take the sensor sample
     /// when `sample` (module doc); returns the outputs at the end. On an error nothing has
     /// changed.
     pub fn advance(
@@ -131,13 +132,9 @@ impl VirtualPlant {
         sample: bool,
     ) -> Result<&PlantOutputs, String> {
         check_commands(u)?;
+        // at most a sample and the instants' tolerance (the FMU cuts its steps at the sensor
+        // instants); the bay checks its own bound
         let dt = hold.seconds(SAMPLE_TIME);
-        if dt > SAMPLE_TIME {
-            return Err(format!(
-                "virtual plant: a hold of {dt} s is longer than the bay's step of {SAMPLE_TIME} s \
-                 (internal error: the FMU cuts longer steps)"
-            ));
-        }
         if dt == 0.0 {
             // an instant at the start of the interval: sample only
             if sample {

@@ -151,3 +151,19 @@ fn camera_parameters_are_checked_by_name() {
     vars.set_string(vr::TRACKER, "klt");
     Plant::new(None).setup(&mut vars, 0.0).unwrap();
 }
+
+/// A 1 ms host step on the 1024 Hz sensor clock: once the clock's tolerance (1 ns + 1 ppm of
+/// the elapsed time) exceeds the 7.8 us by which some instants follow a step's end (from
+/// t = 7.833 s), those instants execute at that end and the next hold is a little longer than
+/// a sample; the bay takes it.
+#[test]
+fn a_1ms_host_step_runs_past_the_point_where_instants_snap_to_step_ends() {
+    let (mut p, mut vars) = ready("virtual", true);
+    for k in 0..8000 {
+        let t = k as f64 * 1e-3;
+        vars.set_real(vr::U1, 3.0 * (2.0 * PI * t).sin());
+        p.advance(&mut vars, t, 1e-3)
+            .unwrap_or_else(|e| panic!("t = {t} s: {}", e.message));
+    }
+    assert!(vars.real(vr::STROKE1).is_finite());
+}
