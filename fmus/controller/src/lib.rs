@@ -1,6 +1,6 @@
 //! The controller FMU of marths: the tracking controller of the hybrid test
-//! (../shared/BENCHMARK.md "Coupler and the two actuators", "Control plant", "The seed study's
-//! controller"). The numerical cores are FMI-free modules; [`fmu`] adapts them to FMI 2.0.
+//! (the v-maRTHS benchmark's coupler and two actuators, its identified control plant and the
+//! seed study's controller; `fmus/controller/README.md` states the laws). The numerical cores are FMI-free modules; [`fmu`] adapts them to FMI 2.0.
 //!
 //! - [`dare`]: discrete algebraic Riccati equation (structure-preserving doubling);
 //! - [`balance`]: balanced realisation (Gramians, square-root method);

@@ -1,5 +1,6 @@
 //! Benchmark models shared by the marths FMUs and the master: FMI-free, plain Rust.
-//! Each module implements one section of ../shared/BENCHMARK.md.
+//! Each module implements one part of the v-maRTHS benchmark and states its equations in its
+//! own doc comment.
 
 pub mod criteria;
 pub mod data;
