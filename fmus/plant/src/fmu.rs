@@ -239,16 +239,10 @@ impl Clocks {
     }
 }
 
-/// What `save_state` stores: the parameters, the whole engine (small: the plant's matrices,
-/// its state, the noise generator and the force-model history) and the clocks.
+/// The plant as built at initialization, and what `save_state` stores: the parameters, the
+/// whole engine (small: the plant's matrices, its state, the noise generator and the
+/// force-model history) and the clocks.
 #[derive(Serialize, Deserialize)]
-struct Saved {
-    params: Params,
-    engine: Engine,
-    clocks: Clocks,
-}
-
-/// The plant as built at initialization.
 struct Built {
     params: Params,
     engine: Engine,
@@ -379,7 +373,7 @@ impl Plant {
 impl Plant {
     /// Restore a state from [`Model::save_state`] (of this or another instance).
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        let s: Saved = marths_fmi2::state::decode(bytes)?;
+        let s: Built = marths_fmi2::state::decode(bytes)?;
         let keep = match (&self.camera, &s.params.camera) {
             (Some(c), Some(want)) => c.settings() == want,
             (None, None) => true,
@@ -399,11 +393,7 @@ impl Plant {
                 .resume(&v.body_poses(), reading)
                 .map_err(Error::new)?;
         }
-        self.built = Some(Built {
-            params: s.params,
-            engine: s.engine,
-            clocks: s.clocks,
-        });
+        self.built = Some(s);
         Ok(())
     }
 }
@@ -545,11 +535,7 @@ impl Model for Plant {
             .built
             .as_ref()
             .ok_or_else(|| Error::new("no plant state before initialization"))?;
-        marths_fmi2::state::encode(&Saved {
-            params: b.params.clone(),
-            engine: b.engine.clone(),
-            clocks: b.clocks.clone(),
-        })
+        marths_fmi2::state::encode(b)
     }
 
     fn load_state(&mut self, bytes: &[u8], _ctx: &Context) -> Result<()> {
