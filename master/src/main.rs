@@ -1,5 +1,5 @@
-//! `marths`: run the v-maRTHS benchmark (`run`), any FMI 2.0 CS FMU alone (`simulate`), or a
-//! sweep of runs (`batch`). See master/README.md.
+//! `marths`: run the v-maRTHS benchmark (`run`), any FMI 2.0 CS FMU alone (`simulate`), check an
+//! FMU against misuse (`check`), or a sweep of runs (`batch`). See master/README.md.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -56,6 +56,17 @@ enum Command {
         /// The .ssd or .ssp file.
         file: PathBuf,
     },
+    /// Check how an FMI 2.0 CS FMU answers misuse: every state-dependent call in every
+    /// reachable state against the FMI 2.0 state table, and bad arguments (exit status 1 when
+    /// any case is not handled as the standard says).
+    Check {
+        /// The .fmu file (or an unpacked FMU directory).
+        fmu: PathBuf,
+        /// A Real setting that makes fmi2DoStep fail (VARIABLE=VALUE), to check the error
+        /// state too (the test FMU oscillator: fail_at=0).
+        #[arg(long, value_name = "VARIABLE=VALUE")]
+        fault: Option<String>,
+    },
     /// Pack an .ssd and the FMUs it names into one .ssp archive (SystemStructure.ssd and
     /// resources/*.fmu) that other SSP tools (OMSimulator, libcosim) open as it is.
     Pack {
@@ -98,6 +109,67 @@ fn say(text: &str) {
     use std::io::Write;
     let mut o = std::io::stdout().lock();
     let _ = o.write_all(text.as_bytes()).and_then(|_| o.flush());
+}
+
+fn check(path: &std::path::Path, fault: Option<&str>) -> Result<(), String> {
+    use marths::fmu::misuse::Progress;
+    let fault = match fault {
+        Some(s) => {
+            let (name, v) = s
+                .split_once('=')
+                .ok_or_else(|| format!("--fault {s:?}: expected VARIABLE=VALUE"))?;
+            let v: f64 = v
+                .trim()
+                .parse()
+                .map_err(|_| format!("--fault {s:?}: the value must be a number"))?;
+            Some((name.trim(), v))
+        }
+        None => None,
+    };
+    let fmu = std::sync::Arc::new(marths::fmu::Fmu::load(path)?);
+    // one line per case, written as it runs: an FMU that crashes the process leaves the case
+    // it crashed in on the screen
+    let mut out = std::io::stdout();
+    let report = marths::fmu::misuse::check(fmu, fault, &mut |p| {
+        use std::io::Write;
+        let _ = match p {
+            Progress::Starting(what) => write!(out, "{what}: "),
+            Progress::Done(c) => match &c.failure {
+                None => writeln!(out, "ok"),
+                Some(why) => writeln!(out, "FAILED: {why}"),
+            },
+            Progress::Skipped => writeln!(out, "not applicable (no variable of that type)"),
+        }
+        .and_then(|_| out.flush());
+    })?;
+    let failed: Vec<_> = report.failures().collect();
+    let mut text = String::new();
+    for c in &failed {
+        text += &format!(
+            "FAILED {}: {}\n",
+            c.what,
+            c.failure.as_deref().unwrap_or_default()
+        );
+    }
+    for s in &report.not_reached {
+        text += &format!("not reached: {s}\n");
+    }
+    text += &format!(
+        "{}: {} cases, {} handled as FMI 2.0 says, {} not\n",
+        path.display(),
+        report.cases.len(),
+        report.cases.len() - failed.len(),
+        failed.len()
+    );
+    say(&text);
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} misuse cases not handled as FMI 2.0 says (listed above)",
+            failed.len()
+        ))
+    }
 }
 
 fn simulate(
@@ -187,6 +259,7 @@ fn main() -> ExitCode {
             out,
             plots,
         } => simulate(fmu, start, stop, step, sets, out, plots),
+        Command::Check { fmu, fault } => check(&fmu, fault.as_deref()),
         Command::Pack { ssd, out } => marths::ssp_pack::pack(&ssd, &out)
             .map(|names| say(&format!("{}: {}\n", out.display(), names.join(", ")))),
         Command::System { file } => (|| {

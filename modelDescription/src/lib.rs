@@ -4,7 +4,9 @@
 //! - [`ModelDescription::from_xml`] reads any FMI 2.0 file (the master's loader uses it);
 //! - [`content_guid`] derives the GUID from the content (same FMU, same GUID);
 //! - [`validate`](crate::validate::validate) checks the rules fmpy checks (and a few more).
+//! - [`platform`] names the binaries/ folders and reads which machine a library is built for.
 
+pub mod platform;
 mod types;
 pub mod validate;
 

@@ -178,7 +178,18 @@ def test_missing_corrupt_and_foreign_platform_fmus(marths, lag, tmp_path):
         dst.writestr("modelDescription.xml", src.read("modelDescription.xml"))
         dst.writestr("binaries/win64/lag.dll", b"MZ")
     r = run([marths, "simulate", str(win)])
-    assert r.returncode == 1 and "no binary for this platform (linux64)" in r.stderr and "win64" in r.stderr
+    assert r.returncode == 1 and "no binary for this platform (linux64" in r.stderr and "it has: win64" in r.stderr
+    # an aarch64 library in linux64 (FMPy's layout on ARM): the x86-64 master names the mismatch
+    arm = tmp_path / "arm.fmu"
+    elf = bytearray(64)
+    elf[:6] = b"\x7fELF\x02\x01"
+    elf[18:20] = (0xB7).to_bytes(2, "little")
+    with zipfile.ZipFile(lag / "lag.fmu") as src, zipfile.ZipFile(arm, "w") as dst:
+        dst.writestr("modelDescription.xml", src.read("modelDescription.xml"))
+        dst.writestr("binaries/linux64/lag.so", bytes(elf))
+    r = run([marths, "simulate", str(arm)])
+    assert r.returncode == 1 and "binaries/linux64/lag.so is built for ELF aarch64, not ELF x86-64" in r.stderr, r.stderr
+    assert "mislabelled" in r.stderr
     evil = tmp_path / "evil.fmu"
     with zipfile.ZipFile(evil, "w") as z:
         z.writestr("../escape.txt", "x")

@@ -2,19 +2,31 @@
 
 use std::path::PathBuf;
 
+/// What gives this platform a graphics adapter.
+#[cfg(target_os = "windows")]
+pub const NO_ADAPTER_REMEDY: &str =
+    "install or update the GPU driver (Direct3D 12, Vulkan or OpenGL \
+     3.3); Windows' own WARP software adapter serves Direct3D 12 without a GPU, unless the system \
+     (e.g. Wine without Vulkan) has none; `WGPU_BACKEND=dx12|vulkan|gl` picks one backend";
+#[cfg(target_os = "macos")]
+pub const NO_ADAPTER_REMEDY: &str =
+    "macOS serves Metal on every Mac since 2012; `WGPU_BACKEND=metal|gl` picks one backend";
+#[cfg(not(any(target_os = "windows", target_os = "macos")))]
+pub const NO_ADAPTER_REMEDY: &str =
+    "on a machine without a GPU install Mesa's software renderers, \
+     `apt-get install -y mesa-vulkan-drivers libgl1-mesa-dri libegl1` (Vulkan lavapipe and GL \
+     llvmpipe), or a GPU driver; `WGPU_BACKEND=vulkan|gl` picks one backend";
+
 /// Everything that can go wrong when rendering, calibrating or tracking.
 #[derive(Debug, thiserror::Error)]
 pub enum CameraError {
     /// No graphics adapter (GPU or software renderer) could be opened.
-    #[error(
-        "no graphics adapter found for the virtual camera (backends tried: {tried}). Remedy: on a \
-         machine without a GPU install Mesa's software renderers, `apt-get install -y \
-         mesa-vulkan-drivers libgl1-mesa-dri libegl1` (Vulkan lavapipe and GL llvmpipe), or a GPU \
-         driver; `WGPU_BACKEND=vulkan|gl` picks one backend"
-    )]
+    #[error("no graphics adapter found for the virtual camera (backends tried: {tried}). Remedy: {remedy}")]
     NoAdapter {
         /// Backends that were asked for.
         tried: String,
+        /// What to install on this platform ([`NO_ADAPTER_REMEDY`]).
+        remedy: &'static str,
     },
     /// The adapter refused a device or a needed capability.
     #[error("graphics adapter {adapter} cannot serve the camera: {cause}. Remedy: {remedy}")]

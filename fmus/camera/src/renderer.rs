@@ -97,13 +97,15 @@ fn rank(kind: wgpu::DeviceType) -> u8 {
     }
 }
 
+/// `auto`: the platform's own backends (Vulkan; Direct3D 12 on Windows, Metal on macOS) and GL,
+/// or those `WGPU_BACKEND` names.
 fn backends_of(b: Backend) -> wgpu::Backends {
+    let native =
+        (wgpu::Backends::PRIMARY | wgpu::Backends::GL) & wgpu::Instance::enabled_backend_features();
     match b {
         Backend::Auto => match std::env::var("WGPU_BACKEND") {
-            Ok(_) => {
-                wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL)
-            }
-            Err(_) => wgpu::Backends::VULKAN | wgpu::Backends::GL,
+            Ok(_) => wgpu::Backends::from_env().unwrap_or(native),
+            Err(_) => native,
         },
         Backend::Vulkan => wgpu::Backends::VULKAN,
         Backend::Gl => wgpu::Backends::GL,
@@ -152,6 +154,7 @@ impl Renderer {
             })
             .ok_or_else(|| CameraError::NoAdapter {
                 tried: format!("{backends:?}"),
+                remedy: crate::error::NO_ADAPTER_REMEDY,
             })?;
         let info = adapter.get_info();
         let name = format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type);

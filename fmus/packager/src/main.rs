@@ -1,9 +1,15 @@
-//! `fmu-package --lib target/release/libNAME.so --out target/fmu/NAME.fmu [--resources FILE]`
+//! `fmu-package --lib target/release/libNAME.so --out target/fmu/NAME.fmu [--resources FILE]
+//! [--binary FOLDER=LIBRARY]...`
 //!
 //! Builds an FMI 2.0 co-simulation archive from a marths cdylib:
 //! - `modelDescription.xml`: read from the library itself (`marthsModelDescription()`, generated
 //!   from the FMU's variable table), checked with `model_description::validate` first;
-//! - `binaries/linux64/<modelIdentifier>.so`: the library;
+//! - `binaries/<this machine's folder>/<modelIdentifier>.<ext>`: the library;
+//! - `binaries/<FOLDER>/<modelIdentifier>.<ext>`: each `--binary`, the same crate built for
+//!   another platform (`win64`, `aarch64-linux`, ...); its header must name the machine the
+//!   folder stands for. It cannot be loaded here, so it must come from the same source as
+//!   `--lib`: the GUID its `fmi2Instantiate` checks is derived from its own variable table, so
+//!   a stale binary refuses to instantiate instead of running with another description;
 //! - `resources/<logical path>`: each benchmark file named in the `--resources` list (one
 //!   logical path per line, `#` comments), copied from the benchmark data directory
 //!   (`MARTHS_BENCHMARK_DIR` or ../shared/benchmark), so the FMU is self-contained.
@@ -13,23 +19,27 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use marths_core::data::BenchmarkDir;
+use model_description::platform::{self, Platform};
 use model_description::ModelDescription;
 
 struct Args {
     lib: PathBuf,
     out: PathBuf,
     resources: Option<PathBuf>,
+    /// (platform folder, library) for the other platforms
+    binaries: Vec<(Platform, PathBuf)>,
 }
 
 fn parse_args() -> Result<Args, String> {
     let mut it = std::env::args().skip(1);
-    let (mut lib, mut out, mut resources) = (None, None, None);
+    let (mut lib, mut out, mut resources, mut binaries) = (None, None, None, Vec::new());
     while let Some(a) = it.next() {
         let mut val = || it.next().ok_or(format!("{a} needs a value"));
         match a.as_str() {
             "--lib" => lib = Some(PathBuf::from(val()?)),
             "--out" => out = Some(PathBuf::from(val()?)),
             "--resources" => resources = Some(PathBuf::from(val()?)),
+            "--binary" => binaries.push(parse_binary(&val()?)?),
             _ => return Err(format!("unknown argument {a:?}")),
         }
     }
@@ -37,7 +47,33 @@ fn parse_args() -> Result<Args, String> {
         lib: lib.ok_or("--lib LIBRARY.so is required")?,
         out: out.ok_or("--out NAME.fmu is required")?,
         resources,
+        binaries,
     })
+}
+
+/// `FOLDER=LIBRARY`, the folder one of [`platform::KNOWN`].
+fn parse_binary(arg: &str) -> Result<(Platform, PathBuf), String> {
+    let (folder, lib) = arg
+        .split_once('=')
+        .ok_or(format!("--binary {arg:?}: give FOLDER=LIBRARY, e.g. win64=target/x86_64-pc-windows-gnu/release/plant.dll"))?;
+    let p = platform::by_folder(folder).ok_or_else(|| {
+        let known: Vec<_> = platform::KNOWN.iter().map(|p| p.folder).collect();
+        format!(
+            "--binary {arg:?}: unknown platform folder {folder:?}; known: {}",
+            known.join(", ")
+        )
+    })?;
+    Ok((p, PathBuf::from(lib)))
+}
+
+/// The library's bytes after checking that its header is built for `p`.
+fn platform_binary(p: &Platform, lib: &Path) -> Result<Vec<u8>, String> {
+    let bytes = std::fs::read(lib).map_err(|e| format!("{}: {e}", lib.display()))?;
+    match platform::binary_kind(&bytes) {
+        Some(k) if k == p.kind => Ok(bytes),
+        Some(k) => Err(format!("{} is built for {k}, but binaries/{} holds {}; pass the library built for that platform", lib.display(), p.folder, p.kind)),
+        None => Err(format!("{} is not a shared library (no ELF, PE or Mach-O header)", lib.display())),
+    }
 }
 
 /// The modelDescription.xml a marths library generates.
@@ -77,13 +113,17 @@ fn run() -> Result<(), String> {
         .as_ref()
         .ok_or("no CoSimulation element")?
         .model_identifier;
-    let mut files: Vec<(String, Vec<u8>)> = vec![
-        ("modelDescription.xml".into(), xml.into_bytes()),
-        (
-            format!("binaries/linux64/{id}.so"),
-            std::fs::read(&a.lib).map_err(|e| format!("{}: {e}", a.lib.display()))?,
-        ),
-    ];
+    let own = platform::host()
+        .first()
+        .ok_or("this machine has no FMI platform folder")?;
+    let mut files: Vec<(String, Vec<u8>)> = vec![("modelDescription.xml".into(), xml.into_bytes())];
+    for (p, lib) in std::iter::once((own, &a.lib)).chain(a.binaries.iter().map(|(p, l)| (p, l))) {
+        let name = format!("binaries/{}/{id}.{}", p.folder, p.ext);
+        if files.iter().any(|(n, _)| *n == name) {
+            return Err(format!("{name} is given twice; pass each platform once"));
+        }
+        files.push((name, platform_binary(p, lib)?));
+    }
     if let Some(list) = &a.resources {
         let text = std::fs::read_to_string(list).map_err(|e| format!("{}: {e}", list.display()))?;
         let data = BenchmarkDir::locate(None)?;
@@ -126,5 +166,54 @@ fn main() {
     if let Err(e) = run() {
         eprintln!("fmu-package: {e}");
         std::process::exit(1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn binary_arguments_name_the_folder_and_the_form() {
+        let e = parse_binary("linux32=lib.so").unwrap_err();
+        assert!(
+            e.contains("unknown platform folder \"linux32\"") && e.contains("win64, darwin64"),
+            "{e}"
+        );
+        let e = parse_binary("lib.so").unwrap_err();
+        assert!(e.contains("give FOLDER=LIBRARY"), "{e}");
+        let (p, lib) = parse_binary("aarch64-linux=x/libplant.so").unwrap();
+        assert_eq!(
+            (p, lib),
+            (platform::AARCH64_LINUX, PathBuf::from("x/libplant.so"))
+        );
+    }
+
+    #[test]
+    fn a_binary_built_for_another_machine_is_refused() {
+        // this test executable is an ELF (or PE, Mach-O) of the host machine, never a
+        // Windows-on-ARM DLL
+        let me = std::env::current_exe().unwrap();
+        let arm_win = Platform {
+            folder: "win64",
+            ext: "dll",
+            kind: platform::BinaryKind {
+                format: platform::Format::Pe,
+                machine: platform::Machine::Aarch64,
+            },
+        };
+        let e = platform_binary(&arm_win, &me).unwrap_err();
+        assert!(
+            e.contains("is built for") && e.contains("but binaries/win64 holds PE aarch64"),
+            "{e}"
+        );
+        let own = platform::host()[0];
+        assert!(platform_binary(&own, &me).is_ok());
+        let text =
+            std::env::temp_dir().join(format!("fmu-package-test-{}.txt", std::process::id()));
+        std::fs::write(&text, "not a library").unwrap();
+        let e = platform_binary(&own, &text).unwrap_err();
+        std::fs::remove_file(&text).unwrap();
+        assert!(e.contains("is not a shared library"), "{e}");
     }
 }

@@ -163,6 +163,23 @@ impl Instance {
         self.sink.recent()
     }
 
+    /// The messages logged so far, taken out of the sink (for hosts that call the raw API).
+    pub(crate) fn take_log(&self) -> Vec<LogRecord> {
+        self.sink.drain()
+    }
+
+    /// The fmi2Component, for calls this wrapper does not offer (the misuse check makes calls
+    /// in states the safe API never reaches). The caller keeps the phase with [`Self::lost`].
+    pub(crate) fn component(&self) -> Component {
+        self.comp
+    }
+
+    /// The FMU answered fmi2Fatal to a raw call: no call of any kind follows, not even
+    /// fmi2FreeInstance.
+    pub(crate) fn lost(&mut self) {
+        self.phase = Phase::Fatal;
+    }
+
     fn alive(&self, call: &'static str) -> Result<(), CallError> {
         if self.phase == Phase::Fatal {
             Err(CallError {

@@ -1,6 +1,7 @@
 //! Loading an FMI 2.0 co-simulation FMU (FMI 2.0 sections 2.3 and 4): unpack the archive
 //! safely ([`archive`]), read `modelDescription.xml` with the `model-description` crate, open
-//! `binaries/<platform>/<modelIdentifier>.<ext>` and resolve every fmi2 function ([`ffi`]).
+//! `binaries/<platform>/<modelIdentifier>.<ext>` for this machine ([`library_for_host`]) and
+//! resolve every fmi2 function ([`ffi`]).
 //! Instances are created from a loaded [`Fmu`] ([`instance::Instance`]).
 //!
 //! Drop order frees everything on every path: instances hold an `Arc<Fmu>`, so the library is
@@ -11,6 +12,7 @@ pub mod archive;
 pub mod ffi;
 pub mod instance;
 pub mod logger;
+pub mod misuse;
 pub mod value;
 
 use std::collections::HashMap;
@@ -18,18 +20,10 @@ use std::ffi::CStr;
 use std::path::{Path, PathBuf};
 
 use libloading::Library;
-use model_description::{Causality, ModelDescription, ScalarVariable};
+use model_description::{platform, Causality, ModelDescription, ScalarVariable};
 
 pub use instance::Instance;
 pub use value::{Value, VarType};
-
-/// FMI 2.0 platform folder and library extension of this build.
-#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
-pub const PLATFORM: (&str, &str) = ("linux64", "so");
-#[cfg(all(target_os = "macos", target_pointer_width = "64"))]
-pub const PLATFORM: (&str, &str) = ("darwin64", "dylib");
-#[cfg(all(target_os = "windows", target_pointer_width = "64"))]
-pub const PLATFORM: (&str, &str) = ("win64", "dll");
 
 /// Where an FMU's files are: a temporary directory it was unpacked into (removed on drop) or
 /// an already unpacked directory given by the user (left alone).
@@ -84,29 +78,7 @@ impl Fmu {
             format!("FMU {what} is not a co-simulation FMU (no <CoSimulation> element); the master runs FMI 2.0 CS FMUs only")
         })?;
         let model_identifier = cs.model_identifier.clone();
-        let (platform, ext) = PLATFORM;
-        let lib_path = root
-            .join("binaries")
-            .join(platform)
-            .join(format!("{model_identifier}.{ext}"));
-        if !lib_path.is_file() {
-            let mut have: Vec<String> = std::fs::read_dir(root.join("binaries"))
-                .map(|d| {
-                    d.filter_map(|e| e.ok())
-                        .map(|e| e.file_name().to_string_lossy().into_owned())
-                        .collect()
-                })
-                .unwrap_or_default();
-            have.sort();
-            return Err(if have.iter().any(|p| p == platform) {
-                format!("FMU {what} has no binaries/{platform}/{model_identifier}.{ext}; the archive is incomplete: rebuild it")
-            } else {
-                format!(
-                    "FMU {what} has no binary for this platform ({platform}); it has: {}; get or build the FMU for {platform}",
-                    if have.is_empty() { "none (a source-only FMU)".to_string() } else { have.join(", ") }
-                )
-            });
-        }
+        let lib_path = library_for_host(root, &model_identifier, &what)?;
         // SAFETY: loading a shared library runs its initialisers; that is what an FMU is for.
         let library = unsafe { Library::new(&lib_path) }
             .map_err(|e| format!("FMU {what}: cannot load {} ({e}); the binary is corrupt or built for another system", lib_path.display()))?;
@@ -237,4 +209,62 @@ mod tests {
         let e = Fmu::load(&p).err().unwrap();
         assert!(e.contains("not a valid zip"), "{e}");
     }
+}
+
+/// The library of `binaries/` that this machine can load: the first folder of
+/// [`platform::host`] that holds `<model_identifier>.<ext>` built for this machine. A library
+/// in this machine's own folder built for another machine is an error (a mislabelled archive);
+/// in a fallback folder (aarch64 in `linux64`) it is passed over. The error when none fits
+/// lists the platforms the FMU has.
+pub fn library_for_host(
+    root: &Path,
+    model_identifier: &str,
+    what: &str,
+) -> Result<PathBuf, String> {
+    let candidates = platform::host();
+    let Some(own) = candidates.first() else {
+        return Err(format!("FMU {what}: the master was built for a platform without an FMI binaries folder; build it for linux64, win64, darwin64, aarch64-linux or aarch64-darwin"));
+    };
+    for (i, p) in candidates.iter().enumerate() {
+        let lib = root
+            .join("binaries")
+            .join(p.folder)
+            .join(format!("{model_identifier}.{}", p.ext));
+        if !lib.is_file() {
+            continue;
+        }
+        let kind = platform::file_kind(&lib)
+            .map_err(|e| format!("FMU {what}: cannot read {} ({e})", lib.display()))?;
+        match kind {
+            Some(k) if k == p.kind => return Ok(lib),
+            // a header we cannot read: the system loader has the last word
+            None if i == 0 => return Ok(lib),
+            Some(k) if i == 0 => {
+                return Err(format!(
+                    "FMU {what}: binaries/{}/{model_identifier}.{} is built for {k}, not {} as the folder name says; the archive is mislabelled: rebuild the FMU for {}",
+                    p.folder, p.ext, p.kind, p.folder
+                ))
+            }
+            _ => {}
+        }
+    }
+    let mut have: Vec<String> = std::fs::read_dir(root.join("binaries"))
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .filter(|e| e.path().is_dir())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    have.sort();
+    let folder = own.folder;
+    Err(if have.iter().any(|f| f == folder) {
+        format!("FMU {what} has no binaries/{folder}/{model_identifier}.{}; the archive is incomplete: rebuild it", own.ext)
+    } else {
+        format!(
+            "FMU {what} has no binary for this platform ({folder}, {}); it has: {}; get or build the FMU for {folder} (scripts/build-fmus builds linux64, win64 and aarch64-linux)",
+            own.kind,
+            if have.is_empty() { "none (a source-only FMU)".to_string() } else { have.join(", ") }
+        )
+    })
 }
