@@ -88,18 +88,13 @@ def test_virtual_fmu_state_roundtrip(tmp_path, camera):
     if not camera:
         assert_state_continues_identically(make, drive, 300, 300)
     else:
-        # the plant's own outputs and the frame counter continue bit for bit; the camera's
-        # (x_camera, theta_camera) do not today, a defect of the state the camera link saves
-        # (differences of about 0.4 um): this fails once they do, to be checked bit for bit
-        # one camera instance at a time: freeing the second of two live ones panics in
-        # wgpu-hal (gles/egl.rs) and aborts the host, another defect of the camera link
+        # everything continues bit for bit, the camera's outputs included (the state carries
+        # the camera's memory); one camera instance at a time: freeing the second of two live
+        # ones aborts the host in wgpu-hal (gles/egl.rs), a defect of the camera on Mesa's EGL
         first, again, fresh = state_runs(make, drive, 300, 300, close=lambda p: (p.close(), made.remove(p)))
-        plant = [i for i, name in enumerate(outs + ("frame",)) if "camera" not in name]
-        cam = [i for i, name in enumerate(outs) if "camera" in name]
+        assert np.ptp(first[:, outs.index("x_camera")]) > 1e-4, "the camera sees the motion"
         for other, what in ((again, "after fmi2SetFMUstate"), (fresh, "in a fresh instance")):
-            np.testing.assert_array_equal(first[:, plant], other[:, plant], err_msg=what)
-            assert not np.array_equal(first[:, cam], other[:, cam]), \
-                f"camera outputs now continue identically {what}: check them bit for bit"
+            np.testing.assert_array_equal(first, other, err_msg=what)
     for p in made:
         p.close()
 
@@ -148,3 +143,40 @@ def test_short_closed_loop_with_the_camera_meets_the_tracker_and_j2_targets(tmp_
     assert t["disp_nrmse_pct"] <= 0.2 and t["rot_nrmse_pct"] <= 0.2, t
     assert t["delay_samples"] is not None and abs(t["delay_samples"]) <= 1, t
     assert max(j2) <= 5.0, j2
+
+
+@pytest.mark.parametrize("rate", [100.0, 240.0])
+def test_camera_rates_that_do_not_divide_1024_through_the_master(tmp_path, rate):
+    """The virtual plant's camera at a rate that does not divide the 1024 Hz step, in the
+    closed loop through `marths run` (2 s of El Centro x0.8 from the start of the shaking):
+    after the step ending at t the frame counter is floor(rate t) (frame j is taken at
+    j / rate), and the reading held on each row is the true node motion at its frame's
+    instant (the rows' truth, interpolated there)."""
+    for name in ("structure", "controller", "plant"):
+        fmu_path(name)
+    src = BENCH / "ground_motions" / "ElCentroAccelNoScaling.csv"
+    rec = np.loadtxt(src, delimiter=",", comments="#")
+    keep = (rec[:, 0] >= 4.5) & (rec[:, 0] <= 7.0)
+    cut = tmp_path / "elcentro_cut.csv"
+    np.savetxt(cut, np.column_stack([rec[keep, 0] - 4.5, rec[keep, 1]]), delimiter=",",
+               header="time_s,accel_m_per_s2", comments="")
+    out = tmp_path / "run"
+    r = subprocess.run([marths_bin(), "run", "--plant", "virtual", "--record", str(cut), "--scale", "0.8",
+                        "--duration", "2", "--trials", "1", "--set", "controller.mode=improved",
+                        "--set", f"plant.camera_rate={rate:g}", "--out", str(out), "--quiet", "--no-plots"],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr + r.stdout
+    d = np.genfromtxt(out / "results.csv", delimiter=",", names=True)
+    t, frame = d["time"], d["plantframe"]
+    assert np.array_equal(frame, np.floor(rate * t + 1e-9)), np.flatnonzero(frame != np.floor(rate * t + 1e-9))[:5]
+    taken = frame / rate
+    x = np.interp(taken, t, d["plantx_node"])
+    th = np.interp(taken, t, d["planttheta_node"])
+    ex, et = np.abs(d["plantx_camera"] - x), np.abs(d["planttheta_camera"] - th)
+    moved = frame > 0
+    print(f"camera {rate:g} Hz: {int(frame[-1])} frames, x range {np.ptp(d['plantx_node']) * 1e3:.2f} mm, "
+          f"worst |x_camera - x| {ex.max():.2e} m, worst |theta_camera - theta| {et.max():.2e} rad")
+    assert np.ptp(d["plantx_camera"][moved]) > 1e-3, "the camera sees the motion"
+    # the tracker's accuracy per frame (fmus/plant/tests/virtual_camera_loop.rs: 2e-5 m, 0.05 px
+    # of 0.406 mm), and for the turn that over the ROI's 64 px half width: 0.05 / 64 rad
+    assert ex.max() < 2e-5 and et.max() < 0.05 / 64, (ex.max(), et.max())

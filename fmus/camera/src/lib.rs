@@ -55,4 +55,4 @@ pub use frame::{Frame, PixelRect};
 pub use intrinsics::Intrinsics;
 pub use lucas_kanade::RigidMotion;
 pub use scene::{Material, SceneBox};
-pub use tracker::{Calibration, Measurement, Tracker, TrackerMode};
+pub use tracker::{Calibration, Measurement, Tracker, TrackerMemory, TrackerMode};

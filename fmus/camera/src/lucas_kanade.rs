@@ -38,7 +38,7 @@ use crate::error::CameraError;
 use crate::frame::{Frame, PixelRect};
 
 /// Rigid motion of the ROI about its centre: x' = c + R(phi) (x - c) + t [px, rad].
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RigidMotion {
     /// Translation along image x [px].
     pub tx: f64,
@@ -131,6 +131,32 @@ pub const SEED_MARGIN: u32 = 4;
 pub const SEED_NOISE_THRESHOLD: f32 = 0.0039;
 
 impl SeedLk {
+    /// What it carries to the next frame: the previous frame's ROI and the motion so far.
+    pub(crate) fn memory(&self) -> (Vec<f32>, RigidMotion) {
+        (self.previous.clone(), self.total)
+    }
+
+    /// Take up `memory` (from [`SeedLk::memory`] of a tracker of the same ROI).
+    pub(crate) fn set_memory(
+        &mut self,
+        previous: &[f32],
+        total: RigidMotion,
+    ) -> Result<(), CameraError> {
+        if previous.len() != self.previous.len() {
+            return Err(CameraError::Parameter {
+                name: "tracker memory",
+                cause: format!(
+                    "a seed-lk memory of {} pixels does not fit this ROI's {}",
+                    previous.len(),
+                    self.previous.len()
+                ),
+            });
+        }
+        self.previous.copy_from_slice(previous);
+        self.total = total;
+        Ok(())
+    }
+
     /// Starts on `reference`; `threshold` is the eigenvalue noise threshold.
     pub fn new(roi: PixelRect, reference: &Frame, threshold: f32) -> Result<Self, CameraError> {
         let region = grown(&roi, SEED_MARGIN)?;
@@ -362,6 +388,17 @@ pub const IC_MARGIN: u32 = 3;
 pub const IC_KEEP: f64 = 0.35;
 
 impl InverseCompositional {
+    /// What it carries to the next frame: the last two motions (its warm start).
+    pub(crate) fn memory(&self) -> [RigidMotion; 2] {
+        [self.previous, self.motion]
+    }
+
+    /// Take up `memory` (from [`InverseCompositional::memory`]).
+    pub(crate) fn set_memory(&mut self, [previous, motion]: [RigidMotion; 2]) {
+        self.previous = previous;
+        self.motion = motion;
+    }
+
     /// Builds the template, its steepest-descent images and inverse Hessian from `reference`,
     /// keeping the fraction `keep` (0..1] of the ROI's pixels with the strongest gradient.
     pub fn new(roi: PixelRect, reference: &Frame, keep: f64) -> Result<Self, CameraError> {

@@ -79,6 +79,22 @@ enum Engine {
     Improved(InverseCompositional),
 }
 
+/// What a tracker carries from one frame to the next beyond its reference frame (the part of
+/// an FMU state a tracker has): given to a tracker of the same mode and ROI that has seen the
+/// same reference frame, it measures the next frames exactly as the tracker it came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum TrackerMemory {
+    /// No reference frame seen yet.
+    Waiting,
+    /// `seed-lk`: the previous frame's ROI (with its margin) and the motion so far.
+    Seed {
+        previous: Vec<f32>,
+        total: RigidMotion,
+    },
+    /// `improved`: the last two motions (the next frame's starting guess).
+    Improved { motions: [RigidMotion; 2] },
+}
+
 /// A tracker bound to a ROI and a calibration; the first frame it sees is the reference.
 pub struct Tracker {
     mode: TrackerMode,
@@ -145,6 +161,49 @@ impl Tracker {
     /// Its mode.
     pub fn mode(&self) -> TrackerMode {
         self.mode
+    }
+
+    /// What it carries to the next frame (see [`TrackerMemory`]).
+    pub fn memory(&self) -> TrackerMemory {
+        match &self.engine {
+            Engine::Waiting => TrackerMemory::Waiting,
+            Engine::Seed(t) => {
+                let (previous, total) = t.memory();
+                TrackerMemory::Seed { previous, total }
+            }
+            Engine::Improved(t) => TrackerMemory::Improved {
+                motions: t.memory(),
+            },
+        }
+    }
+
+    /// Take up `memory` from [`Tracker::memory`] of a tracker of the same mode and ROI that
+    /// saw the same reference frame; a memory of another mode, or one with a reference where
+    /// this tracker has none (or the reverse), is refused.
+    pub fn set_memory(&mut self, memory: &TrackerMemory) -> Result<(), CameraError> {
+        match (&mut self.engine, memory) {
+            (Engine::Waiting, TrackerMemory::Waiting) => Ok(()),
+            (Engine::Seed(t), TrackerMemory::Seed { previous, total }) => {
+                t.set_memory(previous, *total)
+            }
+            (Engine::Improved(t), TrackerMemory::Improved { motions }) => {
+                t.set_memory(*motions);
+                Ok(())
+            }
+            _ => Err(CameraError::Parameter {
+                name: "tracker memory",
+                cause: format!(
+                    "a {} memory does not fit this {:?} tracker (it comes from another \
+                     tracker, or from one before or after its reference frame)",
+                    match memory {
+                        TrackerMemory::Waiting => "waiting",
+                        TrackerMemory::Seed { .. } => "seed-lk",
+                        TrackerMemory::Improved { .. } => "improved",
+                    },
+                    self.mode
+                ),
+            }),
+        }
     }
 
     /// Measures the node in `frame`; the first call takes it as the reference (returns zero).

@@ -59,7 +59,7 @@ use std::path::PathBuf;
 use marths_camera::lucas_kanade::IC_MARGIN;
 use marths_camera::{
     Calibration, Camera, CameraError, CameraParams, Material, PixelRect, RigidMotion, SceneBox,
-    Tracker, TrackerMode,
+    Tracker, TrackerMemory, TrackerMode,
 };
 use marths_core::identified_plant::SAMPLE_TIME;
 use nalgebra::{Isometry3, Point2, Point3, Vector3};
@@ -185,7 +185,7 @@ impl CameraSettings {
 }
 
 /// What the camera reports after a frame.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct CameraReading {
     /// Node displacement [m] and counterclockwise rotation [rad] since the reference frame.
     pub x: f64,
@@ -207,8 +207,19 @@ pub struct CameraLink {
     patch_half: [f64; 2],
     /// The face point under the ROI's centre from joint 7, at rest [m] (module doc).
     offset: [f64; 2],
-    /// The poses of the last frame (where a restored state's tracking picks up from).
-    last: Vec<BodyPose>,
+    /// The bodies at rest (the reference frame's poses).
+    rest: Vec<BodyPose>,
+}
+
+/// What the camera carries from one frame to the next (the part of the plant's FMU state that
+/// is the camera's): the last reading, the last two image motions (the window's prediction)
+/// and the tracker's memory. Given to a camera built with the same settings for the same bay
+/// at rest, it takes the next frames exactly as the camera it came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CameraMemory {
+    reading: CameraReading,
+    motion: [RigidMotion; 2],
+    tracker: TrackerMemory,
 }
 
 impl std::fmt::Debug for CameraLink {
@@ -367,7 +378,7 @@ impl CameraLink {
             motion: [RigidMotion::default(); 2],
             patch_half,
             offset,
-            last: Vec::new(),
+            rest: rest.to_vec(),
         };
         let reference = link.take(rest)?;
         debug_assert_eq!(reference, CameraReading::default());
@@ -398,55 +409,28 @@ impl CameraLink {
         Ok(r)
     }
 
-    /// Pick the tracking up at `poses` (a restored FMU state whose reading was `reading`): the
-    /// camera films the bodies moving from where it saw them last to `poses` in steps of at
-    /// most half a pixel at the ROI (the tracker's warm start follows them; no physics is
-    /// replayed), then reports `reading` with its frame count. Those frames are not counted
-    /// (they are saved in `frames_dir` like any other).
-    pub fn resume(&mut self, poses: &[BodyPose], reading: CameraReading) -> Result<(), String> {
-        if self.last.len() != poses.len() {
-            return Err(
-                "virtual camera: the restored bay has other bodies than the one the \
-                        camera was built for (internal error)"
-                    .into(),
-            );
+    /// Whether this camera was built with `settings` for the bay at rest in `rest` (so that a
+    /// [`CameraMemory`] of such a camera fits it).
+    pub fn fits(&self, settings: &CameraSettings, rest: &[BodyPose]) -> bool {
+        self.settings == *settings && self.rest == rest
+    }
+
+    /// What it carries to the next frame (see [`CameraMemory`]).
+    pub fn memory(&self) -> CameraMemory {
+        CameraMemory {
+            reading: self.reading,
+            motion: self.motion,
+            tracker: self.tracker.memory(),
         }
-        let z = marths_camera::camera::SEED_DISTANCE_M;
-        let px = self.camera.params().intrinsics.fx / z;
-        let lever =
-            0.5 * self.settings.roi_px[0] as f64 + px * self.offset[0].hypot(self.offset[1]);
-        let moved = self
-            .last
-            .iter()
-            .zip(poses)
-            .filter(|(_, p)| p.kind == BodyKind::Coupler)
-            .map(|(a, b)| {
-                let t = (b.translation[0] - a.translation[0])
-                    .hypot(b.translation[1] - a.translation[1]);
-                t * px + (b.angle - a.angle).abs() * lever
-            })
-            .fold(0.0, f64::max);
-        let steps = (moved / 0.5).ceil().min(1e5) as usize;
-        let from = std::mem::take(&mut self.last);
-        for k in 1..=steps {
-            let f = k as f64 / steps as f64;
-            let between: Vec<BodyPose> = from
-                .iter()
-                .zip(poses)
-                .map(|(a, b)| {
-                    let mut p = b.clone();
-                    for i in 0..3 {
-                        p.translation[i] =
-                            a.translation[i] + f * (b.translation[i] - a.translation[i]);
-                    }
-                    p.angle = a.angle + f * (b.angle - a.angle);
-                    p
-                })
-                .collect();
-            self.take(&between)?;
-        }
-        self.last = if steps == 0 { from } else { poses.to_vec() };
-        self.reading = reading;
+    }
+
+    /// Take up `memory` from a camera that [`CameraLink::fits`] the same settings and bay.
+    pub fn set_memory(&mut self, memory: &CameraMemory) -> Result<(), String> {
+        self.tracker
+            .set_memory(&memory.tracker)
+            .map_err(camera_error)?;
+        self.reading = memory.reading;
+        self.motion = memory.motion;
         Ok(())
     }
 
@@ -492,8 +476,6 @@ impl CameraLink {
             )
         })?;
         self.motion = [m1, m.motion];
-        self.last.clear();
-        self.last.extend_from_slice(poses);
         let (s, c) = m.theta_rad.sin_cos();
         let [dx, dy] = self.offset;
         Ok(CameraReading {

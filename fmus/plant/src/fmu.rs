@@ -26,14 +26,14 @@
 //! not applied. A camera error (tracking lost, device lost) is an fmi2Error after the physics
 //! has advanced: restore an FMU state or terminate.
 //!
-//! FMU state: the parameters and the whole engine (the bay's rapier world included, and the
-//! camera's last reading) are saved and restored bit-identically. The camera itself (GPU and
-//! tracker state) is not part of it: the instance keeps its camera (or builds one for the
-//! saved parameters, with the reference frame of the bay at rest) and picks the tracking up at
-//! the restored pose (`CameraLink::resume`: it films the bodies moving there from where it saw
-//! them last, half a pixel per frame, without replaying any physics). Later camera readings
-//! agree with an uninterrupted run to the tracker's convergence tolerance (5e-3 px), not bit
-//! for bit.
+//! FMU state: the parameters, the whole engine (the bay's rapier world included, and the
+//! camera's last reading), the clocks and the camera's memory (`CameraMemory`: its last two
+//! image motions and the tracker's memory) are saved and restored bit-identically, so a run
+//! goes on after a restore exactly as it went on after the save, camera readings included. The
+//! camera's GPU state is not saved: the instance keeps its camera where it was built with the
+//! same settings for the same bay at rest, or builds one (whose reference frame is the bay at
+//! rest, like every camera's). A state saved before initialization (FMI 2.0 allows
+//! fmi2GetFMUstate in the instantiated state) restores as a plant not built yet.
 
 use std::path::PathBuf;
 
@@ -45,7 +45,7 @@ use marths_core::sample_clock::{SampleClock, Segment, Segments};
 use marths_fmi2::{Context, Error, FmuSpec, Model, Result, Values, Var};
 use serde::{Deserialize, Serialize};
 
-use crate::camera_link::{self, CameraLink, CameraSettings};
+use crate::camera_link::{self, CameraLink, CameraMemory, CameraSettings};
 use crate::outputs::PlantOutputs;
 use crate::state_space::{check_commands, StateSpacePlant, STROKE_LIMIT_MM};
 use crate::virtual_bay::{BayParams, BodyPose, VirtualBay};
@@ -307,6 +307,14 @@ impl Plant {
         CameraLink::new(settings, &rest).map(Some)
     }
 
+    /// The bodies of the virtual bay at rest (its camera's reference), None in state-space mode.
+    fn rest_poses(engine: &Engine) -> std::result::Result<Option<Vec<BodyPose>>, String> {
+        match engine {
+            Engine::Virtual(v) => Ok(Some(VirtualBay::new(v.bay().params())?.body_poses())),
+            _ => Ok(None),
+        }
+    }
+
     /// Read the parameters, build the plant at rest at `start` [s] (and its camera, whose
     /// reference frame is the bay at rest), write the outputs.
     pub fn setup(&mut self, vars: &mut Values, start: f64) -> Result<()> {
@@ -373,25 +381,31 @@ impl Plant {
 impl Plant {
     /// Restore a state from [`Model::save_state`] (of this or another instance).
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        let s: Built = marths_fmi2::state::decode(bytes)?;
-        let keep = match (&self.camera, &s.params.camera) {
-            (Some(c), Some(want)) => c.settings() == want,
-            (None, None) => true,
+        let (built, memory): (Option<Built>, Option<CameraMemory>) =
+            marths_fmi2::state::decode(bytes)?;
+        let Some(s) = built else {
+            self.built = None;
+            self.camera = None;
+            return Ok(());
+        };
+        let rest = Self::rest_poses(&s.engine).map_err(Error::new)?;
+        let keep = match (&self.camera, &s.params.camera, &rest) {
+            (Some(c), Some(want), Some(rest)) => c.fits(want, rest),
+            (None, None, _) => true,
             _ => false,
         };
         if !keep {
             self.camera = Self::build_camera(&s.params, &s.engine).map_err(Error::new)?;
         }
-        if let (Some(camera), Engine::Virtual(v)) = (&mut self.camera, &s.engine) {
-            let o = v.outputs();
-            let reading = camera_link::CameraReading {
-                x: o.x_camera,
-                theta: o.theta_camera,
-                frame: o.frame,
-            };
-            camera
-                .resume(&v.body_poses(), reading)
-                .map_err(Error::new)?;
+        match (&mut self.camera, &memory) {
+            (Some(camera), Some(m)) => camera.set_memory(m).map_err(Error::new)?,
+            (None, None) => {}
+            _ => {
+                return Err(Error::new(
+                    "FMU state bytes are corrupt: the camera's memory does not match the \
+                     saved camera parameter",
+                ))
+            }
         }
         self.built = Some(s);
         Ok(())
@@ -531,11 +545,8 @@ impl Model for Plant {
     }
 
     fn save_state(&self) -> Result<Vec<u8>> {
-        let b = self
-            .built
-            .as_ref()
-            .ok_or_else(|| Error::new("no plant state before initialization"))?;
-        marths_fmi2::state::encode(b)
+        let memory = self.camera.as_ref().map(CameraLink::memory);
+        marths_fmi2::state::encode(&(self.built.as_ref(), memory))
     }
 
     fn load_state(&mut self, bytes: &[u8], _ctx: &Context) -> Result<()> {
@@ -702,5 +713,20 @@ mod tests {
             }
         }
         assert_eq!(va, vb);
+    }
+
+    /// FMI 2.0 allows fmi2GetFMUstate in the instantiated state: the state of a plant not
+    /// built yet saves, and restoring it into a built plant unbuilds it (do_step refused,
+    /// initialization builds it anew).
+    #[test]
+    fn a_state_saved_before_initialization_restores_as_unbuilt() {
+        let unbuilt = Plant::new(None).save_state().unwrap();
+        let (mut p, mut vars) = ready(true);
+        p.advance(&mut vars, 0.0, TS).unwrap();
+        p.restore(&unbuilt).unwrap();
+        let e = p.advance(&mut vars, TS, TS).unwrap_err();
+        assert!(e.message.contains("before initialization"), "{}", e.message);
+        p.setup(&mut vars, 0.0).unwrap();
+        p.advance(&mut vars, 0.0, TS).unwrap();
     }
 }

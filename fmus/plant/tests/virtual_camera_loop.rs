@@ -192,59 +192,56 @@ fn frames_dir_gets_one_png_per_frame() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// FMU state with the camera on: the physics continues bit for bit after a restore, in the same
-/// instance (whose camera has moved on) and in a fresh one (whose camera starts at rest); the
-/// camera picks the tracking up at the restored pose and agrees with the uninterrupted run to
-/// the tracker's convergence tolerance, 5e-3 px: 2 um on the face, 5e-3 / 64 px = 8e-5 rad.
+/// FMU state with the camera on: after a restore the run goes on bit for bit, camera readings
+/// included, in the same instance (whose camera has moved on) and in a fresh one (whose camera
+/// is built anew): the state carries the camera's memory (its last image motions and the
+/// tracker's), for both trackers.
 #[test]
-fn restored_states_pick_the_tracking_up() {
-    let (mut a, mut va) = ready("improved", |_| {});
-    let steps = |p: &mut Plant, v: &mut Values, from: usize, n: usize| -> Vec<Vec<f64>> {
-        (from..from + n)
-            .map(|k| {
-                let u = drive(k);
-                v.set_real(vr::U1, u[0]);
-                v.set_real(vr::U2, u[1]);
-                p.advance(v, k as f64 * H, H)
-                    .unwrap_or_else(|e| panic!("step {k}: {}", e.message));
-                [
-                    vr::STROKE1,
-                    vr::STROKE2,
-                    vr::X_NODE,
-                    vr::THETA_NODE,
-                    vr::F27,
-                    vr::X_CAMERA,
-                    vr::THETA_CAMERA,
-                ]
-                .iter()
-                .map(|&r| v.real(r))
-                .chain([v.integer(vr::FRAME) as f64])
+fn restored_states_go_on_exactly_as_the_uninterrupted_run() {
+    for tracker in ["improved", "seed-lk"] {
+        let (mut a, mut va) = ready(tracker, |_| {});
+        let steps = |p: &mut Plant, v: &mut Values, from: usize, n: usize| -> Vec<Vec<f64>> {
+            (from..from + n)
+                .map(|k| {
+                    let u = drive(k);
+                    v.set_real(vr::U1, u[0]);
+                    v.set_real(vr::U2, u[1]);
+                    p.advance(v, k as f64 * H, H)
+                        .unwrap_or_else(|e| panic!("step {k}: {}", e.message));
+                    [
+                        vr::STROKE1,
+                        vr::STROKE2,
+                        vr::X_NODE,
+                        vr::THETA_NODE,
+                        vr::F27,
+                        vr::X_CAMERA,
+                        vr::THETA_CAMERA,
+                    ]
+                    .iter()
+                    .map(|&r| v.real(r))
+                    .chain([v.integer(vr::FRAME) as f64])
+                    .collect()
+                })
                 .collect()
-            })
-            .collect()
-    };
-    steps(&mut a, &mut va, 0, 400);
-    let saved = a.save_state().unwrap();
-    let (vars_at_400, first) = (va.clone(), steps(&mut a, &mut va, 400, 100));
-    a.restore(&saved).unwrap();
-    let mut vb = vars_at_400.clone();
-    let again = steps(&mut a, &mut vb, 400, 100);
-    let mut fresh = Plant::new(None);
-    fresh.restore(&saved).unwrap();
-    let mut vc = vars_at_400;
-    let other = steps(&mut fresh, &mut vc, 400, 100);
-    let mut worst = [0.0f64; 2];
-    for (run, name) in [(&again, "same instance"), (&other, "fresh instance")] {
-        for (k, (r, f)) in run.iter().zip(&first).enumerate() {
-            assert_eq!(r[..5], f[..5], "{name}, step {}: physics", 400 + k);
-            assert_eq!(r[7], f[7], "{name}: frame counter");
-            worst[0] = worst[0].max((r[5] - f[5]).abs());
-            worst[1] = worst[1].max((r[6] - f[6]).abs());
+        };
+        steps(&mut a, &mut va, 0, 400);
+        let saved = a.save_state().unwrap();
+        let (vars_at_400, first) = (va.clone(), steps(&mut a, &mut va, 400, 100));
+        assert!(
+            first.iter().any(|r| r[5] != first[0][5]),
+            "{tracker}: the camera reading moves"
+        );
+        a.restore(&saved).unwrap();
+        let mut vb = vars_at_400.clone();
+        let again = steps(&mut a, &mut vb, 400, 100);
+        let mut fresh = Plant::new(None);
+        fresh.restore(&saved).unwrap();
+        let mut vc = vars_at_400;
+        let other = steps(&mut fresh, &mut vc, 400, 100);
+        for (run, name) in [(&again, "same instance"), (&other, "fresh instance")] {
+            for (k, (r, f)) in run.iter().zip(&first).enumerate() {
+                assert_eq!(r, f, "{tracker}, {name}, step {}", 400 + k);
+            }
         }
     }
-    println!(
-        "after a restore the camera agrees with the uninterrupted run to {:.2e} m, {:.2e} rad",
-        worst[0], worst[1]
-    );
-    assert!(worst[0] < 2e-6 && worst[1] < 8e-5, "{worst:?}");
 }

@@ -122,23 +122,27 @@ impl Structure {
         Ok(())
     }
 
-    /// The state as bytes.
+    /// The state as bytes; before initialization (FMI 2.0 allows fmi2GetFMUstate in the
+    /// instantiated state) the state of a model not built yet, which restores as such.
     pub fn save(&self) -> Result<Vec<u8>> {
-        let (params, sim) = self
-            .built
-            .as_ref()
-            .ok_or_else(|| Error::new("cannot save the state before initialization"))?;
-        let (newmark, ag) = sim.state();
-        marths_fmi2::state::encode(&Saved {
-            params: params.clone(),
-            newmark,
-            ag,
-        })
+        let saved = self.built.as_ref().map(|(params, sim)| {
+            let (newmark, ag) = sim.state();
+            Saved {
+                params: params.clone(),
+                newmark,
+                ag,
+            }
+        });
+        marths_fmi2::state::encode(&saved)
     }
 
-    /// Restore bytes from [`Structure::save`], rebuilding the model if its parameters differ.
+    /// Restore bytes from [`Structure::save`], rebuilding the model if its parameters differ
+    /// (a state saved before initialization leaves the model unbuilt).
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        let saved: Saved = marths_fmi2::state::decode(bytes)?;
+        let Some(saved): Option<Saved> = marths_fmi2::state::decode(bytes)? else {
+            self.built = None;
+            return Ok(());
+        };
         let same = matches!(&self.built, Some((p, _)) if *p == saved.params);
         if !same {
             let sim = self.build(&saved.params).map_err(Error::new)?;
@@ -300,7 +304,24 @@ mod tests {
             .unwrap_err()
             .message
             .contains("before initialization"));
-        assert!(s.save().is_err());
+    }
+
+    /// FMI 2.0 allows fmi2GetFMUstate in the instantiated state: the state of an unbuilt
+    /// model saves, and restoring it into a built instance unbuilds it (do_step refused again,
+    /// initialization builds it anew).
+    #[test]
+    fn a_state_saved_before_initialization_restores_as_unbuilt() {
+        let unbuilt = Structure::new(None).save().unwrap();
+        let mut x = vars();
+        let mut s = Structure::new(None);
+        s.setup(&mut x, 0.0).unwrap();
+        s.advance(&mut x, 0.0, STEP).unwrap();
+        s.restore(&unbuilt).unwrap();
+        assert!(s.response().is_none());
+        let e = s.advance(&mut x, STEP, STEP).unwrap_err();
+        assert!(e.message.contains("before initialization"), "{}", e.message);
+        s.setup(&mut x, 0.0).unwrap();
+        assert!(s.response().is_some());
     }
 
     /// Where a test of an FMU's resources/ gets the benchmark data: MARTHS_BENCHMARK_DIR
