@@ -14,14 +14,14 @@ from ctypes import byref, c_char, c_char_p, c_double, c_int, c_size_t, c_uint, c
 import pytest
 
 from conftest import FMU_DIR, ROOT, SUITE, fmu_path
-from fmi_host import ERROR, FATAL, OK, Fmu
+from fmi_host import DISCARD, ERROR, FATAL, OK, Fmu
 
 H = 1.0 / 1024
 ALL = ["oscillator"] + SUITE
 
-I, INIT, DONE, FAILED, CANCELED, TERM, ERR = (
+I, INIT, DONE, FAILED, CANCELED, TERM, ERR, FATAL_STATE = (
     "instantiated", "initializationMode", "stepComplete", "stepFailed", "stepCanceled",
-    "terminated", "error")
+    "terminated", "error", "fatal")
 GET_STATES = {INIT, DONE, FAILED, CANCELED, TERM, ERR}
 ALIVE = {I, INIT, DONE, FAILED, CANCELED, TERM, ERR}
 ALLOWED = {
@@ -71,8 +71,11 @@ def into_state(fmu, state):
     assert inst.c, inst.messages
     if state == I:
         return inst
-    if state == ERR:  # a model error in fmi2DoStep: the oscillator's test fault at t = 0
-        assert inst.set("fail_at", 0.0) == OK, inst.messages
+    # the oscillator's test faults at t = 0: a model error (error), fmi2Fatal (fatal) and
+    # fmi2Discard (stepFailed) from fmi2DoStep
+    fault = {ERR: "fail_at", FATAL_STATE: "fatal_at", FAILED: "discard_at"}.get(state)
+    if fault:
+        assert inst.set(fault, 0.0) == OK, inst.messages
     assert inst.call("fmi2SetupExperiment", 0, c_double(0.0), c_double(0.0), 0, c_double(0.0)) == OK
     assert inst.call("fmi2EnterInitializationMode") == OK, inst.messages
     if state == INIT:
@@ -83,21 +86,19 @@ def into_state(fmu, state):
     if state == TERM:
         assert inst.call("fmi2Terminate") == OK
         return inst
-    if state == ERR:
-        assert inst.step(0.0, H) == ERROR and "fail_at" in inst.last_message(), inst.messages
+    if fault:
+        want = {ERR: ERROR, FATAL_STATE: FATAL, FAILED: DISCARD}[state]
+        assert inst.step(0.0, H) == want and fault in inst.last_message(), inst.messages
         return inst
     inst.free()
     return None
 
 
-# Legal calls that an FMU refuses today, with the message it gives: defects, not rules. The
-# standard allows fmi2GetFMUstate in instantiated and initializationMode; the structure and
-# plant models have no state to save before initialization. Each entry is checked to still
-# fail exactly so, and is recorded as a failure in the reliability report.
-KNOWN_REFUSALS = {
-    **{("structure", "fmi2GetFMUstate", s): "cannot save the state before initialization" for s in (I, INIT)},
-    **{("plant", "fmi2GetFMUstate", s): "no plant state before initialization" for s in (I, INIT)},
-}
+# Legal calls that an FMU refuses today, with the message it gives: defects, not rules. Each
+# entry is checked to still fail exactly so, and is recorded as a failure in the reliability
+# report. None today (fmi2GetFMUstate before initialization, refused by the structure and the
+# plant until issue 18, now saves the state of a model not built yet).
+KNOWN_REFUSALS = {}
 
 
 def declared_unsupported(fmu):
@@ -172,11 +173,11 @@ def make_call(inst, fn):
     raise AssertionError(fn)
 
 
-# the error state is reached through a model error in fmi2DoStep, which only the oscillator
-# can be asked for (its fail_at fault); the layer that answers is the same in every FMU.
-# stepFailed and stepCanceled are unreachable: no FMU returns fmi2Discard from fmi2DoStep,
-# nor fmi2Pending (the fmi2 crate's state-machine test covers those columns of the table).
-SWEEP = [(n, s) for n in ALL for s in (I, INIT, DONE, TERM)] + [("oscillator", ERR)]
+# the error, fatal and stepFailed states are reached through the oscillator's test faults in
+# fmi2DoStep (fail_at, fatal_at, discard_at); the layer that answers is the same in every FMU.
+# stepCanceled is unreachable: no FMU returns fmi2Pending (the fmi2 crate's state-machine test
+# covers that column of the table).
+SWEEP = [(n, s) for n in ALL for s in (I, INIT, DONE, TERM)] + [("oscillator", s) for s in (ERR, FAILED, FATAL_STATE)]
 
 
 @pytest.mark.parametrize("name,state", SWEEP)
@@ -187,6 +188,13 @@ def test_every_call_forbidden_in_a_state_is_refused(name, state):
         n = len(inst.messages)
         r = make_call(inst, fn)
         if r is None:
+            inst.free()
+            continue
+        if state == FATAL_STATE:
+            # FMI 2.0: after fmi2Fatal no function may be called; each answers fmi2Fatal
+            ok = r == FATAL and any("the instance is in the fatal state" in m[2] for m in inst.messages[n:])
+            assert record(ok, f"{name}: {fn} in {state} -> {r}"), (fn, state, r, inst.messages[n:])
+            assert inst.call("fmi2Reset") == FATAL, inst.messages
             inst.free()
             continue
         if state not in allowed:
@@ -281,3 +289,45 @@ def test_a_state_of_one_fmu_is_refused_by_another():
     assert a.step(0.0, H) == OK and b.step(0.0, H) == OK
     a.free()
     b.free()
+
+
+@pytest.mark.parametrize("name", ["structure", "plant"])
+def test_a_state_got_before_initialization_takes_an_instance_back_to_instantiated(name):
+    """FMI 2.0 allows fmi2GetFMUstate in the instantiated state; set into an instance that has
+    run, that state is the instantiated one again: fmi2DoStep refused, initialization and a
+    step work."""
+    fmu = Fmu(fmu_path(name))
+    inst = into_state(fmu, I)
+    state = c_void_p()
+    assert inst.call("fmi2GetFMUstate", byref(state)) == OK, inst.messages
+    assert inst.call("fmi2SetupExperiment", 0, c_double(0.0), c_double(0.0), 0, c_double(0.0)) == OK
+    assert inst.call("fmi2EnterInitializationMode") == OK and inst.call("fmi2ExitInitializationMode") == OK
+    assert inst.step(0.0, H) == OK, inst.messages
+    assert inst.call("fmi2SetFMUstate", state) == OK, inst.messages
+    assert inst.step(H, H) == ERROR and "not allowed in state instantiated" in inst.last_message()
+    assert inst.call("fmi2SetupExperiment", 0, c_double(0.0), c_double(0.0), 0, c_double(0.0)) == OK
+    assert inst.call("fmi2EnterInitializationMode") == OK and inst.call("fmi2ExitInitializationMode") == OK
+    assert inst.step(0.0, H) == OK, inst.messages
+    assert inst.call("fmi2FreeFMUstate", byref(state)) == OK
+    inst.free()
+
+
+def test_a_discarded_step_leaves_the_instance_in_step_failed_at_the_last_good_time():
+    """fmi2Discard from fmi2DoStep (FMI 2.0): the step is not taken, the instance is in
+    stepFailed, fmi2GetStatus(fmi2DoStepStatus) says fmi2Discard, fmi2LastSuccessfulTime is the
+    end of the last step taken, the outputs are those of that step, fmi2Terminate is allowed."""
+    fmu = Fmu(fmu_path("oscillator"))
+    inst = fmu.instantiate("discard")
+    assert inst.set("discard_at", 2 * H) == OK
+    assert inst.call("fmi2SetupExperiment", 0, c_double(0.0), c_double(0.0), 0, c_double(0.0)) == OK
+    assert inst.call("fmi2EnterInitializationMode") == OK and inst.call("fmi2ExitInitializationMode") == OK
+    assert inst.step(0.0, H) == OK and inst.step(H, H) == OK
+    x = inst.get("x")
+    assert inst.step(2 * H, H) == DISCARD and "discard_at" in inst.last_message(), inst.messages
+    status, when = c_int(), c_double()
+    assert inst.call("fmi2GetStatus", 0, byref(status)) == OK and status.value == DISCARD
+    assert inst.call("fmi2GetRealStatus", 2, byref(when)) == OK and when.value == 2 * H
+    assert inst.get("x") == x
+    assert inst.step(2 * H, H) == ERROR and "not allowed in state stepFailed" in inst.last_message()
+    assert inst.call("fmi2Terminate") == OK
+    inst.free()

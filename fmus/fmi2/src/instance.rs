@@ -43,7 +43,7 @@ pub type CallResult<T = ()> = std::result::Result<T, Fmi2Status>;
 
 fn status_of(e: &Error) -> Fmi2Status {
     match e.severity {
-        Severity::Error => Fmi2Status::Error,
+        Severity::Error | Severity::Discard => Fmi2Status::Error,
         Severity::Fatal => Fmi2Status::Fatal,
     }
 }
@@ -277,6 +277,15 @@ impl<M: Model> Instance<M> {
                 self.time = t + h;
                 self.last_step = Fmi2Status::Ok;
                 Ok(())
+            }
+            Err(e) if e.severity == Severity::Discard => {
+                self.ctx.logger.log_discard(
+                    &self.ctx.instance_name,
+                    &format!("fmi2DoStep at t = {t} s: {}", e.message),
+                );
+                self.state = State::StepFailed;
+                self.last_step = Fmi2Status::Discard;
+                Err(Fmi2Status::Discard)
             }
             Err(e) => {
                 let s = self.model_error(&format!("fmi2DoStep at t = {t} s"), &e);

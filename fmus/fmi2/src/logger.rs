@@ -17,6 +17,10 @@ pub const CATEGORIES: &[(&str, &str)] = &[
         "errors: illegal calls, bad arguments, failed steps",
     ),
     ("logStatusFatal", "fatal errors"),
+    (
+        "logStatusDiscard",
+        "discarded steps (the instance is in stepFailed)",
+    ),
     ("logInfo", "informational messages of the model"),
     ("logCalls", "every FMI call (debug)"),
 ];
@@ -98,6 +102,11 @@ impl Logger {
     /// An error (always passed on).
     pub fn log_error(&self, instance: &str, message: &str) {
         self.log(instance, Fmi2Status::Error, "logStatusError", message);
+    }
+
+    /// A discarded step (always passed on).
+    pub fn log_discard(&self, instance: &str, message: &str) {
+        self.log(instance, Fmi2Status::Discard, "logStatusDiscard", message);
     }
 
     /// A fatal error (always passed on).

@@ -57,11 +57,15 @@ impl FmuSpec {
     }
 }
 
-/// How bad an error is: `Error` leaves the instance resettable, `Fatal` does not.
+/// How bad an error is: `Error` leaves the instance resettable, `Fatal` does not; `Discard`
+/// (from `do_step` only) says the step cannot be taken as asked: fmi2Discard, the instance goes
+/// to stepFailed (FMI 2.0: the host may read the outputs, terminate, reset or restore a state).
+/// A `Discard` from any other call is an fmi2Error.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Severity {
     Error,
     Fatal,
+    Discard,
 }
 
 /// An error a model returns; the layer logs `message` and returns fmi2Error / fmi2Fatal.
@@ -77,6 +81,13 @@ impl Error {
     pub fn new(message: impl Into<String>) -> Error {
         Error {
             severity: Severity::Error,
+            message: message.into(),
+        }
+    }
+    /// An fmi2Discard from `do_step` with this message (the step was not taken).
+    pub fn discard(message: impl Into<String>) -> Error {
+        Error {
+            severity: Severity::Discard,
             message: message.into(),
         }
     }

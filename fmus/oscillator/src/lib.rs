@@ -6,9 +6,11 @@
 //! wd = omega sqrt(1 - zeta^2), and v(h) its derivative; so with u = 0 the FMU reproduces
 //! the analytic solution from (x0, v0) at every communication point, whatever the step.
 //!
-//! It exercises every base type (Integer `steps`, Boolean `moving`, String `label`) and has two
-//! fault parameters for the layer's tests: `panic_at` (a panic inside fmi2DoStep once t passes
-//! it) and `fail_at` (an ordinary model error).
+//! It exercises every base type (Integer `steps`, Boolean `moving`, String `label`) and has four
+//! fault parameters for the layer's tests, each acting once t passes it: `panic_at` (a panic
+//! inside fmi2DoStep), `fail_at` (an ordinary model error: fmi2Error, the error state),
+//! `fatal_at` (fmi2Fatal, the fatal state) and `discard_at` (fmi2Discard, the step not taken:
+//! the stepFailed state).
 
 use marths_fmi2::{state, Context, Error, FmuSpec, Model, Result, Values, Var};
 use serde::{Deserialize, Serialize};
@@ -27,6 +29,8 @@ pub const LABEL_OUT: u32 = 10;
 pub const PANIC_AT: u32 = 11;
 pub const FAIL_AT: u32 = 12;
 pub const GAIN: u32 = 13;
+pub const FATAL_AT: u32 = 14;
+pub const DISCARD_AT: u32 = 15;
 
 /// The oscillator's state.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -126,6 +130,16 @@ impl Model for Oscillator {
                     .start(1.0)
                     .unit("1")
                     .doc("tunable output gain (scales nothing but itself; exercises tunable sets)"),
+                Var::real(FATAL_AT, "fatal_at")
+                    .parameter()
+                    .start(-1.0)
+                    .unit("s")
+                    .doc("test fault: fmi2Fatal from fmi2DoStep once t >= fatal_at (negative: never)"),
+                Var::real(DISCARD_AT, "discard_at")
+                    .parameter()
+                    .start(-1.0)
+                    .unit("s")
+                    .doc("test fault: fmi2Discard from fmi2DoStep once t >= discard_at, the step not taken (negative: never)"),
             ],
         );
         s.default_stop = 2.0;
@@ -153,6 +167,18 @@ impl Model for Oscillator {
         if fail_at >= 0.0 && time >= fail_at {
             return Err(Error::new(format!(
                 "test fault: fail_at = {fail_at} reached at t = {time}"
+            )));
+        }
+        let fatal_at = vars.real(FATAL_AT);
+        if fatal_at >= 0.0 && time >= fatal_at {
+            return Err(Error::fatal(format!(
+                "test fault: fatal_at = {fatal_at} reached at t = {time}"
+            )));
+        }
+        let discard_at = vars.real(DISCARD_AT);
+        if discard_at >= 0.0 && time >= discard_at {
+            return Err(Error::discard(format!(
+                "test fault: discard_at = {discard_at} reached at t = {time}"
             )));
         }
         let u = vars.real(U);
