@@ -15,6 +15,10 @@ Rules mirrored from the Rust master (master/README.md):
   setupExperiment(t0, stop), parameters, enter/exit initialization in execution order,
   outputs read at t0; Gauss-Seidel: per instance set inputs, doStep, get outputs (Jacobi:
   set all, step all, get all).
+- interlock: after every read of an instance's outputs (initial ones included) a Real output
+  that is not finite, or outside the [min, max] its FMU declares narrowed by the user's
+  --limit INSTANCE.OUTPUT=MAX (|value| <= MAX) or =MIN:MAX, stops the run; the rows before
+  the step are kept (the failing step's row is not).
 - results.csv: time, then every Real/Integer/Boolean output of every component in .ssd order,
   named INSTANCE.VARIABLE, one row at t0 and after every step, shortest round-trip floats.
 - indices (BENCHMARK.md "Evaluation criteria"): delay = lag maximising sum_k a[k] b[k+r] over
@@ -387,8 +391,43 @@ def fmt(x):
     return f"{sign}{digits[0]}.{digits[1:]}e{kk - 1}"
 
 
+def parse_limit(text):
+    """`INSTANCE.OUTPUT=MAX` (|value| <= MAX) or `INSTANCE.OUTPUT=MIN:MAX` -> (inst, out, lo, hi)."""
+    def bad(why):
+        return MasterError(f"--limit {text!r}: {why}; write INSTANCE.OUTPUT=MAX or INSTANCE.OUTPUT=MIN:MAX")
+    name, eq, rng = text.partition("=")
+    if not eq:
+        raise bad("no '='")
+    inst, dot, var = name.partition(".")
+    if not dot:
+        raise bad("no INSTANCE. before the output")
+
+    def num(x):
+        try:
+            v = float(x)
+        except ValueError:
+            raise bad("not a number") from None
+        if math.isnan(v):
+            raise bad("not a number")
+        return v
+    if ":" in rng:
+        a, _, b = rng.partition(":")
+        lo, hi = num(a), num(b)
+    else:
+        m = abs(num(rng))
+        lo, hi = -m, m
+    if lo > hi:
+        raise bad("MIN is above MAX")
+    return inst, var, lo, hi
+
+
+def declared_range(v):
+    """The [min, max] a Real variable declares (infinite where it declares none)."""
+    return (float(v.min) if v.min is not None else -math.inf, float(v.max) if v.max is not None else math.inf)
+
+
 class Run:
-    def __init__(self, comps, conns, start):
+    def __init__(self, comps, conns, start, limits=()):
         self.comps, self.start = comps, start
         names = [c.name for c in comps]
         idx = {n: i for i, n in enumerate(names)}
@@ -404,6 +443,15 @@ class Run:
         self.order = order(names, [(a, b, comps[a].feedthrough(sv.name)) for (a, sv, b, _) in self.links])
         self.outputs = [[v for v in c.md.modelVariables if v.causality == "output"] for c in comps]
         self.columns = ["time"] + [f"{c.name}.{v.name}" for c, vs in zip(comps, self.outputs) for v in vs if v.type != "String"]
+        self.ranges = [{v.valueReference: declared_range(v) for v in vs if v.type == "Real"} for vs in self.outputs]
+        for inst, var, lo, hi in limits:
+            if inst not in idx:
+                raise MasterError(f"--limit {inst}.{var}: there is no instance {inst!r} in the system")
+            v = next((v for v in self.outputs[idx[inst]] if v.name == var and v.type == "Real"), None)
+            if v is None:
+                raise MasterError(f"--limit {inst}.{var}: {inst} has no Real output {var!r}")
+            a, b = self.ranges[idx[inst]][v.valueReference]
+            self.ranges[idx[inst]][v.valueReference] = (max(a, lo), min(b, hi))
 
     def simulate(self, stop, step=STEP, jacobi=False, realtime=False):
         comps = self.comps
@@ -431,6 +479,13 @@ class Run:
                         for v, x in zip(vs, got):
                             if ty == "Real" and not math.isfinite(x):
                                 raise MasterError(f"output {v.name} is {x}; a non-finite value is not passed on")
+                            if ty == "Real":
+                                lo, hi = self.ranges[i][v.valueReference]
+                                if not lo <= x <= hi:
+                                    unit = v.unit or ""
+                                    raise MasterError(f"interlock: output {v.name} = {x} {unit} passed its limit "
+                                                      f"[{lo}, {hi}] {unit}; the run is stopped as a lab's "
+                                                      "interlock would stop the test")
                             values[i][v.valueReference] = x
 
             def write(i):
@@ -527,6 +582,8 @@ def main(argv=None):
     p.add_argument("--step", type=float, default=STEP, help="communication step [s] (default 1/1024)")
     p.add_argument("--realtime", action="store_true")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="INSTANCE.VARIABLE=VALUE")
+    p.add_argument("--limit", dest="limits", action="append", default=[], metavar="INSTANCE.OUTPUT=[MIN:]MAX",
+                   help="interlock on a Real output, on top of the [min, max] its FMU declares")
     p.add_argument("--out", default="results")
     p.add_argument("--jacobi", action="store_true")
     p.add_argument("--save-trials", action="store_true")
@@ -596,7 +653,7 @@ def run(a):
     camera = "plant" in by and by["plant"].value("mode") == "virtual"
     if "controller" in by and by["controller"].value("feedback") == "camera" and not camera:
         raise MasterError("camera feedback needs the virtual plant (the state-space plant has no camera): add --plant virtual")
-    sim = Run(comps, conns, t0)
+    sim = Run(comps, conns, t0, [parse_limit(x) for x in a.limits])
     out = []
     tr = None
     begin = time.perf_counter()

@@ -526,4 +526,42 @@ mod tests {
         assert_eq!(step_count(0.0, 0.3, 0.1), 3); // 0.3/0.1 = 2.9999999999999996
         assert_eq!(step_count(1.0, 1.0, 0.1), 0);
     }
+
+    /// `--limit`: MAX is symmetric, MIN:MAX is kept as given (asymmetric, one-sided with an
+    /// infinity), and each malformed text is refused naming what is wrong and the syntax.
+    #[test]
+    fn limits_parse_max_and_min_max_and_name_what_is_wrong() {
+        let l = Limit::parse("plant.load1=1500").unwrap();
+        assert_eq!(
+            (l.instance.as_str(), l.variable.as_str()),
+            ("plant", "load1")
+        );
+        assert_eq!((l.lo, l.hi), (-1500.0, 1500.0));
+        assert_eq!(
+            (
+                Limit::parse("a.b=-7").unwrap().lo,
+                Limit::parse("a.b=-7").unwrap().hi
+            ),
+            (-7.0, 7.0)
+        );
+        let l = Limit::parse("controller.u1=-2.5:40").unwrap();
+        assert_eq!((l.lo, l.hi), (-2.5, 40.0));
+        let l = Limit::parse("plant.stroke1=-inf:10").unwrap();
+        assert_eq!((l.lo, l.hi), (f64::NEG_INFINITY, 10.0));
+        for (text, why) in [
+            ("plant.load1", "no '='"),
+            ("load1=5", "no INSTANCE. before the output"),
+            ("plant.load1=lots", "not a number"),
+            ("plant.load1=NaN", "not a number"),
+            ("plant.load1=1:x", "not a number"),
+            ("plant.load1=5:-5", "MIN is above MAX"),
+        ] {
+            let e = Limit::parse(text).unwrap_err();
+            assert!(
+                e.contains(why)
+                    && e.contains("write INSTANCE.OUTPUT=MAX or INSTANCE.OUTPUT=MIN:MAX"),
+                "{text}: {e}"
+            );
+        }
+    }
 }
