@@ -19,7 +19,8 @@ cv2 = pytest.importorskip("cv2", reason="pip install opencv-python-headless")
 
 from conftest import ROOT
 
-TRUTH = {"fx": 923.365, "fy": 923.802, "cx": 319.5, "cy": 239.5}
+# the renderer's lens (marths_camera::intrinsics::Intrinsics::seed(640, 480))
+TRUTH = {"fx": 923.365, "fy": 923.802, "cx": 319.5, "cy": 239.5, "k1": -0.008, "k2": 0.074}
 SQUARE_M = 0.05
 INNER = (3, 3)
 
@@ -70,3 +71,9 @@ def test_opencv_agrees_with_our_calibration(dump):
     # Ours and OpenCV's agree (focal length within 0.2 %, principal point within 2 px).
     assert abs(ours["fx"] / cv["fx"] - 1) < 2e-3 and abs(ours["fy"] / cv["fy"] - 1) < 2e-3
     assert abs(ours["cx"] - cv["cx"]) < 2.0 and abs(ours["cy"] - cv["cy"]) < 2.0
+    # both reach the renderer's principal point (2 px) and lens (k1, k2 within half their true
+    # values: a distortion of the wrong sign, or lost, fails)
+    for who, k in (("ours", ours), ("OpenCV", cv)):
+        assert abs(k["cx"] - TRUTH["cx"]) < 2.0 and abs(k["cy"] - TRUTH["cy"]) < 2.0, (who, k)
+        for c in ("k1", "k2"):
+            assert abs(k[c] - TRUTH[c]) < 0.5 * abs(TRUTH[c]), (who, c, k[c], TRUTH[c])

@@ -419,4 +419,92 @@ mod tests {
         let e = calibrate(&[v.clone(), v], 640, 480).unwrap_err();
         assert!(e.to_string().contains("at least 3 views"), "{e}");
     }
+
+    fn front_views(n: usize) -> Vec<View> {
+        let truth = Intrinsics::seed(640, 480);
+        let board = Board::default();
+        let cam_from_world = crate::camera::facing_minus_z(Point3::new(0.0, 0.0, 0.375));
+        let pose = calibration_poses(Point3::origin())[0];
+        let image = board
+            .corners()
+            .iter()
+            .map(|c| truth.project(&(cam_from_world * pose * Point3::new(c.x, c.y, 0.0))))
+            .collect();
+        vec![
+            View {
+                board: board.corners(),
+                image,
+            };
+            n
+        ]
+    }
+
+    /// A view with fewer than 4 corners, or with as many image as board corners missing one,
+    /// is refused naming both counts.
+    #[test]
+    fn a_view_without_four_corner_pairs_is_an_error_naming_the_counts() {
+        let mut v = front_views(3);
+        v[1].board.truncate(3);
+        v[1].image.truncate(3);
+        let e = calibrate(&v, 640, 480).unwrap_err().to_string();
+        assert!(
+            e.contains("at least 4 board/image corner pairs, got 3 / 3"),
+            "{e}"
+        );
+        let mut v = front_views(3);
+        v[2].image.pop();
+        let e = calibrate(&v, 640, 480).unwrap_err().to_string();
+        assert!(e.contains("got 9 / 8"), "{e}");
+    }
+
+    /// Three pictures of the board in one pose say nothing of the focal length: refused with
+    /// the remedy (tilt the board), not a camera.
+    #[test]
+    fn views_all_alike_are_an_error_with_the_remedy() {
+        let e = calibrate(&front_views(3), 640, 480)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("too alike") && e.contains("tilt the board"),
+            "{e}"
+        );
+    }
+
+    /// A picture without the board: no corner-like feature (a black frame) or too few of the
+    /// inner corners (a frame of one edge).
+    #[test]
+    fn a_picture_without_the_board_is_an_error() {
+        use crate::frame::PixelRect;
+        let (w, h) = (64u32, 48u32);
+        let frame = |f: &dyn Fn(u32, u32) -> u8| Frame {
+            rect: PixelRect {
+                x: 0,
+                y: 0,
+                width: w,
+                height: h,
+            },
+            full_width: w,
+            full_height: h,
+            pixels: (0..h)
+                .flat_map(|y| (0..w).map(move |x| (x, y)))
+                .map(|(x, y)| f(x, y))
+                .collect(),
+            index: 0,
+        };
+        let board = Board::default();
+        let e = detect_corners(&frame(&|_, _| 0), &board)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no corner-like feature"), "{e}");
+        let e = detect_corners(
+            &frame(&|x, y| if x < 32 && y < 24 { 255 } else { 0 }),
+            &board,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("inner corners (is the whole inner grid in the picture?)"),
+            "{e}"
+        );
+    }
 }

@@ -1,6 +1,7 @@
 //! Acceptance of the virtual calibration (issue 6): the checkerboard rendered in 9 poses at
-//! 375 mm, corners detected, Zhang's method: focal length within 0.1 % of the renderer's and
-//! a mean reprojection error below 0.1 px.
+//! 375 mm, corners detected, Zhang's method: focal length within 0.1 % of the renderer's, the
+//! principal point within 2 px, k1 and k2 within half their true values, and a mean
+//! reprojection error below 0.1 px.
 use marths_camera::calibration::virtual_calibration;
 use marths_camera::checkerboard::Board;
 use marths_camera::CameraParams;
@@ -45,6 +46,29 @@ fn virtual_calibration_recovers_the_renderer_camera() {
         res.mean_error_px < 0.1,
         "mean reprojection error {}",
         res.mean_error_px
+    );
+    // the principal point within 2 px of the renderer's (as OpenCV's agreement is checked in
+    // tests/python/test_camera_calibration.py), and the lens's k1, k2 within half their true
+    // values: a distortion read with the wrong sign, or lost, fails
+    assert!(
+        (k.cx - truth.cx).abs() < 2.0 && (k.cy - truth.cy).abs() < 2.0,
+        "principal point ({}, {}) vs ({}, {})",
+        k.cx,
+        k.cy,
+        truth.cx,
+        truth.cy
+    );
+    assert!(
+        (k.k1 - truth.k1).abs() < 0.5 * truth.k1.abs(),
+        "k1 {} vs {}",
+        k.k1,
+        truth.k1
+    );
+    assert!(
+        (k.k2 - truth.k2).abs() < 0.5 * truth.k2.abs(),
+        "k2 {} vs {}",
+        k.k2,
+        truth.k2
     );
 }
 

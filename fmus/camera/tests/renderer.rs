@@ -1,9 +1,9 @@
 //! Renderer behaviour the trackers rely on: black background, the render window is exactly the
 //! matching crop of the full picture, PNG dumps read back identically, and bad parameters are
-//! errors that name the parameter.
+//! errors that name the parameter; cameras live side by side and are freed in any order.
 use marths_camera::validation::block;
-use marths_camera::{Camera, CameraError, CameraParams, Frame, PixelRect};
-use nalgebra::Point3;
+use marths_camera::{Camera, CameraError, CameraParams, Frame, Material, PixelRect, SceneBox};
+use nalgebra::{Point3, Vector3};
 
 fn params() -> CameraParams {
     CameraParams::seed(320, 240, Point3::origin())
@@ -139,4 +139,42 @@ fn moved_window_is_the_crop_at_its_new_place() {
         .move_window(300, 0)
         .expect_err("window leaving the sensor");
     assert!(e.to_string().contains("window"), "{e}");
+}
+
+/// Two cameras live at once, freed in either order, each drawing until it is freed: every
+/// camera keeps the graphics instance it opened its device on (dropping the instance while its
+/// device lived let EGL terminate a display another camera still used, and freeing the second
+/// camera aborted inside wgpu-hal's EGL context).
+#[test]
+fn two_live_cameras_are_freed_in_either_order() {
+    let draw = |c: &mut Camera| {
+        c.render(&[SceneBox::planar(
+            Vector3::new(0.1, 0.1, 0.05),
+            Point3::new(0.0, 0.0, -0.025),
+            0.0,
+            Material::Speckle {
+                dark: 0.1,
+                bright: 0.95,
+                offset: [0.0, 0.0],
+            },
+        )])
+        .expect("render")
+        .pixels
+        .clone()
+    };
+    for second_first in [true, false] {
+        let mut a = Camera::new(params()).expect("camera a");
+        let mut b = Camera::new(params()).expect("camera b");
+        let (pa, pb) = (draw(&mut a), draw(&mut b));
+        assert_eq!(pa, pb, "the same scene, the same picture");
+        if second_first {
+            drop(b);
+            assert_eq!(draw(&mut a), pa);
+            drop(a);
+        } else {
+            drop(a);
+            assert_eq!(draw(&mut b), pb);
+            drop(b);
+        }
+    }
 }
