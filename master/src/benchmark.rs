@@ -21,9 +21,12 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 
 use crate::cosim::{self, Naming, Recording};
+use crate::deadline_report::DeadlineReport;
 use crate::fmu::Value;
 use crate::frequency_response::{self, Indicator};
 use crate::indices::{self, Indices, Tracker};
+use crate::pacing::OnOverrun;
+use crate::realtime_rights;
 use crate::ssp;
 use crate::system::System;
 
@@ -97,9 +100,29 @@ pub struct RunArgs {
     /// [default: 1/1024 = 0.0009765625].
     #[arg(long)]
     pub step: Option<f64>,
-    /// Pace the steps to the wall clock and report overruns.
+    /// Pace the steps to the wall clock with absolute deadlines (1/1024 s of wall time per
+    /// step at --rtf 1) and report them: indices.json `deadlines`, plots/step_times.png.
     #[arg(long)]
     pub realtime: bool,
+    /// Real-time factor target of --realtime: simulated / wall time (1 = wall clock, 0.5 =
+    /// half speed) [default: 1].
+    #[arg(long, allow_negative_numbers = true, value_name = "X")]
+    pub rtf: Option<f64>,
+    /// What --realtime does at a missed deadline: continue (count it) or stop (end the run
+    /// there, keeping the rows so far, as an interlock) [default: continue].
+    #[arg(long, value_enum, value_name = "POLICY")]
+    pub on_overrun: Option<OnOverrun>,
+    /// SCHED_FIFO priority of the loop thread under --realtime (needs CAP_SYS_NICE or an
+    /// rtprio limit; without the right the run goes on at normal priority with a note).
+    #[arg(long, allow_negative_numbers = true, value_name = "N")]
+    pub rt_priority: Option<i32>,
+    /// Pin the loop thread of --realtime to this CPU.
+    #[arg(long, value_name = "K")]
+    pub cpu: Option<usize>,
+    /// Under --realtime, spin this long before each deadline instead of sleeping to it [us]
+    /// (absorbs the OS's wake-up latency, at that much CPU time per step) [default: 50].
+    #[arg(long, allow_negative_numbers = true, value_name = "US")]
+    pub spin_us: Option<f64>,
     /// Any parameter: INSTANCE.VARIABLE=VALUE (repeatable; applied last).
     #[arg(long = "set", value_name = "INSTANCE.VARIABLE=VALUE")]
     pub sets: Vec<String>,
@@ -145,6 +168,9 @@ pub struct Report {
     pub wall_s: f64,
     /// Simulated time / wall time of the stepping loops (the co-simulation's speed).
     pub realtime_factor: f64,
+    /// The deadline report of each trial of a --realtime run (crate::deadline_report).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub deadlines: Vec<DeadlineReport>,
 }
 
 /// Where the shipped systems are: $MARTHS_SYSTEMS_DIR, ./systems, or the checkout's.
@@ -254,7 +280,6 @@ pub fn duration(args: &RunArgs, sys: &System) -> Result<f64, String> {
 pub struct RunResult {
     pub report: Report,
     pub nominal: Recording,
-    pub pacing: Vec<cosim::Pacing>,
 }
 
 fn is_benchmark(rec: &Recording) -> bool {
@@ -283,6 +308,50 @@ pub fn step_size(args: &RunArgs) -> Result<f64, String> {
         ));
     }
     Ok(h)
+}
+
+/// The spin before each deadline of --realtime without --spin-us [us].
+pub const DEFAULT_SPIN_US: f64 = 50.0;
+
+/// The pacing options, checked: None without --realtime (then none of --rtf, --on-overrun,
+/// --rt-priority, --cpu, --spin-us may be given); the error names the option and the remedy.
+pub fn pace_options(
+    args: &RunArgs,
+) -> Result<Option<(f64, OnOverrun, u64, realtime_rights::Request)>, String> {
+    let given = [
+        ("--rtf", args.rtf.is_some()),
+        ("--on-overrun", args.on_overrun.is_some()),
+        ("--rt-priority", args.rt_priority.is_some()),
+        ("--cpu", args.cpu.is_some()),
+        ("--spin-us", args.spin_us.is_some()),
+    ];
+    if !args.realtime {
+        if let Some((name, _)) = given.iter().find(|(_, g)| *g) {
+            return Err(format!(
+                "{name} applies to paced runs: add --realtime (or leave {name} out)"
+            ));
+        }
+        return Ok(None);
+    }
+    let rtf = args.rtf.unwrap_or(1.0);
+    crate::pacing::period_ns(args.step.unwrap_or(STEP), rtf)?;
+    let spin = args.spin_us.unwrap_or(DEFAULT_SPIN_US);
+    if !(spin.is_finite() && (0.0..=1e6).contains(&spin)) {
+        return Err(format!(
+            "--spin-us {spin}: the spin before each deadline must be 0..=1000000 us (0: sleep              to the deadline)"
+        ));
+    }
+    let req = realtime_rights::Request {
+        priority: args.rt_priority,
+        cpu: args.cpu,
+    };
+    realtime_rights::check(&req)?;
+    Ok(Some((
+        rtf,
+        args.on_overrun.unwrap_or_default(),
+        (spin * 1e3).round() as u64,
+        req,
+    )))
 }
 
 /// Run all trials and write the outputs. An error after some results exist still writes
@@ -319,6 +388,7 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         .map(|l| cosim::Limit::parse(l))
         .collect::<Result<Vec<_>, _>>()?;
     let h = step_size(args)?;
+    let pace = pace_options(args)?;
     let steps = cosim::step_count(0.0, stop, h);
     // the sampling rate of the indices, the frequency response and the plots
     let fs = 1.0 / h;
@@ -356,12 +426,24 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
                 bar.set_position(offset + n)
             }
         };
+        let live = |n: u64, missed: u64, worst_us: f64| {
+            bar.set_message(format!(
+                "{}/{trials} | {n} steps, {missed} missed, worst {worst_us:.0} us late",
+                k + 1
+            ))
+        };
         let cfg = cosim::Config {
             start: sys.start_time.unwrap_or(0.0),
             stop: sys.start_time.unwrap_or(0.0) + stop,
             step: h,
             jacobi: args.jacobi,
-            realtime: args.realtime,
+            pace: pace.map(|(rtf, on_overrun, spin_ns, rights)| cosim::Pace {
+                rtf,
+                on_overrun,
+                spin_ns,
+                rights,
+                live: (!args.quiet).then_some(&live as &(dyn Fn(u64, u64, f64) + Sync)),
+            }),
             naming: Naming::Prefixed,
             echo_log: !args.quiet,
             progress: Some(&progress),
@@ -383,12 +465,21 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
             };
             rec.write_csv(&out.join(name))?;
         }
+        if let Some(mut p) = outcome.pacing {
+            p.trial = k;
+            if k == 0 && !args.quiet {
+                for n in &p.rights.notes {
+                    bar.suspend(|| eprintln!("{n}"));
+                }
+            }
+            pacing.push(p);
+        }
         if let Some(e) = outcome.error {
             bar.finish_and_clear();
+            if let Some(p) = pacing.last() {
+                return Err(format!("trial {k}: {e}\n{}", p.line()));
+            }
             return Err(format!("trial {k}: {e}"));
-        }
-        if let Some(p) = outcome.pacing {
-            pacing.push(p);
         }
         if is_benchmark(&rec) {
             per_trial.push(TrialIndices {
@@ -424,6 +515,7 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         tracker,
         wall_s,
         realtime_factor: simulated / stepping,
+        deadlines: pacing,
     };
     let json = serde_json::to_string_pretty(&report)
         .map_err(|e| format!("cannot encode indices.json: {e}"))?;
@@ -432,9 +524,16 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
     let figures = if args.no_plots {
         Err("skipped (--no-plots)".to_string())
     } else {
-        crate::plots::write_all(&nominal, &out.join("plots"), fs).inspect_err(|e| {
-            eprintln!("warning: plots not written: {e}");
-        })
+        crate::plots::write_all(&nominal, &out.join("plots"), fs)
+            .and_then(|mut f| {
+                if let Some(d) = report.deadlines.first() {
+                    f.push(crate::plots::step_times::draw(d, &out.join("plots"))?);
+                }
+                Ok(f)
+            })
+            .inspect_err(|e| {
+                eprintln!("warning: plots not written: {e}");
+            })
     };
     let page = out.join("report.html");
     let context = crate::report::Context {
@@ -447,15 +546,10 @@ fn run_inner(args: &RunArgs) -> Result<RunResult, String> {
         },
         system_file: system_file(args).display().to_string(),
         components: crate::report::Component::of(&sys),
-        pacing: &pacing,
         fs,
     };
     crate::report::write(&page, &context)?;
-    Ok(RunResult {
-        report,
-        nominal,
-        pacing,
-    })
+    Ok(RunResult { report, nominal })
 }
 
 /// The J table's rows: index, unit, entry names (the entry order of crate::indices).

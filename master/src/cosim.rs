@@ -14,13 +14,21 @@
 //! output of every component in .ssd order and variable order (Boolean as 0/1). A failing
 //! call stops the run; the rows recorded so far are kept and the error says which instance,
 //! which call, at what time.
+//!
+//! A paced run ([`Config::pace`]) waits for each step's wall-clock release (crate::pacing) with
+//! the rights of crate::realtime_rights held over the stepping loop only, and reports its
+//! deadlines (crate::deadline_report); the values it computes are those of an unpaced run.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use model_description::Causality;
 
+use crate::deadline_report::DeadlineReport;
 use crate::fmu::instance::CallError;
 use crate::fmu::{Instance, VarType};
+use crate::monotonic_clock::MonotonicClock;
+use crate::pacing::{Next, OnOverrun, Pacer};
+use crate::realtime_rights;
 pub use crate::recording::Recording;
 use crate::system::System;
 
@@ -39,8 +47,8 @@ pub struct Config<'a> {
     pub stop: f64,
     pub step: f64,
     pub jacobi: bool,
-    /// Pace the steps to the wall clock.
-    pub realtime: bool,
+    /// Pace the steps to the wall clock (None: as fast as they go).
+    pub pace: Option<Pace<'a>>,
     pub naming: Naming,
     /// Print the FMUs' warnings and errors to stderr as they come.
     pub echo_log: bool,
@@ -96,14 +104,22 @@ impl Limit {
     }
 }
 
-/// Real-time pacing report.
-#[derive(Clone, Debug, Default)]
-pub struct Pacing {
-    /// Steps that finished after their wall-clock deadline.
-    pub overruns: u64,
-    /// The worst lateness.
-    pub max_late_s: f64,
+/// How a paced run is paced (crate::pacing).
+#[derive(Clone, Copy)]
+pub struct Pace<'a> {
+    /// Real-time factor target (1 = wall clock).
+    pub rtf: f64,
+    pub on_overrun: OnOverrun,
+    /// Spin before each deadline [ns] (crate::monotonic_clock).
+    pub spin_ns: u64,
+    /// SCHED_FIFO priority and CPU asked for the loop thread.
+    pub rights: realtime_rights::Request,
+    /// Called every 256 steps with (steps done, deadlines missed, worst release lateness [us]).
+    pub live: Option<&'a (dyn Fn(u64, u64, f64) + Sync)>,
 }
+
+/// The deadline report of a paced run.
+pub type Pacing = DeadlineReport;
 
 /// What a run produced: the rows up to the end or to the failing step.
 pub struct Outcome {
@@ -307,8 +323,29 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
     let steps = step_count(cfg.start, cfg.stop, cfg.step);
     let mut rec = Recording::reusing(buffer, columns, steps as usize + 1);
     record(&mut rec, cfg.start, &io);
+    let period_ns = match &cfg.pace {
+        Some(p) => Some(crate::pacing::period_ns(cfg.step, p.rtf)?),
+        None => None,
+    };
+    if let Some(p) = &cfg.pace {
+        realtime_rights::check(&p.rights)?;
+    }
+    // the rights are held over the stepping loop only (dropped when the run returns)
+    let granted = cfg
+        .pace
+        .as_ref()
+        .map(|p| realtime_rights::acquire(&p.rights));
     let begin = Instant::now();
-    let mut pacing = cfg.realtime.then(Pacing::default);
+    let mut pacer = cfg.pace.as_ref().zip(period_ns).map(|(p, period)| {
+        Pacer::start(
+            MonotonicClock::new(p.spin_ns),
+            period,
+            cfg.start,
+            cfg.step,
+            steps,
+            p.on_overrun,
+        )
+    });
     let mut error = None;
     let mut done = 0;
     let mut scratch = Scratch::default();
@@ -358,17 +395,41 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
         if let Some(p) = cfg.progress {
             p(done);
         }
-        if let Some(p) = pacing.as_mut() {
-            let deadline = Duration::from_secs_f64(done as f64 * cfg.step);
-            let now = begin.elapsed();
-            if now < deadline {
-                std::thread::sleep(deadline - now);
-            } else {
-                p.overruns += 1;
-                p.max_late_s = p.max_late_s.max((now - deadline).as_secs_f64());
+        if let Some(p) = pacer.as_mut() {
+            if let Next::Stop(m) = p.end_step(k) {
+                error = Some(format!(
+                    "deadline missed at step {} (t = {} s): it ended {:.1} us after its \
+                     deadline (period {:.4} us); the run is stopped as --on-overrun stop asks \
+                     (--on-overrun continue counts the misses and goes on)",
+                    m.step,
+                    m.time_s,
+                    m.late_us,
+                    p.period() * 1e-3
+                ));
+                break 'steps;
+            }
+            if let Some(live) = cfg.pace.as_ref().and_then(|c| c.live) {
+                if done.is_multiple_of(256) {
+                    live(done, p.missed, p.worst_lateness as f64 * 1e-3);
+                }
             }
         }
     }
+    let pacing = cfg.pace.as_ref().zip(pacer).map(|(c, p)| {
+        DeadlineReport::of(
+            &p,
+            0,
+            cfg.step,
+            c.rtf,
+            c.on_overrun,
+            c.spin_ns as f64 * 1e-3,
+            granted
+                .as_ref()
+                .map(|g| g.rights.clone())
+                .unwrap_or_default(),
+        )
+    });
+    drop(granted);
     if let Some(e) = error.as_mut() {
         e.push_str(&format!(
             "\nthe run stopped; {} rows up to t = {} s are kept",

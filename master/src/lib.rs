@@ -5,13 +5,17 @@
 pub mod batch;
 pub mod benchmark;
 pub mod cosim;
+pub mod deadline_report;
 pub mod fmu;
 pub mod frequency_response;
 pub mod ground_motion;
 pub mod html;
 pub mod indices;
 pub mod machine;
+pub mod monotonic_clock;
+pub mod pacing;
 pub mod plots;
+pub mod realtime_rights;
 pub mod recording;
 pub mod report;
 pub mod seed_study;

@@ -131,7 +131,7 @@ fn simulate(
         stop: stop.or(de.stop_time).unwrap_or(start + 1.0),
         step,
         jacobi: false,
-        realtime: false,
+        pace: None,
         naming: Naming::Plain,
         echo_log: true,
         progress: None,
@@ -168,12 +168,8 @@ fn main() -> ExitCode {
         Command::Run(args) => benchmark::run(&args).map(|r| {
             if !args.quiet {
                 say(&benchmark::table(&r.report));
-                for p in &r.pacing {
-                    say(&format!(
-                        "real-time pacing: {} overrun steps, worst {:.3} ms late\n",
-                        p.overruns,
-                        p.max_late_s * 1000.0
-                    ));
+                for d in &r.report.deadlines {
+                    say(&format!("real-time pacing, {}\n", d.line()));
                 }
                 say(&format!("results in {}\n", args.out.display()));
             }

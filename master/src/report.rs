@@ -8,7 +8,6 @@
 use std::path::Path;
 
 use crate::benchmark::{Report, ROWS};
-use crate::cosim::Pacing;
 use crate::html::{self, escape, number};
 use crate::plots::{Figure, Kind};
 use crate::seed_study;
@@ -50,7 +49,6 @@ pub struct Context<'a> {
     pub command: Vec<String>,
     pub system_file: String,
     pub components: Vec<Component>,
-    pub pacing: &'a [Pacing],
     /// Sampling rate of the indices [Hz].
     pub fs: f64,
 }
@@ -192,7 +190,7 @@ fn tracker_section(r: &Report) -> String {
     )
 }
 
-fn timing_section(r: &Report, pacing: &[Pacing]) -> String {
+fn timing_section(r: &Report) -> String {
     let mut rows = vec![
         vec!["wall time of the run [s]".into(), number(r.wall_s, 2)],
         vec![
@@ -200,17 +198,73 @@ fn timing_section(r: &Report, pacing: &[Pacing]) -> String {
             number(r.realtime_factor, 1),
         ],
     ];
-    if pacing.is_empty() {
+    if r.deadlines.is_empty() {
         rows.push(vec![
             "deadlines".into(),
             "not paced (run without --realtime)".into(),
         ]);
     }
-    for (k, p) in pacing.iter().enumerate() {
+    let us = |p: &crate::deadline_report::Percentiles| {
+        format!(
+            "{} / {} / {} / {}",
+            number(p.p50, 1),
+            number(p.p99, 1),
+            number(p.p99_9, 1),
+            number(p.max, 1)
+        )
+    };
+    for d in &r.deadlines {
+        let k = d.trial;
         rows.push(vec![
-            format!("trial {k}: overrun steps / worst lateness [ms]"),
-            format!("{} / {}", p.overruns, number(p.max_late_s * 1000.0, 3)),
+            format!("trial {k}: period [us] / real-time factor target / achieved"),
+            format!(
+                "{} / {} / {}",
+                number(d.period_us, 4),
+                d.realtime_factor_target,
+                number(d.realtime_factor, 4)
+            ),
         ]);
+        rows.push(vec![
+            format!("trial {k}: missed deadlines / steps (longest run in a row)"),
+            format!(
+                "{} / {} ({:.4} %, longest run {})",
+                d.missed,
+                d.steps,
+                100.0 * d.miss_fraction,
+                d.longest_miss_run
+            ),
+        ]);
+        rows.push(vec![
+            format!("trial {k}: compute time per step p50 / p99 / p99.9 / max [us]"),
+            us(&d.compute_us),
+        ]);
+        rows.push(vec![
+            format!("trial {k}: release lateness p50 / p99 / p99.9 / max [us]"),
+            us(&d.lateness_us),
+        ]);
+        if !d.first_misses.is_empty() {
+            rows.push(vec![
+                format!("trial {k}: first misses (step at t [s], late [us])"),
+                d.first_misses
+                    .iter()
+                    .map(|m| format!("{} at {}, {}", m.step, m.time_s, number(m.late_us, 1)))
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            ]);
+        }
+        let g = &d.rights;
+        rows.push(vec![
+            format!("trial {k}: memory locked / SCHED_FIFO priority / CPU"),
+            format!(
+                "{} / {} / {}",
+                if g.memory_locked { "yes" } else { "no" },
+                g.fifo_priority.map_or("-".into(), |p| p.to_string()),
+                g.cpu.map_or("-".into(), |c| c.to_string())
+            ),
+        ]);
+        for n in &g.notes {
+            rows.push(vec![format!("trial {k}: note"), n.clone()]);
+        }
     }
     format!(
         "<h2>Timing and deadlines</h2>\n{}",
@@ -291,7 +345,7 @@ pub fn html(c: &Context) -> Result<String, String> {
         body += &frequency_section(r);
         body += &tracker_section(r);
     }
-    body += &timing_section(r, c.pacing);
+    body += &timing_section(r);
     body += &plots_section(&c.figures)?;
     body += &provenance_section(c);
     Ok(html::page("marths run report", &body))
@@ -332,6 +386,7 @@ mod tests {
             tracker: None,
             wall_s: 1.0,
             realtime_factor: 10.0,
+            deadlines: vec![],
         }
     }
 
@@ -344,7 +399,6 @@ mod tests {
             command: vec!["marths".into(), "run".into(), "--set".into(), "a b".into()],
             system_file: "s.ssd".into(),
             components: vec![],
-            pacing: &[],
             fs: 1024.0,
         };
         let p = html(&c).unwrap();

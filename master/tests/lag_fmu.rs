@@ -136,7 +136,7 @@ fn simulate_a_single_fmu_with_a_set_and_record_every_output() {
         stop: 1.0,
         step: 1.0 / 64.0,
         jacobi: false,
-        realtime: false,
+        pace: None,
         naming: Naming::Plain,
         echo_log: false,
         progress: None,

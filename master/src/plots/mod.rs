@@ -10,6 +10,7 @@
 //! Sans from the usual Debian locations (`apt-get install fonts-dejavu-core`).
 
 pub mod frequency_panel;
+pub mod step_times;
 pub mod sweep;
 pub mod time_panel;
 
@@ -53,16 +54,24 @@ pub enum Kind {
     Error,
     Frequency,
     Node,
+    Timing,
 }
 
 impl Kind {
-    pub const ALL: [Kind; 4] = [Kind::Tracking, Kind::Error, Kind::Frequency, Kind::Node];
+    pub const ALL: [Kind; 5] = [
+        Kind::Tracking,
+        Kind::Error,
+        Kind::Frequency,
+        Kind::Node,
+        Kind::Timing,
+    ];
     pub fn heading(self) -> &'static str {
         match self {
             Kind::Tracking => "Actuator tracking",
             Kind::Error => "Tracking and node errors",
             Kind::Frequency => "Frequency response (measured / target stroke)",
             Kind::Node => "Node response",
+            Kind::Timing => "Step times against the period (--realtime)",
         }
     }
 }
