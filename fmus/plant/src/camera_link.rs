@@ -100,6 +100,10 @@ pub struct CameraSettings {
     pub frames_dir: Option<PathBuf>,
     /// ROI width and height [px].
     pub roi_px: [u32; 2],
+    /// Draw and track each step's frames on a second thread, their reading output one
+    /// communication step later (crate::camera_pipeline).
+    #[serde(default)]
+    pub pipelined: bool,
 }
 
 impl Default for CameraSettings {
@@ -111,6 +115,7 @@ impl Default for CameraSettings {
             tracker: TrackerMode::Improved,
             frames_dir: None,
             roi_px: DEFAULT_ROI_PX,
+            pipelined: false,
         }
     }
 }
@@ -185,7 +190,7 @@ impl CameraSettings {
 }
 
 /// What the camera reports after a frame.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct CameraReading {
     /// Node displacement [m] and counterclockwise rotation [rad] since the reference frame.
     pub x: f64,

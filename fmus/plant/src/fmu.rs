@@ -7,7 +7,9 @@
 //! camera and ignores it and the other camera parameters), `camera_width` x `camera_height`
 //! [px] (default 320 x 240; seed intrinsics at every size), `camera_rate` [Hz] (default 1024),
 //! `tracker` (improved | seed-lk, default improved), `frames_dir` (PNG of every frame; empty:
-//! none), `roi_width` x `roi_height` [px] (default 128 x 32).
+//! none), `roi_width` x `roi_height` [px] (default 128 x 32), `camera_pipeline` (default false:
+//! draw and track each step's frames on a second thread and output their reading one
+//! communication step later, crate::camera_pipeline).
 //! Inputs `u1`, `u2` [mm], held over the step. Outputs `stroke1_meas`, `stroke2_meas`,
 //! `stroke1`, `stroke2` [mm], `x_node` [m], `theta_node` [rad], `F27` [N], `M21`, `M29` [N.m],
 //! `load1`, `load2` [N], `x_camera` [m], `theta_camera` [rad], `frame` (0 without a camera).
@@ -27,7 +29,8 @@
 //! has advanced: restore an FMU state or terminate.
 //!
 //! FMU state: the parameters and the whole engine (the bay's rapier world included, and the
-//! camera's last reading) are saved and restored bit-identically. The camera itself (GPU and
+//! camera's last reading, and with `camera_pipeline` the reading in flight) are saved and
+//! restored bit-identically. The camera itself (GPU and
 //! tracker state) is not part of it: the instance keeps its camera (or builds one for the
 //! saved parameters, with the reference frame of the bay at rest) and picks the tracking up at
 //! the restored pose (`CameraLink::resume`: it films the bodies moving there from where it saw
@@ -45,7 +48,8 @@ use marths_core::sample_clock::{SampleClock, Segment, Segments};
 use marths_fmi2::{Context, Error, FmuSpec, Model, Result, Values, Var};
 use serde::{Deserialize, Serialize};
 
-use crate::camera_link::{self, CameraLink, CameraSettings};
+use crate::camera_link::{self, CameraLink, CameraReading, CameraSettings};
+use crate::camera_pipeline::CameraPipeline;
 use crate::outputs::PlantOutputs;
 use crate::state_space::{check_commands, StateSpacePlant, STROKE_LIMIT_MM};
 use crate::virtual_bay::{BayParams, BodyPose, VirtualBay};
@@ -81,6 +85,7 @@ pub mod vr {
     pub const FRAMES_DIR: u32 = 25;
     pub const ROI_WIDTH: u32 = 26;
     pub const ROI_HEIGHT: u32 = 27;
+    pub const CAMERA_PIPELINE: u32 = 28;
 }
 
 /// Default seed of the trials and the noise.
@@ -162,6 +167,7 @@ fn read_camera(vars: &Values) -> std::result::Result<CameraSettings, String> {
             px(vr::ROI_WIDTH, "roi_width")?,
             px(vr::ROI_HEIGHT, "roi_height")?,
         ],
+        pipelined: vars.boolean(vr::CAMERA_PIPELINE),
     };
     s.validate()?;
     Ok(s)
@@ -253,8 +259,24 @@ struct Built {
 pub struct Plant {
     resource_dir: Option<PathBuf>,
     built: Option<Built>,
-    /// The camera of the virtual mode (GPU state, outside the saved state).
-    camera: Option<CameraLink>,
+    /// The camera of the virtual mode (GPU state, outside the saved state; its reading in
+    /// flight is saved beside [`Built`]).
+    camera: Option<CameraPipeline>,
+}
+
+/// What `save_state` stores: the built plant and, when the camera is pipelined, the reading
+/// in flight (crate::camera_pipeline).
+#[derive(Serialize)]
+struct Saving<'a> {
+    built: &'a Built,
+    camera_pending: Option<CameraReading>,
+}
+
+/// What `restore` reads ([`Saving`]).
+#[derive(Deserialize)]
+struct Saved {
+    built: Built,
+    camera_pending: Option<CameraReading>,
 }
 
 impl Plant {
@@ -299,12 +321,14 @@ impl Plant {
     fn build_camera(
         p: &Params,
         engine: &Engine,
-    ) -> std::result::Result<Option<CameraLink>, String> {
+    ) -> std::result::Result<Option<CameraPipeline>, String> {
         let (Some(settings), Engine::Virtual(v)) = (&p.camera, engine) else {
             return Ok(None);
         };
         let rest = VirtualBay::new(v.bay().params())?.body_poses();
-        CameraLink::new(settings, &rest).map(Some)
+        CameraLink::new(settings, &rest)
+            .and_then(CameraPipeline::new)
+            .map(Some)
     }
 
     /// Read the parameters, build the plant at rest at `start` [s] (and its camera, whose
@@ -352,18 +376,20 @@ impl Plant {
             built.engine = trial;
         }
         built.clocks = clocks;
-        if !frames.is_empty() {
-            let camera = self
-                .camera
-                .as_mut()
-                .ok_or_else(|| Error::new("the plant's camera is not open (internal error)"))?;
-            let mut reading = camera.reading();
-            for poses in &frames {
-                reading = camera.capture(poses).map_err(Error::new)?;
+        match self.camera.as_mut() {
+            Some(camera) => {
+                if let Some(r) = camera.step(frames).map_err(Error::new)? {
+                    if let Engine::Virtual(v) = &mut built.engine {
+                        v.set_camera(r.x, r.theta, r.frame);
+                    }
+                }
             }
-            if let Engine::Virtual(v) = &mut built.engine {
-                v.set_camera(reading.x, reading.theta, reading.frame);
+            None if !frames.is_empty() => {
+                return Err(Error::new(
+                    "the plant's camera is not open (internal error)",
+                ))
             }
+            None => {}
         }
         write_outputs(vars, built.engine.outputs());
         Ok(())
@@ -373,7 +399,10 @@ impl Plant {
 impl Plant {
     /// Restore a state from [`Model::save_state`] (of this or another instance).
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        let s: Built = marths_fmi2::state::decode(bytes)?;
+        let Saved {
+            built: s,
+            camera_pending,
+        } = marths_fmi2::state::decode(bytes)?;
         let keep = match (&self.camera, &s.params.camera) {
             (Some(c), Some(want)) => c.settings() == want,
             (None, None) => true,
@@ -390,7 +419,7 @@ impl Plant {
                 frame: o.frame,
             };
             camera
-                .resume(&v.body_poses(), reading)
+                .resume(&v.body_poses(), reading, camera_pending)
                 .map_err(Error::new)?;
         }
         self.built = Some(s);
@@ -500,6 +529,10 @@ pub fn variables() -> Vec<Var> {
             .start(camera_link::DEFAULT_ROI_PX[1] as i32)
             .min(8.0)
             .doc("height of the region of interest [px]"),
+        Var::boolean(vr::CAMERA_PIPELINE, "camera_pipeline")
+            .parameter()
+            .start(false)
+            .doc("virtual mode with the camera: draw and track each step's frames on a second thread while the master goes on, and output their reading one communication step later (one sample at 1024 Hz)"),
     ]
 }
 
@@ -535,7 +568,14 @@ impl Model for Plant {
             .built
             .as_ref()
             .ok_or_else(|| Error::new("no plant state before initialization"))?;
-        marths_fmi2::state::encode(b)
+        let camera_pending = match &self.camera {
+            Some(c) => c.pending().map_err(Error::new)?,
+            None => None,
+        };
+        marths_fmi2::state::encode(&Saving {
+            built: b,
+            camera_pending,
+        })
     }
 
     fn load_state(&mut self, bytes: &[u8], _ctx: &Context) -> Result<()> {

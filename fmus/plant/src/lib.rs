@@ -12,6 +12,7 @@
 //! - [`fmu`]: the FMI adapter ([`fmu::Plant`]).
 
 pub mod camera_link;
+pub mod camera_pipeline;
 pub mod fmu;
 pub mod load_cells;
 pub mod outputs;

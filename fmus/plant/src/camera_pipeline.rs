@@ -1,0 +1,223 @@
+//! The camera link run in step with the plant, or one communication step behind it on a
+//! second thread (parameter `camera_pipeline`).
+//!
+//! Inline (the default): the frames due in a step are drawn and tracked in that step, and their
+//! reading is output at its end (no delay at `camera_rate` = 1024 Hz).
+//!
+//! Pipelined: at the end of step n the frames due in it go to a render thread, which draws and
+//! tracks them while the master runs the other FMUs, waits for the next release and steps the
+//! plant's physics of step n + 1; at the end of step n + 1 the plant waits for that reading
+//! and outputs it (the reading is one communication step late: one sample at 1024 Hz), then
+//! sends the frames of step n + 1. The frames are the same, drawn in the same order from the
+//! same poses, so a pipelined run's readings are those of the inline run one step later, bit
+//! for bit. A camera error of step n surfaces as the error of step n + 1.
+//!
+//! FMU state: the reading in flight is part of it ([`CameraPipeline::pending`] waits for it);
+//! a restored state outputs it at the next step, as the uninterrupted run would.
+
+use std::sync::mpsc::{channel, Receiver, Sender};
+use std::sync::Mutex;
+use std::thread::JoinHandle;
+
+use crate::camera_link::{CameraLink, CameraReading, CameraSettings};
+use crate::virtual_bay::BodyPose;
+
+enum Job {
+    /// Draw and track these frames in order; reply with the last reading.
+    Capture(Vec<Vec<BodyPose>>),
+    /// `CameraLink::resume` at these poses with this reading; reply with the reading.
+    Resume(Vec<BodyPose>, CameraReading),
+}
+
+type Reply = Result<CameraReading, String>;
+
+/// The render thread and what is in flight.
+struct Worker {
+    jobs: Option<Sender<Job>>,
+    replies: Receiver<Reply>,
+    handle: Option<JoinHandle<()>>,
+    /// A job was sent and its reply not yet received.
+    in_flight: bool,
+    /// A reply received before it was due (by [`CameraPipeline::pending`]).
+    ready: Option<Reply>,
+}
+
+impl Worker {
+    fn send(&mut self, job: Job) -> Result<(), String> {
+        self.jobs
+            .as_ref()
+            .and_then(|j| j.send(job).ok())
+            .ok_or_else(|| "virtual camera: the render thread has stopped (internal error)".into())
+            .map(|()| self.in_flight = true)
+    }
+
+    /// The reply of the job in flight (or the one received early), None when there is none.
+    fn collect(&mut self) -> Option<Reply> {
+        if let Some(r) = self.ready.take() {
+            return Some(r);
+        }
+        if !self.in_flight {
+            return None;
+        }
+        self.in_flight = false;
+        Some(self.replies.recv().unwrap_or_else(|_| {
+            Err("virtual camera: the render thread has stopped (internal error)".into())
+        }))
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        self.jobs = None; // the thread ends at the closed channel
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+enum Run {
+    Inline(Box<CameraLink>),
+    Pipelined(Worker),
+}
+
+/// The camera of the virtual plant, inline or pipelined (module doc).
+pub struct CameraPipeline {
+    settings: CameraSettings,
+    adapter: String,
+    run: Mutex<Run>,
+}
+
+impl std::fmt::Debug for CameraPipeline {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CameraPipeline")
+            .field("settings", &self.settings)
+            .field("adapter", &self.adapter)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Run one job on the camera; a panic is an error, not an unwind out of the thread.
+fn serve(link: &mut CameraLink, job: Job) -> Reply {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match job {
+        Job::Capture(frames) => {
+            let mut r = Ok(link.reading());
+            for poses in &frames {
+                r = link.capture(poses);
+                if r.is_err() {
+                    break;
+                }
+            }
+            r
+        }
+        Job::Resume(poses, reading) => link.resume(&poses, reading).map(|()| reading),
+    }))
+    .unwrap_or_else(|_| Err("virtual camera: the render thread panicked (internal error)".into()))
+}
+
+impl CameraPipeline {
+    /// Run `link` inline, or on a render thread when its settings ask for the pipeline.
+    pub fn new(link: CameraLink) -> Result<CameraPipeline, String> {
+        let settings = link.settings().clone();
+        let adapter = link.adapter().to_string();
+        let run = if settings.pipelined {
+            let (jobs, inbox) = channel::<Job>();
+            let (outbox, replies) = channel::<Reply>();
+            let mut link = link;
+            let handle = std::thread::Builder::new()
+                .name("plant-camera".into())
+                .spawn(move || {
+                    while let Ok(job) = inbox.recv() {
+                        if outbox.send(serve(&mut link, job)).is_err() {
+                            break;
+                        }
+                    }
+                })
+                .map_err(|e| format!("virtual camera: cannot start the render thread: {e}"))?;
+            Run::Pipelined(Worker {
+                jobs: Some(jobs),
+                replies,
+                handle: Some(handle),
+                in_flight: false,
+                ready: None,
+            })
+        } else {
+            Run::Inline(Box::new(link))
+        };
+        Ok(CameraPipeline {
+            settings,
+            adapter,
+            run: Mutex::new(run),
+        })
+    }
+
+    /// The settings it was built with.
+    pub fn settings(&self) -> &CameraSettings {
+        &self.settings
+    }
+
+    /// Adapter in use (name, backend, device type).
+    pub fn adapter(&self) -> &str {
+        &self.adapter
+    }
+
+    fn run(&mut self) -> &mut Run {
+        // a poisoned lock only means a panic elsewhere while holding it; the data is plain
+        self.run.get_mut().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The end of a step whose due frames are `frames` (module doc): the reading to output now,
+    /// None to keep the last one.
+    pub fn step(&mut self, frames: Vec<Vec<BodyPose>>) -> Result<Option<CameraReading>, String> {
+        match self.run() {
+            Run::Inline(link) => {
+                let mut reading = None;
+                for poses in &frames {
+                    reading = Some(link.capture(poses)?);
+                }
+                Ok(reading)
+            }
+            Run::Pipelined(w) => {
+                let out = w.collect().transpose()?;
+                if !frames.is_empty() {
+                    w.send(Job::Capture(frames))?;
+                }
+                Ok(out)
+            }
+        }
+    }
+
+    /// The reading in flight (waiting for it), None inline or when nothing is in flight; the
+    /// pipeline then outputs it at the next step as before.
+    pub fn pending(&self) -> Result<Option<CameraReading>, String> {
+        let mut run = self.run.lock().unwrap_or_else(|e| e.into_inner());
+        match &mut *run {
+            Run::Inline(_) => Ok(None),
+            Run::Pipelined(w) => {
+                let r = w.collect();
+                w.ready = r.clone();
+                r.transpose()
+            }
+        }
+    }
+
+    /// Pick the tracking up at `poses` for a restored state whose output reading is `reading`
+    /// and whose reading in flight is `pending` (`CameraLink::resume`); what was in flight
+    /// before is dropped.
+    pub fn resume(
+        &mut self,
+        poses: &[BodyPose],
+        reading: CameraReading,
+        pending: Option<CameraReading>,
+    ) -> Result<(), String> {
+        match self.run() {
+            Run::Inline(link) => link.resume(poses, pending.unwrap_or(reading)),
+            Run::Pipelined(w) => {
+                let _ = w.collect();
+                w.send(Job::Resume(poses.to_vec(), pending.unwrap_or(reading)))?;
+                w.collect().transpose()?;
+                w.ready = pending.map(Ok);
+                Ok(())
+            }
+        }
+    }
+}
