@@ -7,7 +7,9 @@
 //! camera and ignores it and the other camera parameters), `camera_width` x `camera_height`
 //! [px] (default 320 x 240; seed intrinsics at every size), `camera_rate` [Hz] (default 1024),
 //! `tracker` (improved | seed-lk, default improved), `frames_dir` (PNG of every frame; empty:
-//! none), `roi_width` x `roi_height` [px] (default 128 x 32).
+//! none), `roi_width` x `roi_height` [px] (default 128 x 32), `camera_pipeline` (default false:
+//! draw and track each step's frames on a second thread and output their reading one
+//! communication step later, crate::camera_pipeline).
 //! Inputs `u1`, `u2` [mm], held over the step. Outputs `stroke1_meas`, `stroke2_meas`,
 //! `stroke1`, `stroke2` [mm], `x_node` [m], `theta_node` [rad], `F27` [N], `M21`, `M29` [N.m],
 //! `load1`, `load2` [N], `x_camera` [m], `theta_camera` [rad], `frame` (0 without a camera).
@@ -28,7 +30,8 @@
 //!
 //! FMU state: the parameters, the whole engine (the bay's rapier world included, and the
 //! camera's last reading), the clocks and the camera's memory (`CameraMemory`: its last two
-//! image motions and the tracker's memory) are saved and restored bit-identically, so a run
+//! image motions and the tracker's memory; with `camera_pipeline`, after the frames in flight,
+//! and the reading in flight) are saved and restored bit-identically, so a run
 //! goes on after a restore exactly as it went on after the save, camera readings included. The
 //! camera's GPU state is not saved: the instance keeps its camera where it was built with the
 //! same settings for the same bay at rest, or builds one (whose reference frame is the bay at
@@ -45,7 +48,8 @@ use marths_core::sample_clock::{SampleClock, Segment, Segments};
 use marths_fmi2::{Context, Error, FmuSpec, Model, Result, Values, Var};
 use serde::{Deserialize, Serialize};
 
-use crate::camera_link::{self, CameraLink, CameraMemory, CameraSettings};
+use crate::camera_link::{self, CameraLink, CameraMemory, CameraReading, CameraSettings};
+use crate::camera_pipeline::CameraPipeline;
 use crate::outputs::PlantOutputs;
 use crate::state_space::{check_commands, StateSpacePlant, STROKE_LIMIT_MM};
 use crate::virtual_bay::{BayParams, BodyPose, VirtualBay};
@@ -81,6 +85,7 @@ pub mod vr {
     pub const FRAMES_DIR: u32 = 25;
     pub const ROI_WIDTH: u32 = 26;
     pub const ROI_HEIGHT: u32 = 27;
+    pub const CAMERA_PIPELINE: u32 = 28;
 }
 
 /// Default seed of the trials and the noise.
@@ -162,6 +167,7 @@ fn read_camera(vars: &Values) -> std::result::Result<CameraSettings, String> {
             px(vr::ROI_WIDTH, "roi_width")?,
             px(vr::ROI_HEIGHT, "roi_height")?,
         ],
+        pipelined: vars.boolean(vr::CAMERA_PIPELINE),
     };
     s.validate()?;
     Ok(s)
@@ -253,9 +259,14 @@ struct Built {
 pub struct Plant {
     resource_dir: Option<PathBuf>,
     built: Option<Built>,
-    /// The camera of the virtual mode (GPU state, outside the saved state).
-    camera: Option<CameraLink>,
+    /// The camera of the virtual mode (GPU state, outside the saved state; its reading in
+    /// flight is saved beside [`Built`]).
+    camera: Option<CameraPipeline>,
 }
+
+/// What `save_state` stores and `restore` reads: the built plant (None before initialization)
+/// and the camera's memory with the reading in flight (None without a camera).
+type CameraState = (Option<Built>, Option<(CameraMemory, Option<CameraReading>)>);
 
 impl Plant {
     /// An instance whose data come from `resource_dir` (see [`BenchmarkDir::locate`]).
@@ -299,12 +310,14 @@ impl Plant {
     fn build_camera(
         p: &Params,
         engine: &Engine,
-    ) -> std::result::Result<Option<CameraLink>, String> {
+    ) -> std::result::Result<Option<CameraPipeline>, String> {
         let (Some(settings), Engine::Virtual(v)) = (&p.camera, engine) else {
             return Ok(None);
         };
         let rest = VirtualBay::new(v.bay().params())?.body_poses();
-        CameraLink::new(settings, &rest).map(Some)
+        CameraLink::new(settings, &rest)
+            .and_then(CameraPipeline::new)
+            .map(Some)
     }
 
     /// The bodies of the virtual bay at rest (its camera's reference), None in state-space mode.
@@ -360,18 +373,20 @@ impl Plant {
             built.engine = trial;
         }
         built.clocks = clocks;
-        if !frames.is_empty() {
-            let camera = self
-                .camera
-                .as_mut()
-                .ok_or_else(|| Error::new("the plant's camera is not open (internal error)"))?;
-            let mut reading = camera.reading();
-            for poses in &frames {
-                reading = camera.capture(poses).map_err(Error::new)?;
+        match self.camera.as_mut() {
+            Some(camera) => {
+                if let Some(r) = camera.step(frames).map_err(Error::new)? {
+                    if let Engine::Virtual(v) = &mut built.engine {
+                        v.set_camera(r.x, r.theta, r.frame);
+                    }
+                }
             }
-            if let Engine::Virtual(v) = &mut built.engine {
-                v.set_camera(reading.x, reading.theta, reading.frame);
+            None if !frames.is_empty() => {
+                return Err(Error::new(
+                    "the plant's camera is not open (internal error)",
+                ))
             }
+            None => {}
         }
         write_outputs(vars, built.engine.outputs());
         Ok(())
@@ -381,8 +396,7 @@ impl Plant {
 impl Plant {
     /// Restore a state from [`Model::save_state`] (of this or another instance).
     pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        let (built, memory): (Option<Built>, Option<CameraMemory>) =
-            marths_fmi2::state::decode(bytes)?;
+        let (built, memory): CameraState = marths_fmi2::state::decode(bytes)?;
         let Some(s) = built else {
             self.built = None;
             self.camera = None;
@@ -398,7 +412,9 @@ impl Plant {
             self.camera = Self::build_camera(&s.params, &s.engine).map_err(Error::new)?;
         }
         match (&mut self.camera, &memory) {
-            (Some(camera), Some(m)) => camera.set_memory(m).map_err(Error::new)?,
+            (Some(camera), Some((m, pending))) => {
+                camera.set_memory(m, *pending).map_err(Error::new)?
+            }
             (None, None) => {}
             _ => {
                 return Err(Error::new(
@@ -514,6 +530,10 @@ pub fn variables() -> Vec<Var> {
             .start(camera_link::DEFAULT_ROI_PX[1] as i32)
             .min(8.0)
             .doc("height of the region of interest [px]"),
+        Var::boolean(vr::CAMERA_PIPELINE, "camera_pipeline")
+            .parameter()
+            .start(false)
+            .doc("virtual mode with the camera: draw and track each step's frames on a second thread while the master goes on, and output their reading one communication step later (one sample at 1024 Hz)"),
     ]
 }
 
@@ -545,7 +565,10 @@ impl Model for Plant {
     }
 
     fn save_state(&self) -> Result<Vec<u8>> {
-        let memory = self.camera.as_ref().map(CameraLink::memory);
+        let memory = match &self.camera {
+            Some(c) => Some(c.memory().map_err(Error::new)?),
+            None => None,
+        };
         marths_fmi2::state::encode(&(self.built.as_ref(), memory))
     }
 
