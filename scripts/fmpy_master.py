@@ -569,7 +569,8 @@ def write_csv(path, columns, rows):
             f.write(",".join(fmt(x) for x in r) + "\n")
 
 
-def main(argv=None):
+def parser():
+    """The command line (also what tests build run()'s options with)."""
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--system")
     p.add_argument("--plant", choices=["state-space", "virtual"])
@@ -589,6 +590,11 @@ def main(argv=None):
     p.add_argument("--save-trials", action="store_true")
     p.add_argument("--no-plots", action="store_true", help="accepted for compatibility; this script writes no plots")
     p.add_argument("--quiet", action="store_true")
+    return p
+
+
+def main(argv=None):
+    p = parser()
     a = p.parse_args(argv)
     if not (math.isfinite(a.step) and 0.0 < a.step <= MAX_STEP):
         p.error(f"--step {a.step} s must be a number in (0, {MAX_STEP}] s (for example 0.001, or the default 1/1024)")

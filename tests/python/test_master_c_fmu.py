@@ -155,15 +155,7 @@ def test_algebraic_loop_type_mismatch_unknown_variable_are_refused(marths, lag, 
 
 def fmpy_master_args(argv):
     # the parsed options of fmpy_master.main, for calling run() directly
-    import argparse
-    ns = argparse.Namespace(system=None, plant=None, feedback=None, record=None, scale=None, trials=None, seed=None,
-                            duration=None, realtime=False, sets=[], out="results", jacobi=False, save_trials=False,
-                            no_plots=False, quiet=True)
-    it = iter(argv)
-    for a in it:
-        setattr(ns, a[2:].replace("-", "_"), next(it) if a not in ("--jacobi", "--realtime") else True)
-    ns.trials = None if ns.trials is None else int(ns.trials)
-    return ns
+    return fmpy_master.parser().parse_args([*argv, "--quiet"])
 
 
 def test_missing_corrupt_and_foreign_platform_fmus(marths, lag, tmp_path):
