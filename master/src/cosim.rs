@@ -16,7 +16,8 @@
 //! which call, at what time.
 //!
 //! A paced run ([`Config::pace`]) waits for each step's wall-clock release (crate::pacing) with
-//! the rights of crate::realtime_rights held over the stepping loop only, and reports its
+//! the rights of crate::realtime_rights held from instantiation to the end of the loop, and
+//! reports its
 //! deadlines (crate::deadline_report); the values it computes are those of an unpaced run.
 
 use std::time::Instant;
@@ -289,6 +290,22 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
         x.string = vec![String::new(); x.out_str.len()];
     }
 
+    let period_ns = match &cfg.pace {
+        Some(p) => Some(crate::pacing::period_ns(cfg.step, p.rtf)?),
+        None => None,
+    };
+    if let Some(p) = &cfg.pace {
+        realtime_rights::check(&p.rights)?;
+    }
+    // memory and priority before the FMUs start their threads (which inherit the priority),
+    // the pinning when the loop starts (crate::realtime_rights); all held until the run returns
+    let mut granted = cfg.pace.as_ref().map(|p| {
+        realtime_rights::acquire(&realtime_rights::Request {
+            cpu: None,
+            ..p.rights
+        })
+    });
+
     // Instantiate in .ssd order, initialize in execution order.
     let mut inst: Vec<Instance> = Vec::with_capacity(n);
     for c in &sys.components {
@@ -323,18 +340,9 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
     let steps = step_count(cfg.start, cfg.stop, cfg.step);
     let mut rec = Recording::reusing(buffer, columns, steps as usize + 1);
     record(&mut rec, cfg.start, &io);
-    let period_ns = match &cfg.pace {
-        Some(p) => Some(crate::pacing::period_ns(cfg.step, p.rtf)?),
-        None => None,
-    };
-    if let Some(p) = &cfg.pace {
-        realtime_rights::check(&p.rights)?;
+    if let Some(g) = granted.as_mut() {
+        g.pin(cfg.pace.as_ref().and_then(|p| p.rights.cpu));
     }
-    // the rights are held over the stepping loop only (dropped when the run returns)
-    let granted = cfg
-        .pace
-        .as_ref()
-        .map(|p| realtime_rights::acquire(&p.rights));
     let begin = Instant::now();
     let mut pacer = cfg.pace.as_ref().zip(period_ns).map(|(p, period)| {
         Pacer::start(

@@ -189,7 +189,7 @@ pub fn period_ns(h: f64, rtf: f64) -> Result<f64, String> {
         ));
     }
     let p = h / rtf;
-    if !(p.is_finite() && p >= 1e-9 && p <= 1e6) {
+    if !(p.is_finite() && (1e-9..=1e6).contains(&p)) {
         return Err(format!(
             "--rtf {rtf}: a step of {h} s would last {p} s of wall time; choose a target that \
              gives a period between 1 ns and 1e6 s"

@@ -2,8 +2,12 @@
 //! future pages), the `SCHED_FIFO` policy at `--rt-priority N` and the thread pinned to
 //! `--cpu K`. A request the user has no right to is not a failure: it is left out with a
 //! one-line note naming the remedy (a laptop user still runs). Out-of-range values are errors
-//! ([`check`]). What was changed is restored when the [`Granted`] guard is dropped, so the
-//! threads started after the loop (plots, indices) run as before.
+//! ([`check`]). The master asks for memory and priority before it instantiates the FMUs, so
+//! that the threads an FMU starts then (a render thread, a software rasterizer's workers)
+//! inherit the priority, and pins the loop thread only when the loop starts ([`Granted::pin`]:
+//! those threads stay free to run on the other cores). What was changed on the calling thread
+//! is restored when the [`Granted`] guard is dropped, so the threads started after the run
+//! (plots, indices) run as before.
 //!
 //! Memory is locked only where it cannot make a later allocation fail: as root, with
 //! CAP_IPC_LOCK, or with an unlimited RLIMIT_MEMLOCK (with a finite limit, `MCL_FUTURE` makes
@@ -74,6 +78,22 @@ pub struct Granted {
     pub rights: Rights,
     #[cfg(target_os = "linux")]
     restore: linux::Saved,
+}
+
+impl Granted {
+    /// Pin the calling thread to `cpu` (a note when not granted); undone on drop.
+    pub fn pin(&mut self, cpu: Option<usize>) {
+        #[cfg(target_os = "linux")]
+        if let Some(k) = cpu {
+            linux::pin(k, &mut self.rights, &mut self.restore);
+        }
+        #[cfg(not(target_os = "linux"))]
+        if cpu.is_some() {
+            self.rights
+                .notes
+                .push("note: --cpu is implemented on Linux only; the loop is not pinned".into());
+        }
+    }
 }
 
 impl Drop for Granted {
@@ -201,23 +221,7 @@ mod linux {
             ));
         }
         if let Some(k) = req.cpu {
-            // SAFETY: valid cpu_set_t values for the calls and macros; 0 = the calling thread
-            unsafe {
-                let size = std::mem::size_of::<libc::cpu_set_t>();
-                let mut old: libc::cpu_set_t = std::mem::zeroed();
-                let had = libc::sched_getaffinity(0, size, &mut old) == 0;
-                let mut set: libc::cpu_set_t = std::mem::zeroed();
-                libc::CPU_SET(k, &mut set);
-                if libc::sched_setaffinity(0, size, &set) == 0 {
-                    rights.cpu = Some(k);
-                    saved.affinity = had.then_some(old);
-                } else {
-                    rights.notes.push(format!(
-                        "note: the loop is not pinned to CPU {k} (sched_setaffinity: {})",
-                        os_error()
-                    ));
-                }
-            }
+            pin(k, &mut rights, &mut saved);
         }
         if let Some(p) = req.priority {
             // SAFETY: pthread_self is the calling thread; the param structs are valid
@@ -241,6 +245,28 @@ mod linux {
             }
         }
         (rights, saved)
+    }
+
+    pub fn pin(k: usize, rights: &mut Rights, saved: &mut Saved) {
+        // SAFETY: valid cpu_set_t values for the calls and macros; 0 = the calling thread
+        unsafe {
+            let size = std::mem::size_of::<libc::cpu_set_t>();
+            let mut old: libc::cpu_set_t = std::mem::zeroed();
+            let had = libc::sched_getaffinity(0, size, &mut old) == 0;
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            libc::CPU_SET(k, &mut set);
+            if libc::sched_setaffinity(0, size, &set) == 0 {
+                rights.cpu = Some(k);
+                if saved.affinity.is_none() {
+                    saved.affinity = had.then_some(old);
+                }
+            } else {
+                rights.notes.push(format!(
+                    "note: the loop is not pinned to CPU {k} (sched_setaffinity: {})",
+                    os_error()
+                ));
+            }
+        }
     }
 
     pub fn restore(s: &Saved) {
