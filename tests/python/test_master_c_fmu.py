@@ -240,7 +240,7 @@ def test_realtime_pacing_does_not_change_the_results(marths, lag, tmp_path):
     args = ["run", "--system", str(lag / "lag_loop.ssd"), "--trials", "1", "--duration", "0.5", "--no-plots"]
     paced = run([marths, *args, "--realtime", "--out", str(tmp_path / "rt")])
     assert paced.returncode == 0, paced.stderr
-    assert "real-time pacing:" in paced.stdout and "overrun steps" in paced.stdout, paced.stdout
+    assert "real-time pacing, trial 0: 512 steps paced" in paced.stdout and " missed (" in paced.stdout, paced.stdout
     free = run([marths, *args, "--quiet", "--out", str(tmp_path / "free")])
     assert free.returncode == 0, free.stderr
     a = (tmp_path / "rt" / "results.csv").read_text()
