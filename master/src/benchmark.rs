@@ -11,8 +11,9 @@
 //!
 //! Outputs in `--out DIR`: results.csv (the nominal trial; `--save-trials` adds
 //! results_trial<k>.csv), indices.json (with the frequency-domain indicator of every trial,
-//! crate::frequency_response), plots/*.png, report.html (crate::report); error.txt when the run
-//! failed.
+//! crate::frequency_response; with `--realtime` the deadline report of every trial,
+//! crate::deadline_report), plots/*.png (plots/step_times.png when paced), report.html
+//! (crate::report); error.txt when the run failed.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;

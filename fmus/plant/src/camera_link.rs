@@ -41,7 +41,7 @@
 //! Timing: frame `j` is taken at the instant `j / camera_rate` (the plant cuts its step there,
 //! `marths_core::sample_clock`), from the poses at that instant, and its reading is output in
 //! the same communication step (no delay at `camera_rate` = 1024 Hz; a zero-order hold between
-//! frames). The reference frame (frame 0, reading 0) is the bay at rest,
+//! frames), or one communication step later with `camera_pipeline` (crate::camera_pipeline). The reference frame (frame 0, reading 0) is the bay at rest,
 //! rendered when the camera is built.
 //!
 //! Figures (El Centro x0.8, 41.18 s at 1024 Hz, improved controller, camera feedback, nominal
