@@ -11,6 +11,7 @@ pub mod identified_plant;
 pub mod lti;
 pub mod mat5;
 pub mod noise;
+pub mod portable_math;
 pub mod sample_clock;
 pub mod transform;
 pub mod vector;

@@ -18,6 +18,8 @@
 //! actuators and the control plant use them. docs/transform.md shows what the small-angle
 //! version costs over +/-50 mm and +/-0.05 rad.
 
+use crate::portable_math::{asin, atan2, cos, hypot, sin};
+
 /// Horizontal distance from the node (joint 7) to the actuator attachment points [m].
 pub const XV: f64 = 0.2667;
 /// Vertical offsets of actuator 1 and actuator 2 from the node [m] (254 mm apart).
@@ -25,13 +27,13 @@ pub const YV: [f64; 2] = [-0.127, 0.127];
 
 /// Lever arm `dv = sqrt(xv^2 + yv^2)` [m] (the benchmark prints 0.29539).
 pub fn dv() -> f64 {
-    XV.hypot(YV[1])
+    hypot(XV, YV[1])
 }
 
 /// Angles `alpha_i = atan(yv_i / xv)` of the two lever arms [rad] (the benchmark prints
 /// -/+25.4633 deg).
 pub fn alpha() -> [f64; 2] {
-    [YV[0].atan2(XV), YV[1].atan2(XV)]
+    [atan2(YV[0], XV), atan2(YV[1], XV)]
 }
 
 /// `dv`, `alpha_i` and their cosines and sine, computed once (the same values as [`dv`] and
@@ -49,8 +51,8 @@ static GEOMETRY: std::sync::LazyLock<Geometry> = std::sync::LazyLock::new(|| {
     Geometry {
         dv,
         alpha,
-        cos_alpha: alpha.map(f64::cos),
-        span: 2.0 * dv * alpha[1].sin(),
+        cos_alpha: alpha.map(cos),
+        span: 2.0 * dv * sin(alpha[1]),
     }
 });
 
@@ -75,7 +77,7 @@ impl std::error::Error for TransformError {}
 /// Exact frame -> actuator strokes [m].
 pub fn frame_to_actuators(frame: Frame) -> [f64; 2] {
     let g = &*GEOMETRY;
-    [0, 1].map(|i| frame.x + g.dv * ((frame.theta + g.alpha[i]).cos() - g.cos_alpha[i]))
+    [0, 1].map(|i| frame.x + g.dv * (cos(frame.theta + g.alpha[i]) - g.cos_alpha[i]))
 }
 
 /// Exact actuator strokes [m] -> frame. Errors when the strokes differ by more than the coupler
@@ -95,8 +97,8 @@ pub fn actuators_to_frame(strokes: [f64; 2]) -> Result<Frame, TransformError> {
             g.span
         )));
     }
-    let theta = s.asin();
-    let x = strokes[0] - g.dv * ((g.alpha[0] + theta).cos() - g.cos_alpha[0]);
+    let theta = asin(s);
+    let x = strokes[0] - g.dv * (cos(g.alpha[0] + theta) - g.cos_alpha[0]);
     Ok(Frame { x, theta })
 }
 

@@ -14,13 +14,14 @@
 //! `f1,2 = F/2 +/- M / 0.254 m`. Only F27 and M21 pass through the coupler; M29 (joint 6) has no
 //! actuator and is not seen by these load cells.
 
+use marths_core::portable_math::sin;
 use marths_core::transform::{alpha, dv};
 
 /// Actuator (load-cell) forces [N] delivering the nodal force `f` [N] and moment `m` [N m]
 /// (counterclockwise) at node rotation `theta` [rad].
 pub fn actuator_forces(f: f64, m: f64, theta: f64) -> [f64; 2] {
     let (dv, a) = (dv(), alpha());
-    let y = [0, 1].map(|i| dv * (theta + a[i]).sin());
+    let y = [0, 1].map(|i| dv * sin(theta + a[i]));
     let den = y[1] - y[0];
     [(m + y[1] * f) / den, -(m + y[0] * f) / den]
 }

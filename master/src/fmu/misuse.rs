@@ -18,7 +18,7 @@
 //! stepFailed, stepCanceled and stepInProgress need an FMU that discards or runs
 //! asynchronously; the sweep reports them as not reached.
 
-use std::ffi::{c_char, c_void};
+use std::ffi::c_char;
 use std::ptr::{null, null_mut};
 use std::sync::Arc;
 
@@ -111,11 +111,11 @@ impl Report {
 }
 
 /// The first variable of this type (and causality, if given).
-fn first<'a>(
-    fmu: &'a Fmu,
+fn first(
+    fmu: &Fmu,
     ty: fn(&VariableKind) -> bool,
     c: Option<Causality>,
-) -> Option<&'a ScalarVariable> {
+) -> Option<&ScalarVariable> {
     fmu.description
         .model_variables
         .variables
@@ -455,7 +455,7 @@ fn bad_arguments(
         ),
         (
             "the instance passed as its own FMU state".into(),
-            Box::new(|f, c| unsafe { (f.set_fmu_state)(c, c as *mut c_void) }),
+            Box::new(|f, c| unsafe { (f.set_fmu_state)(c, c) }),
         ),
     ];
     if let Some(vr) = real_out {

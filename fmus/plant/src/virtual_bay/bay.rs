@@ -12,6 +12,7 @@
 use super::assembly::{assemble, Layout};
 use super::params::BayParams;
 use super::state::{BayState, BodyPose};
+use marths_core::portable_math;
 use marths_core::transform::{alpha, dv};
 use rapier2d::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -246,7 +247,7 @@ impl VirtualBay {
             load[i] = -joint.map_or(0.0, |j| j.impulses[0]) / h_sub;
         }
         let (dv, a) = (dv(), alpha());
-        let y = [0, 1].map(|i| dv * (theta + a[i]).sin());
+        let y = [0, 1].map(|i| dv * portable_math::sin(theta + a[i]));
         BayState {
             stroke_mm,
             x_node: coupler.translation().x - self.layout.node7_x0,
