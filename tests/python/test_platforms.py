@@ -211,3 +211,35 @@ def test_misuse_sweep_of_the_win64_binaries_under_wine(marths, win_master, name,
     lin_cases, win_cases = summary.search(linux.stdout), summary.search(win.stdout)
     assert win_cases and win_cases.group(3) == "0", win.stdout
     assert lin_cases and lin_cases.groups() == win_cases.groups(), (linux.stdout, win.stdout)
+
+
+VIRTUAL = ["run", "--system", "systems/vmarths_virtual_camera.ssd", "--trials", "1", "--quiet", "--no-plots"]
+
+
+def test_the_camera_without_an_adapter_fails_at_initialization_naming_the_remedy(win_master, tmp_path):
+    """Wine has no Direct3D 12 adapter and no Vulkan or GL for wgpu here: the virtual plant with
+    its camera stops at initialization with the Windows remedy, not later and not silently."""
+    r = run_on("win64", win_master, [*VIRTUAL, "--duration", "0.1", "--out", str(tmp_path / "cam")], tmp_path)
+    if r.returncode == 0:
+        pytest.fail("the camera found an adapter under Wine: this test expects none (update it to compare the "
+                    "camera loop with linux64 instead)")
+    assert "fmi2ExitInitializationMode" in r.stderr and "no graphics adapter found for the virtual camera" in r.stderr, r.stderr
+    assert "Direct3D 12" in r.stderr and "camera = false" in r.stderr, r.stderr
+
+
+def test_the_virtual_plant_without_camera_runs_under_wine(win_master, tmp_path):
+    """The rapier bay needs no graphics: the virtual plant with camera = false runs on win64.
+    rapier's own trigonometry comes from the platform's C library, so this compares loosely
+    (1e-6 of each column's range) and prints how close it is."""
+    args = [*VIRTUAL, "--feedback", "actuators", "--set", "plant.camera=false", "--duration", "6"]
+    lin = subprocess.run([str(ROOT / "target" / "release" / "marths"), *args, "--out", str(tmp_path / "lin")],
+                         cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert lin.returncode == 0, lin.stderr
+    win = run_on("win64", win_master, [*args, "--out", str(tmp_path / "win")], tmp_path)
+    assert win.returncode == 0, win.stdout + win.stderr
+    head, a = read_csv(tmp_path / "lin" / "results.csv")
+    _, b = read_csv(tmp_path / "win" / "results.csv")
+    assert a.shape == b.shape
+    rel = (np.abs(a - b) / np.maximum(np.abs(a).max(axis=0), np.finfo(float).tiny)).max(axis=0)
+    assert rel.max() <= 1e-6, f"column {head[int(np.argmax(rel))]} differs by {rel.max():.3g} of its range"
+    print(f"virtual plant, win64 vs linux64: worst {rel.max():.3g} of a column's range ({head[int(np.argmax(rel))]})")
