@@ -18,6 +18,7 @@
 import json
 import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -89,9 +90,8 @@ def test_virtual_fmu_state_roundtrip(tmp_path, camera):
         assert_state_continues_identically(make, drive, 300, 300)
     else:
         # everything continues bit for bit, the camera's outputs included (the state carries
-        # the camera's memory); one camera instance at a time: freeing the second of two live
-        # ones aborts the host in wgpu-hal (gles/egl.rs), a defect of the camera on Mesa's EGL
-        first, again, fresh = state_runs(make, drive, 300, 300, close=lambda p: (p.close(), made.remove(p)))
+        # the camera's memory); the two camera instances live side by side
+        first, again, fresh = state_runs(make, drive, 300, 300)
         assert np.ptp(first[:, outs.index("x_camera")]) > 1e-4, "the camera sees the motion"
         for other, what in ((again, "after fmi2SetFMUstate"), (fresh, "in a fresh instance")):
             np.testing.assert_array_equal(first, other, err_msg=what)
@@ -180,3 +180,33 @@ def test_camera_rates_that_do_not_divide_1024_through_the_master(tmp_path, rate)
     # the tracker's accuracy per frame (fmus/plant/tests/virtual_camera_loop.rs: 2e-5 m, 0.05 px
     # of 0.406 mm), and for the turn that over the ROI's 64 px half width: 0.05 / 64 rad
     assert ex.max() < 2e-5 and et.max() < 0.05 / 64, (ex.max(), et.max())
+
+
+TWO_CAMERAS = """
+import sys
+sys.path.insert(0, sys.argv[1])
+from pathlib import Path
+from test_plant import Plant
+tmp = Path(sys.argv[2])
+a = Plant(tmp / "a", mode="virtual", camera=True)
+b = Plant(tmp / "b", mode="virtual", camera=True)
+for p in (a, b):
+    p.fmu.setReal([p.vr["u1"], p.vr["u2"]], [1.0, -1.0])
+    p.step()
+first, last = (b, a) if sys.argv[3] == "second" else (a, b)
+first.close()
+last.step()
+last.close()
+print("freed both")
+"""
+
+
+@pytest.mark.parametrize("first", ["second", "first"])
+def test_two_live_camera_plants_are_freed_in_either_order(tmp_path, first):
+    """Two camera-on plant instances in one host, the `first`-made one freed first, the other
+    stepping on and freed after it (in a child process: freeing one aborted the host inside
+    wgpu-hal's EGL context when the graphics instance had gone with the first camera)."""
+    fmu_path("plant")
+    r = subprocess.run([sys.executable, "-c", TWO_CAMERAS, str(ROOT / "tests" / "python"), str(tmp_path), first],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and r.stdout.strip() == "freed both", (r.returncode, r.stderr[-2000:])

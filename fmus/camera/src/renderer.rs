@@ -127,15 +127,31 @@ fn quiet_headless_vulkan() {
     });
 }
 
+/// The graphics instance of `backends`, one per process, never dropped: cameras open their
+/// devices on it. On GL, wgpu-hal's instance owns the EGL display and terminates it when the
+/// instance is dropped, while devices opened on it (another camera's) still use it; freeing
+/// a camera then aborted in wgpu-hal (`BadDisplay` making its EGL context current). Kept for
+/// the process, the display lives as long as any camera can.
+fn shared_instance(backends: wgpu::Backends) -> wgpu::Instance {
+    static INSTANCES: Mutex<Vec<(wgpu::Backends, wgpu::Instance)>> = Mutex::new(Vec::new());
+    let mut made = INSTANCES.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, i)) = made.iter().find(|(b, _)| *b == backends) {
+        return i.clone();
+    }
+    let i = wgpu::Instance::new(wgpu::InstanceDescriptor {
+        backends,
+        flags: wgpu::InstanceFlags::empty(),
+        ..wgpu::InstanceDescriptor::new_without_display_handle()
+    });
+    made.push((backends, i.clone()));
+    i
+}
+
 impl Renderer {
     pub(crate) fn new(p: &CameraParams, window: PixelRect) -> Result<Self, CameraError> {
         let backends = backends_of(p.backend);
         quiet_headless_vulkan();
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
-            backends,
-            flags: wgpu::InstanceFlags::empty(),
-            ..wgpu::InstanceDescriptor::new_without_display_handle()
-        });
+        let instance = shared_instance(backends);
         let adapters = pollster::block_on(instance.enumerate_adapters(backends));
         // Highest device class first; on a GPU Vulkan first, on the CPU GL (llvmpipe drew a
         // 116 px window in 0.50 ms against lavapipe's 0.54 ms, best of 4, loaded 2-core machine).

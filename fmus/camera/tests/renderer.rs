@@ -141,10 +141,9 @@ fn moved_window_is_the_crop_at_its_new_place() {
     assert!(e.to_string().contains("window"), "{e}");
 }
 
-/// Two cameras live at once, freed in either order, each drawing until it is freed: every
-/// camera keeps the graphics instance it opened its device on (dropping the instance while its
-/// device lived let EGL terminate a display another camera still used, and freeing the second
-/// camera aborted inside wgpu-hal's EGL context).
+/// Two cameras live at once, freed in either order, each drawing the same picture until it is
+/// freed (the plant FMU's case, two camera-on instances in one host, is
+/// tests/python/test_plant_virtual.py::test_two_live_camera_plants_are_freed_in_either_order).
 #[test]
 fn two_live_cameras_are_freed_in_either_order() {
     let draw = |c: &mut Camera| {
