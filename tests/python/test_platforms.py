@@ -39,7 +39,7 @@ WINDOWS_DLLS = {
     "kernel32.dll", "ntdll.dll", "msvcrt.dll", "ucrtbase.dll", "userenv.dll", "ws2_32.dll",
     "bcryptprimitives.dll", "bcrypt.dll", "advapi32.dll", "user32.dll", "gdi32.dll", "opengl32.dll",
     "dxgi.dll", "d3d12.dll", "d3dcompiler_47.dll", "combase.dll", "ole32.dll", "oleaut32.dll",
-    "rpcrt4.dll", "shell32.dll", "secur32.dll", "crypt32.dll", "dwmapi.dll", "uxtheme.dll",
+    "rpcrt4.dll", "shell32.dll", "secur32.dll", "crypt32.dll", "dwmapi.dll", "uxtheme.dll", "setupapi.dll",
 }
 RUN = ["run", "--system", "systems/vmarths_state_space.ssd", "--duration", "10", "--trials", "2",
        "--quiet", "--no-plots"]
