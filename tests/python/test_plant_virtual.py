@@ -151,7 +151,7 @@ def test_camera_rates_that_do_not_divide_1024_through_the_master(tmp_path, rate)
     closed loop through `marths run` (2 s of El Centro x0.8 from the start of the shaking):
     after the step ending at t the frame counter is floor(rate t) (frame j is taken at
     j / rate), and the reading held on each row is the true node motion at its frame's
-    instant (the rows' truth, interpolated there)."""
+    instant (the rows' truth, interpolated there), not at the end of the step it falls in."""
     for name in ("structure", "controller", "plant"):
         fmu_path(name)
     src = BENCH / "ground_motions" / "ElCentroAccelNoScaling.csv"
@@ -180,6 +180,15 @@ def test_camera_rates_that_do_not_divide_1024_through_the_master(tmp_path, rate)
     # the tracker's accuracy per frame (fmus/plant/tests/virtual_camera_loop.rs: 2e-5 m, 0.05 px
     # of 0.406 mm), and for the turn that over the ROI's 64 px half width: 0.05 / 64 rad
     assert ex.max() < 2e-5 and et.max() < 0.05 / 64, (ex.max(), et.max())
+    # and drawn at its instant, not at the end of the step it falls in (under 1 ms later, so
+    # the tolerance above barely sees it): the reading's error projected on the motion between
+    # the two instants is about 0 when drawn at the frame's instant and about 1 when drawn at
+    # the step's end; 0.5 splits them
+    end = np.ceil(taken * 1024 - 1e-9) / 1024
+    dx = np.interp(end, t, d["plantx_node"]) - x
+    c = np.sum((d["plantx_camera"] - x)[moved] * dx[moved]) / np.sum(dx[moved] ** 2)
+    print(f"error on the motion to the step's end: {c:.3f}")
+    assert abs(c) < 0.5, c
 
 
 TWO_CAMERAS = """
