@@ -127,31 +127,38 @@ fn quiet_headless_vulkan() {
     });
 }
 
-/// The graphics instance of `backends`, one per process, never dropped: cameras open their
-/// devices on it. On GL, wgpu-hal's instance owns the EGL display and terminates it when the
-/// instance is dropped, while devices opened on it (another camera's) still use it; freeing
-/// a camera then aborted in wgpu-hal (`BadDisplay` making its EGL context current). Kept for
-/// the process, the display lives as long as any camera can.
-fn shared_instance(backends: wgpu::Backends) -> wgpu::Instance {
-    static INSTANCES: Mutex<Vec<(wgpu::Backends, wgpu::Instance)>> = Mutex::new(Vec::new());
-    let mut made = INSTANCES.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some((_, i)) = made.iter().find(|(b, _)| *b == backends) {
-        return i.clone();
+/// Keeps one graphics instance of `backends` for the rest of the process, so that the EGL
+/// display is never terminated under a live camera. wgpu-hal's GL instance counts the
+/// references to the EGL display and terminates it with the last, but the count lives in
+/// this library while the display is the process's: a host that loads the FMU's library twice
+/// (fmpy extracts each instance's archive apart) has two counts, and freeing a camera-on plant
+/// terminated the display the other copy's camera still drew with (that camera then failed,
+/// and freeing it aborted in wgpu-hal: `BadDisplay` making its EGL context current). The kept
+/// instance holds a reference in this copy's count; each camera still opens its own instance
+/// (its own EGL context, so cameras on other threads do not share one).
+fn keep_display(backends: wgpu::Backends) {
+    static KEPT: Mutex<Vec<(wgpu::Backends, wgpu::Instance)>> = Mutex::new(Vec::new());
+    let mut kept = KEPT.lock().unwrap_or_else(|e| e.into_inner());
+    if !kept.iter().any(|(b, _)| *b == backends) {
+        let i = wgpu::Instance::new(wgpu::InstanceDescriptor {
+            backends,
+            flags: wgpu::InstanceFlags::empty(),
+            ..wgpu::InstanceDescriptor::new_without_display_handle()
+        });
+        kept.push((backends, i));
     }
-    let i = wgpu::Instance::new(wgpu::InstanceDescriptor {
-        backends,
-        flags: wgpu::InstanceFlags::empty(),
-        ..wgpu::InstanceDescriptor::new_without_display_handle()
-    });
-    made.push((backends, i.clone()));
-    i
 }
 
 impl Renderer {
     pub(crate) fn new(p: &CameraParams, window: PixelRect) -> Result<Self, CameraError> {
         let backends = backends_of(p.backend);
         quiet_headless_vulkan();
-        let instance = shared_instance(backends);
+        keep_display(backends);
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+            backends,
+            flags: wgpu::InstanceFlags::empty(),
+            ..wgpu::InstanceDescriptor::new_without_display_handle()
+        });
         let adapters = pollster::block_on(instance.enumerate_adapters(backends));
         // Highest device class first; on a GPU Vulkan first, on the CPU GL (llvmpipe drew a
         // 116 px window in 0.50 ms against lavapipe's 0.54 ms, best of 4, loaded 2-core machine).
