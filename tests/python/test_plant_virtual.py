@@ -213,8 +213,10 @@ print("freed both")
 @pytest.mark.parametrize("first", ["second", "first"])
 def test_two_live_camera_plants_are_freed_in_either_order(tmp_path, first):
     """Two camera-on plant instances in one host, the `first`-made one freed first, the other
-    stepping on and freed after it (in a child process: freeing one aborted the host inside
-    wgpu-hal's EGL context when the graphics instance had gone with the first camera)."""
+    stepping on and freed after it. Each instance is extracted apart (two copies of the
+    library, as fmpy loads them), and freeing one terminated the EGL display the other's camera
+    used: its next step failed and freeing it aborted the host in wgpu-hal, hence the child
+    process."""
     fmu_path("plant")
     r = subprocess.run([sys.executable, "-c", TWO_CAMERAS, str(ROOT / "tests" / "python"), str(tmp_path), first],
                        capture_output=True, text=True, timeout=300)
