@@ -157,7 +157,7 @@ def fmpy_master_args(argv):
     # the parsed options of fmpy_master.main, for calling run() directly
     import argparse
     ns = argparse.Namespace(system=None, plant=None, feedback=None, record=None, scale=None, trials=None, seed=None,
-                            duration=None, realtime=False, sets=[], out="results", jacobi=False, save_trials=False,
+                            duration=None, realtime=False, sets=[], limits=[], out="results", jacobi=False, save_trials=False,
                             no_plots=False, quiet=True)
     it = iter(argv)
     for a in it:
