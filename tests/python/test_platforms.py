@@ -216,15 +216,19 @@ def test_misuse_sweep_of_the_win64_binaries_under_wine(marths, win_master, name,
 VIRTUAL = ["run", "--system", "systems/vmarths_virtual_camera.ssd", "--trials", "1", "--quiet", "--no-plots"]
 
 
-def test_the_camera_without_an_adapter_fails_at_initialization_naming_the_remedy(win_master, tmp_path):
-    """Wine has no Direct3D 12 adapter and no Vulkan or GL for wgpu here: the virtual plant with
-    its camera stops at initialization with the Windows remedy, not later and not silently."""
-    r = run_on("win64", win_master, [*VIRTUAL, "--duration", "0.1", "--out", str(tmp_path / "cam")], tmp_path)
+@pytest.mark.parametrize("platform,remedy", [("win64", "Direct3D 12"), ("aarch64-linux", "mesa-vulkan-drivers")])
+def test_the_camera_without_an_adapter_fails_at_initialization_naming_the_remedy(platform, remedy, tmp_path,
+                                                                                request):
+    """Wine has no Direct3D 12 adapter and no Vulkan or GL for wgpu here, and qemu-user has no
+    aarch64 graphics drivers: the virtual plant with its camera stops at initialization with
+    that platform's remedy, not later and not silently."""
+    exe = request.getfixturevalue("win_master") if platform == "win64" else arm_master()
+    r = run_on(platform, exe, [*VIRTUAL, "--duration", "0.1", "--out", str(tmp_path / "cam")], tmp_path)
     if r.returncode == 0:
-        pytest.fail("the camera found an adapter under Wine: this test expects none (update it to compare the "
-                    "camera loop with linux64 instead)")
+        pytest.fail(f"the camera found an adapter on {platform} here: this test expects none (update it to "
+                    "compare the camera loop with linux64 instead)")
     assert "fmi2ExitInitializationMode" in r.stderr and "no graphics adapter found for the virtual camera" in r.stderr, r.stderr
-    assert "Direct3D 12" in r.stderr and "camera = false" in r.stderr, r.stderr
+    assert remedy in r.stderr and "camera = false" in r.stderr, r.stderr
 
 
 def test_the_virtual_plant_without_camera_runs_under_wine(win_master, tmp_path):

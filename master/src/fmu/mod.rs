@@ -187,30 +187,6 @@ pub fn file_uri(path: &Path) -> String {
     s
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn file_uri_percent_encodes() {
-        assert_eq!(
-            file_uri(Path::new("/tmp/a b/résources")),
-            "file:///tmp/a%20b/r%C3%A9sources"
-        );
-    }
-
-    #[test]
-    fn missing_and_corrupt_fmus_are_clear_errors() {
-        let e = Fmu::load(Path::new("/nonexistent/x.fmu")).err().unwrap();
-        assert!(e.contains("does not exist"), "{e}");
-        let d = tempfile::tempdir().unwrap();
-        let p = d.path().join("bad.fmu");
-        std::fs::write(&p, b"PK\x03\x04garbage").unwrap();
-        let e = Fmu::load(&p).err().unwrap();
-        assert!(e.contains("not a valid zip"), "{e}");
-    }
-}
-
 /// The library of `binaries/` that this machine can load: the first folder of
 /// [`platform::host`] that holds `<model_identifier>.<ext>` built for this machine. A library
 /// in this machine's own folder built for another machine is an error (a mislabelled archive);
@@ -267,4 +243,28 @@ pub fn library_for_host(
             if have.is_empty() { "none (a source-only FMU)".to_string() } else { have.join(", ") }
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn file_uri_percent_encodes() {
+        assert_eq!(
+            file_uri(Path::new("/tmp/a b/résources")),
+            "file:///tmp/a%20b/r%C3%A9sources"
+        );
+    }
+
+    #[test]
+    fn missing_and_corrupt_fmus_are_clear_errors() {
+        let e = Fmu::load(Path::new("/nonexistent/x.fmu")).err().unwrap();
+        assert!(e.contains("does not exist"), "{e}");
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("bad.fmu");
+        std::fs::write(&p, b"PK\x03\x04garbage").unwrap();
+        let e = Fmu::load(&p).err().unwrap();
+        assert!(e.contains("not a valid zip"), "{e}");
+    }
 }
