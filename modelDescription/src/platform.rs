@@ -116,6 +116,17 @@ pub fn binary_kind(head: &[u8]) -> Option<BinaryKind> {
             .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     };
     if head.starts_with(b"\x7fELF") {
+        // EI_CLASS (32 / 64 bit), EI_DATA (byte order) and EI_VERSION must be valid and the
+        // whole header present, else it is no ELF file (a corrupt one is the loader's to name)
+        let header_len = match head.get(4) {
+            Some(1) => 52,
+            Some(2) => 64,
+            _ => return None,
+        };
+        if !matches!(head.get(5), Some(1 | 2)) || head.get(6) != Some(&1) || head.len() < header_len
+        {
+            return None;
+        }
         // e_machine at offset 18, in the byte order EI_DATA (offset 5) names
         let b = head.get(18..20)?;
         let m = if head.get(5) == Some(&2) {
@@ -184,6 +195,7 @@ mod tests {
         h[..4].copy_from_slice(b"\x7fELF");
         h[4] = 2; // 64 bit
         h[5] = 1; // little endian
+        h[6] = 1; // EI_VERSION
         h[18..20].copy_from_slice(&machine.to_le_bytes());
         h
     }
@@ -219,6 +231,11 @@ mod tests {
     #[test]
     fn truncated_or_foreign_headers_are_none() {
         assert_eq!(binary_kind(b"\x7fELF"), None);
+        // the magic followed by junk (no valid class, byte order, version, or too short)
+        assert_eq!(binary_kind(b"\x7fELF this is not a library"), None);
+        let mut short = elf(0x3e);
+        short.truncate(40);
+        assert_eq!(binary_kind(&short), None);
         assert_eq!(binary_kind(b"MZ"), None);
         let mut bad_pe = pe(0x8664);
         bad_pe[0x80] = b'X';

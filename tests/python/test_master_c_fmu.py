@@ -174,7 +174,7 @@ def test_missing_corrupt_and_foreign_platform_fmus(marths, lag, tmp_path):
     # an aarch64 library in linux64 (FMPy's layout on ARM): the x86-64 master names the mismatch
     arm = tmp_path / "arm.fmu"
     elf = bytearray(64)
-    elf[:6] = b"\x7fELF\x02\x01"
+    elf[:7] = b"\x7fELF\x02\x01\x01"
     elf[18:20] = (0xB7).to_bytes(2, "little")
     with zipfile.ZipFile(lag / "lag.fmu") as src, zipfile.ZipFile(arm, "w") as dst:
         dst.writestr("modelDescription.xml", src.read("modelDescription.xml"))
