@@ -59,7 +59,8 @@ impl BenchmarkDir {
             } else {
                 Err(format!(
                     "{ENV_VAR}={} is not a directory; point it at the benchmark data \
-                     (../shared/benchmark, or the companion package's top folder) or unset it",
+                     (the top folder of the benchmark's companion package, see the README's \
+                     \"Benchmark data\") or unset it",
                     root.display()
                 ))
             };

@@ -12,7 +12,7 @@
 //!   a stale binary refuses to instantiate instead of running with another description;
 //! - `resources/<logical path>`: each benchmark file named in the `--resources` list (one
 //!   logical path per line, `#` comments), copied from the benchmark data directory
-//!   (`MARTHS_BENCHMARK_DIR` or ../shared/benchmark), so the FMU is self-contained.
+//!   (`MARTHS_BENCHMARK_DIR`; README "Benchmark data"), so the FMU is self-contained.
 
 use std::ffi::{c_char, CStr};
 use std::io::Write;

@@ -1,6 +1,7 @@
 //! The structure FMU of marths: the v-maRTHS reference structure and numerical substructure
-//! under a ground motion (../shared/BENCHMARK.md "Reference structure", "Substructuring",
-//! "Ground motions"). The numerical cores are FMI-free modules; [`fmu`] adapts them to FMI 2.0.
+//! under a ground motion (the models and their equations: fmus/structure/README.md and the
+//! module docs of [`reference`], [`substructure`] and [`newmark`]). The numerical cores are
+//! FMI-free modules; [`fmu`] adapts them to FMI 2.0.
 
 pub mod bay;
 pub mod fmu;
