@@ -12,36 +12,11 @@
 //! mesa-vulkan-drivers libgl1-mesa-dri libegl1`); XDG_RUNTIME_DIR is set to /tmp if unset
 //! (Mesa warns without one).
 
-use std::f64::consts::PI;
+mod common;
 
+use common::{drive, ready, steps, H};
 use marths_fmi2::{Model, Values};
 use plant::fmu::{vr, Plant};
-
-const H: f64 = 1.0 / 1024.0;
-
-fn ready(tracker: &str, set: impl Fn(&mut Values)) -> (Plant, Values) {
-    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
-        std::env::set_var("XDG_RUNTIME_DIR", "/tmp");
-    }
-    let mut vars = Values::from_spec(&Plant::spec());
-    vars.set_string(vr::MODE, "virtual");
-    vars.set_string(vr::TRACKER, tracker);
-    set(&mut vars);
-    let mut p = Plant::new(None);
-    p.setup(&mut vars, 0.0)
-        .unwrap_or_else(|e| panic!("virtual plant with camera: {}", e.message));
-    (p, vars)
-}
-
-/// Sway at 2 Hz growing to 6 mm and a 3 Hz differential of 3 mm (the coupler turns): about the
-/// node motion of the El Centro x0.8 loop (x +/-5 mm, theta +/-0.015 rad).
-fn drive(k: usize) -> [f64; 2] {
-    let t = k as f64 * H;
-    let ramp = (t / 0.25).min(1.0);
-    let sway = 6.0 * ramp * (2.0 * PI * 2.0 * t).sin();
-    let turn = 3.0 * ramp * (2.0 * PI * 3.0 * t).sin();
-    [sway + turn, sway - turn]
-}
 
 struct Run {
     x: Vec<f64>,
@@ -198,37 +173,22 @@ fn frames_dir_gets_one_png_per_frame() {
 /// tracker's), for both trackers.
 #[test]
 fn restored_states_go_on_exactly_as_the_uninterrupted_run() {
-    for tracker in ["improved", "seed-lk"] {
-        let (mut a, mut va) = ready(tracker, |_| {});
-        let steps = |p: &mut Plant, v: &mut Values, from: usize, n: usize| -> Vec<Vec<f64>> {
-            (from..from + n)
-                .map(|k| {
-                    let u = drive(k);
-                    v.set_real(vr::U1, u[0]);
-                    v.set_real(vr::U2, u[1]);
-                    p.advance(v, k as f64 * H, H)
-                        .unwrap_or_else(|e| panic!("step {k}: {}", e.message));
-                    [
-                        vr::STROKE1,
-                        vr::STROKE2,
-                        vr::X_NODE,
-                        vr::THETA_NODE,
-                        vr::F27,
-                        vr::X_CAMERA,
-                        vr::THETA_CAMERA,
-                    ]
-                    .iter()
-                    .map(|&r| v.real(r))
-                    .chain([v.integer(vr::FRAME) as f64])
-                    .collect()
-                })
-                .collect()
+    // the pipelined camera (issue 16) saves the camera's memory after the frames in flight and
+    // the reading in flight: a restore goes on bit for bit there too
+    for (tracker, pipelined) in [("improved", false), ("seed-lk", false), ("improved", true)] {
+        let (mut a, mut va) = ready(tracker, |v| v.set_boolean(vr::CAMERA_PIPELINE, pipelined));
+        let tracker = if pipelined {
+            format!("{tracker}, pipelined")
+        } else {
+            tracker.to_string()
         };
         steps(&mut a, &mut va, 0, 400);
         let saved = a.save_state().unwrap();
         let (vars_at_400, first) = (va.clone(), steps(&mut a, &mut va, 400, 100));
         assert!(
-            first.iter().any(|r| r[5] != first[0][5]),
+            first
+                .iter()
+                .any(|r| r[common::CAMERA] != first[0][common::CAMERA]),
             "{tracker}: the camera reading moves"
         );
         a.restore(&saved).unwrap();
