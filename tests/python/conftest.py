@@ -5,6 +5,8 @@ import sys
 
 import shutil
 import subprocess
+from importlib.machinery import SourceFileLoader
+from importlib.util import module_from_spec, spec_from_loader
 
 import pytest
 
@@ -14,7 +16,18 @@ FMU_DIR = ROOT / "target" / "fmu"
 BENCH = pathlib.Path(os.environ.get("MARTHS_BENCHMARK_DIR") or ROOT.parent / "shared" / "benchmark")
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 
-SUITE = ["structure", "controller", "plant"]
+
+def _fmu_list():
+    """scripts/fmu-list as a module: the workspace's one list of FMUs."""
+    loader = SourceFileLoader("fmu_list", str(ROOT / "scripts" / "fmu-list"))
+    module = module_from_spec(spec_from_loader("fmu_list", loader))
+    loader.exec_module(module)
+    return module
+
+
+# every FMU of the workspace's list, and the FMUs of the v-maRTHS loop among them
+ALL_FMUS = [e["id"] for e in _fmu_list().fmus()]
+SUITE = [e["id"] for e in _fmu_list().fmus(suite_only=True)]
 
 
 def fmu_path(name):

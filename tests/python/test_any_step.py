@@ -19,7 +19,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 from scipy import signal
 
-from conftest import BENCH, ROOT, fmu_path
+from conftest import BENCH, ROOT, SUITE, fmu_path
 
 FS = 1024.0
 
@@ -49,7 +49,7 @@ def close(f, d):
     shutil.rmtree(d, ignore_errors=True)
 
 
-@pytest.mark.parametrize("name", ["structure", "controller", "plant"])
+@pytest.mark.parametrize("name", SUITE)
 def test_every_fmu_runs_at_a_1ms_step_and_to_a_stop_time_off_the_grid(name, tmp_path):
     r = simulate_fmu(fmu_path(name), stop_time=0.5, output_interval=0.001)
     t = np.asarray(r["time"], dtype=float)

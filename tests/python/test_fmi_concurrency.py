@@ -6,7 +6,7 @@ from ctypes import c_double, c_uint
 
 import pytest
 
-from conftest import SUITE, fmu_path
+from conftest import ALL_FMUS, fmu_path
 from fmi_host import OK, Fmu
 
 H = 1.0 / 1024
@@ -37,7 +37,7 @@ def run(fmu, inst, k, n_steps):
     return hist
 
 
-@pytest.mark.parametrize("name", ["oscillator"] + SUITE)
+@pytest.mark.parametrize("name", ALL_FMUS)
 def test_32_instances_from_4_threads_match_each_alone(name):
     fmu = Fmu(fmu_path(name))
     insts = [fmu.instantiate(f"i{k}") for k in range(N_INSTANCES)]

@@ -12,12 +12,12 @@ from ctypes import POINTER, byref, c_char, c_char_p, c_double, c_int, c_size_t, 
 import numpy as np
 import pytest
 
-from conftest import ROOT, SUITE, fmu_path
+from conftest import ALL_FMUS, ROOT, fmu_path
 from fmi_host import ERROR, FMI2_FUNCTIONS, OK, Fmu
 
 MARTHS = os.environ.get("MARTHS_BIN", str(ROOT / "target" / "release" / "marths"))
 FMPY = [sys.executable, "-m", "fmpy.command_line"]
-ALL = ["oscillator"] + SUITE
+ALL = ALL_FMUS
 H = 1.0 / 1024
 
 

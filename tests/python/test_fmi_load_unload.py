@@ -6,7 +6,7 @@ import _ctypes
 
 import pytest
 
-from conftest import SUITE, fmu_path
+from conftest import ALL_FMUS, fmu_path
 from fmi_host import Callbacks, Fmu, LOGGER
 
 CYCLES = 1000
@@ -17,7 +17,7 @@ def rss_kib():
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") // 1024
 
 
-@pytest.mark.parametrize("name", ["oscillator"] + SUITE)
+@pytest.mark.parametrize("name", ALL_FMUS)
 def test_load_unload_1000_times_does_not_grow(name):
     fmu = Fmu(fmu_path(name))
     so, guid = fmu.so_path, fmu.guid.encode()

@@ -13,11 +13,11 @@ from ctypes import byref, c_char, c_char_p, c_double, c_int, c_size_t, c_uint, c
 
 import pytest
 
-from conftest import FMU_DIR, ROOT, SUITE, fmu_path
+from conftest import ALL_FMUS, FMU_DIR, ROOT, fmu_path
 from fmi_host import DISCARD, ERROR, FATAL, OK, Fmu
 
 H = 1.0 / 1024
-ALL = ["oscillator"] + SUITE
+ALL = ALL_FMUS
 
 I, INIT, DONE, FAILED, CANCELED, TERM, ERR, FATAL_STATE = (
     "instantiated", "initializationMode", "stepComplete", "stepFailed", "stepCanceled",

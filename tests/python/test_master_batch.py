@@ -11,10 +11,10 @@ import subprocess
 import sys
 
 import pytest
-from conftest import marths_bin
+from conftest import SUITE, marths_bin
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-FMUS = ("structure", "controller", "plant")
+FMUS = SUITE
 
 
 

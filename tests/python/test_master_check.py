@@ -7,9 +7,9 @@ import subprocess
 
 import pytest
 
-from conftest import SUITE, fmu_path
+from conftest import ALL_FMUS, fmu_path
 
-ALL = ["oscillator"] + SUITE
+ALL = ALL_FMUS
 # the oscillator's test fault makes the first fmi2DoStep fail: the error state is swept too
 FAULT = {"oscillator": ["--fault", "fail_at=0"]}
 

@@ -12,9 +12,10 @@ import subprocess
 import pytest
 
 import browser
+from conftest import SUITE
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-FMUS = ("structure", "controller", "plant")
+FMUS = SUITE
 pytestmark = pytest.mark.skipif(
     not all(os.path.isfile(os.path.join(ROOT, "target", "fmu", f"{n}.fmu")) for n in FMUS),
     reason="the suite's FMUs are not built (scripts/build-fmus)")

@@ -23,7 +23,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import BENCH, ROOT, fmu_path, marths_bin
+from conftest import BENCH, ROOT, SUITE, fmu_path, marths_bin
 from fmpy_slave import assert_state_continues_identically, state_runs
 from test_plant import H, Plant, scipy_response
 
@@ -121,7 +121,7 @@ def test_camera_outputs_through_fmpy(tmp_path):
 
 
 def test_short_closed_loop_with_the_camera_meets_the_tracker_and_j2_targets(tmp_path):
-    for name in ("structure", "controller", "plant"):
+    for name in SUITE:
         fmu_path(name)
     # El Centro from 0.5 s before the shaking starts (the record has 5 s of zeros) to 4 s in
     src = BENCH / "ground_motions" / "ElCentroAccelNoScaling.csv"
@@ -152,7 +152,7 @@ def test_camera_rates_that_do_not_divide_1024_through_the_master(tmp_path, rate)
     after the step ending at t the frame counter is floor(rate t) (frame j is taken at
     j / rate), and the reading held on each row is the true node motion at its frame's
     instant (the rows' truth, interpolated there), not at the end of the step it falls in."""
-    for name in ("structure", "controller", "plant"):
+    for name in SUITE:
         fmu_path(name)
     src = BENCH / "ground_motions" / "ElCentroAccelNoScaling.csv"
     rec = np.loadtxt(src, delimiter=",", comments="#")

@@ -20,9 +20,9 @@ import zipfile
 import numpy as np
 import pytest
 
-from conftest import ROOT, SUITE, fmu_path
+from conftest import ALL_FMUS, ROOT, fmu_path
 
-ALL = ["oscillator"] + SUITE
+ALL = ALL_FMUS
 WIN_TARGET = ROOT / "target" / "x86_64-pc-windows-gnu" / "release"
 ARM_TARGET = ROOT / "target" / "aarch64-unknown-linux-gnu" / "release"
 # `file` says, per platform folder

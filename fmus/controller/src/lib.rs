@@ -22,5 +22,3 @@ pub mod tracking;
 pub mod voltage;
 
 pub use fmu::Controller;
-
-marths_fmi2::export_fmu!(Controller);

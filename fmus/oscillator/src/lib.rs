@@ -200,8 +200,6 @@ impl Model for Oscillator {
     }
 }
 
-marths_fmi2::export_fmu!(Oscillator);
-
 #[cfg(test)]
 mod tests {
     use super::*;

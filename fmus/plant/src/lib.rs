@@ -19,5 +19,3 @@ pub mod outputs;
 pub mod state_space;
 pub mod virtual_bay;
 pub mod virtual_plant;
-
-marths_fmi2::export_fmu!(fmu::Plant);

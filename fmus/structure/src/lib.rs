@@ -17,5 +17,3 @@ pub mod simulation;
 pub mod substructure;
 
 pub use fmu::Structure;
-
-marths_fmi2::export_fmu!(Structure);
