@@ -1,5 +1,5 @@
 """Figure of docs/transform.md: what the small-angle (linearised) coupler transform changes
-against the exact one of BENCHMARK.md "Coupler and the two actuators", over +/-50 mm and
+against the exact one, over +/-50 mm and
 +/-0.05 rad. An independent numpy implementation of the formulas of
 fmus/core/src/transform.rs.
 
@@ -73,7 +73,7 @@ a.set_ylabel("x error [mm]")
 a2.set_ylabel("theta error [urad]", color="r")
 a.set_title("linear actuator -> frame on exact strokes")
 a.grid(True)
-fig.suptitle("Small-angle coupler transform minus the exact one (BENCHMARK.md 'Coupler and the two actuators')")
+fig.suptitle("Small-angle coupler transform minus the exact one (docs/transform.md)")
 fig.tight_layout()
 out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "transform_small_angle.png")
 fig.savefig(out, dpi=110)

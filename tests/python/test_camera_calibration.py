@@ -1,4 +1,4 @@
-"""Cross-check of the virtual calibration (issue 6) against OpenCV.
+"""Cross-check of the virtual calibration against OpenCV.
 
 The Rust test `virtual_calibration_recovers_the_renderer_camera` renders the 200 x 200 mm
 checkerboard (50 mm squares) in 9 poses at 375 mm and calibrates with our detector and Zhang

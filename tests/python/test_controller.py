@@ -1,6 +1,6 @@
 """The controller FMU through fmpy, against independent numpy/scipy implementations.
 
-BENCHMARK.md "Coupler and the two actuators", "Control plant", "The seed study's controller":
+docs/transform.md, docs/MODEL.md "Control plant (state space)" and "Controllers":
 the oracle below builds the plant from the benchmark's own 8-state realisation
 (control_plant/plantFRAME_SS_*.csv, not the zpk file the FMU reads), discretises it with scipy
 (zoh), balances it (square-root method on scipy's Lyapunov solutions), designs the Kalman

@@ -1,4 +1,4 @@
-"""Determinism (issue 8): the same seeds give bit-identical results.csv across runs, across
+"""Determinism: the same seeds give bit-identical results.csv across runs, across
 `marths run` and `marths batch`, and (test_master_closed_loop.py) across the Rust and the fmpy
 master; another seed gives other noise."""
 import os

@@ -1,4 +1,4 @@
-"""Concurrency and determinism of the FMUs in one host process (issue 8): 32 instances of each
+"""Concurrency and determinism of the FMUs in one host process: 32 instances of each
 FMU created, stepped from several threads and freed, with results equal to each instance run
 alone; two runs with the same parameters give bit-identical outputs."""
 import threading

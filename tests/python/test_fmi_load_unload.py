@@ -1,5 +1,5 @@
 """Load and unload each FMU's library 1000 times in one process (dlopen, instantiate, step,
-free, dlclose): the process must not grow (issue 8). Memory is read from /proc/self/statm."""
+free, dlclose): the process must not grow. Memory is read from /proc/self/statm."""
 import ctypes
 import os
 import _ctypes

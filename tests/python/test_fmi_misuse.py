@@ -1,4 +1,4 @@
-"""FMI misuse suite (issue 8) for every FMU of the suite, through a ctypes host that is not ours.
+"""FMI misuse suite for every FMU of the suite, through a ctypes host that is not ours.
 
 The allowed-states table below is transcribed from the FMI 2.0.4 standard (section 4.2.4,
 co-simulation state machine), independently of the Rust masks in fmus/fmi2/src/state_machine.rs.
@@ -97,7 +97,7 @@ def into_state(fmu, state):
 # Legal calls that an FMU refuses today, with the message it gives: defects, not rules. Each
 # entry is checked to still fail exactly so, and is recorded as a failure in the reliability
 # report. None today (fmi2GetFMUstate before initialization, refused by the structure and the
-# plant until issue 18, now saves the state of a model not built yet).
+# plant in earlier versions, now saves the state of a model not built yet).
 KNOWN_REFUSALS = {}
 
 

@@ -1,4 +1,4 @@
-"""Hostile and broken FMU archives given to the master (issue 8): each is refused with a clear
+"""Hostile and broken FMU archives given to the master: each is refused with a clear
 error, nothing is written outside the master's temporary directory, and that directory is
 removed afterwards. The master's temp dirs go to TMPDIR, which each case points at a fresh
 directory that must be empty again when `marths simulate` returns."""

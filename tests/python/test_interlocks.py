@@ -1,4 +1,4 @@
-"""Safety interlocks (issue 8): a run stops cleanly when an actuator stroke or a command voltage
+"""Safety interlocks: a run stops cleanly when an actuator stroke or a command voltage
 passes its limit, or the response diverges, says which limit, when and where, and keeps the
 results up to that step. The limits are the FMUs' own: the plant refuses commands beyond the
 +/-50 mm stroke, the controller declares V1/V2 in [-10, 10] V (the servo-valve input range),

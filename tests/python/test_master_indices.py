@@ -1,5 +1,5 @@
 """J1..J10 and the tracker of `marths indices` (master/src/indices.rs) against numpy computations
-of BENCHMARK.md's formulas on synthetic signals, some hand-checkable (a delayed burst gives
+of the formulas of docs/MODEL.md "Evaluation indices" on synthetic signals, some hand-checkable (a delayed burst gives
 J1 = the delay; a 10 % scaled copy gives J2 = J3 = 10 %)."""
 
 import json

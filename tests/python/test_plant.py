@@ -1,6 +1,6 @@
 """The plant FMU (mode = state-space) through fmpy, against scipy as the oracle.
 
-BENCHMARK.md "Control plant": the discrete plant is scipy's zpk2ss -> cont2discrete(zoh) of
+docs/MODEL.md "Control plant (state space)": the discrete plant is scipy's zpk2ss -> cont2discrete(zoh) of
 each entry of control_plant/identified_plant_zpk.json at 1/1024 s; a co-simulation step from
 t to t + h with the command held reports the stroke at t + h, i.e. sample k + 1 of dlsim.
 """
@@ -144,7 +144,7 @@ def test_node_motion_and_forces_are_consistent(make):
     u = np.tile([12.0, 8.0], (3000, 1))
     y = p.run(u, ("stroke1", "stroke2", "x_node", "theta_node", "F27", "M21", "M29", "load1", "load2"))
     s1, s2, x, th, f27, m21, m29, l1, l2 = y[-1]
-    # the exact actuator -> frame transform (BENCHMARK.md "Coupler and the two actuators")
+    # the exact actuator -> frame transform (docs/transform.md)
     dv, a2 = np.hypot(0.2667, 0.127), np.arctan2(0.127, 0.2667)
     th_want = np.arcsin((s1 - s2) * 1e-3 / (2 * dv * np.sin(a2)))
     x_want = s1 * 1e-3 - dv * (np.cos(-a2 + th_want) - np.cos(-a2))

@@ -1,4 +1,4 @@
-"""Paced runs (issue 16): one short real `marths run --realtime` writes a deadline report that
+"""Paced runs: one short real `marths run --realtime` writes a deadline report that
 is internally consistent (counts add up, percentiles ordered, misses where the report says),
 the paced results are those of the unpaced run, the stop policy ends the run at the first miss
 keeping the rows, and bad pacing options are clear errors. No timing threshold: the figures

@@ -1,4 +1,4 @@
-"""The structure FMU through hosts that are not ours (issue 3):
+"""The structure FMU through hosts that are not ours:
 - fmpy: the reference structure's El Centro response matches the independent scipy solution
   of the same discrete system (oracles/structure_oracle.py) to 1e-8 relative RMS;
 - the ctypes host: bad parameters are fmi2Error at initialization with a message naming the

@@ -1,5 +1,6 @@
-//! Balanced realisation of a stable discrete system (BENCHMARK.md "Control plant"; the issue
-//! asks for it because `Q = q I` is only meaningful when every state carries comparable energy).
+//! Balanced realisation of a stable discrete system (docs/MODEL.md "Control plant (state space)"):
+//! the Kalman design needs it because `Q = q I` is only meaningful when every state carries
+//! comparable energy.
 //!
 //! - Gramians from the discrete Lyapunov equations `Wc = A Wc A' + B B'` and
 //!   `Wo = A' Wo A + C' C`, solved by Smith's doubling: `X <- X + A_k X A_k'`, `A_k <- A_k^2`

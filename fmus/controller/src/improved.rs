@@ -1,5 +1,5 @@
 //! Mode `improved`: model-following feedforward from the identified plant plus LQI feedback on
-//! the Kalman estimate (a two-degree-of-freedom design; BENCHMARK.md "Control plant" gives the
+//! the Kalman estimate (a two-degree-of-freedom design; docs/MODEL.md "Control plant (state space)" gives the
 //! model, "The seed study's controller" the estimator it shares).
 //!
 //! Feedforward (the plant's inverse, computed on line by its own model): a noise-free copy of the

@@ -1,5 +1,5 @@
-//! Steady-state Kalman estimator of the actuator strokes (BENCHMARK.md "The seed study's
-//! controller": a Kalman filter on the augmented plant, process noise input `G = I`, `E = 0`,
+//! Steady-state Kalman estimator of the actuator strokes (docs/MODEL.md
+//! "Controllers": a Kalman filter on the augmented plant, process noise input `G = I`, `E = 0`,
 //! `R` from the sensor noise, `Q` tuned).
 //!
 //! Plant model (balanced, see [`crate::balance`]): `x[k+1] = A x[k] + B u[k] + G w[k]`,
@@ -18,8 +18,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::dare::{solve_dare, DareError};
 
-/// Sensor noise std on each measured stroke [mm]: `sqrt(1.5e-7 * 1024)` (BENCHMARK.md
-/// "Control plant").
+/// Sensor noise std on each measured stroke [mm]: `sqrt(1.5e-7 * 1024)` (docs/MODEL.md
+/// "Control plant (state space)").
 pub fn benchmark_sensor_std() -> f64 {
     (marths_core::noise::BENCHMARK_POWER * 1024.0).sqrt()
 }

@@ -1,4 +1,4 @@
-//! The seed study's MIMO PI (BENCHMARK.md "The seed study's controller"): one PI per actuator on
+//! The seed study's MIMO PI (docs/MODEL.md "Controllers"): one PI per actuator on
 //! the stroke error, derivative term omitted, `C1(s) = 1.95 + 0.71/s`, `C2(s) = 3.00 + 0.2/s`.
 //!
 //! Discretised at `h = 1/1024 s` with the backward-Euler integrator `1/s -> h z / (z - 1)`:

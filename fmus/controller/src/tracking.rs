@@ -1,5 +1,5 @@
-//! The tracking controller of the hybrid test, FMI-free (BENCHMARK.md "The seed study's
-//! controller", "Coupler and the two actuators"): node targets -> actuator targets (exact
+//! The tracking controller of the hybrid test, FMI-free (docs/MODEL.md
+//! "Controllers", docs/transform.md): node targets -> actuator targets (exact
 //! frame -> actuator transform), Kalman estimate of the strokes from the noisy measurements,
 //! and the command law of the chosen [`Mode`].
 //!

@@ -1,4 +1,4 @@
-//! Command to servo-valve voltage (BENCHMARK.md "Control plant"):
+//! Command to servo-valve voltage (docs/MODEL.md "Control plant (state space)"):
 //! `V1 = u1 / (1.053 * 7.4921) - 0.0092 / 7.4921`, `V2 = u2 / (1.055 * 7.3907) + 0.0059 / 7.3907`
 //! (u in mm, V in volts); `|V| <= 3.8 V` is the check that a controller is realisable.
 

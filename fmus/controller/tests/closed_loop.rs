@@ -1,7 +1,7 @@
 //! Closed-loop acceptance of the controller (issue "Controller FMU"), in process: numerical
 //! substructure -> controller -> state-space plant with sensor noise and the feedback force
-//! model, as tests/support/closed_loop.rs describes; J1..J3 as BENCHMARK.md "Evaluation
-//! criteria" defines them on the actuator targets and the measured (noisy) strokes.
+//! model, as tests/support/closed_loop.rs describes; J1..J3 as docs/MODEL.md "Evaluation
+//! indices" defines them on the actuator targets and the measured (noisy) strokes.
 //!
 //! - El Centro x 0.8, mode improved: J2 <= 2 % on both actuators and |J1| <= 1 ms on the nominal
 //!   plant; J2 <= 3 % as the mean of the uncertain trials 1..3 (seed 1);

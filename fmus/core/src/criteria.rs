@@ -1,4 +1,4 @@
-//! The benchmark's evaluation criteria on plain signals (BENCHMARK.md "Evaluation criteria"):
+//! The benchmark's evaluation criteria on plain signals (docs/MODEL.md "Evaluation indices"):
 //! delay by cross-correlation (J1, J4), normalised error std(b - a) / std(a) * 100 (J2, J5, J7,
 //! J8), peak error max|b - a| / max|a| * 100 (J3, J6, J9, J10), and the tracker's RMSE and
 //! normalised RMSE. The master's indices (master/src/indices.rs) and the controller's in-process
@@ -80,8 +80,8 @@ pub fn nrmse_pct(a: &[f64], b: &[f64]) -> f64 {
     rmse(a, b) / (hi - lo) * 100.0
 }
 
-/// Each criterion against values computed by hand from its definition (BENCHMARK.md
-/// "Evaluation criteria"), on signals short enough to check on paper.
+/// Each criterion against values computed by hand from its definition (docs/MODEL.md
+/// "Evaluation indices"), on signals short enough to check on paper.
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,5 +1,4 @@
-//! The feedback force model of the physical bay (BENCHMARK.md "Substructuring", feedback
-//! force model): what the "load cells" return to the numerical substructure.
+//! The feedback force model of the physical bay (docs/MODEL.md "Force model"): what the "load cells" return to the numerical substructure.
 //!
 //! A 5-DOF planar frame, axial deformation neglected, DOFs (SI units, rotations
 //! counterclockwise, x positive to the right):

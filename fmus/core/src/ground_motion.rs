@@ -1,4 +1,4 @@
-//! Ground motion records (BENCHMARK.md "Ground motions"): unscaled acceleration samples
+//! Ground motion records (docs/MODEL.md "Ground motions"): unscaled acceleration samples
 //! `(t_i, a_i)` [s, m/s^2], evaluated by linear interpolation between samples and zero outside
 //! the record, `a_g(t) = a_i + (a_{i+1} - a_i) (t - t_i) / (t_{i+1} - t_i)`; resampling to
 //! 1024 Hz is this at `t = k / 1024`.
@@ -331,7 +331,7 @@ mod tests {
 
     #[test]
     fn benchmark_records_match_the_spec() {
-        // BENCHMARK.md: El Centro dt 0.02 s, 2060 samples, PGA 3.135; Kobe dt 0.01, 6.33;
+        // the benchmark's problem statement: El Centro dt 0.02 s, 2060 samples, PGA 3.135; Kobe dt 0.01, 6.33;
         // Morgan Hill dt 0.005, 2.39
         for (name, dt, n, pga) in [
             ("elcentro", 0.02, Some(2060), 3.135),

@@ -1,4 +1,4 @@
-//! The benchmark's identified 2x2 control plant (BENCHMARK.md "Control plant"): command
+//! The benchmark's identified 2x2 control plant (docs/MODEL.md "Control plant (state space)"): command
 //! `u_j` [mm] -> measured stroke `x_i` [mm], `X(s) = H(s) U(s)` with
 //! `H_ij(s) = k_ij prod(s - z) / prod(s - p)`, read from
 //! `control_plant/identified_plant_zpk.json`; all four entries share the complex pole pair
@@ -165,7 +165,7 @@ mod tests {
 
     #[test]
     fn dc_gains_of_the_table() {
-        // BENCHMARK.md "Control plant": 0.864, 0.131 / 0.140, 0.926 (3 digits).
+        // the benchmark's problem statement: 0.864, 0.131 / 0.140, 0.926 (3 digits).
         let g = nominal().dc_gain();
         let table = [[0.864, 0.131], [0.140, 0.926]];
         for i in 0..2 {

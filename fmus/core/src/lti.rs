@@ -1,7 +1,7 @@
 //! Linear time-invariant systems: zero-pole-gain models, continuous and discrete state space,
 //! exact zero-order-hold and bilinear discretisation, and an allocation-free discrete simulator.
 //!
-//! Used for BENCHMARK.md "Control plant" (the identified 2x2 plant, discretised at 1/1024 s)
+//! Used for docs/MODEL.md "Control plant (state space)" (the identified 2x2 plant, discretised at 1/1024 s)
 //! and by the controller's estimator.
 //!
 //! - Continuous system: `x' = A x + B u`, `y = C x + D u`.

@@ -1,5 +1,5 @@
-//! Band-limited white noise as Simulink's block of that name makes it (BENCHMARK.md "Control
-//! plant", sensor noise): every sample time `Ts` a new normal draw, held for `Ts`, scaled so the
+//! Band-limited white noise as Simulink's block of that name makes it (docs/MODEL.md "Control
+//! plant (state space)", sensor noise): every sample time `Ts` a new normal draw, held for `Ts`, scaled so the
 //! sampled sequence has the power spectral density `power` of the continuous white noise it
 //! stands for:
 //!

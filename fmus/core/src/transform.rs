@@ -1,5 +1,5 @@
-//! Coupler geometry: frame (node) motion <-> actuator strokes, BENCHMARK.md "Coupler and the two
-//! actuators".
+//! Coupler geometry: frame (node) motion <-> actuator strokes, docs/transform.md (the
+//! coupler and the two actuators).
 //!
 //! Two horizontal actuators act on a rigid coupler bolted at joint 7, at `xv` = 0.2667 m from the
 //! node horizontally and `yv_i` = -/+0.127 m vertically (254 mm apart). With

@@ -1,5 +1,5 @@
-"""Oracle for fmus/core/tests/force_model_numpy.rs: the 5-DOF feedback frame of BENCHMARK.md
-"Substructuring" assembled independently, from 2D frame elements in global coordinates (axial
+"""Oracle for fmus/core/tests/force_model_numpy.rs: the 5-DOF feedback frame of docs/MODEL.md
+"Force model" assembled independently, from 2D frame elements in global coordinates (axial
 rigidity as a 1e6 penalty, condensed out; both top joints forced to the same sway), then
 condensed to q = [x, theta_a, theta_b, base_a, base_b]. Writes JSON: K (5x5), M diagonal,
 undamped frequencies [Hz], lateral stiffness [N/m]."""

@@ -1,4 +1,4 @@
-//! The ideal 3-DOF model of the physical bay (BENCHMARK.md "Substructuring"): DOFs
+//! The ideal 3-DOF model of the physical bay (docs/MODEL.md "Structure and substructuring"): DOFs
 //! (x27, theta29, theta21), axial deformation neglected, E = 200 GPa, columns S3x5.7 pinned at
 //! the base (Ac = 1.670 in^2, Ic = 2.520 in^4, Lc = 635 mm), beam Ab = 0.947 in^2,
 //! Ib = 0.6132 in^4, Lb = 762 mm; with a = E Ic, b = E Ib:
@@ -97,7 +97,7 @@ mod tests {
 
     #[test]
     fn removed_mass_matches_the_benchmark() {
-        // BENCHMARK.md: about 902.6 kg with 785e3, about 9 kg with 7850
+        // the benchmark's problem statement: about 902.6 kg with 785e3, about 9 kg with 7850
         let b = IdealBay::new(DENSITY_BENCHMARK).unwrap();
         assert!((b.m1 - 902.6).abs() < 0.1, "m1 = {}", b.m1);
         let s = IdealBay::new(DENSITY_STEEL).unwrap();

@@ -1,5 +1,5 @@
-//! Modal tools shared by the reference structure and the ideal bay (BENCHMARK.md "Reference
-//! structure", "Substructuring"):
+//! Modal tools shared by the reference structure and the ideal bay (docs/MODEL.md
+//! "Structure and substructuring"):
 //! - static condensation of DOFs without mass: `K_c = K_tt - K_to K_oo^-1 K_ot`;
 //! - undamped natural frequencies of `K phi = omega^2 M phi` (M symmetric positive definite),
 //!   from the symmetric eigenproblem `L^-1 K L^-T` with `M = L L^T`;

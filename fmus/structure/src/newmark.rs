@@ -1,5 +1,5 @@
 //! Newmark average-acceleration integration (gamma = 1/2, beta = 1/4) of
-//! `M u'' + C u' + K u = f(t)` (BENCHMARK.md "Reference structure", "Integration"),
+//! `M u'' + C u' + K u = f(t)` (docs/MODEL.md "Structure and substructuring"),
 //! equivalent to the trapezoidal (bilinear) rule on the state-space form.
 //!
 //! One step from `(u, v, a)` at `t` to `t + h`, with `a0 = 1/(beta h^2)`, `a1 = gamma/(beta h)`:

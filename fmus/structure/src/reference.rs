@@ -1,4 +1,4 @@
-//! The reference structure (BENCHMARK.md "Reference structure"): the 29-DOF planar frame from
+//! The reference structure (docs/MODEL.md "Structure and substructuring"): the 29-DOF planar frame from
 //! the benchmark's finite element model, `M u'' + C u' + K u = -M iota a_g`.
 //!
 //! - `K_matrix.csv`, `M_matrix.csv` (29 x 29, SI) and `joint_dof.csv` (joint -> 1-based equation
@@ -312,7 +312,7 @@ mod tests {
         ReferenceStructure::load(&dir).unwrap()
     }
 
-    /// BENCHMARK.md lists 2.291, 12.748, 26.280, 26.535, 29.912 Hz (three decimals). Every
+    /// The benchmark's problem statement lists 2.291, 12.748, 26.280, 26.535, 29.912 Hz (three decimals). Every
     /// mode agrees to that precision (half a unit, 0.0005 Hz); modes 2-5 also to 0.01 %. Mode 1
     /// is 2.29126 Hz, 0.011 % above the rounded 2.291 (a half unit of the third decimal is
     /// 0.022 % there), so 0.01 % cannot hold for it against the rounded figure.

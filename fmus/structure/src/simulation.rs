@@ -1,5 +1,5 @@
 //! One structure model under a ground motion, stepped at the communication points
-//! (BENCHMARK.md "Reference structure", "Substructuring"):
+//! (docs/MODEL.md "Structure and substructuring"):
 //!
 //! `M u'' + C u' + K u = -M iota s a_g(t) + B F_in`,
 //!

@@ -1,4 +1,4 @@
-//! The numerical substructure (BENCHMARK.md "Substructuring"): the reference structure less the
+//! The numerical substructure (docs/MODEL.md "Structure and substructuring"): the reference structure less the
 //! ideal physical bay, on the 3 x 3 block of DOFs (27, 29, 21) only:
 //!
 //! - `K_N = K_ref - KP` and `C_N = C_ref - CP` on that block, the reference elsewhere;

@@ -65,7 +65,7 @@ fn matches_the_bilinear_descriptor_state_space_solution() {
     let record = read_csv(&file("ground_motions/ElCentroAccelNoScaling.csv"));
     let n = k.nrows();
     assert_eq!((n, m.nrows()), (29, 29), "the benchmark's 29-DOF model");
-    // Rayleigh damping (BENCHMARK.md "Reference structure"): 5 % at 13.493 and 165.125 rad/s,
+    // Rayleigh damping (docs/MODEL.md "Structure and substructuring"): 5 % at 13.493 and 165.125 rad/s,
     // zeta = a0 / (2 w) + a1 w / 2 at both, C = a0 M + a1 K
     let (w1, w2, zeta) = (13.493f64, 165.125f64, 0.05);
     let a1 = 2.0 * zeta / (w1 + w2);

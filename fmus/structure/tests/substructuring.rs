@@ -1,4 +1,4 @@
-//! Acceptance of BENCHMARK.md "Substructuring" on the whole El Centro record (scale 0.8):
+//! Acceptance of docs/MODEL.md "Structure and substructuring" on the whole El Centro record (scale 0.8):
 //! - identity: the numerical substructure plus the ideal 3-DOF bay, solved together with the
 //!   ground motion acting on both, reproduces the reference structure to 1e-9 relative RMS,
 //!   for both densities; once assembled into one system, and once through the FMU's inputs
@@ -15,7 +15,7 @@ use structure::simulation::{run, InterfaceForces, Mode, Response, Simulation};
 use structure::substructure::{numerical_substructure, StructuralMatrices};
 
 const SCALE: f64 = 0.8;
-/// BENCHMARK.md: the bay's DOFs (x27, theta29, theta21), 1-based.
+/// The benchmark's problem statement: the bay's DOFs (x27, theta29, theta21), 1-based.
 const BAY_DOFS: [usize; 3] = [27, 29, 21];
 
 fn reference_history() -> Vec<Response> {
@@ -193,7 +193,7 @@ fn hybrid_indices(rho: f64) -> ([f64; 2], [f64; 4]) {
     )
 }
 
-/// BENCHMARK.md reports what an independent implementation finds: J7 about 9.6 / 7.7 % and J8
+/// The benchmark's problem statement reports what an independent implementation finds: J7 about 9.6 / 7.7 % and J8
 /// 6.4-7.0 % with 785e3; 7.9 / 6.0 % and about 5 % with 7850. Checked to the published digits
 /// (J7 +-0.1 point, J8 within the range +-0.05, "about 5" as 4.5-5.5).
 #[test]

@@ -1,4 +1,4 @@
-"""Independent oracle for the structure FMU (BENCHMARK.md "Reference structure").
+"""Independent oracle for the structure FMU (docs/MODEL.md "Structure and substructuring").
 
 The reference structure M u'' + C u' + K u = -M iota s a_g(t) (C Rayleigh, 5 % at 13.493 and
 165.125 rad/s) in descriptor state-space form E x' = A x + B a_g with x = [u; v],

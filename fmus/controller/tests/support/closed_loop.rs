@@ -1,8 +1,8 @@
 //! The v-maRTHS loop in process, as the master runs it (Gauss-Seidel, h = 1/1024 s): numerical
 //! substructure (structure crate) -> controller ([`Tracking`]) -> state-space plant (plant
 //! crate: identified plant, sensor noise, feedback force model), the plant's forces entering
-//! the structure's next step; and the tracking indices J1..J3 of BENCHMARK.md "Evaluation
-//! criteria" on the recorded actuator targets and measured strokes.
+//! the structure's next step; and the tracking indices J1..J3 of docs/MODEL.md "Evaluation
+//! indices" on the recorded actuator targets and measured strokes.
 //!
 //! Shared by tests/closed_loop.rs and examples/closed_loop.rs (`#[path]` module).
 
@@ -116,7 +116,7 @@ pub fn run(
     Ok(out)
 }
 
-/// BENCHMARK.md "Evaluation criteria" J1..J3 per actuator, by marths_core::criteria (the code
+/// docs/MODEL.md "Evaluation indices" J1..J3 per actuator, by marths_core::criteria (the code
 /// the master uses), with the delay searched over |r| <= 200 samples.
 pub fn indices(target: &[[f64; 2]], meas: &[[f64; 2]]) -> Indices {
     let col = |x: &[[f64; 2]], i: usize| x.iter().map(|v| v[i]).collect::<Vec<f64>>();

@@ -52,7 +52,7 @@ pub fn relative_rms(y: &[f64], y_ref: &[f64]) -> f64 {
     (e / r).sqrt()
 }
 
-/// `std(y - y_ref) / std(y_ref) * 100` (BENCHMARK.md "Evaluation criteria", J2-style).
+/// `std(y - y_ref) / std(y_ref) * 100` (docs/MODEL.md "Evaluation indices", J2-style).
 pub fn normalised_error_percent(y: &[f64], y_ref: &[f64]) -> f64 {
     let std = |v: &[f64]| {
         let m = v.iter().sum::<f64>() / v.len() as f64;
