@@ -1,0 +1,131 @@
+//! Headless wgpu renderer of the virtual camera (docs/MODEL.md "Camera and calibration": black
+//! background, one point light, pinhole camera with Brown-Conrady distortion).
+//!
+//! Choices:
+//! - Lens distortion is applied in the vertex shader to finely tessellated faces (see
+//!   `mesh.rs` for the chord error bound): it costs no extra pass and no resampling blur, and
+//!   it is exactly the model of `intrinsics.rs` at every vertex.
+//! - Anti-aliasing: the surface patterns are band-limited (speckle blurred below the camera's
+//!   Nyquist frequency, sampled bilinearly; checkerboard tent-filtered over the pixel
+//!   footprint), so what the trackers and the calibration look at does not alias; 4x MSAA
+//!   (`msaa = 4`) also smooths the silhouette edges of the boxes, at a multiple of the cost on
+//!   a software renderer, so it is off by default.
+//! - Only the faces turned towards the camera are drawn (pass.rs).
+//! - Monochrome 8-bit target (R8Unorm), read back each frame; only the render window (the
+//!   whole sensor or a small window around the ROI) is drawn (targets.rs).
+//! - Adapter: a real GPU when present, else Mesa's software renderers (adapter.rs).
+//!
+//! Files: adapter.rs (adapter and device), frame_bindings.rs (lens, window and light uniforms,
+//! speckle texture), objects.rs (per-box uniforms), meshes.rs (GPU meshes per box size),
+//! pipelines.rs (shader and pipelines), targets.rs (render targets and read-back), pass.rs
+//! (the draw calls of a frame).
+
+mod adapter;
+mod frame_bindings;
+mod meshes;
+mod objects;
+mod pass;
+mod pipelines;
+mod targets;
+
+use std::sync::{Arc, Mutex};
+
+use nalgebra::Isometry3;
+
+use crate::camera::CameraParams;
+use crate::error::CameraError;
+use crate::frame::PixelRect;
+use crate::scene::SceneBox;
+
+use frame_bindings::FrameBindings;
+use meshes::MeshCache;
+use objects::ObjectBuffer;
+use pipelines::Pipelines;
+use targets::Targets;
+
+/// GPU state of one camera.
+pub(crate) struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    adapter: String,
+    objects: ObjectBuffer,
+    frame: FrameBindings,
+    pipelines: Pipelines,
+    targets: Targets,
+    window: PixelRect,
+    meshes: MeshCache,
+    errors: Arc<Mutex<Option<String>>>,
+}
+
+impl Renderer {
+    pub(crate) fn new(p: &CameraParams, window: PixelRect) -> Result<Self, CameraError> {
+        let gpu = adapter::open(p, window)?;
+        let device = gpu.device;
+        let frame = FrameBindings::new(&device, &gpu.queue, p, window);
+        let objects = ObjectBuffer::new(&device);
+        let pipelines = Pipelines::new(&device, &frame.layout, &objects.layout, p.msaa);
+        let targets = Targets::new(&device, window, p.msaa);
+        let renderer = Self {
+            device,
+            queue: gpu.queue,
+            adapter: gpu.name,
+            objects,
+            frame,
+            pipelines,
+            targets,
+            window,
+            meshes: MeshCache::new(p.max_cell_m),
+            errors: gpu.errors,
+        };
+        renderer.check_errors()?;
+        Ok(renderer)
+    }
+
+    /// Moves the render window's origin to full-image pixel (x, y); its size stays (the
+    /// caller checks that it lies inside the sensor).
+    pub(crate) fn move_window(&mut self, x: u32, y: u32) {
+        self.window.x = x;
+        self.window.y = y;
+        self.frame.move_window(&self.queue, x, y);
+    }
+
+    /// Adapter name, backend and device type.
+    pub(crate) fn adapter(&self) -> &str {
+        &self.adapter
+    }
+
+    fn check_errors(&self) -> Result<(), CameraError> {
+        let taken = self.errors.lock().ok().and_then(|mut e| e.take());
+        match taken {
+            Some(cause) => Err(CameraError::Render {
+                adapter: self.adapter.clone(),
+                cause,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Draws `boxes` seen from `camera_from_world` and writes the grey levels, row-major and
+    /// tightly packed, into `out`.
+    pub(crate) fn render(
+        &mut self,
+        camera_from_world: &Isometry3<f64>,
+        boxes: &[SceneBox],
+        out: &mut Vec<u8>,
+    ) -> Result<(), CameraError> {
+        self.objects
+            .upload(&self.device, &self.queue, camera_from_world, boxes);
+        self.meshes.prepare(&self.device, boxes);
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        self.encode_pass(&mut encoder, camera_from_world, boxes);
+        self.targets.copy_to_readback(&mut encoder, self.window);
+        let index = self.queue.submit(Some(encoder.finish()));
+        let render_err = |cause: String| CameraError::Render {
+            adapter: self.adapter.clone(),
+            cause,
+        };
+        self.targets
+            .read(&self.device, index, self.window, out, render_err)?;
+        self.check_errors()
+    }
+}

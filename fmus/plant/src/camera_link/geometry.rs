@@ -1,0 +1,50 @@
+//! Where the camera looks and how its measurement becomes the node's motion.
+//!
+//! The optical axis is normal to the coupler face, 375 mm in front of it, aimed at the face
+//! point [`AIM_OFFSET_M`] to the right of joint 7 at rest (on the plate, clear of the column in
+//! front of the node and of the actuator rods). A pixel `p` sees the face point
+//! `X = T_wc [Z n(p).x, Z n(p).y, Z]` ([`face_point`]), with `n` the undistorted normalised
+//! coordinates, `Z` = 375 mm and `T_wc` the world-from-camera pose.
+//!
+//! The tracker measures the displacement `x_c` of the face point `c` under the ROI's centre and
+//! the turn `theta` of the ROI. The plate is rigid, so with `d` the rest offset of that point
+//! from joint 7 (metres on the face) the node moved by
+//!
+//! `x_node = x_c - [(R(theta) - I) d].x = x_c + (1 - cos theta) d_x + sin theta d_y`
+//!
+//! ([`node_reading`]). Carrying the ROI's image motion to the node's pixel instead would misread
+//! x by the lens's change of scale between the two pixels.
+
+use marths_camera::camera::SEED_DISTANCE_M;
+use marths_camera::{Intrinsics, Measurement};
+use nalgebra::{Isometry3, Point2, Point3};
+
+use crate::virtual_bay::BodyPose;
+
+/// Horizontal distance from joint 7 to the face point the camera is aimed at [m].
+pub const AIM_OFFSET_M: f64 = 0.12;
+
+/// Joint 7 on the coupler's face, world [m]: the plate's centre minus half its width along its
+/// axis (the plate runs from the node towards +x, state.rs / params.rs of the bay).
+pub(super) fn node_on_face(coupler: &BodyPose) -> Point3<f64> {
+    let (s, c) = coupler.angle.sin_cos();
+    let w = coupler.half_extents[0];
+    let t = coupler.translation;
+    Point3::new(t[0] - c * w, t[1] - s * w, t[2] + coupler.half_extents[2])
+}
+
+/// The face point seen at pixel `px`, world [m]: the face is normal to the optical axis,
+/// 375 mm before the camera (module doc).
+pub(super) fn face_point(px: Point2<f64>, cam: &Isometry3<f64>, k: &Intrinsics) -> Point3<f64> {
+    let n = k.undistort(px);
+    let z = SEED_DISTANCE_M;
+    cam.inverse() * Point3::new(n.x * z, n.y * z, z)
+}
+
+/// The node's displacement [m] and rotation [rad] from the tracker's measurement `m` of the
+/// face point at `offset` [m] from joint 7 at rest (module doc).
+pub(super) fn node_reading(m: &Measurement, offset: [f64; 2]) -> (f64, f64) {
+    let (s, c) = m.theta_rad.sin_cos();
+    let [dx, dy] = offset;
+    (m.x_m + (1.0 - c) * dx + s * dy, m.theta_rad)
+}

@@ -1,0 +1,47 @@
+//! Resuming a camera: what it carries from one frame to the next, the part of the plant's FMU
+//! state that is the camera's (its GPU state is not saved; a camera built with the same
+//! settings for the same bay at rest takes it up).
+
+use marths_camera::{RigidMotion, TrackerMemory};
+use serde::{Deserialize, Serialize};
+
+use super::{camera_error, CameraLink, CameraReading, CameraSettings};
+use crate::virtual_bay::BodyPose;
+
+/// What the camera carries from one frame to the next (the part of the plant's FMU state that
+/// is the camera's): the last reading, the last two image motions (the window's prediction)
+/// and the tracker's memory. Given to a camera built with the same settings for the same bay
+/// at rest, it takes the next frames exactly as the camera it came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CameraMemory {
+    reading: CameraReading,
+    motion: [RigidMotion; 2],
+    tracker: TrackerMemory,
+}
+
+impl CameraLink {
+    /// Whether this camera was built with `settings` for the bay at rest in `rest` (so that a
+    /// [`CameraMemory`] of such a camera fits it).
+    pub fn fits(&self, settings: &CameraSettings, rest: &[BodyPose]) -> bool {
+        self.settings == *settings && self.rest == rest
+    }
+
+    /// What it carries to the next frame (see [`CameraMemory`]).
+    pub fn memory(&self) -> CameraMemory {
+        CameraMemory {
+            reading: self.reading,
+            motion: self.motion,
+            tracker: self.tracker.memory(),
+        }
+    }
+
+    /// Take up `memory` from a camera that [`CameraLink::fits`] the same settings and bay.
+    pub fn set_memory(&mut self, memory: &CameraMemory) -> Result<(), String> {
+        self.tracker
+            .set_memory(&memory.tracker)
+            .map_err(camera_error)?;
+        self.reading = memory.reading;
+        self.motion = memory.motion;
+        Ok(())
+    }
+}
