@@ -1,4 +1,4 @@
-"""The plant FMU in mode = virtual (issues 5 and 6) through fmpy and through the Rust master.
+"""The plant FMU in mode = virtual (docs/MODEL.md "Virtual plant") through fmpy and the Rust master.
 
 - Without the camera, through fmpy's FMU2Slave: the 1 Hz, 10 mm sine response against the
   state-space mode of the same FMU (< 5 % normalised RMS on the strokes and the node
@@ -13,7 +13,7 @@
   The whole record (41 s, about 25 s of wall time) is a documented command, not a CI test:
       XDG_RUNTIME_DIR=/tmp target/release/marths run --plant virtual --feedback camera \
           --set controller.mode=improved [--trials 1] [--set plant.camera_width=640 ...]
-  (figures in the module doc of fmus/plant/src/camera_link.rs).
+  (figures in README.md "Results").
 """
 import json
 import os

@@ -1,5 +1,5 @@
-//! Virtual calibration by Zhang's method (BENCHMARK.md, "The seed study's virtual-realistic
-//! experimental substructure": calibrated intrinsics, mean reprojection error 0.15 px).
+//! Virtual calibration by Zhang's method (docs/MODEL.md "Camera and calibration"; the seed
+//! study calibrated its camera this way, with a mean reprojection error of 0.15 px).
 //!
 //! Z. Zhang, "A flexible new technique for camera calibration", IEEE TPAMI 22(11), 2000:
 //! 1. a homography H_k per view, board plane (X, Y) -> pixels, by the normalised DLT;

@@ -1,6 +1,6 @@
-//! The virtual camera the plant FMU calls once per camera frame (BENCHMARK.md, "The seed
-//! study's virtual-realistic experimental substructure": camera 375 mm from the coupler, seed
-//! intrinsics, black background, one point light).
+//! The virtual camera the plant FMU calls once per camera frame (docs/MODEL.md "Camera and
+//! calibration": camera 375 mm from the coupler, seed intrinsics, black background, one point
+//! light).
 //!
 //! `Camera::new(params)` opens the GPU (or Mesa's software renderer) once; `render(boxes)`
 //! draws the boxes at their current poses and returns the picture, optionally saving it as PNG.

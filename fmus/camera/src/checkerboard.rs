@@ -1,6 +1,6 @@
-//! Calibration board and its corner detector (BENCHMARK.md, "The seed study's
-//! virtual-realistic experimental substructure": a 200 x 200 mm checkerboard of 50 mm squares,
-//! 375 mm from the camera, moved and rotated through 9 pictures).
+//! Calibration board and its corner detector (docs/MODEL.md "Camera and calibration": a
+//! 200 x 200 mm checkerboard of 50 mm squares, 375 mm from the camera, moved and rotated
+//! through 9 pictures).
 //!
 //! Board frame: origin at the pattern centre, X right, Y up, on the +Z face of a 240 x 240 mm
 //! plate (20 mm white margin). Its (n-1) x (n-1) inner corners sit at

@@ -1,6 +1,6 @@
-//! Pinhole camera with Brown-Conrady lens distortion (BENCHMARK.md, "The seed study's
-//! virtual-realistic experimental substructure": f = 923.365 / 923.802 px, skew 0, radial
-//! distortion -0.008 / 0.074, tangential 0, principal point at the image centre).
+//! Pinhole camera with Brown-Conrady lens distortion (docs/MODEL.md "Camera and calibration":
+//! the seed study's f = 923.365 / 923.802 px, skew 0, radial distortion -0.008 / 0.074,
+//! tangential 0, principal point at the image centre).
 //!
 //! The model is OpenCV's (and the renderer's vertex shader implements the very same lines):
 //! a point (X, Y, Z) in camera coordinates (x right, y down, z forward, metres) projects to the

@@ -1,6 +1,5 @@
 //! Virtual camera, virtual calibration and Lucas-Kanade trackers of the v-maRTHS plant
-//! (BENCHMARK.md, "The seed study's virtual-realistic experimental substructure" and "The seed
-//! study's tracker").
+//! (docs/MODEL.md "Camera and calibration" and "Tracker").
 //!
 //! - [`Camera`]: headless wgpu renderer of boxes (columns, beam, coupler, blocks) with the
 //!   seed's pinhole + Brown-Conrady lens, one point light, black background, 4x MSAA.

@@ -1,4 +1,4 @@
-//! Lucas-Kanade trackers of a region of interest (BENCHMARK.md, "The seed study's tracker").
+//! Lucas-Kanade trackers of a region of interest (docs/MODEL.md "Tracker").
 //!
 //! Both estimate a rigid image motion of the ROI, x' = c + R(phi) (x - c) + t, about the ROI
 //! centre c (pixels, image y down); `tracker.rs` turns it into metres and radians.

@@ -1,6 +1,6 @@
 //! What the virtual camera sees: boxes (columns, beam, coupler, validation block, calibration
-//! board) at rigid poses, each with a material (BENCHMARK.md, "The seed study's
-//! virtual-realistic experimental substructure": black background, a patterned coupler face).
+//! board) at rigid poses, each with a material (docs/MODEL.md "Camera and calibration": black
+//! background, a patterned coupler face).
 //!
 //! World frame: X horizontal (the node's displacement, positive to the right on the image),
 //! Y up, Z out of the frame's plane towards the camera. A box is centred on its pose's origin

@@ -1,5 +1,5 @@
-//! Speckle pattern of the coupler face (BENCHMARK.md: "a textured or patterned coupler face, as
-//! labs paint a speckle"), made as a seamlessly tiling, band-limited random field.
+//! Speckle pattern of the coupler face (docs/MODEL.md "Camera and calibration"; labs paint such
+//! a speckle on the face they film), made as a seamlessly tiling, band-limited random field.
 //!
 //! White noise on an N x N periodic grid is blurred by a Gaussian of `sigma` texels (wrapping
 //! at the edges, so the tile repeats without seams), then mapped linearly so that +/- 2.5

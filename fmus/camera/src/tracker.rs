@@ -1,5 +1,5 @@
-//! The node measurement the plant FMU reads each camera frame (BENCHMARK.md, "The seed study's
-//! tracker": "the flow over the ROI gives the node's horizontal displacement and rotation").
+//! The node measurement the plant FMU reads each camera frame (docs/MODEL.md "Tracker": the
+//! image motion of the ROI gives the node's horizontal displacement and rotation).
 //!
 //! A tracker (`seed-lk` or `improved`, see `lucas_kanade.rs`) gives the rigid image motion of
 //! the ROI. Through the calibration it becomes the node's motion: the anchor pixel a (the node's

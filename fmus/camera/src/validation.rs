@@ -1,6 +1,6 @@
-//! Validation run of the camera and trackers (BENCHMARK.md, "The seed study's
-//! virtual-realistic experimental substructure": a cube moving sideways in a 10 mm sine,
-//! tracking RMSE 2.02 mm raw in the seed study).
+//! Validation run of the camera and trackers (docs/MODEL.md "Camera and calibration": a cube
+//! moving sideways in a 10 mm sine, as the seed study validated its camera, with a tracking
+//! RMSE of 2.02 mm raw).
 //!
 //! A speckled block (100 x 100 x 50 mm) moves as x(t) = A sin(2 pi f t) (A = 10 mm, f = 1 Hz)
 //! with its face 375 mm in front of the camera; each frame k at t = k / rate is rendered once

@@ -1,4 +1,4 @@
-//! Acceptance of the virtual calibration (issue 6): the checkerboard rendered in 9 poses at
+//! Acceptance of the virtual calibration (docs/MODEL.md "Camera and calibration"): the checkerboard rendered in 9 poses at
 //! 375 mm, corners detected, Zhang's method: focal length within 0.1 % of the renderer's, the
 //! principal point within 2 px, k1 and k2 within half their true values, and a mean
 //! reprojection error below 0.1 px.

@@ -1,4 +1,4 @@
-//! Acceptance of the tracker validation (issue 6): a block moving sideways in a 10 mm, 1 Hz
+//! Acceptance of the tracker validation (docs/MODEL.md "Camera and calibration"): a block moving sideways in a 10 mm, 1 Hz
 //! sine 375 mm in front of the camera, one full period at 1024 Hz (1025 frames, 640x480 sensor,
 //! 96 px ROI, 160 px render window): RMSE of the improved tracker <= 0.05 mm; the seed-lk
 //! figure is printed beside it.

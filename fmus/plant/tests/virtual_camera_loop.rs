@@ -1,4 +1,4 @@
-//! The camera in the loop of the virtual plant FMU (issue 6), short runs for CI: the bay is
+//! The camera in the loop of the virtual plant FMU (docs/MODEL.md "Tracker"), short runs for CI: the bay is
 //! driven as the closed loop drives it (a sway with a differential that turns the coupler),
 //! every frame is rendered by marths-camera and tracked, and the camera outputs are compared
 //! with the bay's true node motion:
@@ -173,7 +173,7 @@ fn frames_dir_gets_one_png_per_frame() {
 /// tracker's), for both trackers.
 #[test]
 fn restored_states_go_on_exactly_as_the_uninterrupted_run() {
-    // the pipelined camera (issue 16) saves the camera's memory after the frames in flight and
+    // the pipelined camera (`camera_pipeline`) saves the camera's memory after the frames in flight and
     // the reading in flight: a restore goes on bit for bit there too
     for (tracker, pipelined) in [("improved", false), ("seed-lk", false), ("improved", true)] {
         let (mut a, mut va) = ready(tracker, |v| v.set_boolean(vr::CAMERA_PIPELINE, pipelined));

@@ -1,4 +1,4 @@
-//! No graphics adapter (issue 6): the virtual plant with its camera must fail at
+//! No graphics adapter: the virtual plant with its camera must fail at
 //! initialization with an fmi2Error that names the cause and the remedy (the apt packages of
 //! Mesa's software renderers, or `camera = false`), never a panic; without the camera the same
 //! plant initializes.

@@ -1,4 +1,4 @@
-//! The pipelined camera of the virtual plant (issue 16, `camera_pipeline = true`): the frames of
+//! The pipelined camera of the virtual plant (`camera_pipeline = true`): the frames of
 //! step n are drawn and tracked on a second thread and their reading is output at the end of
 //! step n + 1. Under the same drive (open loop, so the physics is the same) its readings are
 //! the inline camera's one step later, bit for bit (the master's tracker indices measure the
