@@ -1,4 +1,4 @@
-"""The plant FMU in mode = virtual (docs/MODEL.md "Virtual plant") through fmpy and the Rust master.
+"""The plant FMU in mode = virtual through fmpy and through the Rust master.
 
 - Without the camera, through fmpy's FMU2Slave: the 1 Hz, 10 mm sine response against the
   state-space mode of the same FMU (< 5 % normalised RMS on the strokes and the node
