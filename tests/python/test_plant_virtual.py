@@ -13,7 +13,7 @@
   The whole record (41 s, about 25 s of wall time) is a documented command, not a CI test:
       XDG_RUNTIME_DIR=/tmp target/release/marths run --plant virtual --feedback camera \
           --set controller.mode=improved [--trials 1] [--set plant.camera_width=640 ...]
-  (figures in the module doc of fmus/plant/src/camera_link.rs).
+  (figures in README.md "Results").
 """
 import json
 import os
