@@ -8,6 +8,6 @@ fuzz_target!(|data: &[u8]| {
     let _ = std::fs::create_dir_all(&dir);
     let path = dir.join("SystemStructure.ssd");
     if std::fs::write(&path, data).is_ok() {
-        let _ = marths::ssp::read(&path);
+        let _ = marths_host::ssp::read(&path);
     }
 });

@@ -251,8 +251,8 @@ impl Indicator {
 
 /// The indicator of each actuator ([actuator 1, actuator 2]: target vs measured stroke, the
 /// columns of J1) of a run sampled at `fs`.
-pub fn evaluate(rec: &crate::cosim::Recording, fs: f64) -> Result<Vec<Indicator>, String> {
-    use crate::indices::col::{MEAS, TARGET};
+pub fn evaluate(rec: &marths_host::Recording, fs: f64) -> Result<Vec<Indicator>, String> {
+    use crate::vmarths::col::{MEAS, TARGET};
     TARGET
         .iter()
         .zip(MEAS)

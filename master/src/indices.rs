@@ -1,5 +1,5 @@
-//! The v-maRTHS evaluation indices (BENCHMARK.md "Evaluation criteria", fs = 1024 Hz) and the
-//! camera tracker's accuracy.
+//! The v-maRTHS evaluation indices (docs/MODEL.md#evaluation-indices, fs = 1024 Hz) and the
+//! camera tracker's accuracy; the columns they read are crate::vmarths::col.
 //!
 //! - delay (J1, J4): the lag r maximising sum_k a[k] b[k+r] (a = target, b = measured or
 //!   estimated), searched over |r| <= fs samples (one second), times 1000/fs in ms; positive
@@ -15,7 +15,9 @@
 
 use serde::Serialize;
 
-use crate::cosim::Recording;
+use marths_host::Recording;
+
+use crate::vmarths::col;
 
 pub use marths_core::criteria::*;
 
@@ -93,30 +95,6 @@ impl Indices {
         }
         m
     }
-}
-
-/// The columns the indices read (names as in results.csv).
-pub mod col {
-    pub const TARGET: [&str; 2] = ["controller.stroke1_target", "controller.stroke2_target"];
-    pub const MEAS: [&str; 2] = ["plant.stroke1_meas", "plant.stroke2_meas"];
-    pub const EST: [&str; 2] = ["controller.stroke1_est", "controller.stroke2_est"];
-    pub const NODE_EST: [&str; 2] = ["controller.x_est", "controller.theta_est"];
-    pub const NODE_NUM: [&str; 2] = ["structure.x27", "structure.theta21"];
-    pub const NODE_REF: [&str; 2] = ["reference.x27", "reference.theta21"];
-    pub const UPPER_NUM: [&str; 4] = [
-        "structure.x26",
-        "structure.theta22",
-        "structure.x13",
-        "structure.theta3",
-    ];
-    pub const UPPER_REF: [&str; 4] = [
-        "reference.x26",
-        "reference.theta22",
-        "reference.x13",
-        "reference.theta3",
-    ];
-    pub const TRUE_NODE: [&str; 2] = ["plant.x_node", "plant.theta_node"];
-    pub const CAMERA: [&str; 2] = ["plant.x_camera", "plant.theta_camera"];
 }
 
 fn get(rec: &Recording, name: &str) -> Result<Vec<f64>, String> {

@@ -1,27 +1,24 @@
-//! The marths master: load FMI 2.0 co-simulation FMUs, connect them from an SSP 1.0 system,
-//! step them at a fixed communication step, record, evaluate the v-maRTHS indices J1..J10
-//! (BENCHMARK.md "Evaluation criteria"), plot, and run batches.
+//! The marths application on the marths-host library: run the v-maRTHS benchmark
+//! (benchmark, over run_options), evaluate the indices J1..J10
+//! (docs/MODEL.md#evaluation-indices) and the frequency-domain indicator, plot, write the
+//! report, and run batches. The names of the v-maRTHS system are in vmarths; the command line
+//! is the binary's (src/cli).
 
 pub mod batch;
 pub mod benchmark;
-pub mod cosim;
-pub mod deadline_report;
-pub mod fmu;
 pub mod frequency_response;
 pub mod ground_motion;
 pub mod html;
 pub mod indices;
 pub mod machine;
-pub mod monotonic_clock;
-pub mod pacing;
 pub mod plots;
-pub mod realtime_rights;
-pub mod recording;
+pub mod progress;
 pub mod report;
+pub mod run_options;
+pub mod run_report;
 pub mod seed_study;
-pub mod ssp;
-pub mod ssp_pack;
 pub mod summary_page;
-pub mod system;
+pub mod systems;
+pub mod table;
+pub mod vmarths;
 pub mod welch;
-mod xml;

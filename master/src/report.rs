@@ -7,11 +7,12 @@
 
 use std::path::Path;
 
-use crate::benchmark::{Report, ROWS};
 use crate::html::{self, escape, number};
 use crate::plots::{Figure, Kind};
+use crate::run_report::Report;
 use crate::seed_study;
-use crate::system::System;
+use crate::table::ROWS;
+use marths_host::System;
 
 /// One FMU instance of the run.
 #[derive(Clone, Debug)]
@@ -204,7 +205,7 @@ fn timing_section(r: &Report) -> String {
             "not paced (run without --realtime)".into(),
         ]);
     }
-    let us = |p: &crate::deadline_report::Percentiles| {
+    let us = |p: &marths_host::deadline_report::Percentiles| {
         format!(
             "{} / {} / {} / {}",
             number(p.p50, 1),
@@ -359,9 +360,9 @@ pub fn write(path: &Path, c: &Context) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::benchmark::TrialIndices;
     use crate::frequency_response::Indicator;
     use crate::indices::Indices;
+    use crate::run_report::TrialIndices;
 
     fn report() -> Report {
         let ind = Indices {

@@ -1,4 +1,4 @@
-"""`marths check`: the misuse sweep from the Rust host (master/src/fmu/misuse.rs), the twin of
+"""`marths check`: the misuse sweep from the Rust host (host/src/fmu/misuse.rs), the twin of
 test_fmi_misuse.py that runs wherever the master runs (test_platforms.py runs it under Wine on
 the win64 binaries). It must pass every FMU of the suite and catch an FMU that ignores the
 FMI 2.0 state machine."""

@@ -19,8 +19,10 @@ use std::sync::OnceLock;
 
 use plotters::prelude::*;
 
-use crate::cosim::Recording;
-use crate::indices::{self, col};
+use marths_host::Recording;
+
+use crate::indices;
+use crate::vmarths::col;
 use time_panel::Line;
 
 const FONTS: [&str; 4] = [

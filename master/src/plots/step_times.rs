@@ -1,5 +1,5 @@
 //! plots/step_times.png of a paced run: the histogram of the per-step compute times of the
-//! nominal trial (crate::deadline_report), on logarithmic axes (bins of equal ratio, 40 per
+//! nominal trial (marths_host::deadline_report), on logarithmic axes (bins of equal ratio, 40 per
 //! decade, from 0.1 us to past the larger of the period and the longest step), with the wall
 //! period drawn as the deadline: a step right of it missed.
 
@@ -8,7 +8,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::{Figure, Kind};
-use crate::deadline_report::DeadlineReport;
+use marths_host::deadline_report::DeadlineReport;
 
 /// Bins per decade of the histogram.
 const PER_DECADE: f64 = 40.0;

@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::{Arc, OnceLock};
 
-use marths::cosim::{self, Naming};
-use marths::fmu::{Fmu, Instance};
-use marths::system::System;
+use marths_host::cosim::{self, Naming};
+use marths_host::fmu::{Fmu, Instance};
+use marths_host::system::System;
 
 fn lag_fmu() -> &'static Path {
     static FMU: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();

@@ -17,30 +17,39 @@
 //! scale = 0.4
 //! ```
 //! Run options: system, plant, feedback, record, scale, trials, seed, duration, and the
-//! booleans jacobi, no_plots, save_trials.
+//! booleans jacobi, no_plots, save_trials; they deserialize into crate::run_options::RunOptions
+//! (a key of a run replaces the same key of [base]). An `INSTANCE.VARIABLE` key is a `--set`.
 //! Runs are named run_000, run_001, ... in grid order, then list order; each writes
 //! OUT/run_NNN/ like `marths run --out`. summary.csv: run, the swept keys, status
 //! (ok | failed), the mean indices J1_1 .. J10_4 (entry order as in indices.json), wall_s,
-//! realtime_factor, error; summary.html (crate::summary_page) shows the same table and plots.
-//! `--plan` prints the runs as JSON (scripts/dask_sweep.py uses it) and `--summarize` writes
-//! both summaries from existing run directories.
+//! realtime_factor, error (summary.rs); summary.html (crate::summary_page) shows the same
+//! table and plots. `--plan` prints the runs as JSON, each with the arguments of the same
+//! `marths run` (scripts/dask_sweep.py runs them), and `--summarize` writes both summaries
+//! from existing run directories.
+
+mod summary;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use clap::Parser;
 use serde::Serialize;
 
-use crate::benchmark::{self, Report, RunArgs};
+pub use summary::summarize;
+
+use crate::benchmark;
+use crate::run_options::RunOptions;
 
 /// One planned run.
 #[derive(Clone, Debug, Serialize)]
 pub struct PlannedRun {
     pub name: String,
-    /// Arguments of `marths run` (without `--out`).
+    /// Arguments of the same `marths run` (without `--out`), for tools that start it.
     pub args: Vec<String>,
     /// The swept values of this run (key, value as text).
     pub params: Vec<(String, String)>,
+    /// The options of the run (without `out`).
+    #[serde(skip)]
+    pub options: RunOptions,
 }
 
 /// A parsed sweep.
@@ -69,6 +78,7 @@ const OPTIONS: [&str; 11] = [
     "save_trials",
 ];
 
+/// A sweep value as text (the value of `params` and of `--set`).
 fn text(v: &toml::Value) -> Result<String, String> {
     Ok(match v {
         toml::Value::String(s) => s.clone(),
@@ -79,6 +89,7 @@ fn text(v: &toml::Value) -> Result<String, String> {
     })
 }
 
+/// The `marths run` arguments of a run's keys.
 fn args_of(pairs: &[(String, String)]) -> Result<Vec<String>, String> {
     let mut args = Vec::new();
     for (k, v) in pairs {
@@ -104,6 +115,22 @@ fn args_of(pairs: &[(String, String)]) -> Result<Vec<String>, String> {
     Ok(args)
 }
 
+/// The options of a run's keys: the run options deserialized from their TOML values, the
+/// `INSTANCE.VARIABLE` keys as `sets` (keys checked by [`args_of`] first).
+fn options_of(keys: &toml::Table) -> Result<RunOptions, String> {
+    let (sets, options): (toml::Table, toml::Table) =
+        keys.clone().into_iter().partition(|(k, _)| k.contains('.'));
+    let mut o: RunOptions = toml::Value::Table(options)
+        .try_into()
+        .map_err(|e: toml::de::Error| e.message().to_string())?;
+    o.sets = sets
+        .iter()
+        .map(|(k, v)| Ok(format!("{k}={}", text(v)?)))
+        .collect::<Result<_, String>>()?;
+    Ok(o)
+}
+
+/// The keys of a table (base, a grid point, a run) as text, checked.
 fn table_pairs(t: &toml::Table, what: &str) -> Result<Vec<(String, String)>, String> {
     t.iter()
         .map(|(k, v)| {
@@ -158,34 +185,10 @@ pub fn plan(path: &Path) -> Result<Plan, String> {
             Some(_) => Err(format!("sweep file {what}: [{k}] must be a table")),
         }
     };
-    let base = table_pairs(sub("base")?, "[base]")?;
-    let grid = sub("grid")?;
-    let mut keys: Vec<String> = Vec::new();
-    let mut combos: Vec<Vec<(String, String)>> = Vec::new();
-    if !grid.is_empty() {
-        combos.push(Vec::new());
-        for (k, v) in grid {
-            let values = match v {
-                toml::Value::Array(a) => a.iter().map(text).collect::<Result<Vec<_>, _>>(),
-                other => text(other).map(|t| vec![t]),
-            }
-            .map_err(|e| format!("sweep file {what}: [grid] {k:?}: {e}"))?;
-            if values.is_empty() {
-                return Err(format!("sweep file {what}: [grid] {k:?} is an empty list"));
-            }
-            keys.push(k.clone());
-            combos = combos
-                .into_iter()
-                .flat_map(|c| {
-                    values.iter().map(move |v| {
-                        let mut c = c.clone();
-                        c.push((k.clone(), v.clone()));
-                        c
-                    })
-                })
-                .collect();
-        }
-    }
+    let base = sub("base")?;
+    table_pairs(base, "[base]")?;
+    let (mut keys, mut combos) =
+        grid(sub("grid")?).map_err(|e| format!("sweep file {what}: {e}"))?;
     match doc.get("runs") {
         None => {}
         Some(toml::Value::Array(list)) => {
@@ -195,13 +198,13 @@ pub fn plan(path: &Path) -> Result<Plan, String> {
                         "sweep file {what}: runs[{i}] must be a table ([[runs]])"
                     ));
                 };
-                let pairs = table_pairs(t, &format!("runs[{i}]"))?;
-                for (k, _) in &pairs {
+                table_pairs(t, &format!("runs[{i}]"))?;
+                for k in t.keys() {
                     if !keys.contains(k) {
                         keys.push(k.clone());
                     }
                 }
-                combos.push(pairs);
+                combos.push(t.clone());
             }
         }
         Some(_) => {
@@ -211,21 +214,22 @@ pub fn plan(path: &Path) -> Result<Plan, String> {
         }
     }
     if combos.is_empty() {
-        combos.push(Vec::new());
+        combos.push(toml::Table::new());
     }
     let mut runs = Vec::new();
     for (i, c) in combos.into_iter().enumerate() {
         let mut all = base.clone();
-        all.extend(c.iter().cloned());
-        let args = args_of(&all).map_err(|e| format!("sweep file {what}: {e}"))?;
+        all.extend(c.iter().map(|(k, v)| (k.clone(), v.clone())));
         let name = format!("run_{i:03}");
-        // check the arguments now, not in the middle of the batch
-        RunCli::try_parse_from(std::iter::once("run".to_string()).chain(args.iter().cloned()))
-            .map_err(|e| format!("sweep file {what}: {name}: {e}"))?;
+        let args =
+            args_of(&table_pairs(&all, &name)?).map_err(|e| format!("sweep file {what}: {e}"))?;
+        // check the options now, not in the middle of the batch
+        let options = options_of(&all).map_err(|e| format!("sweep file {what}: {name}: {e}"))?;
         runs.push(PlannedRun {
             name,
             args,
-            params: c,
+            params: table_pairs(&c, "")?,
+            options,
         });
     }
     Ok(Plan {
@@ -236,26 +240,58 @@ pub fn plan(path: &Path) -> Result<Plan, String> {
     })
 }
 
-#[derive(Parser)]
-struct RunCli {
-    #[command(flatten)]
-    args: RunArgs,
+/// The points of `[grid]`: its keys and the cartesian product of their lists (a single value
+/// is a list of one), the last key varying fastest.
+fn grid(grid: &toml::Table) -> Result<(Vec<String>, Vec<toml::Table>), String> {
+    let mut keys: Vec<String> = Vec::new();
+    let mut combos: Vec<toml::Table> = Vec::new();
+    if grid.is_empty() {
+        return Ok((keys, combos));
+    }
+    combos.push(toml::Table::new());
+    for (k, v) in grid {
+        let values = match v {
+            toml::Value::Array(a) => a.clone(),
+            other => vec![other.clone()],
+        };
+        for x in &values {
+            text(x).map_err(|e| format!("[grid] {k:?}: {e}"))?;
+        }
+        if values.is_empty() {
+            return Err(format!("[grid] {k:?} is an empty list"));
+        }
+        keys.push(k.clone());
+        combos = combos
+            .into_iter()
+            .flat_map(|c| {
+                values.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.insert(k.clone(), v.clone());
+                    c
+                })
+            })
+            .collect();
+    }
+    Ok((keys, combos))
 }
 
-/// The RunArgs of a planned run writing into `out/name`.
-pub fn run_args(plan: &Plan, run: &PlannedRun) -> Result<RunArgs, String> {
-    let mut argv = vec!["run".to_string()];
-    argv.extend(run.args.iter().cloned());
-    argv.extend([
+/// The options of a planned run writing into `out/name`, quiet, with the command line of
+/// the same `marths run` for its report.
+pub fn run_options(plan: &Plan, run: &PlannedRun) -> RunOptions {
+    let out = plan.out.join(&run.name);
+    let mut invocation = vec!["marths".to_string(), "run".to_string()];
+    invocation.extend(run.args.iter().cloned());
+    invocation.extend([
         "--out".to_string(),
-        plan.out.join(&run.name).display().to_string(),
+        out.display().to_string(),
         "--quiet".into(),
     ]);
-    let mut args = RunCli::try_parse_from(&argv)
-        .map(|c| c.args)
-        .map_err(|e| format!("{}: {e}", run.name))?;
-    args.invocation = std::iter::once("marths".to_string()).chain(argv).collect();
-    Ok(args)
+    RunOptions {
+        out,
+        quiet: true,
+        invocation,
+        ..run.options.clone()
+    }
 }
 
 /// Run every planned run on `plan.workers` threads, then write the summary.
@@ -266,24 +302,17 @@ pub fn execute(plan: &Plan, progress: bool) -> Result<PathBuf, String> {
         .num_threads(plan.workers)
         .build()
         .map_err(|e| format!("cannot start {} worker threads: {e}", plan.workers))?;
-    let bar = if progress {
-        indicatif::ProgressBar::new(plan.runs.len() as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "runs [{bar:40}] {pos}/{len} {elapsed}/{duration} {msg}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    let bar = crate::progress::bar(
+        plan.runs.len() as u64,
+        "runs [{bar:40}] {pos}/{len} {elapsed}/{duration} {msg}",
+        progress,
     );
     let failed = AtomicUsize::new(0);
     pool.scope(|s| {
         for r in &plan.runs {
             let (bar, failed) = (&bar, &failed);
             s.spawn(move |_| {
-                let res = run_args(plan, r).and_then(|a| benchmark::run(&a));
-                if let Err(e) = res {
+                if let Err(e) = benchmark::run(&run_options(plan, r)) {
                     failed.fetch_add(1, Ordering::Relaxed);
                     let _ = std::fs::create_dir_all(plan.out.join(&r.name));
                     let _ =
@@ -296,119 +325,6 @@ pub fn execute(plan: &Plan, progress: bool) -> Result<PathBuf, String> {
     });
     bar.finish_and_clear();
     summarize(plan)
-}
-
-/// Write OUT/summary.csv from the run directories.
-pub fn summarize(plan: &Plan) -> Result<PathBuf, String> {
-    let mut header: Vec<String> = vec!["run".into()];
-    header.extend(plan.keys.iter().cloned());
-    header.push("status".into());
-    let mut rows: Vec<Vec<String>> = Vec::new();
-    let mut jcols: Vec<String> = Vec::new();
-    let mut reports: Vec<Result<Report, String>> = Vec::new();
-    for r in &plan.runs {
-        let dir = plan.out.join(&r.name);
-        let rep = std::fs::read_to_string(dir.join("indices.json"))
-            .map_err(|_| {
-                std::fs::read_to_string(dir.join("error.txt"))
-                    .map(|e| e.trim().to_string())
-                    .unwrap_or_else(|_| "no indices.json (not run?)".into())
-            })
-            .and_then(|s| {
-                serde_json::from_str::<Report>(&s)
-                    .map_err(|e| format!("indices.json unreadable: {e}"))
-            });
-        if let Ok(rep) = &rep {
-            if jcols.is_empty() {
-                for (k, l) in rep.mean.lists().iter().enumerate() {
-                    for j in 0..l.len() {
-                        jcols.push(format!("J{}_{}", k + 1, j + 1));
-                    }
-                }
-            }
-        }
-        reports.push(rep);
-    }
-    header.extend(jcols.iter().cloned());
-    header.extend(["wall_s".into(), "realtime_factor".into(), "error".into()]);
-    // rows of text as the CSV has them (before quoting) and as the page shows them
-    let mut page_rows: Vec<Vec<String>> = Vec::new();
-    let mut index_values: Vec<Vec<f64>> = vec![Vec::new(); jcols.len()];
-    let full = |x: f64| ryu::Buffer::new().format(x).to_string();
-    for (r, rep) in plan.runs.iter().zip(&reports) {
-        let mut row = vec![r.name.clone()];
-        row.extend(plan.keys.iter().map(|k| param(r, k)));
-        let mut shown = row.clone();
-        match rep {
-            Ok(rep) => {
-                row.push("ok".into());
-                shown.push("ok".into());
-                let vals: Vec<f64> = rep
-                    .mean
-                    .lists()
-                    .iter()
-                    .flat_map(|l| l.iter().copied())
-                    .collect();
-                for (j, column) in index_values.iter_mut().enumerate() {
-                    let v = vals.get(j).copied();
-                    row.push(v.map(full).unwrap_or_default());
-                    shown.push(v.map(|x| crate::html::number(x, 3)).unwrap_or_default());
-                    column.push(v.unwrap_or(f64::NAN));
-                }
-                row.extend([full(rep.wall_s), full(rep.realtime_factor), String::new()]);
-                shown.extend([
-                    crate::html::number(rep.wall_s, 2),
-                    crate::html::number(rep.realtime_factor, 1),
-                    String::new(),
-                ]);
-            }
-            Err(e) => {
-                for cells in [&mut row, &mut shown] {
-                    cells.push("failed".into());
-                    cells.extend(std::iter::repeat_n(String::new(), jcols.len() + 2));
-                    cells.push(e.clone());
-                }
-                index_values.iter_mut().for_each(|c| c.push(f64::NAN));
-            }
-        }
-        rows.push(row);
-        page_rows.push(shown);
-    }
-    let mut text = header.join(",") + "\n";
-    for r in &rows {
-        text += &(r.iter().map(|c| csv_field(c)).collect::<Vec<_>>().join(",") + "\n");
-    }
-    let path = plan.out.join("summary.csv");
-    std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    crate::summary_page::write(&crate::summary_page::Sweep {
-        out: &plan.out,
-        header,
-        rows: page_rows,
-        keys: plan
-            .keys
-            .iter()
-            .map(|k| (k.clone(), plan.runs.iter().map(|r| param(r, k)).collect()))
-            .collect(),
-        indices: jcols.into_iter().zip(index_values).collect(),
-    })?;
-    Ok(path)
-}
-
-/// The value run `r` gives swept key `k` (empty when it gives none).
-fn param(r: &PlannedRun, k: &str) -> String {
-    r.params
-        .iter()
-        .find(|(x, _)| x == k)
-        .map(|(_, v)| v.clone())
-        .unwrap_or_default()
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\"").replace('\n', " "))
-    } else {
-        s.to_string()
-    }
 }
 
 #[cfg(test)]

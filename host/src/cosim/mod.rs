@@ -1,0 +1,373 @@
+//! Fixed-step co-simulation of a [`System`] (FMI 2.0 section 4.2.2, the master's loop).
+//!
+//! Communication points t_n = t0 + n h (computed, never accumulated), n = 0..N with
+//! N = floor((t_stop - t0) / h + 1e-9). Initialization: fmi2SetupExperiment(t0, t_stop),
+//! parameters and input start values set, fmi2EnterInitializationMode and
+//! fmi2ExitInitializationMode on every instance in execution order, outputs read at t0.
+//! Each step:
+//! - Gauss-Seidel (default): for each instance in execution order, set its connected inputs
+//!   from the latest outputs, fmi2DoStep(t_n, h), read its outputs; an upstream instance's new
+//!   outputs reach a downstream one in the same step, a feedback connection one step later.
+//! - Jacobi: set every instance's inputs from the outputs at t_n, step all, read all.
+//!
+//! One row is recorded at t0 and after every step (wiring.rs: time, then every
+//! Real/Integer/Boolean output of every component in .ssd order and variable order). After
+//! each read of an instance's outputs, a diverged output (crate::divergence) or one past its
+//! interlock range (crate::interlock) stops the run, as does a failing call; the rows recorded
+//! so far are kept and the error says which instance, which call or output, at what time.
+//!
+//! A paced run ([`Config::pace`]) waits for each step's wall-clock release (crate::pacing)
+//! with the rights of crate::realtime_rights held from instantiation to the end of the loop,
+//! and reports its deadlines (crate::deadline_report, paced.rs); the values it computes are
+//! those of an unpaced run.
+
+mod paced;
+mod wiring;
+
+use std::time::Instant;
+
+use crate::deadline_report::DeadlineReport;
+use crate::divergence;
+use crate::fmu::instance::CallError;
+use crate::fmu::{Instance, VarType};
+use crate::interlock::{self, Limit, Ranges};
+use crate::pacing::OnOverrun;
+use crate::realtime_rights;
+pub use crate::recording::Recording;
+use crate::system::System;
+use paced::Paced;
+use wiring::{read_outputs, record, set_inputs, wire, Io, Scratch};
+
+/// How results columns are named.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Naming {
+    /// `INSTANCE.VARIABLE` (systems).
+    Prefixed,
+    /// `VARIABLE` (a single FMU, as `fmpy simulate` writes).
+    Plain,
+}
+
+/// Settings of one simulation run.
+pub struct Config<'a> {
+    pub start: f64,
+    pub stop: f64,
+    pub step: f64,
+    pub jacobi: bool,
+    /// Pace the steps to the wall clock (None: as fast as they go).
+    pub pace: Option<Pace<'a>>,
+    pub naming: Naming,
+    /// Print the FMUs' warnings and errors to stderr as they come.
+    pub echo_log: bool,
+    /// Called after each step with the number of steps done.
+    pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
+    /// Interlock limits set by the user, on top of the ranges the FMUs declare.
+    pub limits: &'a [Limit],
+}
+
+/// How a paced run is paced (crate::pacing).
+#[derive(Clone, Copy)]
+pub struct Pace<'a> {
+    /// Real-time factor target (1 = wall clock).
+    pub rtf: f64,
+    pub on_overrun: OnOverrun,
+    /// Spin before each deadline [ns] (crate::monotonic_clock).
+    pub spin_ns: u64,
+    /// SCHED_FIFO priority and CPU asked for the loop thread.
+    pub rights: realtime_rights::Request,
+    /// Called every 256 steps with (steps done, deadlines missed, worst release lateness [us]).
+    pub live: Option<&'a (dyn Fn(u64, u64, f64) + Sync)>,
+}
+
+/// The deadline report of a paced run.
+pub type Pacing = DeadlineReport;
+
+/// What a run produced: the rows up to the end or to the failing step.
+pub struct Outcome {
+    /// The system's name (an FMU alone: its model identifier).
+    pub system: String,
+    /// The communication step [s].
+    pub step: f64,
+    pub recording: Recording,
+    /// The mid-run error, if the run stopped early.
+    pub error: Option<String>,
+    pub wall_s: f64,
+    pub steps: u64,
+    pub pacing: Option<Pacing>,
+}
+
+/// Number of steps of a run from `start` to `stop` with step `h`.
+pub fn step_count(start: f64, stop: f64, h: f64) -> u64 {
+    (((stop - start) / h) + 1e-9).floor().max(0.0) as u64
+}
+
+/// Run `sys` with `cfg`. An error before the first step (instantiation, parameters,
+/// initialization) is `Err`; an error while stepping ends the run with `Outcome::error`.
+pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
+    run_recycling(sys, cfg, Vec::new())
+}
+
+/// [`run`], recording into `buffer` (the `data` of an earlier recording no longer needed):
+/// its memory is already mapped, so a run of trials does not pay the page faults of a fresh
+/// allocation each time.
+pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Outcome, String> {
+    check_times(cfg)?;
+    let (mut io, columns) = wire(sys, cfg.naming);
+    let outputs: Vec<&[u32]> = io.iter().map(|x| x.out_real.as_slice()).collect();
+    let ranges = Ranges::of(sys, &outputs, cfg.limits)?;
+    // memory and priority before the FMUs start their threads (which inherit the priority),
+    // the pinning when the loop starts (paced.rs); all held until the run returns
+    let mut paced = cfg
+        .pace
+        .as_ref()
+        .map(|p| Paced::acquire(p, cfg.step))
+        .transpose()?;
+    let mut inst = instantiate(sys, cfg)?;
+    initialize(sys, cfg, &mut inst, &mut io, &ranges)?;
+    let steps = step_count(cfg.start, cfg.stop, cfg.step);
+    let mut rec = Recording::reusing(buffer, columns, steps as usize + 1);
+    record(&mut rec, cfg.start, &io);
+    if let Some(p) = paced.as_mut() {
+        p.start(cfg.start, cfg.step, steps);
+    }
+    let begin = Instant::now();
+    let (done, mut error) = step_loop(
+        sys, cfg, &mut inst, &mut io, &ranges, &mut rec, steps, &mut paced,
+    );
+    let wall_s = begin.elapsed().as_secs_f64();
+    let pacing = paced.and_then(|p| p.report(cfg.step));
+    if let Some(e) = error.as_mut() {
+        e.push_str(&format!(
+            "\nthe run stopped; {} rows up to t = {} s are kept",
+            rec.rows(),
+            cfg.start + done as f64 * cfg.step
+        ));
+    }
+    Ok(Outcome {
+        system: sys.name.clone(),
+        step: cfg.step,
+        recording: rec,
+        error,
+        wall_s,
+        steps: done,
+        pacing,
+    })
+}
+
+/// The step is a positive finite number and the stop time not before the start time.
+fn check_times(cfg: &Config) -> Result<(), String> {
+    if cfg.step.is_nan() || cfg.step <= 0.0 || !cfg.step.is_finite() {
+        return Err(format!("step size {} must be a positive number", cfg.step));
+    }
+    if cfg.stop.is_nan() || cfg.start.is_nan() || cfg.stop < cfg.start {
+        return Err(format!(
+            "stop time {} is before start time {}",
+            cfg.stop, cfg.start
+        ));
+    }
+    Ok(())
+}
+
+/// Instantiate every component in .ssd order, set up the experiment and set its parameters.
+fn instantiate(sys: &System, cfg: &Config) -> Result<Vec<Instance>, String> {
+    let mut inst: Vec<Instance> = Vec::with_capacity(sys.components.len());
+    for c in &sys.components {
+        let mut i = Instance::new(c.fmu.clone(), &c.name, cfg.echo_log, false)?;
+        let at = "setup";
+        i.setup_experiment(cfg.start, Some(cfg.stop))
+            .map_err(|e| format!("instance {:?}: {e} ({at})", c.name))?;
+        for (vr, name, value) in &c.parameters {
+            i.set_value(*vr, value)
+                .map_err(|e| format!("instance {:?}: setting {name} = {value}: {e}", c.name))?;
+        }
+        inst.push(i);
+    }
+    Ok(inst)
+}
+
+/// Enter and exit initialization mode in execution order, then read and check the outputs
+/// at t0.
+fn initialize(
+    sys: &System,
+    cfg: &Config,
+    inst: &mut [Instance],
+    io: &mut [Io],
+    ranges: &Ranges,
+) -> Result<(), String> {
+    let t0 = format!("initialization (t = {} s)", cfg.start);
+    for &i in &sys.order {
+        inst[i]
+            .enter_initialization_mode()
+            .map_err(|e| call_error(sys, i, e, &t0))?;
+    }
+    for &i in &sys.order {
+        inst[i]
+            .exit_initialization_mode()
+            .map_err(|e| call_error(sys, i, e, &t0))?;
+    }
+    for &i in &sys.order {
+        read_outputs(&mut inst[i], &mut io[i]).map_err(|e| call_error(sys, i, e, &t0))?;
+        if let Some(e) = check_outputs(sys, i, &io[i], ranges, &|| t0.clone()) {
+            return Err(e);
+        }
+    }
+    Ok(())
+}
+
+/// Take the `steps` steps, recording after each; returns the steps done and the error that
+/// stopped the run early, if any.
+#[allow(clippy::too_many_arguments)]
+fn step_loop(
+    sys: &System,
+    cfg: &Config,
+    inst: &mut [Instance],
+    io: &mut [Io],
+    ranges: &Ranges,
+    rec: &mut Recording,
+    steps: u64,
+    paced: &mut Option<Paced>,
+) -> (u64, Option<String>) {
+    let mut scratch = Scratch::default();
+    for k in 0..steps {
+        let t = cfg.start + k as f64 * cfg.step;
+        let at = || format!("t = {t} s (step {k}, h = {} s)", cfg.step);
+        let stepped = if cfg.jacobi {
+            step_jacobi(sys, inst, io, ranges, t, cfg.step, &mut scratch, &at)
+        } else {
+            step_gauss_seidel(sys, inst, io, ranges, t, cfg.step, &mut scratch, &at)
+        };
+        if let Err(e) = stepped {
+            return (k, Some(e));
+        }
+        let done = k + 1;
+        record(rec, cfg.start + done as f64 * cfg.step, io);
+        if let Some(p) = cfg.progress {
+            p(done);
+        }
+        if let Some(p) = paced.as_mut() {
+            if let Err(e) = p.end_step(k) {
+                return (done, Some(e));
+            }
+        }
+    }
+    (steps, None)
+}
+
+/// One Gauss-Seidel step: per instance in execution order, set its inputs from the latest
+/// outputs, step it, read and check its outputs.
+#[allow(clippy::too_many_arguments)]
+fn step_gauss_seidel(
+    sys: &System,
+    inst: &mut [Instance],
+    io: &mut [Io],
+    ranges: &Ranges,
+    t: f64,
+    h: f64,
+    scratch: &mut Scratch,
+    at: &dyn Fn() -> String,
+) -> Result<(), String> {
+    for &i in &sys.order {
+        set_inputs(&mut inst[i], io, i, scratch)
+            .and_then(|_| inst[i].do_step(t, h))
+            .and_then(|_| read_outputs(&mut inst[i], &mut io[i]))
+            .map_err(|e| call_error(sys, i, e, &at()))?;
+        if let Some(e) = check_outputs(sys, i, &io[i], ranges, at) {
+            return Err(e);
+        }
+    }
+    Ok(())
+}
+
+/// One Jacobi step: set every instance's inputs from the outputs at t, step all, then read
+/// and check all.
+#[allow(clippy::too_many_arguments)]
+fn step_jacobi(
+    sys: &System,
+    inst: &mut [Instance],
+    io: &mut [Io],
+    ranges: &Ranges,
+    t: f64,
+    h: f64,
+    scratch: &mut Scratch,
+    at: &dyn Fn() -> String,
+) -> Result<(), String> {
+    for &i in &sys.order {
+        set_inputs(&mut inst[i], io, i, scratch).map_err(|e| call_error(sys, i, e, &at()))?;
+    }
+    for &i in &sys.order {
+        inst[i]
+            .do_step(t, h)
+            .map_err(|e| call_error(sys, i, e, &at()))?;
+    }
+    for &i in &sys.order {
+        read_outputs(&mut inst[i], &mut io[i]).map_err(|e| call_error(sys, i, e, &at()))?;
+        if let Some(e) = check_outputs(sys, i, &io[i], ranges, at) {
+            return Err(e);
+        }
+    }
+    Ok(())
+}
+
+/// Where a message is about: `FMU NAME (FILE) at WHEN`.
+fn site(sys: &System, i: usize, at: &str) -> String {
+    format!(
+        "FMU {} ({}) at {at}",
+        sys.components[i].name,
+        sys.components[i].fmu.source.display()
+    )
+}
+
+fn call_error(sys: &System, i: usize, e: CallError, at: &str) -> String {
+    format!("{}: {e}", site(sys, i, at))
+}
+
+/// The first Real output of instance `i` that diverged (crate::divergence) or tripped its
+/// interlock (crate::interlock), as the message that stops the run; None when all are fine.
+fn check_outputs(
+    sys: &System,
+    i: usize,
+    io: &Io,
+    ranges: &Ranges,
+    at: &dyn Fn() -> String,
+) -> Option<String> {
+    let range = ranges.of_instance(i);
+    let j = io
+        .real
+        .iter()
+        .zip(range)
+        .position(|(&x, &r)| divergence::diverged(x) || interlock::trips(x, r))?;
+    let c = &sys.components[i];
+    let vr = io.out_real[j];
+    let var = c
+        .fmu
+        .description
+        .model_variables
+        .variables
+        .iter()
+        .find(|v| v.value_reference == vr && VarType::of(v) == VarType::Real);
+    let name = var.map_or_else(|| format!("with value reference {vr}"), |v| v.name.clone());
+    let x = io.real[j];
+    let at = site(sys, i, &at());
+    if divergence::diverged(x) {
+        return Some(divergence::message(&at, &name, x));
+    }
+    let unit = var
+        .and_then(|v| match &v.kind {
+            model_description::VariableKind::Real(r) => r.unit.clone(),
+            _ => None,
+        })
+        .unwrap_or_default();
+    Some(interlock::message(&at, &name, &unit, x, range[j]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_count_uses_t0_plus_n_h() {
+        assert_eq!(step_count(0.0, 1.0, 1.0 / 1024.0), 1024);
+        assert_eq!(step_count(0.0, 41.18, 1.0 / 1024.0), 42168);
+        assert_eq!(step_count(0.0, 0.3, 0.1), 3); // 0.3/0.1 = 2.9999999999999996
+        assert_eq!(step_count(1.0, 1.0, 0.1), 0);
+    }
+}

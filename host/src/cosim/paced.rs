@@ -1,0 +1,92 @@
+//! The wall-clock side of a paced run: the period h / rtf checked and the rights of
+//! crate::realtime_rights acquired before instantiation (memory and priority; the threads the
+//! FMUs start inherit the priority), the loop thread pinned when the loop starts, a
+//! crate::pacing::Pacer releasing each step, and the deadline report at the end. The rights
+//! are given back when this is dropped.
+
+use super::Pace;
+use crate::deadline_report::DeadlineReport;
+use crate::monotonic_clock::MonotonicClock;
+use crate::pacing::{self, Next, Pacer};
+use crate::realtime_rights::{self, Granted, Request};
+
+/// A paced run's pacer and the rights it holds.
+pub(super) struct Paced<'a> {
+    pace: &'a Pace<'a>,
+    period_ns: f64,
+    granted: Granted,
+    pacer: Option<Pacer<MonotonicClock>>,
+}
+
+impl<'a> Paced<'a> {
+    /// Check `pace` for steps of `h` [s] and acquire memory locking and the priority (not
+    /// yet the CPU).
+    pub fn acquire(pace: &'a Pace<'a>, h: f64) -> Result<Paced<'a>, String> {
+        let period_ns = pacing::period_ns(h, pace.rtf)?;
+        realtime_rights::check(&pace.rights)?;
+        let granted = realtime_rights::acquire(&Request {
+            cpu: None,
+            ..pace.rights
+        });
+        Ok(Paced {
+            pace,
+            period_ns,
+            granted,
+            pacer: None,
+        })
+    }
+
+    /// The loop starts now: pin the calling thread, release step 0.
+    pub fn start(&mut self, t0: f64, h: f64, steps: u64) {
+        self.granted.pin(self.pace.rights.cpu);
+        self.pacer = Some(Pacer::start(
+            MonotonicClock::new(self.pace.spin_ns),
+            self.period_ns,
+            t0,
+            h,
+            steps,
+            self.pace.on_overrun,
+        ));
+    }
+
+    /// Step `k` has done its work: wait for the next release; the error when the step
+    /// missed its deadline under `--on-overrun stop`.
+    pub fn end_step(&mut self, k: u64) -> Result<(), String> {
+        let Some(p) = self.pacer.as_mut() else {
+            return Ok(());
+        };
+        if let Next::Stop(m) = p.end_step(k) {
+            return Err(format!(
+                "deadline missed at step {} (t = {} s): it ended {:.1} us after its \
+                 deadline (period {:.4} us); the run is stopped as --on-overrun stop asks \
+                 (--on-overrun continue counts the misses and goes on)",
+                m.step,
+                m.time_s,
+                m.late_us,
+                p.period() * 1e-3
+            ));
+        }
+        let done = k + 1;
+        if let Some(live) = self.pace.live {
+            if done.is_multiple_of(256) {
+                live(done, p.missed, p.worst_lateness as f64 * 1e-3);
+            }
+        }
+        Ok(())
+    }
+
+    /// The deadline report of the loop with steps of `h` [s] (trial 0); the rights are given
+    /// back.
+    pub fn report(self, h: f64) -> Option<DeadlineReport> {
+        let pacer = self.pacer.as_ref()?;
+        Some(DeadlineReport::of(
+            pacer,
+            0,
+            h,
+            self.pace.rtf,
+            self.pace.on_overrun,
+            self.pace.spin_ns as f64 * 1e-3,
+            self.granted.rights.clone(),
+        ))
+    }
+}

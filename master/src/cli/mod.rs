@@ -1,0 +1,132 @@
+//! The command line of `marths` (clap): the subcommands and their arguments, parsed into the
+//! options of the library calls (run_args.rs, limit.rs).
+
+mod limit;
+mod run_args;
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+use marths_host::SimulateOptions;
+
+pub use run_args::RunArgs;
+
+#[derive(Parser)]
+#[command(
+    name = "marths",
+    version,
+    about = "v-maRTHS co-simulation master for FMI 2.0 co-simulation FMUs"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Run the closed loop of an SSP system and evaluate J1..J10 (default: El Centro x0.8,
+    /// state-space plant, 1 nominal + 3 uncertain trials).
+    Run(RunArgs),
+    /// Simulate one FMI 2.0 co-simulation FMU alone and write its outputs as CSV.
+    Simulate(SimulateArgs),
+    /// Load an SSP system (.ssd or .ssp), check it and print it as JSON: components, their
+    /// parameter values, connections and the derived execution order.
+    System {
+        /// The .ssd or .ssp file.
+        file: PathBuf,
+    },
+    /// Check how an FMI 2.0 CS FMU answers misuse: every state-dependent call in every
+    /// reachable state against the FMI 2.0 state table, and bad arguments (exit status 1 when
+    /// any case is not handled as the standard says).
+    Check {
+        /// The .fmu file (or an unpacked FMU directory).
+        fmu: PathBuf,
+        /// A Real setting that makes fmi2DoStep fail (VARIABLE=VALUE), to check the error
+        /// state too (the test FMU oscillator: fail_at=0).
+        #[arg(long, value_name = "VARIABLE=VALUE")]
+        fault: Option<String>,
+    },
+    /// Pack an .ssd and the FMUs it names into one .ssp archive (SystemStructure.ssd and
+    /// resources/*.fmu) that other SSP tools (OMSimulator, libcosim) open as it is.
+    Pack {
+        /// The .ssd file.
+        ssd: PathBuf,
+        /// The .ssp archive to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Evaluate J1..J10, the frequency-domain tracking indicator of each actuator (and the
+    /// tracker, when the camera columns are not all zero) of a results.csv; prints JSON.
+    Indices {
+        /// results.csv of a run (columns named INSTANCE.VARIABLE).
+        csv: PathBuf,
+        /// Sampling rate [Hz].
+        #[arg(long, default_value_t = 1024.0)]
+        fs: f64,
+    },
+    /// Run a sweep of `marths run`s in parallel (grid or list in a TOML file).
+    Batch {
+        /// The sweep file.
+        sweep: PathBuf,
+        /// Parallel runs (overrides `workers` of the file).
+        #[arg(long)]
+        workers: Option<usize>,
+        /// Result root (overrides `out` of the file).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the planned runs as JSON and exit.
+        #[arg(long)]
+        plan: bool,
+        /// Only write summary.csv from existing run directories.
+        #[arg(long)]
+        summarize: bool,
+    },
+}
+
+/// The arguments of `marths simulate`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// The .fmu file (or an unpacked FMU directory).
+    pub fmu: PathBuf,
+    /// Start time [s] (default: DefaultExperiment startTime or 0).
+    #[arg(long)]
+    pub start: Option<f64>,
+    /// Stop time [s] (default: DefaultExperiment stopTime or 1).
+    #[arg(long)]
+    pub stop: Option<f64>,
+    /// Communication step [s] (default: DefaultExperiment stepSize or 1/1024).
+    #[arg(long)]
+    pub step: Option<f64>,
+    /// Parameter or input start value: VARIABLE=VALUE (repeatable).
+    #[arg(long = "set", value_name = "VARIABLE=VALUE")]
+    pub sets: Vec<String>,
+    /// Output CSV (default: <modelIdentifier>_out.csv).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write PNG plots of the outputs into this directory.
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
+}
+
+impl SimulateArgs {
+    /// The options of marths_host::simulate (the FMU's log echoed).
+    pub fn options(&self) -> Result<SimulateOptions, String> {
+        let start_values = self
+            .sets
+            .iter()
+            .map(|s| {
+                s.split_once('=')
+                    .map(|(var, value)| (var.trim().to_string(), value.to_string()))
+                    .ok_or_else(|| format!("--set {s:?}: expected VARIABLE=VALUE"))
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(SimulateOptions {
+            start_time: self.start,
+            stop_time: self.stop,
+            step_size: self.step,
+            start_values,
+            echo_log: true,
+            ..SimulateOptions::default()
+        })
+    }
+}

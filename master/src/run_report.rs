@@ -1,0 +1,77 @@
+//! indices.json of a run: J1..J10 and the frequency-domain indicator of every trial, their
+//! mean over the uncertain trials (trial > 0; over all trials when there is none), the
+//! nominal trial's tracker accuracy, the speed of the run and, when paced, the deadline report
+//! of every trial (marths_host::deadline_report).
+
+use std::path::Path;
+
+use marths_host::deadline_report::DeadlineReport;
+use serde::Serialize;
+
+use crate::frequency_response::Indicator;
+use crate::indices::{Indices, Tracker};
+
+/// One trial's indices as indices.json lists them.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct TrialIndices {
+    pub trial: u32,
+    #[serde(flatten)]
+    pub indices: Indices,
+    /// The frequency-domain tracking indicator, [actuator 1, actuator 2] (absent in the
+    /// indices.json of scripts/fmpy_master.py).
+    #[serde(default)]
+    pub frequency: Vec<Indicator>,
+}
+
+/// indices.json.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct Report {
+    pub trials: Vec<TrialIndices>,
+    pub mean: Indices,
+    pub tracker: Option<Tracker>,
+    /// Wall time of the whole run (loading, stepping, writing, indices) [s].
+    pub wall_s: f64,
+    /// Simulated time / wall time of the stepping loops (the co-simulation's speed).
+    pub realtime_factor: f64,
+    /// The deadline report of each trial of a --realtime run (marths_host::deadline_report).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub deadlines: Vec<DeadlineReport>,
+}
+
+impl Report {
+    /// The mean of `trials` (module doc) with the rest of the report.
+    pub fn of(
+        trials: Vec<TrialIndices>,
+        tracker: Option<Tracker>,
+        wall_s: f64,
+        realtime_factor: f64,
+        deadlines: Vec<DeadlineReport>,
+    ) -> Report {
+        let uncertain: Vec<&Indices> = trials
+            .iter()
+            .filter(|t| t.trial > 0)
+            .map(|t| &t.indices)
+            .collect();
+        let mean = if uncertain.is_empty() {
+            Indices::mean(&trials.iter().map(|t| &t.indices).collect::<Vec<_>>())
+        } else {
+            Indices::mean(&uncertain)
+        };
+        Report {
+            trials,
+            mean,
+            tracker,
+            wall_s,
+            realtime_factor,
+            deadlines,
+        }
+    }
+
+    /// Write indices.json into `out`.
+    pub fn write(&self, out: &Path) -> Result<(), String> {
+        let json = serde_json::to_string_pretty(self)
+            .map_err(|e| format!("cannot encode indices.json: {e}"))?;
+        std::fs::write(out.join("indices.json"), json + "\n")
+            .map_err(|e| format!("cannot write {}: {e}", out.join("indices.json").display()))
+    }
+}
