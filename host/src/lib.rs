@@ -10,6 +10,7 @@
 pub mod cosim;
 pub mod deadline_report;
 pub mod divergence;
+pub mod execution_order;
 pub mod fmu;
 pub mod interlock;
 pub mod monotonic_clock;

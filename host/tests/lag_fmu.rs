@@ -154,3 +154,50 @@ fn simulate_a_single_fmu_with_a_set_and_record_every_output() {
     let t = out.recording.column("time").unwrap();
     assert_eq!(t[64], 1.0);
 }
+
+/// The one-call entry point: options as a TOML table, the FMU's DefaultExperiment where they
+/// say nothing, the same rows as the engine's loop; a limit trips the interlock; a bad start
+/// value names the variable.
+#[test]
+fn simulate_takes_serde_options_and_gives_the_loops_rows() {
+    let options: marths_host::SimulateOptions = toml::from_str(
+        r#"
+        stop_time = 1.0
+        step_size = 0.015625
+        start_values = [["u", "1"]]
+        "#,
+    )
+    .unwrap();
+    let out = marths_host::simulate(lag_fmu(), &options).unwrap();
+    assert!(out.error.is_none());
+    assert_eq!(out.system, "lag");
+    assert_eq!(out.step, 1.0 / 64.0);
+    assert_eq!(
+        out.recording.columns,
+        ["time", "y", "ft", "steps", "positive"]
+    );
+    assert_eq!(out.recording.rows(), 65);
+    // y = k u (1 - exp(-t/tau)) with k = 2 passes 1.5 at t = tau ln 4 = 0.139 s
+    let limited = marths_host::SimulateOptions {
+        limits: vec![marths_host::Limit {
+            instance: "lag".into(),
+            variable: "y".into(),
+            lo: -1.5,
+            hi: 1.5,
+        }],
+        ..options.clone()
+    };
+    let out = marths_host::simulate(lag_fmu(), &limited).unwrap();
+    let e = out.error.unwrap();
+    assert!(
+        e.contains("interlock: output y") && e.contains("[-1.5, 1.5]"),
+        "{e}"
+    );
+    assert!(out.recording.rows() < 65);
+    let bad = marths_host::SimulateOptions {
+        start_values: vec![("nope".into(), "1".into())],
+        ..options
+    };
+    let e = marths_host::simulate(lag_fmu(), &bad).err().unwrap();
+    assert!(e.contains("--set nope=1"), "{e}");
+}

@@ -111,7 +111,7 @@ pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
 /// allocation each time.
 pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Outcome, String> {
     check_times(cfg)?;
-    let (mut io, columns) = wire(sys, cfg.naming);
+    let (io, columns) = wire(sys, cfg.naming);
     let outputs: Vec<&[u32]> = io.iter().map(|x| x.out_real.as_slice()).collect();
     let ranges = Ranges::of(sys, &outputs, cfg.limits)?;
     // memory and priority before the FMUs start their threads (which inherit the priority),
@@ -121,18 +121,22 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
         .as_ref()
         .map(|p| Paced::acquire(p, cfg.step))
         .transpose()?;
-    let mut inst = instantiate(sys, cfg)?;
-    initialize(sys, cfg, &mut inst, &mut io, &ranges)?;
+    let mut coupled = Coupled {
+        sys,
+        inst: instantiate(sys, cfg)?,
+        io,
+        ranges,
+        scratch: Scratch::default(),
+    };
+    coupled.initialize(cfg.start)?;
     let steps = step_count(cfg.start, cfg.stop, cfg.step);
     let mut rec = Recording::reusing(buffer, columns, steps as usize + 1);
-    record(&mut rec, cfg.start, &io);
+    record(&mut rec, cfg.start, &coupled.io);
     if let Some(p) = paced.as_mut() {
         p.start(cfg.start, cfg.step, steps);
     }
     let begin = Instant::now();
-    let (done, mut error) = step_loop(
-        sys, cfg, &mut inst, &mut io, &ranges, &mut rec, steps, &mut paced,
-    );
+    let (done, mut error) = step_loop(&mut coupled, cfg, &mut rec, steps, &mut paced);
     let wall_s = begin.elapsed().as_secs_f64();
     let pacing = paced.and_then(|p| p.report(cfg.step));
     if let Some(e) = error.as_mut() {
@@ -184,62 +188,103 @@ fn instantiate(sys: &System, cfg: &Config) -> Result<Vec<Instance>, String> {
     Ok(inst)
 }
 
-/// Enter and exit initialization mode in execution order, then read and check the outputs
-/// at t0.
-fn initialize(
-    sys: &System,
-    cfg: &Config,
-    inst: &mut [Instance],
-    io: &mut [Io],
-    ranges: &Ranges,
-) -> Result<(), String> {
-    let t0 = format!("initialization (t = {} s)", cfg.start);
-    for &i in &sys.order {
-        inst[i]
-            .enter_initialization_mode()
-            .map_err(|e| call_error(sys, i, e, &t0))?;
+/// The instances of a run and the values moving between them (wiring.rs).
+struct Coupled<'a> {
+    sys: &'a System,
+    inst: Vec<Instance>,
+    io: Vec<Io>,
+    ranges: Ranges,
+    scratch: Scratch,
+}
+
+impl Coupled<'_> {
+    /// Enter and exit initialization mode in execution order, then read and check the
+    /// outputs at `t0`.
+    fn initialize(&mut self, t0: f64) -> Result<(), String> {
+        let at = format!("initialization (t = {t0} s)");
+        for &i in &self.sys.order {
+            self.inst[i]
+                .enter_initialization_mode()
+                .map_err(|e| self.call_error(i, e, &at))?;
+        }
+        for &i in &self.sys.order {
+            self.inst[i]
+                .exit_initialization_mode()
+                .map_err(|e| self.call_error(i, e, &at))?;
+        }
+        for &i in &self.sys.order {
+            self.read(i, &|| at.clone())?;
+        }
+        Ok(())
     }
-    for &i in &sys.order {
-        inst[i]
-            .exit_initialization_mode()
-            .map_err(|e| call_error(sys, i, e, &t0))?;
+
+    /// One Gauss-Seidel step: per instance in execution order, set its inputs from the latest
+    /// outputs, step it, read and check its outputs.
+    fn gauss_seidel(&mut self, t: f64, h: f64, at: &dyn Fn() -> String) -> Result<(), String> {
+        for &i in &self.sys.order {
+            set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch)
+                .and_then(|_| self.inst[i].do_step(t, h))
+                .map_err(|e| self.call_error(i, e, &at()))?;
+            self.read(i, at)?;
+        }
+        Ok(())
     }
-    for &i in &sys.order {
-        read_outputs(&mut inst[i], &mut io[i]).map_err(|e| call_error(sys, i, e, &t0))?;
-        if let Some(e) = check_outputs(sys, i, &io[i], ranges, &|| t0.clone()) {
-            return Err(e);
+
+    /// One Jacobi step: set every instance's inputs from the outputs at t, step all, then read
+    /// and check all.
+    fn jacobi(&mut self, t: f64, h: f64, at: &dyn Fn() -> String) -> Result<(), String> {
+        for &i in &self.sys.order {
+            set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch)
+                .map_err(|e| self.call_error(i, e, &at()))?;
+        }
+        for &i in &self.sys.order {
+            self.inst[i]
+                .do_step(t, h)
+                .map_err(|e| self.call_error(i, e, &at()))?;
+        }
+        for &i in &self.sys.order {
+            self.read(i, at)?;
+        }
+        Ok(())
+    }
+
+    /// Read instance `i`'s outputs and check them.
+    fn read(&mut self, i: usize, at: &dyn Fn() -> String) -> Result<(), String> {
+        read_outputs(&mut self.inst[i], &mut self.io[i])
+            .map_err(|e| self.call_error(i, e, &at()))?;
+        match check_outputs(self.sys, i, &self.io[i], self.ranges.of_instance(i), at) {
+            Some(e) => Err(e),
+            None => Ok(()),
         }
     }
-    Ok(())
+
+    fn call_error(&self, i: usize, e: CallError, at: &str) -> String {
+        format!("{}: {e}", site(self.sys, i, at))
+    }
 }
 
 /// Take the `steps` steps, recording after each; returns the steps done and the error that
 /// stopped the run early, if any.
-#[allow(clippy::too_many_arguments)]
 fn step_loop(
-    sys: &System,
+    c: &mut Coupled,
     cfg: &Config,
-    inst: &mut [Instance],
-    io: &mut [Io],
-    ranges: &Ranges,
     rec: &mut Recording,
     steps: u64,
     paced: &mut Option<Paced>,
 ) -> (u64, Option<String>) {
-    let mut scratch = Scratch::default();
     for k in 0..steps {
         let t = cfg.start + k as f64 * cfg.step;
         let at = || format!("t = {t} s (step {k}, h = {} s)", cfg.step);
         let stepped = if cfg.jacobi {
-            step_jacobi(sys, inst, io, ranges, t, cfg.step, &mut scratch, &at)
+            c.jacobi(t, cfg.step, &at)
         } else {
-            step_gauss_seidel(sys, inst, io, ranges, t, cfg.step, &mut scratch, &at)
+            c.gauss_seidel(t, cfg.step, &at)
         };
         if let Err(e) = stepped {
             return (k, Some(e));
         }
         let done = k + 1;
-        record(rec, cfg.start + done as f64 * cfg.step, io);
+        record(rec, cfg.start + done as f64 * cfg.step, &c.io);
         if let Some(p) = cfg.progress {
             p(done);
         }
@@ -252,61 +297,6 @@ fn step_loop(
     (steps, None)
 }
 
-/// One Gauss-Seidel step: per instance in execution order, set its inputs from the latest
-/// outputs, step it, read and check its outputs.
-#[allow(clippy::too_many_arguments)]
-fn step_gauss_seidel(
-    sys: &System,
-    inst: &mut [Instance],
-    io: &mut [Io],
-    ranges: &Ranges,
-    t: f64,
-    h: f64,
-    scratch: &mut Scratch,
-    at: &dyn Fn() -> String,
-) -> Result<(), String> {
-    for &i in &sys.order {
-        set_inputs(&mut inst[i], io, i, scratch)
-            .and_then(|_| inst[i].do_step(t, h))
-            .and_then(|_| read_outputs(&mut inst[i], &mut io[i]))
-            .map_err(|e| call_error(sys, i, e, &at()))?;
-        if let Some(e) = check_outputs(sys, i, &io[i], ranges, at) {
-            return Err(e);
-        }
-    }
-    Ok(())
-}
-
-/// One Jacobi step: set every instance's inputs from the outputs at t, step all, then read
-/// and check all.
-#[allow(clippy::too_many_arguments)]
-fn step_jacobi(
-    sys: &System,
-    inst: &mut [Instance],
-    io: &mut [Io],
-    ranges: &Ranges,
-    t: f64,
-    h: f64,
-    scratch: &mut Scratch,
-    at: &dyn Fn() -> String,
-) -> Result<(), String> {
-    for &i in &sys.order {
-        set_inputs(&mut inst[i], io, i, scratch).map_err(|e| call_error(sys, i, e, &at()))?;
-    }
-    for &i in &sys.order {
-        inst[i]
-            .do_step(t, h)
-            .map_err(|e| call_error(sys, i, e, &at()))?;
-    }
-    for &i in &sys.order {
-        read_outputs(&mut inst[i], &mut io[i]).map_err(|e| call_error(sys, i, e, &at()))?;
-        if let Some(e) = check_outputs(sys, i, &io[i], ranges, at) {
-            return Err(e);
-        }
-    }
-    Ok(())
-}
-
 /// Where a message is about: `FMU NAME (FILE) at WHEN`.
 fn site(sys: &System, i: usize, at: &str) -> String {
     format!(
@@ -316,20 +306,15 @@ fn site(sys: &System, i: usize, at: &str) -> String {
     )
 }
 
-fn call_error(sys: &System, i: usize, e: CallError, at: &str) -> String {
-    format!("{}: {e}", site(sys, i, at))
-}
-
 /// The first Real output of instance `i` that diverged (crate::divergence) or tripped its
 /// interlock (crate::interlock), as the message that stops the run; None when all are fine.
 fn check_outputs(
     sys: &System,
     i: usize,
     io: &Io,
-    ranges: &Ranges,
+    range: &[(f64, f64)],
     at: &dyn Fn() -> String,
 ) -> Option<String> {
-    let range = ranges.of_instance(i);
     let j = io
         .real
         .iter()
