@@ -120,9 +120,21 @@ fn args_of(pairs: &[(String, String)]) -> Result<Vec<String>, String> {
 fn options_of(keys: &toml::Table) -> Result<RunOptions, String> {
     let (sets, options): (toml::Table, toml::Table) =
         keys.clone().into_iter().partition(|(k, _)| k.contains('.'));
-    let mut o: RunOptions = toml::Value::Table(options)
-        .try_into()
-        .map_err(|e: toml::de::Error| e.message().to_string())?;
+    let decode = |t: toml::Table| -> Result<RunOptions, String> {
+        toml::Value::Table(t)
+            .try_into()
+            .map_err(|e: toml::de::Error| e.message().trim().to_string())
+    };
+    let mut o = decode(options.clone()).map_err(|e| {
+        // name the key: the first one that does not decode alone
+        options
+            .iter()
+            .find_map(|(k, v)| {
+                let alone = toml::Table::from_iter([(k.clone(), v.clone())]);
+                decode(alone).err().map(|e| format!("sweep key {k:?}: {e}"))
+            })
+            .unwrap_or(e)
+    })?;
     o.sets = sets
         .iter()
         .map(|(k, v)| Ok(format!("{k}={}", text(v)?)))
@@ -376,6 +388,14 @@ scale = 0.4
             ]
         );
         assert_eq!(plan.runs[4].name, "run_004");
+        // the options straight from the TOML values, over [base]
+        let o = run_options(&plan, &plan.runs[4]);
+        assert_eq!(
+            (o.record.as_deref(), o.scale, o.duration, o.trials),
+            (Some("morgan"), Some(0.4), Some(2.0), Some(1))
+        );
+        assert_eq!((o.out, o.quiet), (PathBuf::from("s_out/run_004"), true));
+        assert_eq!(plan.runs[1].options.sets, ["controller.kp1=2"]);
         assert_eq!(
             plan.runs[4].args[4..],
             ["--record", "morgan", "--scale", "0.4"]
@@ -401,7 +421,11 @@ scale = 0.4
         std::fs::write(&p, "[grid]\ncolour = [1]\n").unwrap();
         assert!(plan(&p).unwrap_err().contains("neither a run option"));
         std::fs::write(&p, "[grid]\ntrials = [\"many\"]\n").unwrap();
-        assert!(plan(&p).unwrap_err().contains("run_000"));
+        let e = plan(&p).unwrap_err();
+        assert!(
+            e.contains("run_000") && e.contains("sweep key \"trials\": invalid type"),
+            "{e}"
+        );
         std::fs::write(&p, "[gird]\n").unwrap();
         assert!(plan(&p).unwrap_err().contains("unknown top-level key"));
     }
