@@ -5,12 +5,19 @@
 //! - [`content_guid`] derives the GUID from the content (same FMU, same GUID);
 //! - [`validate`](crate::validate::validate) checks the rules fmpy checks (and a few more).
 //! - [`platform`] names the binaries/ folders and reads which machine a library is built for.
+//!
+//! The FMI 2.0 types both sides of an FMU's C API share live here too: the attributes of a
+//! variable ([`Causality`], [`Variability`], [`Initial`]), its base type and value
+//! ([`VarType`], [`Value`]) and the C typedefs ([`c_types`]).
 
+pub mod c_types;
 pub mod platform;
 mod types;
 pub mod validate;
+mod value;
 
 pub use types::*;
+pub use value::{Value, VarType};
 
 /// Errors reading or writing a modelDescription.
 #[derive(Debug, thiserror::Error)]

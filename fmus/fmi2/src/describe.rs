@@ -56,27 +56,6 @@ fn base_unit(name: &str) -> Option<md::BaseUnit> {
     })
 }
 
-fn causality(c: Causality) -> md::Causality {
-    match c {
-        Causality::Parameter => md::Causality::Parameter,
-        Causality::CalculatedParameter => md::Causality::CalculatedParameter,
-        Causality::Input => md::Causality::Input,
-        Causality::Output => md::Causality::Output,
-        Causality::Local => md::Causality::Local,
-        Causality::Independent => md::Causality::Independent,
-    }
-}
-
-fn variability(v: Variability) -> md::Variability {
-    match v {
-        Variability::Constant => md::Variability::Constant,
-        Variability::Fixed => md::Variability::Fixed,
-        Variability::Tunable => md::Variability::Tunable,
-        Variability::Discrete => md::Variability::Discrete,
-        Variability::Continuous => md::Variability::Continuous,
-    }
-}
-
 /// The `initial` the layer uses for a variable: explicit, else the standard's default.
 pub fn effective_initial(v: &Var) -> Option<Initial> {
     if let Some(i) = v.initial {
@@ -134,15 +113,11 @@ fn scalar(v: &Var) -> md::ScalarVariable {
         name: v.name.clone(),
         value_reference: v.vr,
         description: (!v.description.is_empty()).then(|| v.description.clone()),
-        causality: causality(v.causality),
-        variability: Some(variability(v.variability)),
+        causality: v.causality,
+        variability: Some(v.variability),
         initial: match v.causality {
             Causality::Input | Causality::Independent => None,
-            _ => initial.map(|i| match i {
-                Initial::Exact => md::Initial::Exact,
-                Initial::Approx => md::Initial::Approx,
-                Initial::Calculated => md::Initial::Calculated,
-            }),
+            _ => initial,
         },
         kind,
     }
@@ -334,7 +309,7 @@ pub enum Settable {
 /// full [`Var`](crate::Var) is read only to word an error).
 #[derive(Clone, Copy, Debug)]
 pub struct Access {
-    pub ty: crate::VarType,
+    pub ty: VarType,
     pub settable: Settable,
     /// The declared range (infinite where none is declared).
     pub min: f64,
@@ -342,8 +317,7 @@ pub struct Access {
 }
 
 impl Access {
-    fn of(v: &crate::Var) -> Access {
-        use crate::variables::{Causality, Variability};
+    fn of(v: &Var) -> Access {
         Access {
             ty: v.ty,
             settable: match (v.causality, v.variability) {

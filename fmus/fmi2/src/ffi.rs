@@ -40,7 +40,7 @@ unsafe fn with<M: Model>(
 ) -> Fmi2Status {
     if c.is_null() || !registry::contains(c as usize, Kind::Instance) {
         eprintln!("{name}: the component pointer is NULL, freed or not an instance of this FMU");
-        return Fmi2Status::Error;
+        return FMI2_ERROR;
     }
     // SAFETY: registered pointers are live Box<Instance<M>> of this library's one Model type.
     let inst = unsafe { &mut *(c as *mut Instance<M>) };
@@ -58,7 +58,7 @@ unsafe fn with<M: Model>(
 
 fn status(r: Result<(), Fmi2Status>) -> Fmi2Status {
     match r {
-        Ok(()) => Fmi2Status::Ok,
+        Ok(()) => FMI2_OK,
         Err(s) => s,
     }
 }
@@ -173,14 +173,9 @@ pub unsafe fn instantiate<M: Model>(
             start_time: 0.0,
             logger: logger.clone(),
         };
-        match Instance::<M>::new(d, ctx) {
-            Ok(inst) => {
-                let p = Box::into_raw(Box::new(inst));
-                registry::insert(p as usize, Kind::Instance);
-                p as Fmi2Component
-            }
-            Err(e) => fail(&e.message),
-        }
+        let p = Box::into_raw(Box::new(Instance::<M>::new(d, ctx)));
+        registry::insert(p as usize, Kind::Instance);
+        p as Fmi2Component
     }));
     r.unwrap_or_else(|p| {
         eprintln!(
@@ -241,7 +236,7 @@ pub unsafe fn set_debug_logging<M: Model>(
             }
             i.ctx.logger.debug = on != FMI2_FALSE;
             i.ctx.logger.enabled = enabled;
-            Fmi2Status::Ok
+            FMI2_OK
         })
     }
 }
@@ -367,7 +362,7 @@ pub unsafe fn get<M: Model, T: CValue>(
                         _ => {}
                     }
                 }
-                return Fmi2Status::Ok;
+                return FMI2_OK;
             }
             let texts: Vec<CString> = vrs
                 .iter()
@@ -382,7 +377,7 @@ pub unsafe fn get<M: Model, T: CValue>(
             for (o, cs) in out.iter_mut().zip(&i.strings) {
                 *(o as *mut T as *mut Fmi2String) = cs.as_ptr();
             }
-            Fmi2Status::Ok
+            FMI2_OK
         })
     }
 }
@@ -437,7 +432,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState
                 registry::insert(p as usize, Kind::State);
                 *state = p as Fmi2FmuState;
             }
-            Fmi2Status::Ok
+            FMI2_OK
         })
     }
 }
@@ -483,7 +478,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuStat
             }
             let p = *state;
             if p.is_null() {
-                return Fmi2Status::Ok; // freeing NULL is a no-op
+                return FMI2_OK; // freeing NULL is a no-op
             }
             if !registry::remove(p as usize, Kind::State) {
                 return i.error(
@@ -492,7 +487,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuStat
             }
             drop(Box::from_raw(p as *mut Snapshot));
             *state = std::ptr::null_mut();
-            Fmi2Status::Ok
+            FMI2_OK
         })
     }
 }
@@ -520,7 +515,7 @@ pub unsafe fn serialized_size<M: Model>(
             {
                 Ok(b) => {
                     *size = b.len();
-                    Fmi2Status::Ok
+                    FMI2_OK
                 }
                 Err(e) => i.error(&format!("fmi2SerializedFMUstateSize: {e}")),
             }
@@ -560,7 +555,7 @@ pub unsafe fn serialize<M: Model>(
                 return i.error("fmi2SerializeFMUstate: serializedState is NULL");
             };
             out.copy_from_slice(&b);
-            Fmi2Status::Ok
+            FMI2_OK
         })
     }
 }
@@ -591,7 +586,7 @@ pub unsafe fn deserialize<M: Model>(
                     let p = Box::into_raw(Box::new(s));
                     registry::insert(p as usize, Kind::State);
                     *state = p as Fmi2FmuState;
-                    Fmi2Status::Ok
+                    FMI2_OK
                 }
                 Err(e) => i.error(&format!("fmi2DeSerializeFMUstate: {e}")),
             }
@@ -641,12 +636,12 @@ pub unsafe fn get_status<M: Model, T>(
             match answer(i, kind) {
                 Some(v) => {
                     *value = v;
-                    Fmi2Status::Ok
+                    FMI2_OK
                 }
                 None => {
                     let msg = format!("{name}: status kind {kind} is not defined for this call (fmi2DoStep never returns fmi2Pending)");
                     i.ctx.logger.log_error(&i.ctx.instance_name, &msg);
-                    Fmi2Status::Discard
+                    FMI2_DISCARD
                 }
             }
         })

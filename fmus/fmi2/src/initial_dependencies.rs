@@ -24,10 +24,7 @@ pub fn undeclared_initial_dependencies<M: Model>(
         configure(&mut v);
         v
     };
-    let initial = |vars: &mut Values| -> crate::Result<()> {
-        let mut m = M::instantiate(ctx)?;
-        m.initialize(vars, ctx)
-    };
+    let initial = |vars: &mut Values| -> crate::Result<()> { M::build(vars, ctx).map(|_| ()) };
     let mut base = fresh();
     initial(&mut base)?;
     let mut undeclared = Vec::new();
@@ -36,7 +33,9 @@ pub fn undeclared_initial_dependencies<M: Model>(
         .iter()
         .filter(|v| v.causality == Causality::Input && v.ty == VarType::Real)
     {
-        let start = base.real(input.vr);
+        let Some(&Value::Real(start)) = base.get(input.vr) else {
+            continue;
+        };
         let mut moved = start + 1e-3 * (1.0 + start.abs());
         if input.max.is_some_and(|max| moved > max) {
             moved = start - 1e-3 * (1.0 + start.abs());

@@ -5,7 +5,7 @@
 use std::ffi::CString;
 use std::sync::Arc;
 
-use crate::c_types::Fmi2Status;
+use crate::c_types::{Fmi2Status, FMI2_DISCARD, FMI2_ERROR, FMI2_FATAL, FMI2_OK};
 use crate::describe::{Described, Settable};
 use crate::model::{Context, Error, Model, Severity, Values};
 use crate::state_machine::{Call, State};
@@ -19,19 +19,21 @@ pub struct Snapshot {
     pub time: f64,
     pub needs_init: bool,
     pub values: Values,
-    pub model: Vec<u8>,
+    /// The model's state; None where no model was built yet (before initialization).
+    pub model: Option<Vec<u8>>,
 }
 
 /// An instance as the layer holds it behind the fmi2Component pointer.
 pub struct Instance<M: Model> {
     pub(crate) d: Arc<Described>,
-    pub(crate) model: M,
+    /// The model, built at initialization (None before).
+    pub(crate) model: Option<M>,
     pub(crate) values: Values,
     pub(crate) state: State,
     pub(crate) ctx: Context,
     /// Current communication point.
     pub(crate) time: f64,
-    /// Parameters or inputs changed since the last `Model::initialize` (before stepping).
+    /// Parameters or inputs changed since the last `Model::build` (before stepping).
     pub(crate) needs_init: bool,
     /// Buffers behind the pointers fmi2GetString returned (valid until the next call).
     pub(crate) strings: Vec<CString>,
@@ -43,17 +45,16 @@ pub type CallResult<T = ()> = std::result::Result<T, Fmi2Status>;
 
 fn status_of(e: &Error) -> Fmi2Status {
     match e.severity {
-        Severity::Error | Severity::Discard => Fmi2Status::Error,
-        Severity::Fatal => Fmi2Status::Fatal,
+        Severity::Error | Severity::Discard => FMI2_ERROR,
+        Severity::Fatal => FMI2_FATAL,
     }
 }
 
 impl<M: Model> Instance<M> {
-    /// Instantiate the model; start values from the table.
-    pub fn new(d: Arc<Described>, ctx: Context) -> std::result::Result<Self, Error> {
-        let model = M::instantiate(&ctx)?;
-        Ok(Instance {
-            model,
+    /// An instance with the table's start values and no model yet.
+    pub fn new(d: Arc<Described>, ctx: Context) -> Self {
+        Instance {
+            model: None,
             values: Values::from_spec(&d.spec),
             d,
             state: State::Instantiated,
@@ -61,8 +62,8 @@ impl<M: Model> Instance<M> {
             time: 0.0,
             needs_init: true,
             strings: Vec::new(),
-            last_step: Fmi2Status::Ok,
-        })
+            last_step: FMI2_OK,
+        }
     }
 
     /// Status of the last fmi2DoStep (fmi2GetStatus, fmi2DoStepStatus).
@@ -81,7 +82,7 @@ impl<M: Model> Instance<M> {
     /// Log an error and return fmi2Error (the instance stays in its state).
     pub fn error(&self, message: &str) -> Fmi2Status {
         self.ctx.logger.log_error(&self.ctx.instance_name, message);
-        Fmi2Status::Error
+        FMI2_ERROR
     }
 
     /// Log a model error; a fatal one moves the instance to the fatal state.
@@ -103,7 +104,7 @@ impl<M: Model> Instance<M> {
                 &self.ctx.instance_name,
                 &format!("{name}: the instance is in the fatal state; free it"),
             );
-            return Err(Fmi2Status::Fatal);
+            return Err(FMI2_FATAL);
         }
         if call.legal_in(self.state) {
             self.ctx
@@ -125,11 +126,12 @@ impl<M: Model> Instance<M> {
             .map_err(|m| self.error(&m))
     }
 
-    /// Initialize the model if parameters changed since it was last initialized.
+    /// Build the model if parameters changed since it was last built.
     fn ensure_initialized(&mut self, name: &str) -> CallResult {
         if self.needs_init && matches!(self.state, State::InitializationMode) {
-            if let Err(e) = self.model.initialize(&mut self.values, &self.ctx) {
-                return Err(self.model_error(name, &e));
+            match M::build(&mut self.values, &self.ctx) {
+                Ok(m) => self.model = Some(m),
+                Err(e) => return Err(self.model_error(name, &e)),
             }
             self.needs_init = false;
         }
@@ -272,10 +274,16 @@ impl<M: Model> Instance<M> {
                 self.time
             )));
         }
-        match self.model.do_step(&mut self.values, t, h, &self.ctx) {
+        let Some(model) = self.model.as_mut() else {
+            // the state machine allows fmi2DoStep only after initialization built the model
+            return Err(self.error(
+                "fmi2DoStep: no model is built (internal error of the FMI layer); reset the instance",
+            ));
+        };
+        match model.do_step(&mut self.values, t, h, &self.ctx) {
             Ok(()) => {
                 self.time = t + h;
-                self.last_step = Fmi2Status::Ok;
+                self.last_step = FMI2_OK;
                 Ok(())
             }
             Err(e) if e.severity == Severity::Discard => {
@@ -284,8 +292,8 @@ impl<M: Model> Instance<M> {
                     &format!("fmi2DoStep at t = {t} s: {}", e.message),
                 );
                 self.state = State::StepFailed;
-                self.last_step = Fmi2Status::Discard;
-                Err(Fmi2Status::Discard)
+                self.last_step = FMI2_DISCARD;
+                Err(FMI2_DISCARD)
             }
             Err(e) => {
                 let s = self.model_error(&format!("fmi2DoStep at t = {t} s"), &e);
@@ -305,21 +313,16 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// fmi2Reset: a fresh model with start values, as after fmi2Instantiate.
+    /// fmi2Reset: no model and the start values, as after fmi2Instantiate.
     pub fn reset(&mut self) -> CallResult {
         self.allow(Call::Reset, "fmi2Reset")?;
-        match M::instantiate(&self.ctx) {
-            Ok(m) => {
-                self.model = m;
-                self.values = Values::from_spec(&self.d.spec);
-                self.state = State::Instantiated;
-                self.time = 0.0;
-                self.ctx.start_time = 0.0;
-                self.needs_init = true;
-                Ok(())
-            }
-            Err(e) => Err(self.model_error("fmi2Reset", &e)),
-        }
+        self.model = None;
+        self.values = Values::from_spec(&self.d.spec);
+        self.state = State::Instantiated;
+        self.time = 0.0;
+        self.ctx.start_time = 0.0;
+        self.needs_init = true;
+        Ok(())
     }
 
     /// fmi2GetFMUstate: a snapshot of everything that changes.
@@ -327,7 +330,9 @@ impl<M: Model> Instance<M> {
         self.allow(Call::GetFmuState, "fmi2GetFMUstate")?;
         let model = self
             .model
-            .save_state()
+            .as_ref()
+            .map(M::save_state)
+            .transpose()
             .map_err(|e| self.error(&format!("fmi2GetFMUstate: {e}")))?;
         Ok(Snapshot {
             guid: self.d.guid.clone(),
@@ -347,9 +352,13 @@ impl<M: Model> Instance<M> {
                 self.error("fmi2SetFMUstate: the state belongs to another FMU (GUID differs)")
             );
         }
-        if let Err(e) = self.model.load_state(&s.model, &self.ctx) {
-            return Err(self.model_error("fmi2SetFMUstate", &e));
-        }
+        self.model = match &s.model {
+            Some(bytes) => match M::load_state(bytes, self.model.take(), &self.ctx) {
+                Ok(m) => Some(m),
+                Err(e) => return Err(self.model_error("fmi2SetFMUstate", &e)),
+            },
+            None => None,
+        };
         self.values = s.values.clone();
         self.state = s.state;
         self.time = s.time;
@@ -386,7 +395,7 @@ fn not_a_variable_of(d: &Described, vr: u32, ty: VarType, name: &str) -> String 
 }
 
 /// Serialized bytes of a snapshot: a magic tag, then postcard.
-pub const STATE_MAGIC: &[u8; 8] = b"MARTHS\x01\x00";
+pub const STATE_MAGIC: &[u8; 8] = b"MARTHS\x02\x00";
 
 /// Encode a snapshot for fmi2SerializeFMUstate.
 pub fn encode_snapshot(s: &Snapshot) -> std::result::Result<Vec<u8>, String> {

@@ -1,13 +1,15 @@
 //! The one FMI 2.0 Co-Simulation export layer of the marths FMUs.
 //!
-//! An FMU crate implements the safe [`Model`] trait (its variable table and its physics) and
-//! calls [`export_fmu!`] once; this crate holds every `unsafe` and `extern "C"` of the suite:
+//! An FMU crate declares its variables once with [`variables!`] (typed handles and the
+//! variable table), implements the safe [`Model`] trait (its physics, built at initialization)
+//! and calls [`export_fmu!`] once; this crate holds every `unsafe` and `extern "C"` of the suite:
 //! all fmi2* functions, the co-simulation state machine, logging, the panic guard and FMU state
 //! (de)serialization, after the Modelica Association's Reference FMUs (`fmi2Functions.c`).
 
-pub mod c_types;
+pub mod declare;
 pub mod describe;
 pub mod ffi;
+pub mod handles;
 pub mod initial_dependencies;
 pub mod instance;
 pub mod logger;
@@ -18,7 +20,11 @@ pub mod state_machine;
 pub mod uri;
 pub mod variables;
 
+/// The C typedefs of the FMI 2.0 headers, shared with the master's loader.
+pub use model_description::c_types;
+
 pub use describe::Described;
+pub use handles::{Bool, Handle, Int, Real, Str};
 pub use model::{Context, Error, FmuSpec, Model, Result, Severity, Values};
 pub use variables::{Causality, Initial, Value, Var, VarType, Variability};
 

@@ -7,7 +7,10 @@
 
 use std::ffi::CString;
 
-use crate::c_types::{Fmi2CallbackLogger, Fmi2ComponentEnvironment, Fmi2Status};
+use crate::c_types::{
+    Fmi2CallbackLogger, Fmi2ComponentEnvironment, Fmi2Status, FMI2_DISCARD, FMI2_ERROR, FMI2_FATAL,
+    FMI2_OK, FMI2_WARNING,
+};
 
 /// Log categories the suite's FMUs declare in modelDescription.xml.
 pub const CATEGORIES: &[(&str, &str)] = &[
@@ -90,28 +93,28 @@ impl Logger {
     #[inline]
     pub fn log_ok(&self, instance: &str, category: &str, message: &str) {
         if self.category_on(category) {
-            self.log(instance, Fmi2Status::Ok, category, message);
+            self.log(instance, FMI2_OK, category, message);
         }
     }
 
     /// A warning (always passed on).
     pub fn log_warning(&self, instance: &str, category: &str, message: &str) {
-        self.log(instance, Fmi2Status::Warning, category, message);
+        self.log(instance, FMI2_WARNING, category, message);
     }
 
     /// An error (always passed on).
     pub fn log_error(&self, instance: &str, message: &str) {
-        self.log(instance, Fmi2Status::Error, "logStatusError", message);
+        self.log(instance, FMI2_ERROR, "logStatusError", message);
     }
 
     /// A discarded step (always passed on).
     pub fn log_discard(&self, instance: &str, message: &str) {
-        self.log(instance, Fmi2Status::Discard, "logStatusDiscard", message);
+        self.log(instance, FMI2_DISCARD, "logStatusDiscard", message);
     }
 
     /// A fatal error (always passed on).
     pub fn log_fatal(&self, instance: &str, message: &str) {
-        self.log(instance, Fmi2Status::Fatal, "logStatusFatal", message);
+        self.log(instance, FMI2_FATAL, "logStatusFatal", message);
     }
 }
 

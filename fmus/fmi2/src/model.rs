@@ -1,21 +1,23 @@
 //! The safe side of the layer: what an FMU crate implements ([`Model`]) and what it is given
 //! ([`Values`], [`Context`]). No `unsafe` and no FMI C types appear here.
 //!
-//! Life cycle as the layer drives it (FMI 2.0 co-simulation):
-//! - `fmi2Instantiate` -> [`Model::instantiate`]; the layer fills [`Values`] with start values.
+//! Life cycle as the layer drives it (FMI 2.0 co-simulation); the layer owns it, so a model
+//! exists only built and has no state of "not initialized yet":
+//! - `fmi2Instantiate`: the layer fills [`Values`] with start values; there is no model yet.
 //! - `fmi2Set*` while instantiated / in initialization mode writes parameters and inputs.
 //! - The first `fmi2Get*` in initialization mode and `fmi2ExitInitializationMode` call
-//!   [`Model::initialize`] (again, if something was set since): read the parameters, build
-//!   the model, write the initial outputs. An `Err` here is the "clear error at
-//!   initialization" the issues ask for.
+//!   [`Model::build`] (again, if something was set since): read the parameters, build the
+//!   model, write the initial outputs. An `Err` here is the clear error at initialization.
 //! - `fmi2DoStep(t, h)` -> [`Model::do_step`]: advance from `t` to `t + h`, write outputs.
 //! - `fmi2GetFMUstate`/`fmi2SerializeFMUstate` -> [`Model::save_state`] (the layer stores the
-//!   [`Values`] itself); restore -> [`Model::load_state`], also into a fresh instance.
-//! - `fmi2Reset` drops the model and instantiates it again.
+//!   [`Values`] itself, and that no model is built before initialization); restore ->
+//!   [`Model::load_state`], also into a fresh instance.
+//! - `fmi2Reset` drops the model.
 
 use std::path::PathBuf;
 
-use crate::variables::{Value, Var, VarType};
+use crate::handles::{Bool, Handle, Int, Real, Str};
+use crate::variables::{Value, Var};
 
 /// Static description of an FMU: what modelDescription.xml says about it.
 #[derive(Clone, Debug)]
@@ -120,9 +122,10 @@ impl From<&str> for Error {
 /// Result of a model call.
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// Current values of all variables, indexed by value reference. Typed accessors panic only on a
-/// programming error of the model (wrong type for a vr); the layer's panic guard turns that into
-/// fmi2Error, and the model's own tests catch it first.
+/// Current values of all variables, indexed by value reference and read and written through
+/// the typed handles of [`variables!`](crate::variables). The table the values come from is
+/// declared with the same handles, so a typed accessor finds its type; a handle of another FMU
+/// is a programming error of the model (a panic, which the layer's guard turns into fmi2Error).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Values {
     values: Vec<Value>,
@@ -145,57 +148,79 @@ impl Values {
     pub fn put(&mut self, vr: u32, v: Value) {
         self.values[vr as usize] = v;
     }
-    /// Real value of `vr`.
-    pub fn real(&self, vr: u32) -> f64 {
-        match &self.values[vr as usize] {
-            Value::Real(x) => *x,
-            other => panic!("variable {vr} is {:?}, not Real", other.var_type()),
+    #[cold]
+    fn wrong_type<H: Handle>(&self, h: H) -> ! {
+        let have = self.values.get(h.vr() as usize).map(Value::var_type);
+        panic!(
+            "variable {:?} (value reference {}) is {have:?} in this table, not {:?}: a handle of another FMU",
+            h.name(),
+            h.vr(),
+            H::TYPE
+        )
+    }
+    /// The Real value of `h`.
+    pub fn real(&self, h: Real) -> f64 {
+        match self.values.get(h.vr() as usize) {
+            Some(Value::Real(x)) => *x,
+            _ => self.wrong_type(h),
         }
     }
-    /// Integer value of `vr`.
-    pub fn integer(&self, vr: u32) -> i32 {
-        match &self.values[vr as usize] {
-            Value::Integer(x) => *x,
-            other => panic!("variable {vr} is {:?}, not Integer", other.var_type()),
+    /// The Integer value of `h`.
+    pub fn integer(&self, h: Int) -> i32 {
+        match self.values.get(h.vr() as usize) {
+            Some(Value::Integer(x)) => *x,
+            _ => self.wrong_type(h),
         }
     }
-    /// Boolean value of `vr`.
-    pub fn boolean(&self, vr: u32) -> bool {
-        match &self.values[vr as usize] {
-            Value::Boolean(x) => *x,
-            other => panic!("variable {vr} is {:?}, not Boolean", other.var_type()),
+    /// The Boolean value of `h`.
+    pub fn boolean(&self, h: Bool) -> bool {
+        match self.values.get(h.vr() as usize) {
+            Some(Value::Boolean(x)) => *x,
+            _ => self.wrong_type(h),
         }
     }
-    /// String value of `vr`.
-    pub fn string(&self, vr: u32) -> &str {
-        match &self.values[vr as usize] {
-            Value::String(x) => x,
-            other => panic!("variable {vr} is {:?}, not String", other.var_type()),
+    /// The String value of `h`.
+    pub fn string(&self, h: Str) -> &str {
+        match self.values.get(h.vr() as usize) {
+            Some(Value::String(x)) => x,
+            _ => self.wrong_type(h),
         }
     }
-    fn check(&self, vr: u32, ty: VarType) {
-        let have = self.values[vr as usize].var_type();
-        assert!(have == ty, "variable {vr} is {have:?}, not {ty:?}");
+    fn write<H: Handle>(&mut self, h: H, v: Value) {
+        match self.values.get_mut(h.vr() as usize) {
+            Some(slot) if slot.var_type() == H::TYPE => *slot = v,
+            _ => self.wrong_type(h),
+        }
     }
     /// Write a Real (outputs and locals are written by the model this way).
-    pub fn set_real(&mut self, vr: u32, x: f64) {
-        self.check(vr, VarType::Real);
-        self.values[vr as usize] = Value::Real(x);
+    pub fn set_real(&mut self, h: Real, x: f64) {
+        self.write(h, Value::Real(x));
     }
     /// Write an Integer.
-    pub fn set_integer(&mut self, vr: u32, x: i32) {
-        self.check(vr, VarType::Integer);
-        self.values[vr as usize] = Value::Integer(x);
+    pub fn set_integer(&mut self, h: Int, x: i32) {
+        self.write(h, Value::Integer(x));
     }
     /// Write a Boolean.
-    pub fn set_boolean(&mut self, vr: u32, x: bool) {
-        self.check(vr, VarType::Boolean);
-        self.values[vr as usize] = Value::Boolean(x);
+    pub fn set_boolean(&mut self, h: Bool, x: bool) {
+        self.write(h, Value::Boolean(x));
     }
     /// Write a String.
-    pub fn set_string(&mut self, vr: u32, x: &str) {
-        self.check(vr, VarType::String);
-        self.values[vr as usize] = Value::String(x.to_string());
+    pub fn set_string(&mut self, h: Str, x: &str) {
+        self.write(h, Value::String(x.to_string()));
+    }
+    /// Check that the inputs `inputs` are finite numbers; the error names the first that is
+    /// not (a connected FMU produced it).
+    pub fn finite(&self, inputs: &[Real]) -> Result<()> {
+        for &h in inputs {
+            let v = self.real(h);
+            if !v.is_finite() {
+                return Err(Error::new(format!(
+                    "input {} = {v} is not a finite number; check the FMU connected to it",
+                    h.name()
+                )));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -234,18 +259,21 @@ impl Context {
 }
 
 /// What an FMU crate implements once; `export_fmu!(Type)` emits the FMI 2.0 C ABI for it.
+/// `Self` is the model as built from its parameters: the layer holds none before
+/// initialization and one after, so a model never sees a call out of order.
 pub trait Model: Sized + Send + 'static {
     /// The variable table and identity of the FMU (called once; the layer caches it).
     fn spec() -> FmuSpec;
-    /// Create an instance (cheap; heavy work belongs in `initialize`).
-    fn instantiate(ctx: &Context) -> Result<Self>;
-    /// Read parameters from `vars`, build the model, write initial outputs.
-    /// Called at the end of initialization (and before outputs are read during it).
-    fn initialize(&mut self, vars: &mut Values, ctx: &Context) -> Result<()>;
+    /// Read the parameters (and inputs) from `vars`, build the model, write its initial
+    /// outputs. Called at the end of initialization (and before outputs are read during it;
+    /// again if something was set since).
+    fn build(vars: &mut Values, ctx: &Context) -> Result<Self>;
     /// Advance from communication point `time` by `step` (> 0) and write the outputs.
     fn do_step(&mut self, vars: &mut Values, time: f64, step: f64, ctx: &Context) -> Result<()>;
     /// The model's internal state as bytes without pointers ([`crate::state::encode`]).
     fn save_state(&self) -> Result<Vec<u8>>;
-    /// Restore bytes from `save_state` (possibly of another instance of the same FMU).
-    fn load_state(&mut self, bytes: &[u8], ctx: &Context) -> Result<()>;
+    /// The model of bytes from `save_state` (possibly of another instance of the same FMU).
+    /// `previous` is this instance's model before the restore, if one was built: resources
+    /// that are not part of the state (a GPU device) may be taken from it.
+    fn load_state(bytes: &[u8], previous: Option<Self>, ctx: &Context) -> Result<Self>;
 }

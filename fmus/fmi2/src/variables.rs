@@ -3,81 +3,16 @@
 //! what generates modelDescription.xml, so nothing is written twice.
 //!
 //! Value references are dense and unique across all types: variable `vr` is stored at index
-//! `vr` of [`Values`](crate::Values). The layer checks this when it builds the table.
+//! `vr` of [`Values`](crate::Values). [`variables!`](crate::variables) numbers them in
+//! declaration order; the layer checks the table again when it builds it.
 
-use serde::{Deserialize, Serialize};
+pub use model_description::{Causality, Initial, Value, VarType, Variability};
 
-/// FMI 2.0 base type of a scalar variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum VarType {
-    Real,
-    Integer,
-    Boolean,
-    String,
-}
+use crate::handles::Handle;
 
-/// FMI 2.0 causality (section 2.2.7).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
-
-/// FMI 2.0 variability.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-/// FMI 2.0 `initial` attribute.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Initial {
-    Exact,
-    Approx,
-    Calculated,
-}
-
-/// A value of one of the four FMI 2.0 base types.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Value {
-    Real(f64),
-    Integer(i32),
-    Boolean(bool),
-    String(String),
-}
-
-impl Value {
-    /// The base type of this value.
-    pub fn var_type(&self) -> VarType {
-        match self {
-            Value::Real(_) => VarType::Real,
-            Value::Integer(_) => VarType::Integer,
-            Value::Boolean(_) => VarType::Boolean,
-            Value::String(_) => VarType::String,
-        }
-    }
-
-    /// The zero of a base type (used for outputs, which carry no start value).
-    pub fn zero(ty: VarType) -> Value {
-        match ty {
-            VarType::Real => Value::Real(0.0),
-            VarType::Integer => Value::Integer(0),
-            VarType::Boolean => Value::Boolean(false),
-            VarType::String => Value::String(String::new()),
-        }
-    }
-}
-
-/// One scalar variable of an FMU, built with the constructors and chained setters:
-/// `Var::real(3, "scale").parameter().start(0.8).unit("1").doc("ground motion scale")`.
+/// One scalar variable of an FMU, built from its handle with chained setters:
+/// `Var::of(SCALE).parameter().start(0.8).unit("1").doc("ground motion scale")` (what
+/// [`variables!`](crate::variables) writes for `SCALE: Real = "scale".parameter()...`).
 #[derive(Clone, Debug)]
 pub struct Var {
     pub vr: u32,
@@ -99,10 +34,13 @@ pub struct Var {
 }
 
 impl Var {
-    fn new(vr: u32, name: &str, ty: VarType) -> Var {
+    /// The variable of a handle: its value reference, name and type (continuous if Real,
+    /// else discrete; local until a causality is chosen).
+    pub fn of<H: Handle>(h: H) -> Var {
+        let ty = H::TYPE;
         Var {
-            vr,
-            name: name.to_string(),
+            vr: h.vr(),
+            name: h.name().to_string(),
             ty,
             causality: Causality::Local,
             variability: if ty == VarType::Real {
@@ -119,21 +57,9 @@ impl Var {
             init_inputs: Vec::new(),
         }
     }
-    /// A Real variable (continuous, local until a causality is chosen).
-    pub fn real(vr: u32, name: &str) -> Var {
-        Var::new(vr, name, VarType::Real)
-    }
-    /// An Integer variable.
-    pub fn integer(vr: u32, name: &str) -> Var {
-        Var::new(vr, name, VarType::Integer)
-    }
-    /// A Boolean variable.
-    pub fn boolean(vr: u32, name: &str) -> Var {
-        Var::new(vr, name, VarType::Boolean)
-    }
-    /// A String variable.
-    pub fn string(vr: u32, name: &str) -> Var {
-        Var::new(vr, name, VarType::String)
+    /// Apply a function of the FMU's own (a group of setters several variables share).
+    pub fn with(self, f: impl FnOnce(Var) -> Var) -> Var {
+        f(self)
     }
     /// Causality parameter, variability fixed (set before initialization ends).
     pub fn parameter(mut self) -> Var {
@@ -191,36 +117,10 @@ impl Var {
         self.max = Some(v);
         self
     }
-    /// An output's initial value is computed from these inputs (value references), besides the
-    /// parameters ([`Var::init_inputs`]).
-    pub fn initially_from(mut self, inputs: &[u32]) -> Var {
-        self.init_inputs = inputs.to_vec();
+    /// An output's initial value is computed from these inputs, besides the parameters
+    /// ([`Var::init_inputs`]).
+    pub fn initially_from<H: Handle>(mut self, inputs: &[H]) -> Var {
+        self.init_inputs = inputs.iter().map(|h| h.vr()).collect();
         self
-    }
-}
-
-impl From<f64> for Value {
-    fn from(v: f64) -> Value {
-        Value::Real(v)
-    }
-}
-impl From<i32> for Value {
-    fn from(v: i32) -> Value {
-        Value::Integer(v)
-    }
-}
-impl From<bool> for Value {
-    fn from(v: bool) -> Value {
-        Value::Boolean(v)
-    }
-}
-impl From<&str> for Value {
-    fn from(v: &str) -> Value {
-        Value::String(v.to_string())
-    }
-}
-impl From<String> for Value {
-    fn from(v: String) -> Value {
-        Value::String(v)
     }
 }

@@ -12,28 +12,81 @@
 //! `fatal_at` (fmi2Fatal, the fatal state) and `discard_at` (fmi2Discard, the step not taken:
 //! the stepFailed state).
 
-use marths_fmi2::{state, Context, Error, FmuSpec, Model, Result, Values, Var};
+use marths_fmi2::{state, Context, Error, FmuSpec, Model, Result, Values};
+use vr::*;
 use serde::{Deserialize, Serialize};
 
-pub const OMEGA: u32 = 0;
-pub const ZETA: u32 = 1;
-pub const X0: u32 = 2;
-pub const V0: u32 = 3;
-pub const U: u32 = 4;
-pub const X: u32 = 5;
-pub const V: u32 = 6;
-pub const STEPS: u32 = 7;
-pub const MOVING: u32 = 8;
-pub const LABEL: u32 = 9;
-pub const LABEL_OUT: u32 = 10;
-pub const PANIC_AT: u32 = 11;
-pub const FAIL_AT: u32 = 12;
-pub const GAIN: u32 = 13;
-pub const FATAL_AT: u32 = 14;
-pub const DISCARD_AT: u32 = 15;
+marths_fmi2::variables! {
+    /// The oscillator's variables.
+    pub mod vr {
+        OMEGA: Real = "omega"
+            .parameter()
+            .start(2.0 * std::f64::consts::PI)
+            .unit("rad/s")
+            .min(1e-6)
+            .doc("natural circular frequency"),
+        ZETA: Real = "zeta"
+            .parameter()
+            .start(0.05)
+            .unit("1")
+            .min(0.0)
+            .max(0.999)
+            .doc("damping ratio"),
+        X0: Real = "x0"
+            .parameter()
+            .start(1.0)
+            .unit("m")
+            .doc("initial displacement"),
+        V0: Real = "v0"
+            .parameter()
+            .start(0.0)
+            .unit("m/s")
+            .doc("initial velocity"),
+        U: Real = "u"
+            .input()
+            .start(0.0)
+            .unit("m")
+            .doc("equilibrium displacement (held over a step)"),
+        X: Real = "x".output().unit("m").doc("displacement"),
+        V: Real = "v".output().unit("m/s").doc("velocity"),
+        STEPS: Int = "steps".output().doc("number of steps taken"),
+        MOVING: Bool = "moving".output().doc("velocity is not zero"),
+        LABEL: Str = "label"
+            .parameter()
+            .start("osc")
+            .doc("a name echoed in label_out"),
+        LABEL_OUT: Str = "label_out".output().doc("label#steps"),
+        PANIC_AT: Real = "panic_at"
+            .parameter()
+            .start(-1.0)
+            .unit("s")
+            .doc("test fault: panic in fmi2DoStep once t >= panic_at (negative: never)"),
+        FAIL_AT: Real = "fail_at"
+            .parameter()
+            .start(-1.0)
+            .unit("s")
+            .doc("test fault: fmi2Error from fmi2DoStep once t >= fail_at (negative: never)"),
+        GAIN: Real = "gain"
+            .parameter()
+            .tunable()
+            .start(1.0)
+            .unit("1")
+            .doc("tunable output gain (scales nothing but itself; exercises tunable sets)"),
+        FATAL_AT: Real = "fatal_at"
+            .parameter()
+            .start(-1.0)
+            .unit("s")
+            .doc("test fault: fmi2Fatal from fmi2DoStep once t >= fatal_at (negative: never)"),
+        DISCARD_AT: Real = "discard_at"
+            .parameter()
+            .start(-1.0)
+            .unit("s")
+            .doc("test fault: fmi2Discard from fmi2DoStep once t >= discard_at, the step not taken (negative: never)"),
+    }
+}
 
 /// The oscillator's state.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Oscillator {
     x: f64,
     v: f64,
@@ -68,94 +121,20 @@ impl Model for Oscillator {
         let mut s = FmuSpec::new(
             "oscillator",
             "Damped oscillator with an exact step (test FMU of the marths FMI layer)",
-            vec![
-                Var::real(OMEGA, "omega")
-                    .parameter()
-                    .start(2.0 * std::f64::consts::PI)
-                    .unit("rad/s")
-                    .min(1e-6)
-                    .doc("natural circular frequency"),
-                Var::real(ZETA, "zeta")
-                    .parameter()
-                    .start(0.05)
-                    .unit("1")
-                    .min(0.0)
-                    .max(0.999)
-                    .doc("damping ratio"),
-                Var::real(X0, "x0")
-                    .parameter()
-                    .start(1.0)
-                    .unit("m")
-                    .doc("initial displacement"),
-                Var::real(V0, "v0")
-                    .parameter()
-                    .start(0.0)
-                    .unit("m/s")
-                    .doc("initial velocity"),
-                Var::real(U, "u")
-                    .input()
-                    .start(0.0)
-                    .unit("m")
-                    .doc("equilibrium displacement (held over a step)"),
-                Var::real(X, "x").output().unit("m").doc("displacement"),
-                Var::real(V, "v").output().unit("m/s").doc("velocity"),
-                Var::integer(STEPS, "steps")
-                    .output()
-                    .doc("number of steps taken"),
-                Var::boolean(MOVING, "moving")
-                    .output()
-                    .doc("velocity is not zero"),
-                Var::string(LABEL, "label")
-                    .parameter()
-                    .start("osc")
-                    .doc("a name echoed in label_out"),
-                Var::string(LABEL_OUT, "label_out")
-                    .output()
-                    .doc("label#steps"),
-                Var::real(PANIC_AT, "panic_at")
-                    .parameter()
-                    .start(-1.0)
-                    .unit("s")
-                    .doc("test fault: panic in fmi2DoStep once t >= panic_at (negative: never)"),
-                Var::real(FAIL_AT, "fail_at")
-                    .parameter()
-                    .start(-1.0)
-                    .unit("s")
-                    .doc(
-                        "test fault: fmi2Error from fmi2DoStep once t >= fail_at (negative: never)",
-                    ),
-                Var::real(GAIN, "gain")
-                    .parameter()
-                    .tunable()
-                    .start(1.0)
-                    .unit("1")
-                    .doc("tunable output gain (scales nothing but itself; exercises tunable sets)"),
-                Var::real(FATAL_AT, "fatal_at")
-                    .parameter()
-                    .start(-1.0)
-                    .unit("s")
-                    .doc("test fault: fmi2Fatal from fmi2DoStep once t >= fatal_at (negative: never)"),
-                Var::real(DISCARD_AT, "discard_at")
-                    .parameter()
-                    .start(-1.0)
-                    .unit("s")
-                    .doc("test fault: fmi2Discard from fmi2DoStep once t >= discard_at, the step not taken (negative: never)"),
-            ],
+            vr::variables(),
         );
         s.default_stop = 2.0;
         s
     }
 
-    fn instantiate(_ctx: &Context) -> Result<Self> {
-        Ok(Oscillator::default())
-    }
-
-    fn initialize(&mut self, vars: &mut Values, _ctx: &Context) -> Result<()> {
-        self.x = vars.real(X0);
-        self.v = vars.real(V0);
-        self.steps = 0;
-        self.outputs(vars);
-        Ok(())
+    fn build(vars: &mut Values, _ctx: &Context) -> Result<Self> {
+        let o = Oscillator {
+            x: vars.real(X0),
+            v: vars.real(V0),
+            steps: 0,
+        };
+        o.outputs(vars);
+        Ok(o)
     }
 
     fn do_step(&mut self, vars: &mut Values, time: f64, step: f64, _ctx: &Context) -> Result<()> {
@@ -194,9 +173,8 @@ impl Model for Oscillator {
         state::encode(self)
     }
 
-    fn load_state(&mut self, bytes: &[u8], _ctx: &Context) -> Result<()> {
-        *self = state::decode(bytes)?;
-        Ok(())
+    fn load_state(bytes: &[u8], _previous: Option<Self>, _ctx: &Context) -> Result<Self> {
+        state::decode(bytes)
     }
 }
 

@@ -4,62 +4,21 @@
 //! Every function of the FMI 2.0 co-simulation interface must be exported by a conforming
 //! binary; [`Functions::resolve`] looks each one up and names the first one missing.
 
-use std::ffi::{c_char, c_int, c_uint, c_void};
+use std::ffi::{c_char, c_int};
 
 use libloading::Library;
 
-pub type Component = *mut c_void;
-pub type ComponentEnvironment = *mut c_void;
-pub type FmuState = *mut c_void;
-pub type ValueReference = c_uint;
-pub type Real = f64;
-pub type Integer = c_int;
-pub type Boolean = c_int;
-pub type FmiString = *const c_char;
-pub type Status = c_int;
-
-pub const FMI2_TRUE: Boolean = 1;
-pub const FMI2_FALSE: Boolean = 0;
-/// `fmi2CoSimulation` of `fmi2Type`.
-pub const FMI2_COSIMULATION: c_int = 1;
-
-/// fmi2Status values (section 2.1.3).
-pub const OK: Status = 0;
-pub const WARNING: Status = 1;
-pub const DISCARD: Status = 2;
-pub const ERROR: Status = 3;
-pub const FATAL: Status = 4;
-pub const PENDING: Status = 5;
-
-/// Name of an fmi2Status value as the standard spells it.
-pub fn status_name(s: Status) -> &'static str {
-    match s {
-        OK => "fmi2OK",
-        WARNING => "fmi2Warning",
-        DISCARD => "fmi2Discard",
-        ERROR => "fmi2Error",
-        FATAL => "fmi2Fatal",
-        PENDING => "fmi2Pending",
-        _ => "an invalid fmi2Status",
-    }
-}
-
-/// The logger is variadic in C; Rust only calls it through this pointer type.
-pub type CallbackLogger =
-    unsafe extern "C" fn(ComponentEnvironment, FmiString, Status, FmiString, FmiString, ...);
-pub type CallbackAllocateMemory = unsafe extern "C" fn(usize, usize) -> *mut c_void;
-pub type CallbackFreeMemory = unsafe extern "C" fn(*mut c_void);
-pub type StepFinished = unsafe extern "C" fn(ComponentEnvironment, Status);
-
-/// `fmi2CallbackFunctions`; the FMU may keep a pointer to it for the instance's lifetime.
-#[repr(C)]
-pub struct CallbackFunctions {
-    pub logger: CallbackLogger,
-    pub allocate_memory: CallbackAllocateMemory,
-    pub free_memory: CallbackFreeMemory,
-    pub step_finished: Option<StepFinished>,
-    pub component_environment: ComponentEnvironment,
-}
+/// The C typedefs of the FMI 2.0 headers, one set shared with the FMUs' export layer (the
+/// loader's short names).
+pub use model_description::c_types::{
+    status_name, Fmi2Boolean as Boolean, Fmi2CallbackFunctions as CallbackFunctions,
+    Fmi2CallbackLogger as CallbackLogger, Fmi2Component as Component,
+    Fmi2ComponentEnvironment as ComponentEnvironment, Fmi2FmuState as FmuState,
+    Fmi2Integer as Integer, Fmi2Real as Real, Fmi2Status as Status, Fmi2String as FmiString,
+    Fmi2ValueReference as ValueReference, FMI2_CO_SIMULATION as FMI2_COSIMULATION,
+    FMI2_DISCARD as DISCARD, FMI2_ERROR as ERROR, FMI2_FALSE, FMI2_FATAL as FATAL,
+    FMI2_OK as OK, FMI2_PENDING as PENDING, FMI2_TRUE, FMI2_WARNING as WARNING,
+};
 
 macro_rules! functions {
     ($($field:ident: $sym:literal => fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {

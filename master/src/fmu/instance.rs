@@ -98,8 +98,8 @@ impl Instance {
         let sink = Box::new(LogSink::new(name, echo_log));
         let callbacks = Box::new(CallbackFunctions {
             logger: logger::c_logger(),
-            allocate_memory: allocate,
-            free_memory,
+            allocate_memory: Some(allocate),
+            free_memory: Some(free_memory),
             step_finished: None,
             component_environment: &*sink as *const LogSink as *mut c_void,
         });

@@ -98,7 +98,7 @@ extern "C" {
 
 /// The logger function to put into `fmi2CallbackFunctions`.
 pub fn c_logger() -> ffi::CallbackLogger {
-    marths_fmi2_logger
+    Some(marths_fmi2_logger)
 }
 
 fn text(p: *const c_char) -> String {

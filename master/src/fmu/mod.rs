@@ -13,7 +13,6 @@ pub mod ffi;
 pub mod instance;
 pub mod logger;
 pub mod misuse;
-pub mod value;
 
 use std::collections::HashMap;
 use std::ffi::CStr;
@@ -23,7 +22,7 @@ use libloading::Library;
 use model_description::{platform, Causality, ModelDescription, ScalarVariable};
 
 pub use instance::Instance;
-pub use value::{Value, VarType};
+pub use model_description::{Value, VarType};
 
 /// Where an FMU's files are: a temporary directory it was unpacked into (removed on drop) or
 /// an already unpacked directory given by the user (left alone).

@@ -1,4 +1,7 @@
-//! The C types of fmi2TypesPlatform.h and fmi2FunctionTypes.h (FMI 2.0.4, "default" platform).
+//! The C types of fmi2TypesPlatform.h and fmi2FunctionTypes.h (FMI 2.0.4, "default" platform),
+//! one set for both sides of the C API: the FMUs' export layer and the master's loader.
+//! Enumerations of the headers (fmi2Status, fmi2Type, fmi2StatusKind) are `int` with named
+//! constants, so a value the other side passes is never an invalid Rust enum.
 
 use std::ffi::{c_char, c_int, c_uint, c_void};
 
@@ -15,16 +18,26 @@ pub type Fmi2Byte = c_char;
 pub const FMI2_TRUE: Fmi2Boolean = 1;
 pub const FMI2_FALSE: Fmi2Boolean = 0;
 
-/// fmi2Status.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Fmi2Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
-    Pending = 5,
+/// fmi2Status (section 2.1.3).
+pub type Fmi2Status = c_int;
+pub const FMI2_OK: Fmi2Status = 0;
+pub const FMI2_WARNING: Fmi2Status = 1;
+pub const FMI2_DISCARD: Fmi2Status = 2;
+pub const FMI2_ERROR: Fmi2Status = 3;
+pub const FMI2_FATAL: Fmi2Status = 4;
+pub const FMI2_PENDING: Fmi2Status = 5;
+
+/// Name of an fmi2Status value as the standard spells it.
+pub fn status_name(s: Fmi2Status) -> &'static str {
+    match s {
+        FMI2_OK => "fmi2OK",
+        FMI2_WARNING => "fmi2Warning",
+        FMI2_DISCARD => "fmi2Discard",
+        FMI2_ERROR => "fmi2Error",
+        FMI2_FATAL => "fmi2Fatal",
+        FMI2_PENDING => "fmi2Pending",
+        _ => "an invalid fmi2Status",
+    }
 }
 
 /// fmi2Type (fmi2ModelExchange = 0, fmi2CoSimulation = 1).
@@ -39,8 +52,9 @@ pub const FMI2_PENDING_STATUS: Fmi2StatusKind = 1;
 pub const FMI2_LAST_SUCCESSFUL_TIME: Fmi2StatusKind = 2;
 pub const FMI2_TERMINATED: Fmi2StatusKind = 3;
 
-/// fmi2CallbackLogger: variadic; we always pass a ready message with `%` doubled and no
-/// arguments, so hosts that printf it and hosts that print it verbatim show the same text.
+/// fmi2CallbackLogger: variadic; the export layer always passes a ready message with `%`
+/// doubled and no arguments, so hosts that printf it and hosts that print it verbatim show the
+/// same text.
 pub type Fmi2CallbackLogger = Option<
     unsafe extern "C" fn(
         Fmi2ComponentEnvironment,
@@ -55,7 +69,8 @@ pub type Fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(usize, usize) 
 pub type Fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(*mut c_void)>;
 pub type Fmi2StepFinished = Option<unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2Status)>;
 
-/// fmi2CallbackFunctions.
+/// fmi2CallbackFunctions; each function pointer may be NULL where the standard allows it (the
+/// export layer checks the logger, a host sets what it provides).
 #[repr(C)]
 pub struct Fmi2CallbackFunctions {
     pub logger: Fmi2CallbackLogger,

@@ -1,11 +1,15 @@
-//! Typed values of FMI 2.0 scalar variables, and the rule for reading one from text
-//! (`--set NAME=VALUE`, SSP parameter values): Real as a decimal number, Integer and
-//! Enumeration as an integer, Boolean as `true`/`false`/`1`/`0`, String as is.
+//! Typed values of FMI 2.0 scalar variables, one set for the FMUs' export layer and the
+//! master, and the rule for reading one from text (`--set NAME=VALUE`, SSP parameter values):
+//! Real as a decimal number, Integer and Enumeration as an integer, Boolean as
+//! `true`/`false`/`1`/`0`, String as is.
 
-use model_description::{ScalarVariable, VariableKind};
+use serde::{Deserialize, Serialize};
 
-/// The base type of a variable as the master moves it (Enumeration travels as Integer).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+use crate::{ScalarVariable, VariableKind};
+
+/// The base type of a variable as the FMI 2.0 C API moves it (fmi2Get/Set{Real, Integer,
+/// Boolean, String}; Enumeration travels as Integer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum VarType {
     Real,
     Integer,
@@ -23,6 +27,7 @@ impl VarType {
             VariableKind::String(_) => VarType::String,
         }
     }
+    /// The type's name as the standard spells it.
     pub fn name(self) -> &'static str {
         match self {
             VarType::Real => "Real",
@@ -34,7 +39,7 @@ impl VarType {
 }
 
 /// One value of a scalar variable.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Value {
     Real(f64),
     Integer(i32),
@@ -43,12 +48,23 @@ pub enum Value {
 }
 
 impl Value {
+    /// The base type of this value.
     pub fn var_type(&self) -> VarType {
         match self {
             Value::Real(_) => VarType::Real,
             Value::Integer(_) => VarType::Integer,
             Value::Boolean(_) => VarType::Boolean,
             Value::String(_) => VarType::String,
+        }
+    }
+
+    /// The zero of a base type (the value of an output before the model writes one).
+    pub fn zero(ty: VarType) -> Value {
+        match ty {
+            VarType::Real => Value::Real(0.0),
+            VarType::Integer => Value::Integer(0),
+            VarType::Boolean => Value::Boolean(false),
+            VarType::String => Value::String(String::new()),
         }
     }
 
@@ -92,6 +108,32 @@ impl std::fmt::Display for Value {
             Value::Boolean(b) => write!(f, "{b}"),
             Value::String(s) => f.write_str(s),
         }
+    }
+}
+
+impl From<f64> for Value {
+    fn from(v: f64) -> Value {
+        Value::Real(v)
+    }
+}
+impl From<i32> for Value {
+    fn from(v: i32) -> Value {
+        Value::Integer(v)
+    }
+}
+impl From<bool> for Value {
+    fn from(v: bool) -> Value {
+        Value::Boolean(v)
+    }
+}
+impl From<&str> for Value {
+    fn from(v: &str) -> Value {
+        Value::String(v.to_string())
+    }
+}
+impl From<String> for Value {
+    fn from(v: String) -> Value {
+        Value::String(v)
     }
 }
 
