@@ -21,7 +21,7 @@ use marths_core::data::BenchmarkDir;
 use marths_core::identified_plant::{IdentifiedPlant, SAMPLE_TIME};
 use marths_core::sample_clock::SampleClock;
 use marths_core::transform::{actuators_mm_to_frame, Frame};
-use marths_fmi2::{state, Context, Error, FmuSpec, Model, Result, Values, Var};
+use marths_fmi2::{state, Context, Error, FmuSpec, Model, Result, Values};
 use serde::{Deserialize, Serialize};
 
 use crate::improved::ImprovedWeights;
@@ -29,36 +29,42 @@ use crate::kalman::benchmark_sensor_std;
 use crate::pi::{SEED_KI, SEED_KP};
 use crate::tracking::{Config, Mode, Tracking, DEFAULT_Q};
 use crate::voltage::{command_voltage, exceeds_limit};
+use vr::*;
 
-pub const MODE: u32 = 0;
-pub const FEEDBACK: u32 = 1;
-pub const Q: u32 = 2;
-pub const SENSOR_STD: u32 = 3;
-pub const KP1: u32 = 4;
-pub const KI1: u32 = 5;
-pub const KP2: u32 = 6;
-pub const KI2: u32 = 7;
-pub const U_MAX: u32 = 8;
-pub const RHO_FF: u32 = 9;
-pub const RHO_FB: u32 = 10;
-pub const Q_INT: u32 = 11;
-pub const X_TARGET: u32 = 12;
-pub const THETA_TARGET: u32 = 13;
-pub const STROKE1_MEAS: u32 = 14;
-pub const STROKE2_MEAS: u32 = 15;
-pub const X_CAMERA: u32 = 16;
-pub const THETA_CAMERA: u32 = 17;
-pub const U1: u32 = 18;
-pub const U2: u32 = 19;
-pub const STROKE1_TARGET: u32 = 20;
-pub const STROKE2_TARGET: u32 = 21;
-pub const STROKE1_EST: u32 = 22;
-pub const STROKE2_EST: u32 = 23;
-pub const X_EST: u32 = 24;
-pub const THETA_EST: u32 = 25;
-pub const V1: u32 = 26;
-pub const V2: u32 = 27;
-pub const V_EXCEEDED: u32 = 28;
+marths_fmi2::variables! {
+    /// The controller's variables.
+    pub mod vr {
+        MODE: Str = "mode".parameter().start("seed-pi").doc("command law: seed-pi (the seed study's MIMO PI) or improved (model-following feedforward + LQI feedback)"),
+        FEEDBACK: Str = "feedback".parameter().start("actuators").doc("source of x_est/theta_est: actuators (transform of the estimated strokes) or camera (x_camera/theta_camera)"),
+        Q: Real = "q".parameter().start(DEFAULT_Q).min(0.0).doc("Kalman process noise covariance [mm2], Q = q I on the balanced plant states"),
+        SENSOR_STD: Real = "sensor_std".parameter().start(benchmark_sensor_std()).unit("mm").min(0.0).doc("sensor noise std of each measured stroke, R = sensor_std^2 I"),
+        KP1: Real = "kp1".parameter().start(SEED_KP[0]).unit("1").min(0.0).doc("seed-pi proportional gain, actuator 1"),
+        KI1: Real = "ki1".parameter().start(SEED_KI[0]).min(0.0).doc("seed-pi integral gain [1/s], actuator 1"),
+        KP2: Real = "kp2".parameter().start(SEED_KP[1]).unit("1").min(0.0).doc("seed-pi proportional gain, actuator 2"),
+        KI2: Real = "ki2".parameter().start(SEED_KI[1]).min(0.0).doc("seed-pi integral gain [1/s], actuator 2"),
+        U_MAX: Real = "u_max".parameter().start(50.0).unit("mm").doc("command limit (actuator stroke); anti-windup acts here"),
+        RHO_FF: Real = "rho_ff".parameter().start(ImprovedWeights::default().rho_ff).unit("1").doc("improved: input weight of the feedforward model loop (output weight 1)"),
+        RHO_FB: Real = "rho_fb".parameter().start(ImprovedWeights::default().rho_fb).unit("1").doc("improved: input weight of the LQI feedback"),
+        Q_INT: Real = "q_int".parameter().start(ImprovedWeights::default().q_int).unit("1").min(0.0).doc("improved: weight of the integrated stroke deviation in the LQI feedback"),
+        X_TARGET: Real = "x_target".input().start(0.0).unit("m").doc("target node displacement (structure x27)"),
+        THETA_TARGET: Real = "theta_target".input().start(0.0).unit("rad").doc("target node rotation, counterclockwise (structure theta21)"),
+        STROKE1_MEAS: Real = "stroke1_meas".input().start(0.0).unit("mm").doc("measured stroke of actuator 1 (noisy)"),
+        STROKE2_MEAS: Real = "stroke2_meas".input().start(0.0).unit("mm").doc("measured stroke of actuator 2 (noisy)"),
+        X_CAMERA: Real = "x_camera".input().start(0.0).unit("m").doc("camera-tracked node displacement (feedback = camera)"),
+        THETA_CAMERA: Real = "theta_camera".input().start(0.0).unit("rad").doc("camera-tracked node rotation (feedback = camera)"),
+        U1: Real = "u1".output().unit("mm").doc("command of actuator 1"),
+        U2: Real = "u2".output().unit("mm").doc("command of actuator 2"),
+        STROKE1_TARGET: Real = "stroke1_target".output().unit("mm").initially_from(&[X_TARGET, THETA_TARGET]).doc("actuator 1 target (exact frame -> actuator transform)"),
+        STROKE2_TARGET: Real = "stroke2_target".output().unit("mm").initially_from(&[X_TARGET, THETA_TARGET]).doc("actuator 2 target (exact frame -> actuator transform)"),
+        STROKE1_EST: Real = "stroke1_est".output().unit("mm").doc("Kalman estimate of stroke 1 at the end of the step"),
+        STROKE2_EST: Real = "stroke2_est".output().unit("mm").doc("Kalman estimate of stroke 2 at the end of the step"),
+        X_EST: Real = "x_est".output().unit("m").initially_from(&[X_CAMERA, THETA_CAMERA]).doc("estimated node displacement (see feedback)"),
+        THETA_EST: Real = "theta_est".output().unit("rad").initially_from(&[X_CAMERA, THETA_CAMERA]).doc("estimated node rotation, counterclockwise (see feedback)"),
+        V1: Real = "V1".output().unit("V").min(-10.0).max(10.0).doc("command voltage of actuator 1, V1 = u1 / (1.053 * 7.4921) - 0.0092 / 7.4921: -0.001228 V at u1 = 0 (the valve's calibration offset); [-10, 10] V is the servo-valve input range, a host may stop the test outside it (the marths master does)"),
+        V2: Real = "V2".output().unit("V").min(-10.0).max(10.0).doc("command voltage of actuator 2, V2 = u2 / (1.055 * 7.3907) + 0.0059 / 7.3907: +0.000798 V at u2 = 0 (the valve's calibration offset); [-10, 10] V is the servo-valve input range, a host may stop the test outside it (the marths master does)"),
+        V_EXCEEDED: Bool = "V_exceeded".output().doc("|V1| or |V2| above 3.8 V (the realisability check)"),
+    }
+}
 
 /// Where the node estimate comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -79,13 +85,13 @@ impl Feedback {
     }
 }
 
-/// The controller FMU's model.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+/// The controller FMU's model, as built at initialization.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Controller {
-    tracking: Option<Tracking>,
-    feedback: Option<Feedback>,
+    tracking: Tracking,
+    feedback: Feedback,
     /// The start time [s] and the sample clock.
-    clock: Option<(f64, SampleClock)>,
+    clock: (f64, SampleClock),
 }
 
 fn config(vars: &Values) -> std::result::Result<Config, String> {
@@ -105,18 +111,6 @@ fn config(vars: &Values) -> std::result::Result<Config, String> {
     })
 }
 
-fn finite(vars: &Values, vrs: &[(u32, &str)]) -> Result<()> {
-    for &(vr, name) in vrs {
-        let v = vars.real(vr);
-        if !v.is_finite() {
-            return Err(Error::new(format!(
-                "input {name} = {v} is not a finite number; check the FMU connected to it"
-            )));
-        }
-    }
-    Ok(())
-}
-
 impl Controller {
     fn write_outputs(
         &self,
@@ -126,11 +120,11 @@ impl Controller {
         est: [f64; 2],
     ) -> Result<()> {
         let node = match self.feedback {
-            Some(Feedback::Camera) => Frame {
+            Feedback::Camera => Frame {
                 x: vars.real(X_CAMERA),
                 theta: vars.real(THETA_CAMERA),
             },
-            _ => actuators_mm_to_frame(est).map_err(|e| {
+            Feedback::Actuators => actuators_mm_to_frame(est).map_err(|e| {
                 Error::new(format!(
                     "estimated strokes {est:?} mm give no coupler pose: {e}"
                 ))
@@ -153,60 +147,45 @@ impl Controller {
 }
 
 impl Controller {
-    /// `initialize` without the FMI context: read the parameters, load the identified plant
+    /// `build` without the FMI context: read the parameters, load the identified plant
     /// from the benchmark data (`resources`, see `BenchmarkDir::locate`), design, write outputs.
-    pub fn setup(
-        &mut self,
+    pub fn new(
         vars: &mut Values,
         resources: Option<&std::path::Path>,
         start: f64,
-    ) -> Result<()> {
+    ) -> Result<Controller> {
         let cfg = config(vars)?;
         let feedback = Feedback::parse(vars.string(FEEDBACK))?;
         let dir = BenchmarkDir::locate(resources)?;
         let plant = IdentifiedPlant::load(&dir)?;
-        let tracking = Tracking::for_identified(&plant, &cfg)?;
-        self.tracking = Some(tracking);
-        self.feedback = Some(feedback);
-        self.clock = Some((start, SampleClock::new(1.0 / SAMPLE_TIME)?));
+        let c = Controller {
+            tracking: Tracking::for_identified(&plant, &cfg)?,
+            feedback,
+            clock: (start, SampleClock::new(1.0 / SAMPLE_TIME)?),
+        };
         let target = marths_core::transform::frame_to_actuators_mm(Frame {
             x: vars.real(X_TARGET),
             theta: vars.real(THETA_TARGET),
         });
-        self.write_outputs(vars, [0.0; 2], target, [0.0; 2])
+        c.write_outputs(vars, [0.0; 2], target, [0.0; 2])?;
+        Ok(c)
     }
 
     /// `do_step` without the FMI context: the samples of the step from `time` by `step`
     /// (module doc).
     pub fn advance(&mut self, vars: &mut Values, time: f64, step: f64) -> Result<()> {
-        let (start, clock) = self
-            .clock
-            .as_ref()
-            .ok_or_else(|| Error::new("controller stepped before initialization"))?;
+        let (start, clock) = &self.clock;
         let mut clock = clock.clone();
         let n = clock.take_until(time + step - start);
         if n == 0 {
             return Ok(());
         }
-        finite(
-            vars,
-            &[
-                (X_TARGET, "x_target"),
-                (THETA_TARGET, "theta_target"),
-                (STROKE1_MEAS, "stroke1_meas"),
-                (STROKE2_MEAS, "stroke2_meas"),
-            ],
-        )?;
-        if self.feedback == Some(Feedback::Camera) {
-            finite(
-                vars,
-                &[(X_CAMERA, "x_camera"), (THETA_CAMERA, "theta_camera")],
-            )?;
+        vars.finite(&[X_TARGET, THETA_TARGET, STROKE1_MEAS, STROKE2_MEAS])?;
+        if self.feedback == Feedback::Camera {
+            vars.finite(&[X_CAMERA, THETA_CAMERA])?;
         }
-        let tracking = self
-            .tracking
-            .as_mut()
-            .ok_or_else(|| Error::new("controller stepped before initialization"))?;
+        let start = *start;
+        let tracking = &mut self.tracking;
         let target = Frame {
             x: vars.real(X_TARGET),
             theta: vars.real(THETA_TARGET),
@@ -233,60 +212,24 @@ impl Controller {
             *tracking = t;
         }
         self.write_outputs(vars, out.u, out.stroke_target, out.stroke_est)?;
-        self.clock = Some((*start, clock));
+        self.clock = (start, clock);
         Ok(())
     }
 }
 
 impl Model for Controller {
     fn spec() -> FmuSpec {
-        let std = benchmark_sensor_std();
-        let defaults = ImprovedWeights::default();
         let mut s = FmuSpec::new(
             "controller",
             "v-maRTHS tracking controller: coupler transforms, Kalman stroke estimator, the seed's MIMO PI (seed-pi) or model-following feedforward + LQI (improved)",
-            vec![
-                Var::string(MODE, "mode").parameter().start("seed-pi").doc("command law: seed-pi (the seed study's MIMO PI) or improved (model-following feedforward + LQI feedback)"),
-                Var::string(FEEDBACK, "feedback").parameter().start("actuators").doc("source of x_est/theta_est: actuators (transform of the estimated strokes) or camera (x_camera/theta_camera)"),
-                Var::real(Q, "q").parameter().start(DEFAULT_Q).min(0.0).doc("Kalman process noise covariance [mm2], Q = q I on the balanced plant states"),
-                Var::real(SENSOR_STD, "sensor_std").parameter().start(std).unit("mm").min(0.0).doc("sensor noise std of each measured stroke, R = sensor_std^2 I"),
-                Var::real(KP1, "kp1").parameter().start(SEED_KP[0]).unit("1").min(0.0).doc("seed-pi proportional gain, actuator 1"),
-                Var::real(KI1, "ki1").parameter().start(SEED_KI[0]).min(0.0).doc("seed-pi integral gain [1/s], actuator 1"),
-                Var::real(KP2, "kp2").parameter().start(SEED_KP[1]).unit("1").min(0.0).doc("seed-pi proportional gain, actuator 2"),
-                Var::real(KI2, "ki2").parameter().start(SEED_KI[1]).min(0.0).doc("seed-pi integral gain [1/s], actuator 2"),
-                Var::real(U_MAX, "u_max").parameter().start(50.0).unit("mm").doc("command limit (actuator stroke); anti-windup acts here"),
-                Var::real(RHO_FF, "rho_ff").parameter().start(defaults.rho_ff).unit("1").doc("improved: input weight of the feedforward model loop (output weight 1)"),
-                Var::real(RHO_FB, "rho_fb").parameter().start(defaults.rho_fb).unit("1").doc("improved: input weight of the LQI feedback"),
-                Var::real(Q_INT, "q_int").parameter().start(defaults.q_int).unit("1").min(0.0).doc("improved: weight of the integrated stroke deviation in the LQI feedback"),
-                Var::real(X_TARGET, "x_target").input().start(0.0).unit("m").doc("target node displacement (structure x27)"),
-                Var::real(THETA_TARGET, "theta_target").input().start(0.0).unit("rad").doc("target node rotation, counterclockwise (structure theta21)"),
-                Var::real(STROKE1_MEAS, "stroke1_meas").input().start(0.0).unit("mm").doc("measured stroke of actuator 1 (noisy)"),
-                Var::real(STROKE2_MEAS, "stroke2_meas").input().start(0.0).unit("mm").doc("measured stroke of actuator 2 (noisy)"),
-                Var::real(X_CAMERA, "x_camera").input().start(0.0).unit("m").doc("camera-tracked node displacement (feedback = camera)"),
-                Var::real(THETA_CAMERA, "theta_camera").input().start(0.0).unit("rad").doc("camera-tracked node rotation (feedback = camera)"),
-                Var::real(U1, "u1").output().unit("mm").doc("command of actuator 1"),
-                Var::real(U2, "u2").output().unit("mm").doc("command of actuator 2"),
-                Var::real(STROKE1_TARGET, "stroke1_target").output().unit("mm").initially_from(&[X_TARGET, THETA_TARGET]).doc("actuator 1 target (exact frame -> actuator transform)"),
-                Var::real(STROKE2_TARGET, "stroke2_target").output().unit("mm").initially_from(&[X_TARGET, THETA_TARGET]).doc("actuator 2 target (exact frame -> actuator transform)"),
-                Var::real(STROKE1_EST, "stroke1_est").output().unit("mm").doc("Kalman estimate of stroke 1 at the end of the step"),
-                Var::real(STROKE2_EST, "stroke2_est").output().unit("mm").doc("Kalman estimate of stroke 2 at the end of the step"),
-                Var::real(X_EST, "x_est").output().unit("m").initially_from(&[X_CAMERA, THETA_CAMERA]).doc("estimated node displacement (see feedback)"),
-                Var::real(THETA_EST, "theta_est").output().unit("rad").initially_from(&[X_CAMERA, THETA_CAMERA]).doc("estimated node rotation, counterclockwise (see feedback)"),
-                Var::real(V1, "V1").output().unit("V").min(-10.0).max(10.0).doc("command voltage of actuator 1, V1 = u1 / (1.053 * 7.4921) - 0.0092 / 7.4921: -0.001228 V at u1 = 0 (the valve's calibration offset); [-10, 10] V is the servo-valve input range, a host may stop the test outside it (the marths master does)"),
-                Var::real(V2, "V2").output().unit("V").min(-10.0).max(10.0).doc("command voltage of actuator 2, V2 = u2 / (1.055 * 7.3907) + 0.0059 / 7.3907: +0.000798 V at u2 = 0 (the valve's calibration offset); [-10, 10] V is the servo-valve input range, a host may stop the test outside it (the marths master does)"),
-                Var::boolean(V_EXCEEDED, "V_exceeded").output().doc("|V1| or |V2| above 3.8 V (the realisability check)"),
-            ],
+            vr::variables(),
         );
         s.default_stop = 41.0;
         s
     }
 
-    fn instantiate(_ctx: &Context) -> Result<Self> {
-        Ok(Controller::default())
-    }
-
-    fn initialize(&mut self, vars: &mut Values, ctx: &Context) -> Result<()> {
-        self.setup(vars, ctx.resource_dir.as_deref(), ctx.start_time)
+    fn build(vars: &mut Values, ctx: &Context) -> Result<Self> {
+        Controller::new(vars, ctx.resource_dir.as_deref(), ctx.start_time)
     }
 
     fn do_step(&mut self, vars: &mut Values, time: f64, step: f64, _ctx: &Context) -> Result<()> {
@@ -297,9 +240,8 @@ impl Model for Controller {
         state::encode(self)
     }
 
-    fn load_state(&mut self, bytes: &[u8], _ctx: &Context) -> Result<()> {
-        *self = state::decode(bytes)?;
-        Ok(())
+    fn load_state(bytes: &[u8], _previous: Option<Self>, _ctx: &Context) -> Result<Self> {
+        state::decode(bytes)
     }
 }
 
@@ -311,8 +253,7 @@ mod tests {
         let mut vars = Values::from_spec(&Controller::spec());
         vars.set_string(MODE, mode);
         vars.set_string(FEEDBACK, feedback);
-        let mut c = Controller::default();
-        c.setup(&mut vars, None, 0.0).unwrap();
+        let c = Controller::new(&mut vars, None, 0.0).unwrap();
         (c, vars)
     }
 
@@ -358,7 +299,7 @@ mod tests {
                 .unwrap();
         }
         for vr in [U1, U2, STROKE1_EST, V1] {
-            assert_eq!(va.real(vr).to_bits(), vb.real(vr).to_bits(), "vr {vr}");
+            assert_eq!(va.real(vr).to_bits(), vb.real(vr).to_bits(), "{}", vr.name());
         }
         // steps of 0.3 samples: outputs change only at the steps that hold an instant (the
         // seed PI's integrator moves the command every sample while the target is off)
@@ -392,9 +333,9 @@ mod tests {
         }
         // the check sees a dependency: the targets follow x_target at initialization
         let spec = Controller::spec();
-        assert!(spec.variables[STROKE1_TARGET as usize]
+        assert!(spec.variables[STROKE1_TARGET.vr() as usize]
             .init_inputs
-            .contains(&X_TARGET));
+            .contains(&X_TARGET.vr()));
     }
 
     #[test]

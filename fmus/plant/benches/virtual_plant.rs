@@ -46,11 +46,13 @@ fn virtual_plant(c: &mut Criterion) {
         vars.set_boolean(vr::CAMERA, camera);
         vars.set_integer(vr::CAMERA_WIDTH, w);
         vars.set_integer(vr::CAMERA_HEIGHT, h);
-        let mut p = Plant::new(None);
-        if let Err(e) = p.setup(&mut vars, 0.0) {
-            eprintln!("{name} skipped: {}", e.message);
-            continue;
-        }
+        let mut p = match Plant::new(&mut vars, None, 0.0) {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("{name} skipped: {}", e.message);
+                continue;
+            }
+        };
         let mut k = 0;
         while k < 1024 {
             step(&mut p, &mut vars, k);

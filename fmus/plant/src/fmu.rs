@@ -36,9 +36,10 @@
 //! camera's GPU state is not saved: the instance keeps its camera where it was built with the
 //! same settings for the same bay at rest, or builds one (whose reference frame is the bay at
 //! rest, like every camera's). A state saved before initialization (FMI 2.0 allows
-//! fmi2GetFMUstate in the instantiated state) restores as a plant not built yet.
+//! fmi2GetFMUstate in the instantiated state) holds no plant; the FMI layer restores it as
+//! such.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use marths_camera::TrackerMode;
 use marths_core::data::BenchmarkDir;
@@ -55,37 +56,96 @@ use crate::state_space::{check_commands, StateSpacePlant, STROKE_LIMIT_MM};
 use crate::virtual_bay::{BayParams, BodyPose, VirtualBay};
 use crate::virtual_plant::VirtualPlant;
 
-/// Value references of the FMU's variables.
-pub mod vr {
-    pub const MODE: u32 = 0;
-    pub const TRIAL: u32 = 1;
-    pub const SEED: u32 = 2;
-    pub const NOISE: u32 = 3;
-    pub const U1: u32 = 4;
-    pub const U2: u32 = 5;
-    pub const STROKE1_MEAS: u32 = 6;
-    pub const STROKE2_MEAS: u32 = 7;
-    pub const STROKE1: u32 = 8;
-    pub const STROKE2: u32 = 9;
-    pub const X_NODE: u32 = 10;
-    pub const THETA_NODE: u32 = 11;
-    pub const F27: u32 = 12;
-    pub const M21: u32 = 13;
-    pub const M29: u32 = 14;
-    pub const LOAD1: u32 = 15;
-    pub const LOAD2: u32 = 16;
-    pub const X_CAMERA: u32 = 17;
-    pub const THETA_CAMERA: u32 = 18;
-    pub const FRAME: u32 = 19;
-    pub const CAMERA: u32 = 20;
-    pub const CAMERA_WIDTH: u32 = 21;
-    pub const CAMERA_HEIGHT: u32 = 22;
-    pub const CAMERA_RATE: u32 = 23;
-    pub const TRACKER: u32 = 24;
-    pub const FRAMES_DIR: u32 = 25;
-    pub const ROI_WIDTH: u32 = 26;
-    pub const ROI_HEIGHT: u32 = 27;
-    pub const CAMERA_PIPELINE: u32 = 28;
+marths_fmi2::variables! {
+    /// The FMU's variables (the variable table is the one source of modelDescription.xml).
+    pub mod vr {
+        MODE: Str = "mode"
+            .parameter()
+            .start("state-space")
+            .doc("plant representation: state-space (the benchmark's identified plant) | virtual (physics-engine bay)"),
+        TRIAL: Int = "trial"
+            .parameter()
+            .start(0)
+            .min(0.0)
+            .doc("0 = nominal plant; n > 0 = the n-th uncertain plant drawn from seed"),
+        SEED: Int = "seed"
+            .parameter()
+            .start(DEFAULT_SEED)
+            .doc("seed of the uncertain-plant trials and of the sensor noise"),
+        NOISE: Bool = "noise"
+            .parameter()
+            .start(true)
+            .doc("band-limited white noise (std 0.0124 mm) on the measured strokes"),
+        U1: Real = "u1".with(command).doc("command of actuator 1"),
+        U2: Real = "u2".with(command).doc("command of actuator 2"),
+        STROKE1_MEAS: Real = "stroke1_meas".output().unit("mm").doc("measured stroke of actuator 1 (with sensor noise)"),
+        STROKE2_MEAS: Real = "stroke2_meas".output().unit("mm").doc("measured stroke of actuator 2 (with sensor noise)"),
+        STROKE1: Real = "stroke1".output().unit("mm").doc("true stroke of actuator 1"),
+        STROKE2: Real = "stroke2".output().unit("mm").doc("true stroke of actuator 2"),
+        X_NODE: Real = "x_node".output().unit("m").doc("true horizontal displacement of the node (joint 7)"),
+        THETA_NODE: Real = "theta_node".output().unit("rad").doc("true rotation of the node, counterclockwise"),
+        F27: Real = "F27".output().unit("N").doc("feedback force of the bay on x27 (5-DOF model, true node motion)"),
+        M21: Real = "M21".output().unit("N.m").doc("feedback moment on theta21 (interface joint 7), counterclockwise"),
+        M29: Real = "M29".output().unit("N.m").doc("feedback moment on theta29 (joint 6), counterclockwise"),
+        LOAD1: Real = "load1".output().unit("N").doc("load cell of actuator 1 (positive pushing the coupler to +x)"),
+        LOAD2: Real = "load2".output().unit("N").doc("load cell of actuator 2 (positive pushing the coupler to +x)"),
+        X_CAMERA: Real = "x_camera".output().unit("m").doc("camera estimate of the node displacement (0 in state-space mode)"),
+        THETA_CAMERA: Real = "theta_camera".output().unit("rad").doc("camera estimate of the node rotation (0 in state-space mode)"),
+        FRAME: Int = "frame".output().doc("camera frame counter (0 in state-space mode)"),
+        CAMERA: Bool = "camera"
+            .parameter()
+            .start(true)
+            .doc("virtual mode: render the bay and track the coupler every camera frame (x_camera, theta_camera, frame); needs a GPU or Mesa's software renderer; ignored in state-space mode"),
+        CAMERA_WIDTH: Int = "camera_width"
+            .parameter()
+            .start(camera_link::DEFAULT_WIDTH as i32)
+            .min(16.0)
+            .doc("camera sensor width [px] (seed intrinsics, 0.406 mm per px on the coupler)"),
+        CAMERA_HEIGHT: Int = "camera_height"
+            .parameter()
+            .start(camera_link::DEFAULT_HEIGHT as i32)
+            .min(16.0)
+            .doc("camera sensor height [px]"),
+        CAMERA_RATE: Real = "camera_rate"
+            .parameter()
+            .start(camera_link::DEFAULT_RATE_HZ)
+            .unit("Hz")
+            .min(0.0)
+            .max(1024.0)
+            .doc("camera frames per second (at most the plant's 1024; held between frames)"),
+        TRACKER: Str = "tracker"
+            .parameter()
+            .start("improved")
+            .doc("node tracker: improved (drift-free inverse-compositional rigid alignment) | seed-lk (the seed study's frame-to-frame Lucas-Kanade)"),
+        FRAMES_DIR: Str = "frames_dir"
+            .parameter()
+            .start("")
+            .doc("directory for a PNG of every camera frame (the drawn window); empty: none"),
+        ROI_WIDTH: Int = "roi_width"
+            .parameter()
+            .start(camera_link::DEFAULT_ROI_PX[0] as i32)
+            .min(8.0)
+            .doc("width of the region of interest on the coupler face [px], centred on the image"),
+        ROI_HEIGHT: Int = "roi_height"
+            .parameter()
+            .start(camera_link::DEFAULT_ROI_PX[1] as i32)
+            .min(8.0)
+            .doc("height of the region of interest [px]"),
+        CAMERA_PIPELINE: Bool = "camera_pipeline"
+            .parameter()
+            .start(false)
+            .doc("virtual mode with the camera: draw and track each step's frames on a second thread while the master goes on, and output their reading one communication step later (one sample at 1024 Hz)"),
+    }
+}
+
+/// The setters of the commands `u1`, `u2`: inputs in mm, at rest by default, within the
+/// actuators' stroke.
+fn command(v: Var) -> Var {
+    v.input()
+        .start(0.0)
+        .unit("mm")
+        .min(-STROKE_LIMIT_MM)
+        .max(STROKE_LIMIT_MM)
 }
 
 /// Default seed of the trials and the noise.
@@ -255,55 +315,41 @@ struct Built {
     clocks: Clocks,
 }
 
-/// The FMU's instance.
+/// The FMU's model as built at initialization.
 pub struct Plant {
-    resource_dir: Option<PathBuf>,
-    built: Option<Built>,
+    built: Built,
     /// The camera of the virtual mode (GPU state, outside the saved state; its reading in
     /// flight is saved beside [`Built`]).
     camera: Option<CameraPipeline>,
 }
 
-/// What `save_state` stores and `restore` reads: the built plant (None before initialization)
-/// and the camera's memory with the reading in flight (None without a camera).
-type CameraState = (Option<Built>, Option<(CameraMemory, Option<CameraReading>)>);
+/// What `save_state` stores and `restore` reads: the built plant and the camera's memory with
+/// the reading in flight (None without a camera).
+type CameraState = (Built, Option<(CameraMemory, Option<CameraReading>)>);
+
+/// The engine for the parameters `p`, with the data of `resource_dir` (see
+/// [`BenchmarkDir::locate`]).
+fn engine(p: &Params, resource_dir: Option<&Path>) -> std::result::Result<Engine, String> {
+    let dir = BenchmarkDir::locate(resource_dir)?;
+    let nominal = IdentifiedPlant::load(&dir)?;
+    Ok(match p.mode {
+        Mode::StateSpace => Engine::StateSpace(Box::new(StateSpacePlant::new(
+            &nominal, p.trial, p.seed, p.noise,
+        )?)),
+        Mode::Virtual => Engine::Virtual(Box::new(VirtualPlant::new(
+            &nominal,
+            p.trial,
+            p.seed,
+            p.noise,
+            &BayParams::default(),
+        )?)),
+    })
+}
 
 impl Plant {
-    /// An instance whose data come from `resource_dir` (see [`BenchmarkDir::locate`]).
-    pub fn new(resource_dir: Option<PathBuf>) -> Plant {
-        Plant {
-            resource_dir,
-            built: None,
-            camera: None,
-        }
-    }
-
     /// The camera's adapter (name, backend, device type), when a camera is on.
     pub fn camera_adapter(&self) -> Option<&str> {
         self.camera.as_ref().map(|c| c.adapter())
-    }
-
-    fn build(&self, p: &Params) -> std::result::Result<Engine, String> {
-        match p.mode {
-            Mode::StateSpace => {
-                let dir = BenchmarkDir::locate(self.resource_dir.as_deref())?;
-                let nominal = IdentifiedPlant::load(&dir)?;
-                Ok(Engine::StateSpace(Box::new(StateSpacePlant::new(
-                    &nominal, p.trial, p.seed, p.noise,
-                )?)))
-            }
-            Mode::Virtual => {
-                let dir = BenchmarkDir::locate(self.resource_dir.as_deref())?;
-                let nominal = IdentifiedPlant::load(&dir)?;
-                Ok(Engine::Virtual(Box::new(VirtualPlant::new(
-                    &nominal,
-                    p.trial,
-                    p.seed,
-                    p.noise,
-                    &BayParams::default(),
-                )?)))
-            }
-        }
     }
 
     /// The camera for `p` looking at the bay of `engine` at rest (None without a camera).
@@ -328,28 +374,28 @@ impl Plant {
         }
     }
 
-    /// Read the parameters, build the plant at rest at `start` [s] (and its camera, whose
-    /// reference frame is the bay at rest), write the outputs.
-    pub fn setup(&mut self, vars: &mut Values, start: f64) -> Result<()> {
+    /// Read the parameters, build the plant at rest at `start` [s] with the data of
+    /// `resource_dir` (and its camera, whose reference frame is the bay at rest), write the
+    /// outputs.
+    pub fn new(vars: &mut Values, resource_dir: Option<&Path>, start: f64) -> Result<Plant> {
         let p = Params::read(vars).map_err(Error::new)?;
-        let engine = self.build(&p).map_err(Error::new)?;
+        let engine = engine(&p, resource_dir).map_err(Error::new)?;
         let clocks = Clocks::new(start, &p).map_err(Error::new)?;
-        self.camera = Self::build_camera(&p, &engine).map_err(Error::new)?;
+        let camera = Self::build_camera(&p, &engine).map_err(Error::new)?;
         write_outputs(vars, engine.outputs());
-        self.built = Some(Built {
-            params: p,
-            engine,
-            clocks,
-        });
-        Ok(())
+        Ok(Plant {
+            built: Built {
+                params: p,
+                engine,
+                clocks,
+            },
+            camera,
+        })
     }
 
     /// Advance from `time` by `step` [s] with the current commands held (module doc).
     pub fn advance(&mut self, vars: &mut Values, time: f64, step: f64) -> Result<()> {
-        let built = self
-            .built
-            .as_mut()
-            .ok_or_else(|| Error::new("do_step before initialization: the plant is not built"))?;
+        let built = &mut self.built;
         let u = [vars.real(vr::U1), vars.real(vr::U2)];
         check_commands(u).map_err(Error::new)?;
         let mut clocks = built.clocks.clone();
@@ -394,24 +440,23 @@ impl Plant {
 }
 
 impl Plant {
-    /// Restore a state from [`Model::save_state`] (of this or another instance).
-    pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        let (built, memory): CameraState = marths_fmi2::state::decode(bytes)?;
-        let Some(s) = built else {
-            self.built = None;
-            self.camera = None;
-            return Ok(());
-        };
+    /// The plant of bytes from [`Model::save_state`] (of this or another instance): the
+    /// camera of `previous` goes on where it fits the saved parameters, else one is built.
+    pub fn restore(bytes: &[u8], previous: Option<Plant>) -> Result<Plant> {
+        let (s, memory): CameraState = marths_fmi2::state::decode(bytes)?;
         let rest = Self::rest_poses(&s.engine).map_err(Error::new)?;
-        let keep = match (&self.camera, &s.params.camera, &rest) {
+        let kept = previous.and_then(|p| p.camera);
+        let fits = match (&kept, &s.params.camera, &rest) {
             (Some(c), Some(want), Some(rest)) => c.fits(want, rest),
             (None, None, _) => true,
             _ => false,
         };
-        if !keep {
-            self.camera = Self::build_camera(&s.params, &s.engine).map_err(Error::new)?;
-        }
-        match (&mut self.camera, &memory) {
+        let mut camera = if fits {
+            kept
+        } else {
+            Self::build_camera(&s.params, &s.engine).map_err(Error::new)?
+        };
+        match (&mut camera, &memory) {
             (Some(camera), Some((m, pending))) => {
                 camera.set_memory(m, *pending).map_err(Error::new)?
             }
@@ -423,8 +468,7 @@ impl Plant {
                 ))
             }
         }
-        self.built = Some(s);
-        Ok(())
+        Ok(Plant { built: s, camera })
     }
 }
 
@@ -445,98 +489,6 @@ fn write_outputs(vars: &mut Values, o: &PlantOutputs) {
     vars.set_integer(vr::FRAME, o.frame);
 }
 
-/// The variable table (the one source of modelDescription.xml).
-pub fn variables() -> Vec<Var> {
-    let out = |vr, name, unit, doc| Var::real(vr, name).output().unit(unit).doc(doc);
-    let cmd = |vr, name, doc| {
-        Var::real(vr, name)
-            .input()
-            .start(0.0)
-            .unit("mm")
-            .min(-STROKE_LIMIT_MM)
-            .max(STROKE_LIMIT_MM)
-            .doc(doc)
-    };
-    vec![
-        Var::string(vr::MODE, "mode")
-            .parameter()
-            .start("state-space")
-            .doc("plant representation: state-space (the benchmark's identified plant) | virtual (physics-engine bay)"),
-        Var::integer(vr::TRIAL, "trial")
-            .parameter()
-            .start(0)
-            .min(0.0)
-            .doc("0 = nominal plant; n > 0 = the n-th uncertain plant drawn from seed"),
-        Var::integer(vr::SEED, "seed")
-            .parameter()
-            .start(DEFAULT_SEED)
-            .doc("seed of the uncertain-plant trials and of the sensor noise"),
-        Var::boolean(vr::NOISE, "noise")
-            .parameter()
-            .start(true)
-            .doc("band-limited white noise (std 0.0124 mm) on the measured strokes"),
-        cmd(vr::U1, "u1", "command of actuator 1"),
-        cmd(vr::U2, "u2", "command of actuator 2"),
-        out(vr::STROKE1_MEAS, "stroke1_meas", "mm", "measured stroke of actuator 1 (with sensor noise)"),
-        out(vr::STROKE2_MEAS, "stroke2_meas", "mm", "measured stroke of actuator 2 (with sensor noise)"),
-        out(vr::STROKE1, "stroke1", "mm", "true stroke of actuator 1"),
-        out(vr::STROKE2, "stroke2", "mm", "true stroke of actuator 2"),
-        out(vr::X_NODE, "x_node", "m", "true horizontal displacement of the node (joint 7)"),
-        out(vr::THETA_NODE, "theta_node", "rad", "true rotation of the node, counterclockwise"),
-        out(vr::F27, "F27", "N", "feedback force of the bay on x27 (5-DOF model, true node motion)"),
-        out(vr::M21, "M21", "N.m", "feedback moment on theta21 (interface joint 7), counterclockwise"),
-        out(vr::M29, "M29", "N.m", "feedback moment on theta29 (joint 6), counterclockwise"),
-        out(vr::LOAD1, "load1", "N", "load cell of actuator 1 (positive pushing the coupler to +x)"),
-        out(vr::LOAD2, "load2", "N", "load cell of actuator 2 (positive pushing the coupler to +x)"),
-        out(vr::X_CAMERA, "x_camera", "m", "camera estimate of the node displacement (0 in state-space mode)"),
-        out(vr::THETA_CAMERA, "theta_camera", "rad", "camera estimate of the node rotation (0 in state-space mode)"),
-        Var::integer(vr::FRAME, "frame").output().doc("camera frame counter (0 in state-space mode)"),
-        Var::boolean(vr::CAMERA, "camera")
-            .parameter()
-            .start(true)
-            .doc("virtual mode: render the bay and track the coupler every camera frame (x_camera, theta_camera, frame); needs a GPU or Mesa's software renderer; ignored in state-space mode"),
-        Var::integer(vr::CAMERA_WIDTH, "camera_width")
-            .parameter()
-            .start(camera_link::DEFAULT_WIDTH as i32)
-            .min(16.0)
-            .doc("camera sensor width [px] (seed intrinsics, 0.406 mm per px on the coupler)"),
-        Var::integer(vr::CAMERA_HEIGHT, "camera_height")
-            .parameter()
-            .start(camera_link::DEFAULT_HEIGHT as i32)
-            .min(16.0)
-            .doc("camera sensor height [px]"),
-        Var::real(vr::CAMERA_RATE, "camera_rate")
-            .parameter()
-            .start(camera_link::DEFAULT_RATE_HZ)
-            .unit("Hz")
-            .min(0.0)
-            .max(1024.0)
-            .doc("camera frames per second (at most the plant's 1024; held between frames)"),
-        Var::string(vr::TRACKER, "tracker")
-            .parameter()
-            .start("improved")
-            .doc("node tracker: improved (drift-free inverse-compositional rigid alignment) | seed-lk (the seed study's frame-to-frame Lucas-Kanade)"),
-        Var::string(vr::FRAMES_DIR, "frames_dir")
-            .parameter()
-            .start("")
-            .doc("directory for a PNG of every camera frame (the drawn window); empty: none"),
-        Var::integer(vr::ROI_WIDTH, "roi_width")
-            .parameter()
-            .start(camera_link::DEFAULT_ROI_PX[0] as i32)
-            .min(8.0)
-            .doc("width of the region of interest on the coupler face [px], centred on the image"),
-        Var::integer(vr::ROI_HEIGHT, "roi_height")
-            .parameter()
-            .start(camera_link::DEFAULT_ROI_PX[1] as i32)
-            .min(8.0)
-            .doc("height of the region of interest [px]"),
-        Var::boolean(vr::CAMERA_PIPELINE, "camera_pipeline")
-            .parameter()
-            .start(false)
-            .doc("virtual mode with the camera: draw and track each step's frames on a second thread while the master goes on, and output their reading one communication step later (one sample at 1024 Hz)"),
-    ]
-}
-
 impl Model for Plant {
     fn spec() -> FmuSpec {
         FmuSpec::new(
@@ -544,20 +496,16 @@ impl Model for Plant {
             "v-maRTHS experimental substructure: servo-hydraulic actuators, frame, load cells, \
              sensor noise (state-space: the benchmark's identified 2x2 plant; virtual: the bay in \
              rapier watched by a wgpu camera and a Lucas-Kanade tracker)",
-            variables(),
+            vr::variables(),
         )
     }
 
-    fn instantiate(ctx: &Context) -> Result<Self> {
-        Ok(Plant::new(ctx.resource_dir.clone()))
-    }
-
-    fn initialize(&mut self, vars: &mut Values, ctx: &Context) -> Result<()> {
-        self.setup(vars, ctx.start_time)?;
-        if let Some(a) = self.camera_adapter() {
+    fn build(vars: &mut Values, ctx: &Context) -> Result<Self> {
+        let p = Plant::new(vars, ctx.resource_dir.as_deref(), ctx.start_time)?;
+        if let Some(a) = p.camera_adapter() {
             ctx.log_info(&format!("virtual camera on {a}"));
         }
-        Ok(())
+        Ok(p)
     }
 
     fn do_step(&mut self, vars: &mut Values, time: f64, step: f64, _ctx: &Context) -> Result<()> {
@@ -569,11 +517,11 @@ impl Model for Plant {
             Some(c) => Some(c.memory().map_err(Error::new)?),
             None => None,
         };
-        marths_fmi2::state::encode(&(self.built.as_ref(), memory))
+        marths_fmi2::state::encode(&(&self.built, memory))
     }
 
-    fn load_state(&mut self, bytes: &[u8], _ctx: &Context) -> Result<()> {
-        self.restore(bytes)
+    fn load_state(bytes: &[u8], previous: Option<Self>, _ctx: &Context) -> Result<Self> {
+        Plant::restore(bytes, previous)
     }
 }
 
@@ -584,8 +532,7 @@ mod tests {
     fn ready(noise: bool) -> (Plant, Values) {
         let mut vars = Values::from_spec(&Plant::spec());
         vars.set_boolean(vr::NOISE, noise);
-        let mut p = Plant::new(None);
-        p.setup(&mut vars, 0.0).unwrap();
+        let p = Plant::new(&mut vars, None, 0.0).unwrap();
         (p, vars)
     }
 
@@ -601,14 +548,6 @@ mod tests {
             )
             .unwrap();
         assert!(undeclared.is_empty(), "{undeclared:?}");
-    }
-
-    #[test]
-    fn variable_table_is_dense() {
-        let v = variables();
-        for (i, var) in v.iter().enumerate() {
-            assert_eq!(var.vr as usize, i, "{}", var.name);
-        }
     }
 
     #[test]
@@ -663,7 +602,7 @@ mod tests {
         for r in [vr::STROKE1, vr::STROKE2, vr::X_NODE, vr::THETA_NODE] {
             for other in [&b, &c] {
                 let (x, y) = (a.real(r), other.real(r));
-                assert!((x - y).abs() <= 1e-12 * y.abs(), "vr {r}: {x} vs {y}");
+                assert!((x - y).abs() <= 1e-12 * y.abs(), "{}: {x} vs {y}", r.name());
             }
         }
         for r in [vr::STROKE1_MEAS, vr::F27, vr::LOAD1] {
@@ -671,7 +610,8 @@ mod tests {
                 let (x, y) = (a.real(r), other.real(r));
                 assert!(
                     (x - y).abs() <= 1e-12 * y.abs(),
-                    "vr {r}: {x} vs {y}: sampled at the same instants"
+                    "{}: {x} vs {y}: sampled at the same instants",
+                    r.name()
                 );
             }
         }
@@ -699,16 +639,16 @@ mod tests {
     fn parameters_are_checked() {
         let mut vars = Values::from_spec(&Plant::spec());
         vars.set_string(vr::MODE, "hydraulic");
-        assert!(Plant::new(None)
-            .setup(&mut vars, 0.0)
-            .unwrap_err()
+        assert!(Plant::new(&mut vars, None, 0.0)
+            .err()
+            .unwrap()
             .message
             .contains("state-space"));
         let mut vars = Values::from_spec(&Plant::spec());
         vars.set_integer(vr::TRIAL, -1);
-        assert!(Plant::new(None)
-            .setup(&mut vars, 0.0)
-            .unwrap_err()
+        assert!(Plant::new(&mut vars, None, 0.0)
+            .err()
+            .unwrap()
             .message
             .contains("negative"));
     }
@@ -721,11 +661,11 @@ mod tests {
             a.advance(&mut va, k as f64 * TS, TS).unwrap();
         }
         let bytes = a.save_state().unwrap();
-        let mut b = Plant::new(None);
-        b.restore(&bytes).unwrap();
-        assert!(b
-            .restore(&bytes[..bytes.len() / 2])
-            .unwrap_err()
+        let b = Plant::restore(&bytes, None).unwrap();
+        let mut b = Plant::restore(&bytes, Some(b)).unwrap();
+        assert!(Plant::restore(&bytes[..bytes.len() / 2], None)
+            .err()
+            .unwrap()
             .message
             .contains("corrupt"));
         let mut vb = va.clone();
@@ -736,20 +676,5 @@ mod tests {
             }
         }
         assert_eq!(va, vb);
-    }
-
-    /// FMI 2.0 allows fmi2GetFMUstate in the instantiated state: the state of a plant not
-    /// built yet saves, and restoring it into a built plant unbuilds it (do_step refused,
-    /// initialization builds it anew).
-    #[test]
-    fn a_state_saved_before_initialization_restores_as_unbuilt() {
-        let unbuilt = Plant::new(None).save_state().unwrap();
-        let (mut p, mut vars) = ready(true);
-        p.advance(&mut vars, 0.0, TS).unwrap();
-        p.restore(&unbuilt).unwrap();
-        let e = p.advance(&mut vars, TS, TS).unwrap_err();
-        assert!(e.message.contains("before initialization"), "{}", e.message);
-        p.setup(&mut vars, 0.0).unwrap();
-        p.advance(&mut vars, 0.0, TS).unwrap();
     }
 }

@@ -191,11 +191,10 @@ fn restored_states_go_on_exactly_as_the_uninterrupted_run() {
                 .any(|r| r[common::CAMERA] != first[0][common::CAMERA]),
             "{tracker}: the camera reading moves"
         );
-        a.restore(&saved).unwrap();
+        let mut a = Plant::restore(&saved, Some(a)).unwrap();
         let mut vb = vars_at_400.clone();
         let again = steps(&mut a, &mut vb, 400, 100);
-        let mut fresh = Plant::new(None);
-        fresh.restore(&saved).unwrap();
+        let mut fresh = Plant::restore(&saved, None).unwrap();
         let mut vc = vars_at_400;
         let other = steps(&mut fresh, &mut vc, 400, 100);
         for (run, name) in [(&again, "same instance"), (&other, "fresh instance")] {

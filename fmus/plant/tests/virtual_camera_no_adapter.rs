@@ -14,11 +14,11 @@ fn no_adapter_is_a_clear_error_with_the_remedy() {
     std::env::set_var("WGPU_BACKEND", "metal");
     let mut vars = Values::from_spec(&Plant::spec());
     vars.set_string(vr::MODE, "virtual");
-    let e = Plant::new(None).setup(&mut vars, 0.0).unwrap_err();
+    let e = Plant::new(&mut vars, None, 0.0).err().unwrap();
     println!("{}", e.message);
     assert!(e.message.contains("no graphics adapter"), "{}", e.message);
     assert!(e.message.contains("apt-get install"), "{}", e.message);
     assert!(e.message.contains("camera = false"), "{}", e.message);
     vars.set_boolean(vr::CAMERA, false);
-    Plant::new(None).setup(&mut vars, 0.0).unwrap();
+    assert!(Plant::new(&mut vars, None, 0.0).is_ok());
 }

@@ -18,8 +18,7 @@ fn ready(mode: &str, noise: bool) -> (Plant, Values) {
     vars.set_string(vr::MODE, mode);
     vars.set_boolean(vr::NOISE, noise);
     vars.set_boolean(vr::CAMERA, false);
-    let mut p = Plant::new(None);
-    p.setup(&mut vars, 0.0).unwrap();
+    let p = Plant::new(&mut vars, None, 0.0).unwrap();
     (p, vars)
 }
 
@@ -104,9 +103,8 @@ fn saved_state_continues_bit_identically_in_a_fresh_instance() {
         a.advance(&mut va, k as f64 * H, H).unwrap();
     }
     let bytes = a.save_state().unwrap();
-    let mut b = Plant::new(None);
-    b.restore(&bytes).unwrap();
-    assert!(b.restore(&bytes[..bytes.len() / 2]).is_err());
+    let mut b = Plant::restore(&bytes, None).unwrap();
+    assert!(Plant::restore(&bytes[..bytes.len() / 2], None).is_err());
     let mut vb = va.clone();
     for k in 200..400 {
         for (p, v) in [(&mut a, &mut va), (&mut b, &mut vb)] {
@@ -134,7 +132,7 @@ fn camera_parameters_are_checked_by_name() {
         let mut vars = Values::from_spec(&Plant::spec());
         vars.set_string(vr::MODE, "virtual");
         f(&mut vars);
-        Plant::new(None).setup(&mut vars, 0.0).unwrap_err().message
+        Plant::new(&mut vars, None, 0.0).err().unwrap().message
     };
     let e = err(&|v| v.set_string(vr::TRACKER, "klt"));
     assert!(e.contains("tracker") && e.contains("seed-lk"), "{e}");
@@ -149,7 +147,7 @@ fn camera_parameters_are_checked_by_name() {
     // the state-space mode has no camera: its parameters are not read there
     let mut vars = Values::from_spec(&Plant::spec());
     vars.set_string(vr::TRACKER, "klt");
-    Plant::new(None).setup(&mut vars, 0.0).unwrap();
+    assert!(Plant::new(&mut vars, None, 0.0).is_ok());
 }
 
 /// A 1 ms host step on the 1024 Hz sensor clock: once the clock's tolerance (1 ns + 1 ppm of

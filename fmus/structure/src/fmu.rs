@@ -9,10 +9,10 @@
 //! `theta = -U` of SAP2000) and `ag`. The step size comes from `fmi2DoStep`; a new one
 //! refactorises the integrator.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use marths_core::data::BenchmarkDir;
-use marths_fmi2::{Context, Error, FmuSpec, Model, Result, Values, Var};
+use marths_fmi2::{Context, Error, FmuSpec, Model, Result, Values};
 use serde::{Deserialize, Serialize};
 
 use crate::bay::DENSITY_BENCHMARK;
@@ -20,24 +20,55 @@ use crate::ground_motion::GroundMotion;
 use crate::newmark::NewmarkState;
 use crate::reference::ReferenceStructure;
 use crate::simulation::{InterfaceForces, Mode, Response, Simulation};
+use vr::*;
 
-/// Value references of the FMU's variables.
-pub mod vr {
-    pub const MODE: u32 = 0;
-    pub const RECORD: u32 = 1;
-    pub const SCALE: u32 = 2;
-    pub const DENSITY: u32 = 3;
-    pub const F27: u32 = 4;
-    pub const M21: u32 = 5;
-    pub const M29: u32 = 6;
-    pub const X27: u32 = 7;
-    pub const THETA21: u32 = 8;
-    pub const THETA29: u32 = 9;
-    pub const X26: u32 = 10;
-    pub const THETA22: u32 = 11;
-    pub const X13: u32 = 12;
-    pub const THETA3: u32 = 13;
-    pub const AG: u32 = 14;
+marths_fmi2::variables! {
+    /// The FMU's variables.
+    pub mod vr {
+        MODE: Str = "mode"
+            .parameter()
+            .start("numerical")
+            .doc("numerical: the numerical substructure (inputs F27, M21, M29); reference: the whole frame"),
+        RECORD: Str = "record"
+            .parameter()
+            .start("elcentro")
+            .doc("ground motion: elcentro, kobe, morgan, or the path of a .csv (time_s,accel_m_per_s2), .mat (MATLAB v5 [t; a]) or .AT2 (PEER NGA) file"),
+        SCALE: Real = "scale"
+            .parameter()
+            .start(0.8)
+            .min(0.0)
+            .unit("1")
+            .doc("ground motion scale factor (seed study 0.8, benchmark tool 0.4)"),
+        DENSITY: Real = "density"
+            .parameter()
+            .start(DENSITY_BENCHMARK)
+            .min(0.0)
+            .unit("kg/m3")
+            .doc("density of the ideal physical bay subtracted from the reference: 785e3 (benchmark tool, 100 x steel) or 7850 (steel)"),
+        F27: Real = "F27"
+            .input()
+            .start(0.0)
+            .unit("N")
+            .doc("restoring force of the physical bay on the floor-1 horizontal DOF 27 (numerical mode)"),
+        M21: Real = "M21"
+            .input()
+            .start(0.0)
+            .unit("N.m")
+            .doc("restoring moment of the physical bay at joint 7 (DOF 21), counterclockwise (numerical mode)"),
+        M29: Real = "M29"
+            .input()
+            .start(0.0)
+            .unit("N.m")
+            .doc("restoring moment of the physical bay at joint 6 (DOF 29), counterclockwise (numerical mode)"),
+        X27: Real = "x27".output().unit("m").doc("floor-1 horizontal displacement (DOF 27), interface target"),
+        THETA21: Real = "theta21".output().unit("rad").doc("rotation of joint 7 (DOF 21), counterclockwise (= -U21 of SAP2000), interface target"),
+        THETA29: Real = "theta29".output().unit("rad").doc("rotation of joint 6 (DOF 29), counterclockwise"),
+        X26: Real = "x26".output().unit("m").doc("floor-2 horizontal displacement (DOF 26)"),
+        THETA22: Real = "theta22".output().unit("rad").doc("rotation of joint 12 (DOF 22), counterclockwise"),
+        X13: Real = "x13".output().unit("m").doc("floor-3 horizontal displacement (DOF 13)"),
+        THETA3: Real = "theta3".output().unit("rad").doc("rotation of joint 16 (DOF 3), counterclockwise"),
+        AG: Real = "ag".output().unit("m/s2").doc("scaled ground acceleration applied at this time"),
+    }
 }
 
 /// Default communication step [s].
@@ -61,179 +92,123 @@ struct Saved {
     ag: f64,
 }
 
-/// The FMU's instance.
+/// The FMU's model as built at initialization: its parameters and the simulation.
 pub struct Structure {
-    resource_dir: Option<PathBuf>,
-    built: Option<(Params, Simulation)>,
+    params: Params,
+    sim: Simulation,
+}
+
+fn simulate(p: &Params, resource_dir: Option<&Path>) -> std::result::Result<Simulation, String> {
+    let mode = Mode::parse(&p.mode)?;
+    let dir = BenchmarkDir::locate(resource_dir)?;
+    let reference = ReferenceStructure::load(&dir)?;
+    let ground = GroundMotion::load(&p.record, Some(&dir))?;
+    Simulation::new(mode, &reference, p.density, ground, p.scale, STEP)
 }
 
 impl Structure {
-    /// An instance whose data come from `resource_dir` (see [`BenchmarkDir::locate`]).
-    pub fn new(resource_dir: Option<&Path>) -> Structure {
-        Structure {
-            resource_dir: resource_dir.map(Path::to_path_buf),
-            built: None,
-        }
-    }
-
-    fn build(&self, p: &Params) -> std::result::Result<Simulation, String> {
-        let mode = Mode::parse(&p.mode)?;
-        let dir = BenchmarkDir::locate(self.resource_dir.as_deref())?;
-        let reference = ReferenceStructure::load(&dir)?;
-        let ground = GroundMotion::load(&p.record, Some(&dir))?;
-        Simulation::new(mode, &reference, p.density, ground, p.scale, STEP)
-    }
-
-    /// Read the parameters, build the model at rest at `start_time`, write the outputs.
-    pub fn setup(&mut self, vars: &mut Values, start_time: f64) -> Result<()> {
-        let p = Params {
-            mode: vars.string(vr::MODE).to_string(),
-            record: vars.string(vr::RECORD).to_string(),
-            scale: vars.real(vr::SCALE),
-            density: vars.real(vr::DENSITY),
+    /// Read the parameters, build the model at rest at `start_time` with the data of
+    /// `resource_dir` (see [`BenchmarkDir::locate`]), write the outputs.
+    pub fn new(
+        vars: &mut Values,
+        resource_dir: Option<&Path>,
+        start_time: f64,
+    ) -> Result<Structure> {
+        let params = Params {
+            mode: vars.string(MODE).to_string(),
+            record: vars.string(RECORD).to_string(),
+            scale: vars.real(SCALE),
+            density: vars.real(DENSITY),
         };
-        let mut sim = self.build(&p).map_err(Error::new)?;
+        let mut sim = simulate(&params, resource_dir).map_err(Error::new)?;
         let r = sim.start(start_time).map_err(Error::new)?;
         write_outputs(vars, &r);
-        self.built = Some((p, sim));
-        Ok(())
+        Ok(Structure { params, sim })
     }
 
     /// Advance from `time` by `step` with the current inputs, write the outputs.
     pub fn advance(&mut self, vars: &mut Values, time: f64, step: f64) -> Result<()> {
-        let (_, sim) = self
-            .built
-            .as_mut()
-            .ok_or_else(|| Error::new("do_step before initialization: the model is not built"))?;
         let f = InterfaceForces {
-            f27: vars.real(vr::F27),
-            m21: vars.real(vr::M21),
-            m29: vars.real(vr::M29),
+            f27: vars.real(F27),
+            m21: vars.real(M21),
+            m29: vars.real(M29),
         };
         if !(f.f27.is_finite() && f.m21.is_finite() && f.m29.is_finite()) {
             return Err(Error::new(format!(
-                "interface forces are not finite (F27 = {}, M21 = {}, M29 = {}); check the \
+                "interface forces are not finite ({} = {}, {} = {}, {} = {}); check the \
                  plant's outputs",
-                f.f27, f.m21, f.m29
+                F27.name(),
+                f.f27,
+                M21.name(),
+                f.m21,
+                M29.name(),
+                f.m29
             )));
         }
-        let r = sim.step(time + step, step, &f).map_err(Error::new)?;
+        let r = self.sim.step(time + step, step, &f).map_err(Error::new)?;
         write_outputs(vars, &r);
         Ok(())
     }
 
-    /// The state as bytes; before initialization (FMI 2.0 allows fmi2GetFMUstate in the
-    /// instantiated state) the state of a model not built yet, which restores as such.
+    /// The state as bytes.
     pub fn save(&self) -> Result<Vec<u8>> {
-        let saved = self.built.as_ref().map(|(params, sim)| {
-            let (newmark, ag) = sim.state();
-            Saved {
-                params: params.clone(),
-                newmark,
-                ag,
-            }
-        });
-        marths_fmi2::state::encode(&saved)
+        let (newmark, ag) = self.sim.state();
+        marths_fmi2::state::encode(&Saved {
+            params: self.params.clone(),
+            newmark,
+            ag,
+        })
     }
 
-    /// Restore bytes from [`Structure::save`], rebuilding the model if its parameters differ
-    /// (a state saved before initialization leaves the model unbuilt).
-    pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
-        let Some(saved): Option<Saved> = marths_fmi2::state::decode(bytes)? else {
-            self.built = None;
-            return Ok(());
+    /// The model of bytes from [`Structure::save`]: `previous` goes on if it was built with
+    /// the same parameters, else the model is built anew (with the data of `resource_dir`).
+    pub fn restore(
+        bytes: &[u8],
+        previous: Option<Structure>,
+        resource_dir: Option<&Path>,
+    ) -> Result<Structure> {
+        let saved: Saved = marths_fmi2::state::decode(bytes)?;
+        let mut s = match previous {
+            Some(p) if p.params == saved.params => p,
+            _ => Structure {
+                sim: simulate(&saved.params, resource_dir).map_err(Error::new)?,
+                params: saved.params,
+            },
         };
-        let same = matches!(&self.built, Some((p, _)) if *p == saved.params);
-        if !same {
-            let sim = self.build(&saved.params).map_err(Error::new)?;
-            self.built = Some((saved.params.clone(), sim));
-        }
-        let (_, sim) = self.built.as_mut().expect("built above");
-        sim.set_state(&saved.newmark, saved.ag).map_err(Error::new)
+        s.sim.set_state(&saved.newmark, saved.ag).map_err(Error::new)?;
+        Ok(s)
     }
 
-    /// The current response (None before initialization).
-    pub fn response(&self) -> Option<Response> {
-        self.built.as_ref().map(|(_, s)| s.response())
+    /// The current response.
+    pub fn response(&self) -> Response {
+        self.sim.response()
     }
 }
 
 fn write_outputs(vars: &mut Values, r: &Response) {
-    vars.set_real(vr::X27, r.x27);
-    vars.set_real(vr::THETA21, r.theta21);
-    vars.set_real(vr::THETA29, r.theta29);
-    vars.set_real(vr::X26, r.x26);
-    vars.set_real(vr::THETA22, r.theta22);
-    vars.set_real(vr::X13, r.x13);
-    vars.set_real(vr::THETA3, r.theta3);
-    vars.set_real(vr::AG, r.ag);
+    vars.set_real(X27, r.x27);
+    vars.set_real(THETA21, r.theta21);
+    vars.set_real(THETA29, r.theta29);
+    vars.set_real(X26, r.x26);
+    vars.set_real(THETA22, r.theta22);
+    vars.set_real(X13, r.x13);
+    vars.set_real(THETA3, r.theta3);
+    vars.set_real(AG, r.ag);
 }
 
 impl Model for Structure {
     fn spec() -> FmuSpec {
-        let out = |v: u32, name: &str, unit: &str, doc: &str| {
-            Var::real(v, name).output().unit(unit).doc(doc)
-        };
-        let variables = vec![
-            Var::string(vr::MODE, "mode")
-                .parameter()
-                .start("numerical")
-                .doc("numerical: the numerical substructure (inputs F27, M21, M29); reference: the whole frame"),
-            Var::string(vr::RECORD, "record")
-                .parameter()
-                .start("elcentro")
-                .doc("ground motion: elcentro, kobe, morgan, or the path of a .csv (time_s,accel_m_per_s2), .mat (MATLAB v5 [t; a]) or .AT2 (PEER NGA) file"),
-            Var::real(vr::SCALE, "scale")
-                .parameter()
-                .start(0.8)
-                .min(0.0)
-                .unit("1")
-                .doc("ground motion scale factor (seed study 0.8, benchmark tool 0.4)"),
-            Var::real(vr::DENSITY, "density")
-                .parameter()
-                .start(DENSITY_BENCHMARK)
-                .min(0.0)
-                .unit("kg/m3")
-                .doc("density of the ideal physical bay subtracted from the reference: 785e3 (benchmark tool, 100 x steel) or 7850 (steel)"),
-            Var::real(vr::F27, "F27")
-                .input()
-                .start(0.0)
-                .unit("N")
-                .doc("restoring force of the physical bay on the floor-1 horizontal DOF 27 (numerical mode)"),
-            Var::real(vr::M21, "M21")
-                .input()
-                .start(0.0)
-                .unit("N.m")
-                .doc("restoring moment of the physical bay at joint 7 (DOF 21), counterclockwise (numerical mode)"),
-            Var::real(vr::M29, "M29")
-                .input()
-                .start(0.0)
-                .unit("N.m")
-                .doc("restoring moment of the physical bay at joint 6 (DOF 29), counterclockwise (numerical mode)"),
-            out(vr::X27, "x27", "m", "floor-1 horizontal displacement (DOF 27), interface target"),
-            out(vr::THETA21, "theta21", "rad", "rotation of joint 7 (DOF 21), counterclockwise (= -U21 of SAP2000), interface target"),
-            out(vr::THETA29, "theta29", "rad", "rotation of joint 6 (DOF 29), counterclockwise"),
-            out(vr::X26, "x26", "m", "floor-2 horizontal displacement (DOF 26)"),
-            out(vr::THETA22, "theta22", "rad", "rotation of joint 12 (DOF 22), counterclockwise"),
-            out(vr::X13, "x13", "m", "floor-3 horizontal displacement (DOF 13)"),
-            out(vr::THETA3, "theta3", "rad", "rotation of joint 16 (DOF 3), counterclockwise"),
-            out(vr::AG, "ag", "m/s2", "scaled ground acceleration applied at this time"),
-        ];
         let mut spec = FmuSpec::new(
             "structure",
             "v-maRTHS structure: numerical substructure or reference frame under a ground motion (Newmark average acceleration)",
-            variables,
+            vr::variables(),
         );
         spec.default_stop = 41.18;
         spec
     }
 
-    fn instantiate(ctx: &Context) -> Result<Self> {
-        Ok(Structure::new(ctx.resource_dir.as_deref()))
-    }
-
-    fn initialize(&mut self, vars: &mut Values, ctx: &Context) -> Result<()> {
-        self.setup(vars, ctx.start_time)
+    fn build(vars: &mut Values, ctx: &Context) -> Result<Self> {
+        Structure::new(vars, ctx.resource_dir.as_deref(), ctx.start_time)
     }
 
     fn do_step(&mut self, vars: &mut Values, time: f64, step: f64, _ctx: &Context) -> Result<()> {
@@ -244,13 +219,15 @@ impl Model for Structure {
         self.save()
     }
 
-    fn load_state(&mut self, bytes: &[u8], _ctx: &Context) -> Result<()> {
-        self.restore(bytes)
+    fn load_state(bytes: &[u8], previous: Option<Self>, ctx: &Context) -> Result<Self> {
+        Structure::restore(bytes, previous, ctx.resource_dir.as_deref())
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use std::path::PathBuf;
+
     use super::*;
 
     fn vars() -> Values {
@@ -268,11 +245,8 @@ mod tests {
     }
 
     #[test]
-    fn value_references_are_dense_and_named_as_the_interface() {
+    fn variables_are_named_as_the_interface() {
         let spec = Structure::spec();
-        for (i, v) in spec.variables.iter().enumerate() {
-            assert_eq!(v.vr as usize, i);
-        }
         let names: Vec<&str> = spec.variables.iter().map(|v| v.name.as_str()).collect();
         assert_eq!(
             names,
@@ -285,43 +259,19 @@ mod tests {
 
     #[test]
     fn initialization_errors_name_the_cause() {
-        let cases: [(u32, marths_fmi2::Value, &str); 5] = [
-            (vr::RECORD, "northridge".into(), "unknown record"),
-            (vr::RECORD, "/no/such/file.AT2".into(), "/no/such/file.AT2"),
-            (vr::SCALE, (-1.0).into(), "scale"),
-            (vr::DENSITY, 0.0.into(), "density"),
-            (vr::MODE, "hybrid".into(), "unknown mode"),
+        let cases: [(&dyn Fn(&mut Values), &str); 5] = [
+            (&|x| x.set_string(RECORD, "northridge"), "unknown record"),
+            (&|x| x.set_string(RECORD, "/no/such/file.AT2"), "/no/such/file.AT2"),
+            (&|x| x.set_real(SCALE, -1.0), "scale"),
+            (&|x| x.set_real(DENSITY, 0.0), "density"),
+            (&|x| x.set_string(MODE, "hybrid"), "unknown mode"),
         ];
-        for (v, value, want) in cases {
+        for (set, want) in cases {
             let mut x = vars();
-            x.put(v, value);
-            let e = Structure::new(None).setup(&mut x, 0.0).unwrap_err();
+            set(&mut x);
+            let e = Structure::new(&mut x, None, 0.0).err().unwrap();
             assert!(e.message.contains(want), "{}", e.message);
         }
-        let mut s = Structure::new(None);
-        assert!(s
-            .advance(&mut vars(), 0.0, STEP)
-            .unwrap_err()
-            .message
-            .contains("before initialization"));
-    }
-
-    /// FMI 2.0 allows fmi2GetFMUstate in the instantiated state: the state of an unbuilt
-    /// model saves, and restoring it into a built instance unbuilds it (do_step refused again,
-    /// initialization builds it anew).
-    #[test]
-    fn a_state_saved_before_initialization_restores_as_unbuilt() {
-        let unbuilt = Structure::new(None).save().unwrap();
-        let mut x = vars();
-        let mut s = Structure::new(None);
-        s.setup(&mut x, 0.0).unwrap();
-        s.advance(&mut x, 0.0, STEP).unwrap();
-        s.restore(&unbuilt).unwrap();
-        assert!(s.response().is_none());
-        let e = s.advance(&mut x, STEP, STEP).unwrap_err();
-        assert!(e.message.contains("before initialization"), "{}", e.message);
-        s.setup(&mut x, 0.0).unwrap();
-        assert!(s.response().is_some());
     }
 
     /// Where a test of an FMU's resources/ gets the benchmark data: MARTHS_BENCHMARK_DIR
@@ -364,9 +314,7 @@ mod tests {
         std::fs::create_dir_all(&d).unwrap();
         std::fs::write(d.join("K_matrix.csv"), "1,2\n3,4\n").unwrap();
         std::fs::write(d.join("M_matrix.csv"), "1,0\n0,1\n").unwrap();
-        let e = Structure::new(Some(&tmp))
-            .setup(&mut vars(), 0.0)
-            .unwrap_err();
+        let e = Structure::new(&mut vars(), Some(&tmp), 0.0).err().unwrap();
         std::fs::remove_dir_all(&tmp).unwrap();
         assert!(
             e.message.contains("K_matrix.csv") && e.message.contains("not symmetric"),
@@ -399,22 +347,22 @@ mod tests {
             .unwrap();
         std::fs::copy(src, gm.join("ElCentroAccelNoScaling.mat")).unwrap();
         let mut x = vars();
-        x.put(vr::MODE, "reference".into());
-        let (mut a, mut b) = (Structure::new(Some(&root)), Structure::new(Some(&tmp)));
+        x.set_string(MODE, "reference");
         let (mut xa, mut xb) = (x.clone(), x);
-        a.setup(&mut xa, 0.0).unwrap();
-        b.setup(&mut xb, 0.0).unwrap();
+        let mut a = Structure::new(&mut xa, Some(&root), 0.0).unwrap();
+        let mut b = Structure::new(&mut xb, Some(&tmp), 0.0).unwrap();
         for k in 0..7 * 1024 {
             a.advance(&mut xa, k as f64 * STEP, STEP).unwrap();
             b.advance(&mut xb, k as f64 * STEP, STEP).unwrap();
         }
         std::fs::remove_dir_all(&tmp).unwrap();
-        for v in [vr::X27, vr::THETA21, vr::X13, vr::AG] {
+        for v in [X27, THETA21, X13, AG] {
             let (p, q) = (xa.real(v), xb.real(v));
             // the CSV rounds the .mat originals to about 5e-10 m/s2
             assert!(
                 (p - q).abs() <= 1e-7 * p.abs() && p != 0.0,
-                "vr {v}: {p} vs {q}"
+                "{}: {p} vs {q}",
+                v.name()
             );
         }
     }
@@ -422,26 +370,24 @@ mod tests {
     #[test]
     fn state_round_trips_into_a_fresh_instance() {
         let mut x = vars();
-        x.put(vr::MODE, "reference".into());
-        let mut a = Structure::new(None);
-        a.setup(&mut x, 0.0).unwrap();
+        x.set_string(MODE, "reference");
+        let mut a = Structure::new(&mut x, None, 0.0).unwrap();
         let n0 = (6.0 / STEP) as usize; // into the strong motion
         for k in 0..n0 {
             a.advance(&mut x, k as f64 * STEP, STEP).unwrap();
         }
         let saved = a.save().unwrap();
-        let mut b = Structure::new(None);
-        b.restore(&saved).unwrap();
+        let mut b = Structure::restore(&saved, None, None).unwrap();
         let mut y = x.clone();
         for k in n0..n0 + 200 {
             a.advance(&mut x, k as f64 * STEP, STEP).unwrap();
             b.advance(&mut y, k as f64 * STEP, STEP).unwrap();
         }
         assert_eq!(x, y);
-        assert!(x.real(vr::X27).abs() > 1e-4, "moving: {}", x.real(vr::X27));
-        assert!(b
-            .restore(&saved[..saved.len() / 2])
-            .unwrap_err()
+        assert!(x.real(X27).abs() > 1e-4, "moving: {}", x.real(X27));
+        assert!(Structure::restore(&saved[..saved.len() / 2], Some(b), None)
+            .err()
+            .unwrap()
             .message
             .contains("corrupt"));
     }
@@ -451,25 +397,23 @@ mod tests {
         // at t = 6 s the FMU goes on at h/2; a Simulation built for h/2, given the same state,
         // takes the same two steps
         let mut x = vars();
-        x.put(vr::MODE, "reference".into());
-        let mut a = Structure::new(None);
-        a.setup(&mut x, 0.0).unwrap();
+        x.set_string(MODE, "reference");
+        let mut a = Structure::new(&mut x, None, 0.0).unwrap();
         for k in 0..6144 {
             a.advance(&mut x, k as f64 * STEP, STEP).unwrap();
         }
         let mut one_step = x.clone();
-        let mut same = Structure::new(None);
-        same.restore(&a.save().unwrap()).unwrap();
+        let mut same = Structure::restore(&a.save().unwrap(), None, None).unwrap();
         same.advance(&mut one_step, 6.0, STEP).unwrap();
-        let (state, ag) = a.built.as_ref().unwrap().1.state();
+        let (state, ag) = a.sim.state();
         let dir = BenchmarkDir::locate(None).unwrap();
         let h2 = STEP / 2.0;
         let mut built = Simulation::new(
             Mode::Reference,
             &ReferenceStructure::load(&dir).unwrap(),
-            x.real(vr::DENSITY),
-            GroundMotion::load(x.string(vr::RECORD), Some(&dir)).unwrap(),
-            x.real(vr::SCALE),
+            x.real(DENSITY),
+            GroundMotion::load(x.string(RECORD), Some(&dir)).unwrap(),
+            x.real(SCALE),
             h2,
         )
         .unwrap();
@@ -485,8 +429,8 @@ mod tests {
             a.advance(&mut x, t, h2).unwrap();
             want = built.step(t + h2, h2, &no_force).unwrap();
         }
-        assert_eq!(a.built.as_ref().unwrap().1.step_size(), h2);
-        let got = a.response().unwrap();
+        assert_eq!(a.sim.step_size(), h2);
+        let got = a.response();
         for (name, g, w) in [
             ("x27", got.x27, want.x27),
             ("theta21", got.theta21, want.theta21),
@@ -495,11 +439,11 @@ mod tests {
             assert!((g - w).abs() <= 1e-12 * w.abs(), "{name}: {g} vs {w}");
         }
         // the step did change: one step of h from the same state lands elsewhere
-        let (ra, rb) = (x.real(vr::X27), one_step.real(vr::X27));
+        let (ra, rb) = (x.real(X27), one_step.real(X27));
         assert!(
             ra != rb && (ra - rb).abs() < 1e-3 * rb.abs(),
             "{ra} vs {rb}"
         );
-        assert_eq!(x.real(vr::AG), one_step.real(vr::AG));
+        assert_eq!(x.real(AG), one_step.real(AG));
     }
 }

@@ -153,7 +153,7 @@ mod tests {
         let inst = CString::new("t").unwrap();
         // SAFETY: the sink outlives the call; the format matches the arguments.
         unsafe {
-            c_logger()(
+            marths_fmi2_logger(
                 &sink as *const LogSink as *mut c_void,
                 inst.as_ptr(),
                 ffi::WARNING,
@@ -180,7 +180,7 @@ mod tests {
         for _ in 0..(KEEP + 3) {
             // SAFETY: as above.
             unsafe {
-                c_logger()(
+                marths_fmi2_logger(
                     &sink as *const LogSink as *mut c_void,
                     std::ptr::null(),
                     ffi::OK,

@@ -20,8 +20,7 @@ pub fn ready(tracker: &str, set: impl Fn(&mut Values)) -> (Plant, Values) {
     vars.set_string(vr::MODE, "virtual");
     vars.set_string(vr::TRACKER, tracker);
     set(&mut vars);
-    let mut p = Plant::new(None);
-    p.setup(&mut vars, 0.0)
+    let p = Plant::new(&mut vars, None, 0.0)
         .unwrap_or_else(|e| panic!("virtual plant with camera: {}", e.message));
     (p, vars)
 }
