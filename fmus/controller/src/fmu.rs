@@ -299,7 +299,12 @@ mod tests {
                 .unwrap();
         }
         for vr in [U1, U2, STROKE1_EST, V1] {
-            assert_eq!(va.real(vr).to_bits(), vb.real(vr).to_bits(), "{}", vr.name());
+            assert_eq!(
+                va.real(vr).to_bits(),
+                vb.real(vr).to_bits(),
+                "{}",
+                vr.name()
+            );
         }
         // steps of 0.3 samples: outputs change only at the steps that hold an instant (the
         // seed PI's integrator moves the command every sample while the target is off)

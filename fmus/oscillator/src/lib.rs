@@ -13,8 +13,8 @@
 //! the stepFailed state).
 
 use marths_fmi2::{state, Context, Error, FmuSpec, Model, Result, Values};
-use vr::*;
 use serde::{Deserialize, Serialize};
+use vr::*;
 
 marths_fmi2::variables! {
     /// The oscillator's variables.

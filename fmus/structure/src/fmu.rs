@@ -175,7 +175,9 @@ impl Structure {
                 params: saved.params,
             },
         };
-        s.sim.set_state(&saved.newmark, saved.ag).map_err(Error::new)?;
+        s.sim
+            .set_state(&saved.newmark, saved.ag)
+            .map_err(Error::new)?;
         Ok(s)
     }
 
@@ -259,18 +261,25 @@ mod tests {
 
     #[test]
     fn initialization_errors_name_the_cause() {
-        let cases: [(&dyn Fn(&mut Values), &str); 5] = [
-            (&|x| x.set_string(RECORD, "northridge"), "unknown record"),
-            (&|x| x.set_string(RECORD, "/no/such/file.AT2"), "/no/such/file.AT2"),
-            (&|x| x.set_real(SCALE, -1.0), "scale"),
-            (&|x| x.set_real(DENSITY, 0.0), "density"),
-            (&|x| x.set_string(MODE, "hybrid"), "unknown mode"),
-        ];
-        for (set, want) in cases {
+        let error_of = |set: &dyn Fn(&mut Values)| {
             let mut x = vars();
             set(&mut x);
-            let e = Structure::new(&mut x, None, 0.0).err().unwrap();
-            assert!(e.message.contains(want), "{}", e.message);
+            Structure::new(&mut x, None, 0.0).err().unwrap().message
+        };
+        for (message, want) in [
+            (
+                error_of(&|x| x.set_string(RECORD, "northridge")),
+                "unknown record",
+            ),
+            (
+                error_of(&|x| x.set_string(RECORD, "/no/such/file.AT2")),
+                "/no/such/file.AT2",
+            ),
+            (error_of(&|x| x.set_real(SCALE, -1.0)), "scale"),
+            (error_of(&|x| x.set_real(DENSITY, 0.0)), "density"),
+            (error_of(&|x| x.set_string(MODE, "hybrid")), "unknown mode"),
+        ] {
+            assert!(message.contains(want), "{message}");
         }
     }
 

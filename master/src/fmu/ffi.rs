@@ -16,8 +16,8 @@ pub use model_description::c_types::{
     Fmi2ComponentEnvironment as ComponentEnvironment, Fmi2FmuState as FmuState,
     Fmi2Integer as Integer, Fmi2Real as Real, Fmi2Status as Status, Fmi2String as FmiString,
     Fmi2ValueReference as ValueReference, FMI2_CO_SIMULATION as FMI2_COSIMULATION,
-    FMI2_DISCARD as DISCARD, FMI2_ERROR as ERROR, FMI2_FALSE, FMI2_FATAL as FATAL,
-    FMI2_OK as OK, FMI2_PENDING as PENDING, FMI2_TRUE, FMI2_WARNING as WARNING,
+    FMI2_DISCARD as DISCARD, FMI2_ERROR as ERROR, FMI2_FALSE, FMI2_FATAL as FATAL, FMI2_OK as OK,
+    FMI2_PENDING as PENDING, FMI2_TRUE, FMI2_WARNING as WARNING,
 };
 
 macro_rules! functions {
