@@ -1,4 +1,4 @@
-"""The plant FMU in mode = virtual (issues 5 and 6) through fmpy and through the Rust master.
+"""The plant FMU in mode = virtual through fmpy and through the Rust master.
 
 - Without the camera, through fmpy's FMU2Slave: the 1 Hz, 10 mm sine response against the
   state-space mode of the same FMU (< 5 % normalised RMS on the strokes and the node
@@ -13,7 +13,7 @@
   The whole record (41 s, about 25 s of wall time) is a documented command, not a CI test:
       XDG_RUNTIME_DIR=/tmp target/release/marths run --plant virtual --feedback camera \
           --set controller.mode=improved [--trials 1] [--set plant.camera_width=640 ...]
-  (figures in the module doc of fmus/plant/src/camera_link.rs).
+  (figures in README.md "Results").
 """
 import json
 import os
@@ -23,7 +23,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import BENCH, ROOT, fmu_path, marths_bin
+from conftest import BENCH, ROOT, SUITE, fmu_path, marths_bin
 from fmpy_slave import assert_state_continues_identically, state_runs
 from test_plant import H, Plant, scipy_response
 
@@ -121,7 +121,7 @@ def test_camera_outputs_through_fmpy(tmp_path):
 
 
 def test_short_closed_loop_with_the_camera_meets_the_tracker_and_j2_targets(tmp_path):
-    for name in ("structure", "controller", "plant"):
+    for name in SUITE:
         fmu_path(name)
     # El Centro from 0.5 s before the shaking starts (the record has 5 s of zeros) to 4 s in
     src = BENCH / "ground_motions" / "ElCentroAccelNoScaling.csv"
@@ -152,7 +152,7 @@ def test_camera_rates_that_do_not_divide_1024_through_the_master(tmp_path, rate)
     after the step ending at t the frame counter is floor(rate t) (frame j is taken at
     j / rate), and the reading held on each row is the true node motion at its frame's
     instant (the rows' truth, interpolated there), not at the end of the step it falls in."""
-    for name in ("structure", "controller", "plant"):
+    for name in SUITE:
         fmu_path(name)
     src = BENCH / "ground_motions" / "ElCentroAccelNoScaling.csv"
     rec = np.loadtxt(src, delimiter=",", comments="#")
