@@ -98,7 +98,7 @@ extern "C" {
 
 /// The logger function to put into `fmi2CallbackFunctions`.
 pub fn c_logger() -> ffi::CallbackLogger {
-    marths_fmi2_logger
+    Some(marths_fmi2_logger)
 }
 
 fn text(p: *const c_char) -> String {
@@ -153,7 +153,7 @@ mod tests {
         let inst = CString::new("t").unwrap();
         // SAFETY: the sink outlives the call; the format matches the arguments.
         unsafe {
-            c_logger()(
+            marths_fmi2_logger(
                 &sink as *const LogSink as *mut c_void,
                 inst.as_ptr(),
                 ffi::WARNING,
@@ -180,7 +180,7 @@ mod tests {
         for _ in 0..(KEEP + 3) {
             // SAFETY: as above.
             unsafe {
-                c_logger()(
+                marths_fmi2_logger(
                     &sink as *const LogSink as *mut c_void,
                     std::ptr::null(),
                     ffi::OK,
