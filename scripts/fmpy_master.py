@@ -21,7 +21,7 @@ Rules mirrored from the Rust master (master/README.md):
   the step are kept (the failing step's row is not).
 - results.csv: time, then every Real/Integer/Boolean output of every component in .ssd order,
   named INSTANCE.VARIABLE, one row at t0 and after every step, shortest round-trip floats.
-- indices (BENCHMARK.md "Evaluation criteria"): delay = lag maximising sum_k a[k] b[k+r] over
+- indices (docs/MODEL.md "Evaluation indices"): delay = lag maximising sum_k a[k] b[k+r] over
   |r| <= 1024 samples, in ms; normalised error std(b-a)/std(a)*100; peak max|b-a|/max|a|*100;
   mean over the uncertain trials (trial > 0), or over all when there are none; the tracker
   (virtual plant) of the nominal trial.

@@ -1,4 +1,4 @@
-//! Camera costs (issues 6 and 9): render time per frame at four sensor sizes and with render
+//! Camera costs: render time per frame at four sensor sizes and with render
 //! windows around ROIs of three sizes; tracker time per frame (improved and seed-lk) for three
 //! ROI sizes, on frames of the validation sine (speckled block moving 10 mm at 1 Hz, 1024 Hz).
 //!

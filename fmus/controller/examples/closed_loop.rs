@@ -1,5 +1,5 @@
 //! Closed-loop figures of both controller modes in process (structure -> controller ->
-//! state-space plant), J1..J3 as BENCHMARK.md defines them, for one record:
+//! state-space plant), J1..J3 as docs/MODEL.md "Evaluation indices" defines them, for one record:
 //!
 //! `cargo run --release -p controller --example closed_loop -- [RECORD] [SCALE] [TRIALS] [SEED]
 //! [NAME=VALUE ...]` (defaults: elcentro 0.8 3 1; NAME one of q, rho_ff, rho_fb, q_int, kp1, ki1,

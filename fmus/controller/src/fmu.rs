@@ -363,7 +363,7 @@ mod tests {
         }
     }
 
-    /// The BENCHMARK.md formulas written out again here, not the crate's transforms or
+    /// The coupler formulas of docs/transform.md written out again here, not the crate's transforms or
     /// voltage function: the node's attachment point `(xv, yv_i)` = (0.2667, -/+0.127) m turned
     /// as a rigid body by `theta` and moved by `x` moves horizontally by
     /// `x + xv (cos theta - 1) - yv_i sin theta` [m]; the servo-valve voltages are

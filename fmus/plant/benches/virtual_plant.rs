@@ -1,7 +1,7 @@
 //! Cost of one plant FMU step (1/1024 s) in `mode = virtual`: without the camera, and with the
 //! camera in the loop (render + track each step) at 320x240 and 640x480 with the default ROI
-//! (issue 9: the plant's share of the closed loop's budget, 651 us per step for 1.5x real
-//! time). `XDG_RUNTIME_DIR=/tmp cargo bench -p plant --bench virtual_plant`.
+//! (the plant's share of the closed loop's time budget; the README's Performance section
+//! holds the figures). `XDG_RUNTIME_DIR=/tmp cargo bench -p plant --bench virtual_plant`.
 //!
 //! The plant is driven by a 2 Hz, 6 mm sway with a 3 Hz, 3 mm turn (about the El Centro x0.8
 //! loop's node motion), after one second of it.

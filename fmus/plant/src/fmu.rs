@@ -1,5 +1,5 @@
-//! The `plant` FMU: a thin adapter from the FMI variables to the plant models (the interface in
-//! the project's FMU table; BENCHMARK.md "Control plant", "Substructuring").
+//! The `plant` FMU: a thin adapter from the FMI variables to the plant models (the interface is the
+//! variable table below; docs/MODEL.md "Control plant (state space)", "Virtual plant").
 //!
 //! Parameters `mode` (state-space | virtual), `trial` (0 nominal, n > 0 the n-th uncertain
 //! plant), `seed` (trials and sensor noise), `noise` (sensor noise on the measured strokes);

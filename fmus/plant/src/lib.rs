@@ -1,5 +1,5 @@
-//! The plant FMU: the experimental half of the hybrid test (BENCHMARK.md "Control plant",
-//! "Substructuring", "The seed study's virtual-realistic experimental substructure").
+//! The plant FMU: the experimental half of the hybrid test (docs/MODEL.md "Control
+//! plant (state space)", "Virtual plant").
 //!
 //! - [`state_space`]: `mode = state-space`, the benchmark's identified 2x2 plant with sensor
 //!   noise, node motion through the exact coupler transform, the feedback force model;

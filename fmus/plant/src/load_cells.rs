@@ -1,6 +1,6 @@
 //! Load cells of the two actuators: the forces the actuators apply to the coupler, from the
-//! nodal force and moment they must deliver at joint 7 (BENCHMARK.md "Coupler and the two
-//! actuators").
+//! nodal force and moment they must deliver at joint 7 (docs/transform.md: the
+//! coupler and the two actuators).
 //!
 //! Statics (virtual work on the exact coupler geometry of `marths_core::transform`): the
 //! actuators act horizontally at the lever arms `dv`, angles `alpha_i`; with the node rotated

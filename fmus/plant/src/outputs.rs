@@ -26,8 +26,8 @@ pub struct PlantOutputs {
     pub frame: i32,
 }
 
-/// Measured strokes: the true strokes plus one sample of the sensor noise (BENCHMARK.md
-/// "Control plant": band-limited white noise, 0.0124 mm std), or the true strokes when the
+/// Measured strokes: the true strokes plus one sample of the sensor noise (docs/MODEL.md
+/// "Control plant (state space)": band-limited white noise, 0.0124 mm std), or the true strokes when the
 /// noise is switched off. Shared by the state-space and the virtual plant.
 pub fn measured(
     noise: &mut Option<marths_core::noise::BandLimitedWhiteNoise>,

@@ -1,4 +1,4 @@
-//! The plant in `mode = state-space` (BENCHMARK.md "Control plant", "Substructuring"): the
+//! The plant in `mode = state-space` (docs/MODEL.md "Control plant (state space)"): the
 //! benchmark's own representation of the actuators and the frame.
 //!
 //! Over each hold interval `d` of a communication step (the whole step, or the piece up to a

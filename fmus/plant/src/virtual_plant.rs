@@ -1,5 +1,5 @@
-//! The plant in `mode = virtual` (BENCHMARK.md "The seed study's virtual-realistic experimental
-//! substructure", "Control plant", "Substructuring"): the servo-hydraulic actuators drive the
+//! The plant in `mode = virtual` (docs/MODEL.md "Virtual plant", "Control plant
+//! (state space)", "Force model"): the servo-hydraulic actuators drive the
 //! physical bay in rapier, and the sensors read the bay.
 //!
 //! Over each hold interval `d <= Ts = 1/1024 s` of a communication step (a communication step

@@ -1,7 +1,7 @@
 //! The actuated virtual bay at rest under held strokes: the rods hold the coupler where the
 //! exact coupler transform says (`marths_core::transform`), each load cell carries its servo
 //! spring's force, and the nodal force and moment the load cells deliver are the 5-DOF frame's
-//! restoring forces `K T [x, theta]` (rows x27 and theta21, BENCHMARK.md "Substructuring").
+//! restoring forces `K T [x, theta]` (rows x27 and theta21, docs/MODEL.md "Force model").
 
 use marths_core::force_model::{dof, FrameModel};
 use marths_core::transform::{frame_to_actuators_mm, Frame};

@@ -1,5 +1,5 @@
 //! The bare virtual bay against the 5-DOF frame model with the coupler's mass
-//! (`marths_core::force_model`, BENCHMARK.md "Substructuring"): static lateral stiffness at
+//! (`marths_core::force_model`, docs/MODEL.md "Force model"): static lateral stiffness at
 //! x27 and first natural frequency within 2 %. Run with `--nocapture` for the figures.
 
 use std::f64::consts::PI;

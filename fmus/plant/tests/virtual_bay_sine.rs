@@ -1,6 +1,6 @@
 //! The virtual bay against the state-space mode under a 1 Hz, 10 mm sine command on both
-//! actuators (BENCHMARK.md "Control plant", "The seed study's virtual-realistic experimental
-//! substructure").
+//! actuators (docs/MODEL.md "Control plant (state space)",
+//! "Virtual plant").
 //!
 //! The two modes share the servo-hydraulic dynamics: the identified plant turns `u` into the
 //! strokes (the state-space mode's true strokes, `plant::state_space`, noise off); in the

@@ -1,10 +1,10 @@
-//! The plant FMU in `mode = virtual` without the camera (issue 5): the FMU-level sine response
+//! The plant FMU in `mode = virtual` without the camera: the FMU-level sine response
 //! against the state-space mode, refused commands, the FMU state, and the parameter checks of
 //! the camera (which need no graphics adapter: they fail before one is opened).
 //!
 //! Sine: 1 Hz, 10 mm command on both actuators for 3 s, noise off; normalised RMS
 //! `rms(virtual - state-space) / rms(state-space)` over 1-3 s of the true strokes, the measured
-//! strokes and the node displacement, each < 5 % (issue 5), printed.
+//! strokes and the node displacement, each < 5 %, printed.
 
 use std::f64::consts::PI;
 

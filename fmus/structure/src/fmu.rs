@@ -1,6 +1,6 @@
 //! The `structure` FMU: a thin adapter from the FMI variables to [`Simulation`]
-//! (BENCHMARK.md "Reference structure", "Substructuring", "Ground motions"; the interface in
-//! the project's FMU table).
+//! (docs/MODEL.md "Structure and substructuring" and "Ground motions"; the
+//! interface is the variable table below).
 //!
 //! Parameters `mode` (numerical | reference), `record` (elcentro | kobe | morgan | a file path),
 //! `scale`, `density`; inputs `F27` [N], `M21`, `M29` [N.m] (counterclockwise; numerical mode
@@ -333,7 +333,7 @@ mod tests {
     }
 
     /// The official companion package's layout (Support_files/..., no joint_dof.csv, records
-    /// only as .mat) gives the same model as ../shared/benchmark.
+    /// only as .mat) gives the same model as the developers' data folder.
     #[test]
     fn companion_package_layout_gives_the_same_response() {
         let Some(root) = data_for_a_resources_test(

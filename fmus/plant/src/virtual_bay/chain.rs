@@ -1,6 +1,6 @@
 //! Rotational springs that make a chain of rigid segments bend like an Euler-Bernoulli beam
-//! (BENCHMARK.md "The seed study's virtual-realistic experimental substructure": each member
-//! "split into segments joined with springs so they bend like Euler beams").
+//! (docs/MODEL.md "Virtual plant": each member is split into segments joined with springs so
+//! that it bends like an Euler beam).
 //!
 //! A member of length `L` and bending stiffness `EI` is cut into `N >= 2` rigid segments of
 //! length `l = L / N`. Springs sit at the `N + 1` joints `x_i = i l`: `N - 1` interior springs

@@ -1,7 +1,7 @@
 //! The seed study's virtual-realistic experimental substructure: the physical bay (columns 2-6
 //! and 3-7, beam 6-7, the coupler at joint 7 and the two actuators) as rigid bodies and joints in
-//! the rapier physics engine (BENCHMARK.md "The seed study's virtual-realistic experimental
-//! substructure", "Substructuring", "Coupler and the two actuators").
+//! the rapier physics engine (docs/MODEL.md "Virtual plant",
+//! docs/transform.md).
 //!
 //! The plant's `mode = virtual` drives it: the servo-hydraulic dynamics (the identified plant)
 //! turn the commands `u` into the strokes the rods are driven to; the bay returns the true

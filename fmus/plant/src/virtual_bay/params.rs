@@ -1,5 +1,5 @@
-//! Parameters of the virtual bay (BENCHMARK.md "The seed study's virtual-realistic experimental
-//! substructure", "Substructuring", "Coupler and the two actuators").
+//! Parameters of the virtual bay (docs/MODEL.md "Virtual plant",
+//! docs/transform.md).
 //!
 //! The frame's lengths, sections and lumped masses are the feedback force model's
 //! ([`FrameParams::benchmark`]: Lc = 641.35 mm, 0.7 Ic, Ib = 4.21372e-7 m^4, rho = 7850, masses

@@ -1,7 +1,7 @@
 //! What the virtual bay reports: the sensors after a step ([`BayState`]) and the body poses a
 //! renderer draws ([`BodyPose`]).
 //!
-//! Conventions (BENCHMARK.md "Substructuring", "Coupler and the two actuators"): x horizontal,
+//! Conventions (docs/MODEL.md, docs/transform.md): x horizontal,
 //! positive towards the actuators; rotations counterclockwise (about +z, z out of the frame's
 //! plane towards the viewer); strokes positive when the rod moves towards +x; load-cell forces
 //! positive when the actuator pushes the coupler towards +x. The nodal force and moment are what
