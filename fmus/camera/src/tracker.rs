@@ -1,7 +1,7 @@
 //! The node measurement the plant FMU reads each camera frame (docs/MODEL.md "Tracker": the
 //! image motion of the ROI gives the node's horizontal displacement and rotation).
 //!
-//! A tracker (`seed-lk` or `improved`, see `lucas_kanade.rs`) gives the rigid image motion of
+//! A tracker (`seed-lk` or `improved`, see `crate::lucas_kanade`) gives the rigid image motion of
 //! the ROI. Through the calibration it becomes the node's motion: the anchor pixel a (the node's
 //! image, default the ROI centre) and a second pixel b = a + (L, 0), L = half the ROI width, are
 //! moved by the image motion, every pixel is undistorted to normalised coordinates n = (X/Z,

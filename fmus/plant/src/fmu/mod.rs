@@ -1,5 +1,5 @@
 //! The `plant` FMU: a thin adapter from the FMI variables to the plant models (the interface is the
-//! variable table below; docs/MODEL.md "Control plant (state space)", "Virtual plant").
+//! variable table [`vr`]; docs/MODEL.md "Control plant (state space)", "Virtual plant").
 //!
 //! Parameters `mode` (state-space | virtual), `trial` (0 nominal, n > 0 the n-th uncertain
 //! plant), `seed` (trials and sensor noise), `noise` (sensor noise on the measured strokes);
@@ -39,271 +39,27 @@
 //! fmi2GetFMUstate in the instantiated state) holds no plant; the FMI layer restores it as
 //! such.
 
-use std::path::{Path, PathBuf};
+mod clocks;
+mod engine;
+mod params;
+mod variables;
 
-use marths_camera::TrackerMode;
-use marths_core::data::BenchmarkDir;
+pub use params::{Mode, Params};
+pub use variables::{vr, DEFAULT_SEED};
+
+use std::path::Path;
+
 use marths_core::hold_simulator::Hold;
-use marths_core::identified_plant::{IdentifiedPlant, SAMPLE_TIME};
-use marths_core::sample_clock::{SampleClock, Segment, Segments};
-use marths_fmi2::{Context, Error, FmuSpec, Model, Result, Values, Var};
+use marths_fmi2::{Context, Error, FmuSpec, Model, Result, Values};
 use serde::{Deserialize, Serialize};
 
-use crate::camera_link::{self, CameraLink, CameraMemory, CameraReading, CameraSettings};
+use crate::camera_link::{CameraLink, CameraMemory, CameraReading};
 use crate::camera_pipeline::CameraPipeline;
 use crate::outputs::PlantOutputs;
-use crate::state_space::{check_commands, StateSpacePlant, STROKE_LIMIT_MM};
-use crate::virtual_bay::{BayParams, BodyPose, VirtualBay};
-use crate::virtual_plant::VirtualPlant;
-
-marths_fmi2::variables! {
-    /// The FMU's variables (the variable table is the one source of modelDescription.xml).
-    pub mod vr {
-        MODE: Str = "mode"
-            .parameter()
-            .start("state-space")
-            .doc("plant representation: state-space (the benchmark's identified plant) | virtual (physics-engine bay)"),
-        TRIAL: Int = "trial"
-            .parameter()
-            .start(0)
-            .min(0.0)
-            .doc("0 = nominal plant; n > 0 = the n-th uncertain plant drawn from seed"),
-        SEED: Int = "seed"
-            .parameter()
-            .start(DEFAULT_SEED)
-            .doc("seed of the uncertain-plant trials and of the sensor noise"),
-        NOISE: Bool = "noise"
-            .parameter()
-            .start(true)
-            .doc("band-limited white noise (std 0.0124 mm) on the measured strokes"),
-        U1: Real = "u1".with(command).doc("command of actuator 1"),
-        U2: Real = "u2".with(command).doc("command of actuator 2"),
-        STROKE1_MEAS: Real = "stroke1_meas".output().unit("mm").doc("measured stroke of actuator 1 (with sensor noise)"),
-        STROKE2_MEAS: Real = "stroke2_meas".output().unit("mm").doc("measured stroke of actuator 2 (with sensor noise)"),
-        STROKE1: Real = "stroke1".output().unit("mm").doc("true stroke of actuator 1"),
-        STROKE2: Real = "stroke2".output().unit("mm").doc("true stroke of actuator 2"),
-        X_NODE: Real = "x_node".output().unit("m").doc("true horizontal displacement of the node (joint 7)"),
-        THETA_NODE: Real = "theta_node".output().unit("rad").doc("true rotation of the node, counterclockwise"),
-        F27: Real = "F27".output().unit("N").doc("feedback force of the bay on x27 (5-DOF model, true node motion)"),
-        M21: Real = "M21".output().unit("N.m").doc("feedback moment on theta21 (interface joint 7), counterclockwise"),
-        M29: Real = "M29".output().unit("N.m").doc("feedback moment on theta29 (joint 6), counterclockwise"),
-        LOAD1: Real = "load1".output().unit("N").doc("load cell of actuator 1 (positive pushing the coupler to +x)"),
-        LOAD2: Real = "load2".output().unit("N").doc("load cell of actuator 2 (positive pushing the coupler to +x)"),
-        X_CAMERA: Real = "x_camera".output().unit("m").doc("camera estimate of the node displacement (0 in state-space mode)"),
-        THETA_CAMERA: Real = "theta_camera".output().unit("rad").doc("camera estimate of the node rotation (0 in state-space mode)"),
-        FRAME: Int = "frame".output().doc("camera frame counter (0 in state-space mode)"),
-        CAMERA: Bool = "camera"
-            .parameter()
-            .start(true)
-            .doc("virtual mode: render the bay and track the coupler every camera frame (x_camera, theta_camera, frame); needs a GPU or Mesa's software renderer; ignored in state-space mode"),
-        CAMERA_WIDTH: Int = "camera_width"
-            .parameter()
-            .start(camera_link::DEFAULT_WIDTH as i32)
-            .min(16.0)
-            .doc("camera sensor width [px] (seed intrinsics, 0.406 mm per px on the coupler)"),
-        CAMERA_HEIGHT: Int = "camera_height"
-            .parameter()
-            .start(camera_link::DEFAULT_HEIGHT as i32)
-            .min(16.0)
-            .doc("camera sensor height [px]"),
-        CAMERA_RATE: Real = "camera_rate"
-            .parameter()
-            .start(camera_link::DEFAULT_RATE_HZ)
-            .unit("Hz")
-            .min(0.0)
-            .max(1024.0)
-            .doc("camera frames per second (at most the plant's 1024; held between frames)"),
-        TRACKER: Str = "tracker"
-            .parameter()
-            .start("improved")
-            .doc("node tracker: improved (drift-free inverse-compositional rigid alignment) | seed-lk (the seed study's frame-to-frame Lucas-Kanade)"),
-        FRAMES_DIR: Str = "frames_dir"
-            .parameter()
-            .start("")
-            .doc("directory for a PNG of every camera frame (the drawn window); empty: none"),
-        ROI_WIDTH: Int = "roi_width"
-            .parameter()
-            .start(camera_link::DEFAULT_ROI_PX[0] as i32)
-            .min(8.0)
-            .doc("width of the region of interest on the coupler face [px], centred on the image"),
-        ROI_HEIGHT: Int = "roi_height"
-            .parameter()
-            .start(camera_link::DEFAULT_ROI_PX[1] as i32)
-            .min(8.0)
-            .doc("height of the region of interest [px]"),
-        CAMERA_PIPELINE: Bool = "camera_pipeline"
-            .parameter()
-            .start(false)
-            .doc("virtual mode with the camera: draw and track each step's frames on a second thread while the master goes on, and output their reading one communication step later (one sample at 1024 Hz)"),
-    }
-}
-
-/// The setters of the commands `u1`, `u2`: inputs in mm, at rest by default, within the
-/// actuators' stroke.
-fn command(v: Var) -> Var {
-    v.input()
-        .start(0.0)
-        .unit("mm")
-        .min(-STROKE_LIMIT_MM)
-        .max(STROKE_LIMIT_MM)
-}
-
-/// Default seed of the trials and the noise.
-pub const DEFAULT_SEED: i32 = 1;
-
-/// The plant's representation, parameter `mode`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Mode {
-    StateSpace,
-    Virtual,
-}
-
-impl Mode {
-    /// Parse the `mode` parameter.
-    pub fn parse(s: &str) -> std::result::Result<Mode, String> {
-        match s {
-            "state-space" => Ok(Mode::StateSpace),
-            "virtual" => Ok(Mode::Virtual),
-            other => Err(format!(
-                "plant mode {other:?} is unknown; use \"state-space\" or \"virtual\""
-            )),
-        }
-    }
-}
-
-/// Parameters the plant is built from.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Params {
-    pub mode: Mode,
-    pub trial: u32,
-    pub seed: u64,
-    pub noise: bool,
-    /// The camera of the virtual mode (None: no camera, or the state-space mode).
-    pub camera: Option<CameraSettings>,
-}
-
-impl Params {
-    /// Read and check the parameters.
-    pub fn read(vars: &Values) -> std::result::Result<Params, String> {
-        let mode = Mode::parse(vars.string(vr::MODE))?;
-        let trial = vars.integer(vr::TRIAL);
-        let trial = u32::try_from(trial)
-            .map_err(|_| format!("trial = {trial} is negative; use 0 (nominal plant) or n > 0"))?;
-        // every i32 is a distinct seed (negative ones too)
-        let seed = u64::from(vars.integer(vr::SEED) as u32);
-        let camera = if mode == Mode::Virtual && vars.boolean(vr::CAMERA) {
-            Some(read_camera(vars)?)
-        } else {
-            None
-        };
-        Ok(Params {
-            mode,
-            trial,
-            seed,
-            noise: vars.boolean(vr::NOISE),
-            camera,
-        })
-    }
-}
-
-/// The camera parameters (virtual mode with `camera` on).
-fn read_camera(vars: &Values) -> std::result::Result<CameraSettings, String> {
-    let px = |vr, name: &str| {
-        let v = vars.integer(vr);
-        u32::try_from(v).map_err(|_| format!("{name} = {v} px must be positive"))
-    };
-    let tracker = vars
-        .string(vr::TRACKER)
-        .parse::<TrackerMode>()
-        .map_err(|e| e.to_string())?;
-    let dir = vars.string(vr::FRAMES_DIR);
-    let s = CameraSettings {
-        width: px(vr::CAMERA_WIDTH, "camera_width")?,
-        height: px(vr::CAMERA_HEIGHT, "camera_height")?,
-        rate_hz: vars.real(vr::CAMERA_RATE),
-        tracker,
-        frames_dir: (!dir.is_empty()).then(|| PathBuf::from(dir)),
-        roi_px: [
-            px(vr::ROI_WIDTH, "roi_width")?,
-            px(vr::ROI_HEIGHT, "roi_height")?,
-        ],
-        pipelined: vars.boolean(vr::CAMERA_PIPELINE),
-    };
-    s.validate()?;
-    Ok(s)
-}
-
-/// The model behind the FMU, per mode. Each engine has the same shape: `outputs() ->
-/// &PlantOutputs`, `advance(u, hold, sample)` that changes nothing on an error, and Clone + serde
-/// for the FMU state.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-enum Engine {
-    StateSpace(Box<StateSpacePlant>),
-    Virtual(Box<VirtualPlant>),
-}
-
-impl Engine {
-    fn outputs(&self) -> &PlantOutputs {
-        match self {
-            Engine::StateSpace(p) => p.outputs(),
-            Engine::Virtual(p) => p.outputs(),
-        }
-    }
-    fn advance(
-        &mut self,
-        u: [f64; 2],
-        hold: Hold,
-        sample: bool,
-    ) -> std::result::Result<(), String> {
-        match self {
-            Engine::StateSpace(p) => p.advance(u, hold, sample).map(|_| ()),
-            Engine::Virtual(p) => p.advance(u, hold, sample).map(|_| ()),
-        }
-    }
-    /// Poses of the bay's bodies now, for the camera (None without a bay).
-    fn body_poses(&self) -> Option<Vec<BodyPose>> {
-        match self {
-            Engine::Virtual(p) => Some(p.body_poses()),
-            Engine::StateSpace(_) => None,
-        }
-    }
-}
-
-/// Bit of the sensor clock and of the camera clock in a [`Segment`].
-const SENSORS: usize = 0;
-const CAMERA: usize = 1;
-
-/// The plant's sample clocks from the experiment's start time: the sensors (load cells, the
-/// stroke transducers and the force model) at 1024 Hz and the camera at `camera_rate`.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-struct Clocks {
-    start: f64,
-    sensors: SampleClock,
-    camera: Option<SampleClock>,
-}
-
-impl Clocks {
-    fn new(start: f64, p: &Params) -> std::result::Result<Clocks, String> {
-        Ok(Clocks {
-            start,
-            sensors: SampleClock::new(1.0 / SAMPLE_TIME)?,
-            camera: p
-                .camera
-                .as_ref()
-                .map(|c| SampleClock::new(c.rate_hz))
-                .transpose()?,
-        })
-    }
-
-    /// The segments of the step from `time` by `step` [s] (the clocks advance).
-    fn segments(&mut self, time: f64, step: f64) -> Vec<Segment> {
-        let (start, end) = (time - self.start, time + step - self.start);
-        match &mut self.camera {
-            Some(camera) => Segments::new(&mut [&mut self.sensors, camera], start, end).collect(),
-            None => Segments::new(&mut [&mut self.sensors], start, end).collect(),
-        }
-    }
-}
+use crate::state_space::check_commands;
+use crate::virtual_bay::{BodyPose, VirtualBay};
+use clocks::{Clocks, CAMERA, SENSORS};
+use engine::{engine, Engine};
 
 /// The plant as built at initialization, and what `save_state` stores: the parameters, the
 /// whole engine (small: the plant's matrices, its state, the noise generator and the
@@ -326,25 +82,6 @@ pub struct Plant {
 /// What `save_state` stores and `restore` reads: the built plant and the camera's memory with
 /// the reading in flight (None without a camera).
 type CameraState = (Built, Option<(CameraMemory, Option<CameraReading>)>);
-
-/// The engine for the parameters `p`, with the data of `resource_dir` (see
-/// [`BenchmarkDir::locate`]).
-fn engine(p: &Params, resource_dir: Option<&Path>) -> std::result::Result<Engine, String> {
-    let dir = BenchmarkDir::locate(resource_dir)?;
-    let nominal = IdentifiedPlant::load(&dir)?;
-    Ok(match p.mode {
-        Mode::StateSpace => Engine::StateSpace(Box::new(StateSpacePlant::new(
-            &nominal, p.trial, p.seed, p.noise,
-        )?)),
-        Mode::Virtual => Engine::Virtual(Box::new(VirtualPlant::new(
-            &nominal,
-            p.trial,
-            p.seed,
-            p.noise,
-            &BayParams::default(),
-        )?)),
-    })
-}
 
 impl Plant {
     /// The camera's adapter (name, backend, device type), when a camera is on.

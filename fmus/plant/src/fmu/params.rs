@@ -1,0 +1,93 @@
+//! The parameters the plant is built from, read from the FMU's variables and checked: `mode`
+//! (state-space | virtual), `trial`, `seed`, `noise`, and the camera of the virtual mode.
+
+use std::path::PathBuf;
+
+use marths_camera::TrackerMode;
+use marths_fmi2::Values;
+use serde::{Deserialize, Serialize};
+
+use super::vr;
+use crate::camera_link::CameraSettings;
+
+/// The plant's representation, parameter `mode`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Mode {
+    StateSpace,
+    Virtual,
+}
+
+impl Mode {
+    /// Parse the `mode` parameter.
+    pub fn parse(s: &str) -> std::result::Result<Mode, String> {
+        match s {
+            "state-space" => Ok(Mode::StateSpace),
+            "virtual" => Ok(Mode::Virtual),
+            other => Err(format!(
+                "plant mode {other:?} is unknown; use \"state-space\" or \"virtual\""
+            )),
+        }
+    }
+}
+
+/// Parameters the plant is built from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Params {
+    pub mode: Mode,
+    pub trial: u32,
+    pub seed: u64,
+    pub noise: bool,
+    /// The camera of the virtual mode (None: no camera, or the state-space mode).
+    pub camera: Option<CameraSettings>,
+}
+
+impl Params {
+    /// Read and check the parameters.
+    pub fn read(vars: &Values) -> std::result::Result<Params, String> {
+        let mode = Mode::parse(vars.string(vr::MODE))?;
+        let trial = vars.integer(vr::TRIAL);
+        let trial = u32::try_from(trial)
+            .map_err(|_| format!("trial = {trial} is negative; use 0 (nominal plant) or n > 0"))?;
+        // every i32 is a distinct seed (negative ones too)
+        let seed = u64::from(vars.integer(vr::SEED) as u32);
+        let camera = if mode == Mode::Virtual && vars.boolean(vr::CAMERA) {
+            Some(read_camera(vars)?)
+        } else {
+            None
+        };
+        Ok(Params {
+            mode,
+            trial,
+            seed,
+            noise: vars.boolean(vr::NOISE),
+            camera,
+        })
+    }
+}
+
+/// The camera parameters (virtual mode with `camera` on).
+fn read_camera(vars: &Values) -> std::result::Result<CameraSettings, String> {
+    let px = |vr, name: &str| {
+        let v = vars.integer(vr);
+        u32::try_from(v).map_err(|_| format!("{name} = {v} px must be positive"))
+    };
+    let tracker = vars
+        .string(vr::TRACKER)
+        .parse::<TrackerMode>()
+        .map_err(|e| e.to_string())?;
+    let dir = vars.string(vr::FRAMES_DIR);
+    let s = CameraSettings {
+        width: px(vr::CAMERA_WIDTH, "camera_width")?,
+        height: px(vr::CAMERA_HEIGHT, "camera_height")?,
+        rate_hz: vars.real(vr::CAMERA_RATE),
+        tracker,
+        frames_dir: (!dir.is_empty()).then(|| PathBuf::from(dir)),
+        roi_px: [
+            px(vr::ROI_WIDTH, "roi_width")?,
+            px(vr::ROI_HEIGHT, "roi_height")?,
+        ],
+        pipelined: vars.boolean(vr::CAMERA_PIPELINE),
+    };
+    s.validate()?;
+    Ok(s)
+}

@@ -1,0 +1,103 @@
+//! The plant FMU's variables, each declared once (`marths_fmi2::variables!`): the table
+//! modelDescription.xml is generated from, and the typed handles `vr::*` the adapter reads and
+//! writes.
+
+use marths_fmi2::Var;
+
+use crate::camera_link;
+use crate::state_space::STROKE_LIMIT_MM;
+
+marths_fmi2::variables! {
+    /// The FMU's variables (the variable table is the one source of modelDescription.xml).
+    pub mod vr {
+        MODE: Str = "mode"
+            .parameter()
+            .start("state-space")
+            .doc("plant representation: state-space (the benchmark's identified plant) | virtual (physics-engine bay)"),
+        TRIAL: Int = "trial"
+            .parameter()
+            .start(0)
+            .min(0.0)
+            .doc("0 = nominal plant; n > 0 = the n-th uncertain plant drawn from seed"),
+        SEED: Int = "seed"
+            .parameter()
+            .start(DEFAULT_SEED)
+            .doc("seed of the uncertain-plant trials and of the sensor noise"),
+        NOISE: Bool = "noise"
+            .parameter()
+            .start(true)
+            .doc("band-limited white noise (std 0.0124 mm) on the measured strokes"),
+        U1: Real = "u1".with(command).doc("command of actuator 1"),
+        U2: Real = "u2".with(command).doc("command of actuator 2"),
+        STROKE1_MEAS: Real = "stroke1_meas".output().unit("mm").doc("measured stroke of actuator 1 (with sensor noise)"),
+        STROKE2_MEAS: Real = "stroke2_meas".output().unit("mm").doc("measured stroke of actuator 2 (with sensor noise)"),
+        STROKE1: Real = "stroke1".output().unit("mm").doc("true stroke of actuator 1"),
+        STROKE2: Real = "stroke2".output().unit("mm").doc("true stroke of actuator 2"),
+        X_NODE: Real = "x_node".output().unit("m").doc("true horizontal displacement of the node (joint 7)"),
+        THETA_NODE: Real = "theta_node".output().unit("rad").doc("true rotation of the node, counterclockwise"),
+        F27: Real = "F27".output().unit("N").doc("feedback force of the bay on x27 (5-DOF model, true node motion)"),
+        M21: Real = "M21".output().unit("N.m").doc("feedback moment on theta21 (interface joint 7), counterclockwise"),
+        M29: Real = "M29".output().unit("N.m").doc("feedback moment on theta29 (joint 6), counterclockwise"),
+        LOAD1: Real = "load1".output().unit("N").doc("load cell of actuator 1 (positive pushing the coupler to +x)"),
+        LOAD2: Real = "load2".output().unit("N").doc("load cell of actuator 2 (positive pushing the coupler to +x)"),
+        X_CAMERA: Real = "x_camera".output().unit("m").doc("camera estimate of the node displacement (0 in state-space mode)"),
+        THETA_CAMERA: Real = "theta_camera".output().unit("rad").doc("camera estimate of the node rotation (0 in state-space mode)"),
+        FRAME: Int = "frame".output().doc("camera frame counter (0 in state-space mode)"),
+        CAMERA: Bool = "camera"
+            .parameter()
+            .start(true)
+            .doc("virtual mode: render the bay and track the coupler every camera frame (x_camera, theta_camera, frame); needs a GPU or Mesa's software renderer; ignored in state-space mode"),
+        CAMERA_WIDTH: Int = "camera_width"
+            .parameter()
+            .start(camera_link::DEFAULT_WIDTH as i32)
+            .min(16.0)
+            .doc("camera sensor width [px] (seed intrinsics, 0.406 mm per px on the coupler)"),
+        CAMERA_HEIGHT: Int = "camera_height"
+            .parameter()
+            .start(camera_link::DEFAULT_HEIGHT as i32)
+            .min(16.0)
+            .doc("camera sensor height [px]"),
+        CAMERA_RATE: Real = "camera_rate"
+            .parameter()
+            .start(camera_link::DEFAULT_RATE_HZ)
+            .unit("Hz")
+            .min(0.0)
+            .max(1024.0)
+            .doc("camera frames per second (at most the plant's 1024; held between frames)"),
+        TRACKER: Str = "tracker"
+            .parameter()
+            .start("improved")
+            .doc("node tracker: improved (drift-free inverse-compositional rigid alignment) | seed-lk (the seed study's frame-to-frame Lucas-Kanade)"),
+        FRAMES_DIR: Str = "frames_dir"
+            .parameter()
+            .start("")
+            .doc("directory for a PNG of every camera frame (the drawn window); empty: none"),
+        ROI_WIDTH: Int = "roi_width"
+            .parameter()
+            .start(camera_link::DEFAULT_ROI_PX[0] as i32)
+            .min(8.0)
+            .doc("width of the region of interest on the coupler face [px], centred on the image"),
+        ROI_HEIGHT: Int = "roi_height"
+            .parameter()
+            .start(camera_link::DEFAULT_ROI_PX[1] as i32)
+            .min(8.0)
+            .doc("height of the region of interest [px]"),
+        CAMERA_PIPELINE: Bool = "camera_pipeline"
+            .parameter()
+            .start(false)
+            .doc("virtual mode with the camera: draw and track each step's frames on a second thread while the master goes on, and output their reading one communication step later (one sample at 1024 Hz)"),
+    }
+}
+
+/// The setters of the commands `u1`, `u2`: inputs in mm, at rest by default, within the
+/// actuators' stroke.
+fn command(v: Var) -> Var {
+    v.input()
+        .start(0.0)
+        .unit("mm")
+        .min(-STROKE_LIMIT_MM)
+        .max(STROKE_LIMIT_MM)
+}
+
+/// Default seed of the trials and the noise.
+pub const DEFAULT_SEED: i32 = 1;
