@@ -6,6 +6,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+use super::draw_legend;
+
 use super::time_panel::COLORS;
 use crate::frequency_response::Response;
 
@@ -65,13 +67,7 @@ pub fn draw(r: &Response, path: &Path, title: &str) -> Result<(), String> {
                 .map_err(|e| err(&e))?
                 .label(format!("dominant {:.2} Hz: {:.4}", r.freq[d], v[d]))
                 .legend(|(x, y)| Circle::new((x + 10, y), 5, COLORS[1].filled()));
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 15))
-                .draw()
-                .map_err(|e| err(&e))?;
+            draw_legend(&mut chart, 15).map_err(|e| err(&e))?;
         }
     }
     root.present().map_err(|e| err(&e))?;

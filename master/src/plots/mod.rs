@@ -227,6 +227,21 @@ pub fn write_all(rec: &Recording, dir: &Path, fs: f64) -> Result<Vec<Figure>, St
     Ok(out)
 }
 
+/// The legend of every marths figure: plotters' default place (upper right), a white box at
+/// 80 % opacity with a black border, sans-serif labels of `size` px.
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    size: u32,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", size))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 /// Whether the environment says this is CI (CI set and not empty, as the Python suite reads
 /// it): there a missing prerequisite is a failure, not a skip.
 #[cfg(test)]

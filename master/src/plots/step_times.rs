@@ -7,7 +7,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{Figure, Kind};
+use super::{draw_legend, Figure, Kind};
 use marths_host::deadline_report::DeadlineReport;
 
 /// Bins per decade of the histogram.
@@ -87,13 +87,7 @@ pub fn draw(d: &DeadlineReport, dir: &Path) -> Result<Figure, String> {
         .map_err(|e| err(&e))?
         .label(format!("period (deadline) {:.4} us", d.period_us))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(|e| err(&e))?;
+    draw_legend(&mut chart, 16).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;
     Ok(Figure {
         path: path.clone(),

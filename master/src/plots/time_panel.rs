@@ -5,6 +5,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+use super::draw_legend;
+
 /// One line of a panel: legend label and values in the plotted unit, one per time sample.
 pub struct Line {
     pub label: String,
@@ -114,13 +116,7 @@ pub fn draw(
                     PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 16))
-            .draw()
-            .map_err(|e| err(&e))?;
+        draw_legend(&mut chart, 16).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
     Ok(true)
