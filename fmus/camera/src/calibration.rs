@@ -474,22 +474,13 @@ mod tests {
     /// inner corners (a frame of one edge).
     #[test]
     fn a_picture_without_the_board_is_an_error() {
-        use crate::frame::PixelRect;
         let (w, h) = (64u32, 48u32);
-        let frame = |f: &dyn Fn(u32, u32) -> u8| Frame {
-            rect: PixelRect {
-                x: 0,
-                y: 0,
-                width: w,
-                height: h,
-            },
-            full_width: w,
-            full_height: h,
-            pixels: (0..h)
+        let frame = |f: &dyn Fn(u32, u32) -> u8| {
+            let pixels = (0..h)
                 .flat_map(|y| (0..w).map(move |x| (x, y)))
                 .map(|(x, y)| f(x, y))
-                .collect(),
-            index: 0,
+                .collect();
+            Frame::full(w, h, pixels)
         };
         let board = Board::default();
         let e = detect_corners(&frame(&|_, _| 0), &board)

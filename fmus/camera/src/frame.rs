@@ -65,6 +65,23 @@ pub struct Frame {
 }
 
 impl Frame {
+    /// A full image of `width` x `height` px (the buffer is the whole sensor), frame 0;
+    /// `pixels` row-major, `width * height` bytes.
+    pub fn full(width: u32, height: u32, pixels: Vec<u8>) -> Frame {
+        Frame {
+            rect: PixelRect {
+                x: 0,
+                y: 0,
+                width,
+                height,
+            },
+            full_width: width,
+            full_height: height,
+            pixels,
+            index: 0,
+        }
+    }
+
     /// Grey level at full-image pixel (x, y); None outside the buffer.
     pub fn get(&self, x: u32, y: u32) -> Option<u8> {
         let (i, j) = (x.checked_sub(self.rect.x)?, y.checked_sub(self.rect.y)?);
@@ -117,17 +134,6 @@ impl Frame {
         let mut pixels = vec![0; (info.width * info.height) as usize];
         dec.next_frame(&mut pixels)
             .map_err(|e| err(e.to_string()))?;
-        Ok(Frame {
-            rect: PixelRect {
-                x: 0,
-                y: 0,
-                width: info.width,
-                height: info.height,
-            },
-            full_width: info.width,
-            full_height: info.height,
-            pixels,
-            index: 0,
-        })
+        Ok(Frame::full(info.width, info.height, pixels))
     }
 }

@@ -1,7 +1,7 @@
 //! The test pattern of the trackers' tests: a smooth random image moved by a rigid motion.
 
 use super::RigidMotion;
-use crate::frame::{Frame, PixelRect};
+use crate::frame::Frame;
 
 /// A smooth random pattern (sum of sinusoids below 0.2 cycle/px) moved by (tx, ty, phi)
 /// about (cx, cy), sampled at pixel centres, 8-bit.
@@ -27,16 +27,5 @@ pub(super) fn pattern_frame(w: u32, h: u32, m: RigidMotion, cx: f64, cy: f64) ->
             pixels.push((127.5 + 8.0 * v).round().clamp(0.0, 255.0) as u8);
         }
     }
-    Frame {
-        rect: PixelRect {
-            x: 0,
-            y: 0,
-            width: w,
-            height: h,
-        },
-        full_width: w,
-        full_height: h,
-        pixels,
-        index: 0,
-    }
+    Frame::full(w, h, pixels)
 }
