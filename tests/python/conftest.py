@@ -26,8 +26,9 @@ def _fmu_list():
 
 
 # every FMU of the workspace's list, and the FMUs of the v-maRTHS loop among them
-ALL_FMUS = [e["id"] for e in _fmu_list().fmus()]
-SUITE = [e["id"] for e in _fmu_list().fmus(suite_only=True)]
+_FMU_LIST = _fmu_list()
+ALL_FMUS = [e["id"] for e in _FMU_LIST.fmus()]
+SUITE = [e["id"] for e in _FMU_LIST.fmus(suite_only=True)]
 
 
 def fmu_path(name):
