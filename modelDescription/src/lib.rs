@@ -17,7 +17,7 @@ pub mod validate;
 mod value;
 
 pub use types::*;
-pub use value::{Value, VarType};
+pub use value::{parse_hex, to_hex, Value, VarType};
 
 /// Errors reading or writing a modelDescription.
 #[derive(Debug, thiserror::Error)]

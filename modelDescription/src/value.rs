@@ -1,20 +1,24 @@
 //! Typed values of FMI 2.0 scalar variables, one set for the FMUs' export layer and the
 //! master, and the rule for reading one from text (`--set NAME=VALUE`, SSP parameter values):
 //! Real as a decimal number, Integer and Enumeration as an integer, Boolean as
-//! `true`/`false`/`1`/`0`, String as is.
+//! `true`/`false`/`1`/`0`, String as is, Binary as hexadecimal digits (FMI 3.0's start
+//! attribute of a Binary variable).
 
 use serde::{Deserialize, Serialize};
 
 use crate::{ScalarVariable, VariableKind};
 
-/// The base type of a variable as the FMI 2.0 C API moves it (fmi2Get/Set{Real, Integer,
-/// Boolean, String}; Enumeration travels as Integer).
+/// The base type of a variable as the FMI C API moves it (fmi2Get/Set{Real, Integer,
+/// Boolean, String}; Enumeration travels as Integer). `Binary` (a byte string) exists in
+/// FMI 3.0 only (fmi3Get/SetBinary): an FMI 2.0 description leaves such variables out.
+/// FMI 3.0 names the others Float64, Int32, Boolean and String.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum VarType {
     Real,
     Integer,
     Boolean,
     String,
+    Binary,
 }
 
 impl VarType {
@@ -34,6 +38,17 @@ impl VarType {
             VarType::Integer => "Integer",
             VarType::Boolean => "Boolean",
             VarType::String => "String",
+            VarType::Binary => "Binary",
+        }
+    }
+    /// The type's name in FMI 3.0 (`Float64`, `Int32`, `Boolean`, `String`, `Binary`).
+    pub fn fmi3_name(self) -> &'static str {
+        match self {
+            VarType::Real => "Float64",
+            VarType::Integer => "Int32",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
+            VarType::Binary => "Binary",
         }
     }
 }
@@ -45,6 +60,8 @@ pub enum Value {
     Integer(i32),
     Boolean(bool),
     String(String),
+    /// A byte string (FMI 3.0 Binary).
+    Binary(Vec<u8>),
 }
 
 impl Value {
@@ -55,6 +72,7 @@ impl Value {
             Value::Integer(_) => VarType::Integer,
             Value::Boolean(_) => VarType::Boolean,
             Value::String(_) => VarType::String,
+            Value::Binary(_) => VarType::Binary,
         }
     }
 
@@ -65,6 +83,7 @@ impl Value {
             VarType::Integer => Value::Integer(0),
             VarType::Boolean => Value::Boolean(false),
             VarType::String => Value::String(String::new()),
+            VarType::Binary => Value::Binary(Vec::new()),
         }
     }
 
@@ -86,16 +105,19 @@ impl Value {
                 _ => Err(format!("{text:?} is not a Boolean (true, false, 1 or 0)")),
             },
             VarType::String => Ok(Value::String(text.to_string())),
+            VarType::Binary => parse_hex(t)
+                .map(Value::Binary)
+                .ok_or_else(|| format!("{text:?} is not a Binary value (an even number of hexadecimal digits)")),
         }
     }
 
-    /// The value as a number for recording (Boolean as 0/1); None for strings.
+    /// The value as a number for recording (Boolean as 0/1); None for strings and binaries.
     pub fn as_f64(&self) -> Option<f64> {
         match self {
             Value::Real(x) => Some(*x),
             Value::Integer(i) => Some(*i as f64),
             Value::Boolean(b) => Some(if *b { 1.0 } else { 0.0 }),
-            Value::String(_) => None,
+            Value::String(_) | Value::Binary(_) => None,
         }
     }
 }
@@ -107,8 +129,26 @@ impl std::fmt::Display for Value {
             Value::Integer(i) => write!(f, "{i}"),
             Value::Boolean(b) => write!(f, "{b}"),
             Value::String(s) => f.write_str(s),
+            Value::Binary(b) => f.write_str(&to_hex(b)),
         }
     }
+}
+
+/// Bytes as lower-case hexadecimal digits, two a byte (the text of an FMI 3.0 Binary start).
+pub fn to_hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Hexadecimal digits (either case, an even number) as bytes; None if the text is not that.
+pub fn parse_hex(text: &str) -> Option<Vec<u8>> {
+    let digits = text.as_bytes();
+    if digits.len() % 2 != 0 {
+        return None;
+    }
+    digits
+        .chunks(2)
+        .map(|pair| u8::from_str_radix(std::str::from_utf8(pair).ok()?, 16).ok())
+        .collect()
 }
 
 impl From<f64> for Value {
@@ -129,6 +169,11 @@ impl From<bool> for Value {
 impl From<&str> for Value {
     fn from(v: &str) -> Value {
         Value::String(v.to_string())
+    }
+}
+impl From<Vec<u8>> for Value {
+    fn from(v: Vec<u8>) -> Value {
+        Value::Binary(v)
     }
 }
 impl From<String> for Value {
@@ -164,5 +209,12 @@ mod tests {
             Value::parse(VarType::String, "kobe").unwrap(),
             Value::String("kobe".into())
         );
+        assert_eq!(
+            Value::parse(VarType::Binary, "00fF10").unwrap(),
+            Value::Binary(vec![0, 255, 16])
+        );
+        assert!(Value::parse(VarType::Binary, "abc").is_err());
+        assert!(Value::parse(VarType::Binary, "zz").is_err());
+        assert_eq!(Value::Binary(vec![0, 255, 16]).to_string(), "00ff10");
     }
 }

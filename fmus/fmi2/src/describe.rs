@@ -68,7 +68,9 @@ pub fn effective_initial(v: &Var) -> Option<Initial> {
     }
 }
 
-fn scalar(v: &Var) -> md::ScalarVariable {
+/// The FMI 2.0 variable of `v`; None for a Binary variable, which FMI 2.0 has no type for (an
+/// FMI 2.0 description leaves it out, and fmi2Get/Set refuse its value reference).
+fn scalar(v: &Var) -> Option<md::ScalarVariable> {
     let initial = effective_initial(v);
     let with_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
         || v.causality == Causality::Input;
@@ -108,8 +110,9 @@ fn scalar(v: &Var) -> md::ScalarVariable {
             }),
             ..Default::default()
         }),
+        VarType::Binary => return None,
     };
-    md::ScalarVariable {
+    Some(md::ScalarVariable {
         name: v.name.clone(),
         value_reference: v.vr,
         description: (!v.description.is_empty()).then(|| v.description.clone()),
@@ -120,7 +123,7 @@ fn scalar(v: &Var) -> md::ScalarVariable {
             _ => initial,
         },
         kind,
-    }
+    })
 }
 
 /// Check the table: dense unique value references, start types that match, unique names.
@@ -181,34 +184,34 @@ pub fn check_spec(spec: &FmuSpec) -> Result<(), String> {
 /// The modelDescription of an FMU spec, GUID included.
 pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String> {
     check_spec(spec)?;
-    let variables: Vec<md::ScalarVariable> = spec.variables.iter().map(scalar).collect();
-    let units: BTreeSet<String> = spec
+    // the variables FMI 2.0 has a type for, in table order (ModelStructure indexes these)
+    let listed: Vec<&Var> = spec
         .variables
         .iter()
-        .filter_map(|v| v.unit.clone())
+        .filter(|v| v.ty != VarType::Binary)
         .collect();
+    let variables: Vec<md::ScalarVariable> = listed.iter().filter_map(|v| scalar(v)).collect();
+    let units: BTreeSet<String> = listed.iter().filter_map(|v| v.unit.clone()).collect();
     let unknown = |i: usize| md::Unknown {
         index: i as u32 + 1,
         dependencies: Some(String::new()),
         dependencies_kind: Some(String::new()),
     };
-    let outputs: Vec<md::Unknown> = spec
-        .variables
+    let outputs: Vec<md::Unknown> = listed
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
         .map(|(i, _)| unknown(i))
         .collect();
     // every parameter is a known of initialization (indices are 1-based)
-    let parameters: Vec<u32> = spec
-        .variables
+    let parameters: Vec<u32> = listed
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Parameter)
         .map(|(i, _)| i as u32 + 1)
         .collect();
-    let initial_unknowns: Vec<md::Unknown> = spec
-        .variables
+    let index_of = |vr: u32| listed.iter().position(|w| w.vr == vr).map(|i| i as u32 + 1);
+    let initial_unknowns: Vec<md::Unknown> = listed
         .iter()
         .enumerate()
         .filter(|(_, v)| {
@@ -223,7 +226,7 @@ pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String>
             let mut deps: Vec<u32> = parameters
                 .iter()
                 .copied()
-                .chain(v.init_inputs.iter().map(|vr| vr + 1))
+                .chain(v.init_inputs.iter().filter_map(|&vr| index_of(vr)))
                 .collect();
             deps.sort_unstable();
             deps.dedup();

@@ -1,4 +1,4 @@
-//! Typed handles of an FMU's variables: a [`Real`], [`Int`], [`Bool`] or [`Str`] carries the
+//! Typed handles of an FMU's variables: a [`Real`], [`Int`], [`Bool`], [`Str`] or [`Bin`] carries the
 //! variable's value reference and name, so reading a variable as another type does not compile
 //! (`Values::real` takes a `Real`) and a message about a variable takes its name from the
 //! handle. [`variables!`](crate::variables) declares them; nothing else numbers variables.
@@ -66,4 +66,8 @@ handle!(
 handle!(
     /// A String variable.
     Str: String
+);
+handle!(
+    /// A Binary variable (FMI 3.0 only: an FMI 2.0 description leaves it out).
+    Bin: Binary
 );

@@ -24,7 +24,7 @@ pub mod variables;
 pub use model_description::c_types;
 
 pub use describe::Described;
-pub use handles::{Bool, Handle, Int, Real, Str};
+pub use handles::{Bin, Bool, Handle, Int, Real, Str};
 pub use model::{Context, Error, FmuSpec, Model, Result, Severity, Values};
 pub use variables::{Causality, Initial, Value, Var, VarType, Variability};
 

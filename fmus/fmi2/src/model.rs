@@ -16,7 +16,7 @@
 
 use std::path::PathBuf;
 
-use crate::handles::{Bool, Handle, Int, Real, Str};
+use crate::handles::{Bin, Bool, Handle, Int, Real, Str};
 use crate::variables::{Value, Var};
 
 /// Static description of an FMU: what modelDescription.xml says about it.
@@ -186,6 +186,13 @@ impl Values {
             _ => self.wrong_type(h),
         }
     }
+    /// The Binary value of `h` (FMI 3.0; empty until the host or the model writes one).
+    pub fn binary(&self, h: Bin) -> &[u8] {
+        match self.values.get(h.vr() as usize) {
+            Some(Value::Binary(x)) => x,
+            _ => self.wrong_type(h),
+        }
+    }
     fn write<H: Handle>(&mut self, h: H, v: Value) {
         match self.values.get_mut(h.vr() as usize) {
             Some(slot) if slot.var_type() == H::TYPE => *slot = v,
@@ -207,6 +214,16 @@ impl Values {
     /// Write a String.
     pub fn set_string(&mut self, h: Str, x: &str) {
         self.write(h, Value::String(x.to_string()));
+    }
+    /// Write a Binary, reusing the stored buffer (a camera frame each step allocates nothing).
+    pub fn set_binary(&mut self, h: Bin, x: &[u8]) {
+        match self.values.get_mut(h.vr() as usize) {
+            Some(Value::Binary(slot)) => {
+                slot.clear();
+                slot.extend_from_slice(x);
+            }
+            _ => self.wrong_type(h),
+        }
     }
     /// Check that the inputs `inputs` are finite numbers; the error names the first that is
     /// not (a connected FMU produced it).

@@ -78,6 +78,8 @@ pub(super) fn wire(sys: &System, naming: Naming) -> (Vec<Io>, Vec<String>) {
                     slot(&mut io.out_str, vr);
                     continue;
                 }
+                // an FMI 2.0 description has no Binary variables (VarType::of never gives one)
+                VarType::Binary => continue,
             };
             io.rec.push((ty, s));
             columns.push(match naming {
@@ -87,18 +89,21 @@ pub(super) fn wire(sys: &System, naming: Naming) -> (Vec<Io>, Vec<String>) {
         }
     }
     for l in &sys.links {
+        if l.ty == VarType::Binary {
+            continue; // as above: no FMI 2.0 link carries a Binary
+        }
         let s = match l.ty {
             VarType::Real => slot(&mut io[l.from].out_real, l.from_vr),
             VarType::Integer => slot(&mut io[l.from].out_int, l.from_vr),
             VarType::Boolean => slot(&mut io[l.from].out_bool, l.from_vr),
-            VarType::String => slot(&mut io[l.from].out_str, l.from_vr),
+            VarType::String | VarType::Binary => slot(&mut io[l.from].out_str, l.from_vr),
         };
         let target = &mut io[l.to];
         match l.ty {
             VarType::Real => target.in_real.push(l.to_vr, l.from, s),
             VarType::Integer => target.in_int.push(l.to_vr, l.from, s),
             VarType::Boolean => target.in_bool.push(l.to_vr, l.from, s),
-            VarType::String => target.in_str.push(l.to_vr, l.from, s),
+            VarType::String | VarType::Binary => target.in_str.push(l.to_vr, l.from, s),
         }
     }
     for x in &mut io {
@@ -178,7 +183,7 @@ pub(super) fn record(rec: &mut Recording, t: f64, io: &[Io]) {
             VarType::Real => x.real[s],
             VarType::Integer => x.int[s] as f64,
             VarType::Boolean => f64::from(u8::from(x.boolean[s])),
-            VarType::String => f64::NAN,
+            VarType::String | VarType::Binary => f64::NAN,
         }));
     }
 }

@@ -379,6 +379,18 @@ impl Instance {
             Value::Integer(i) => self.set_integer(&[vr], &[*i]),
             Value::Boolean(b) => self.set_boolean(&[vr], &[*b]),
             Value::String(s) => self.set_string(&[vr], &[s.as_str()]),
+            Value::Binary(_) => Err(CallError {
+                instance: self.name.clone(),
+                call: "fmi2Set*",
+                status: model_description::c_types::FMI2_ERROR,
+                log: vec![super::logger::LogRecord {
+                    status: model_description::c_types::FMI2_ERROR,
+                    category: "marths".into(),
+                    text: format!(
+                        "value reference {vr} was given a Binary value, which FMI 2.0 has no type for; use the FMU's FMI 3.0 version"
+                    ),
+                }],
+            }),
         }
     }
 }
