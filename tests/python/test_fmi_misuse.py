@@ -1,7 +1,7 @@
 """FMI misuse suite for every FMU of the suite, through a ctypes host that is not ours.
 
 The allowed-states table below is transcribed from the FMI 2.0.4 standard (section 4.2.4,
-co-simulation state machine), independently of the Rust masks in fmus/fmi2/src/state_machine.rs.
+co-simulation state machine), independently of the Rust masks in fmus/fmi/src/state_machine.rs.
 Every state-dependent call is made in every reachable state; where the standard forbids it the
 FMU must answer fmi2Error (fmi2Fatal where the instance is fatal) with a log message, and the
 instance must stay usable: after the whole sweep it is reset and simulated normally.

@@ -21,7 +21,7 @@ use marths_core::data::BenchmarkDir;
 use marths_core::identified_plant::{IdentifiedPlant, SAMPLE_TIME};
 use marths_core::sample_clock::SampleClock;
 use marths_core::transform::{actuators_mm_to_frame, Frame};
-use marths_fmi2::{state, Context, Error, FmuSpec, Model, Result, Values};
+use marths_fmi::{state, Context, Error, FmuSpec, Model, Result, Values};
 use serde::{Deserialize, Serialize};
 
 use crate::improved::ImprovedWeights;
@@ -31,7 +31,7 @@ use crate::tracking::{Config, Mode, Tracking, DEFAULT_Q};
 use crate::voltage::{command_voltage, exceeds_limit};
 use vr::*;
 
-marths_fmi2::variables! {
+marths_fmi::variables! {
     /// The controller's variables.
     pub mod vr {
         MODE: Str = "mode".parameter().start("seed-pi").doc("command law: seed-pi (the seed study's MIMO PI) or improved (model-following feedforward + LQI feedback)"),
@@ -330,7 +330,7 @@ mod tests {
     fn initial_outputs_declare_the_inputs_they_are_computed_from() {
         let ctx = Context::new("controller", None);
         for feedback in ["actuators", "camera"] {
-            let undeclared = marths_fmi2::initial_dependencies::undeclared_initial_dependencies::<
+            let undeclared = marths_fmi::initial_dependencies::undeclared_initial_dependencies::<
                 Controller,
             >(&ctx, &|v| v.set_string(FEEDBACK, feedback))
             .unwrap();

@@ -1,3 +1,3 @@
-//! The oscillator FMU's binary: the export layer's C ABI ([`marths_fmi2::export_fmu!`]) over
+//! The oscillator FMU's binary: the export layer's C ABI ([`marths_fmi::export_fmu!`]) over
 //! [`model::Oscillator`]. Everything else lives in the model crate (`fmus/oscillator`).
-marths_fmi2::export_fmu!(model::Oscillator);
+marths_fmi::export_fmu!(model::Oscillator);

@@ -12,11 +12,11 @@
 //! `fatal_at` (fmi2Fatal, the fatal state) and `discard_at` (fmi2Discard, the step not taken:
 //! the stepFailed state).
 
-use marths_fmi2::{state, Context, Error, FmuSpec, Model, Result, Values};
+use marths_fmi::{state, Context, Error, FmuSpec, Model, Result, Values};
 use serde::{Deserialize, Serialize};
 use vr::*;
 
-marths_fmi2::variables! {
+marths_fmi::variables! {
     /// The oscillator's variables.
     pub mod vr {
         OMEGA: Real = "omega"
@@ -203,7 +203,7 @@ mod tests {
 
     #[test]
     fn model_description_is_generated_and_valid() {
-        let d = marths_fmi2::describe::model_description(&Oscillator::spec()).unwrap();
+        let d = marths_fmi::describe::model_description(&Oscillator::spec()).unwrap();
         let problems = model_description::validate::validate(&d);
         assert!(problems.is_empty(), "{problems:?}");
         let xml = d.to_xml().unwrap();

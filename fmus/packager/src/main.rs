@@ -81,7 +81,7 @@ fn read_description(lib: &Path) -> Result<String, String> {
     // SAFETY: loading our own cdylib; its initialisers are Rust statics without side effects.
     let l = unsafe { libloading::Library::new(lib) }
         .map_err(|e| format!("cannot load {}: {e}", lib.display()))?;
-    // SAFETY: the symbol's signature is fixed by marths_fmi2::export_fmu!.
+    // SAFETY: the symbol's signature is fixed by marths_fmi::export_fmu!.
     let f: libloading::Symbol<unsafe extern "C" fn() -> *const c_char> =
         unsafe { l.get(b"marthsModelDescription\0") }
             .map_err(|e| format!("{} is not a marths FMU library: {e}", lib.display()))?;

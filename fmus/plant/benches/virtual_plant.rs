@@ -10,7 +10,7 @@ use std::f64::consts::PI;
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use marths_fmi2::{Model, Values};
+use marths_fmi::{Model, Values};
 use plant::fmu::{vr, Plant};
 
 const H: f64 = 1.0 / 1024.0;

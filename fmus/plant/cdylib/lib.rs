@@ -1,3 +1,3 @@
-//! The plant FMU's binary: the export layer's C ABI ([`marths_fmi2::export_fmu!`]) over
+//! The plant FMU's binary: the export layer's C ABI ([`marths_fmi::export_fmu!`]) over
 //! [`model::fmu::Plant`]. Everything else lives in the model crate (`fmus/plant`).
-marths_fmi2::export_fmu!(model::fmu::Plant);
+marths_fmi::export_fmu!(model::fmu::Plant);

@@ -15,7 +15,7 @@
 mod common;
 
 use common::{drive, ready, steps, H};
-use marths_fmi2::{Model, Values};
+use marths_fmi::{Model, Values};
 use plant::fmu::{vr, Plant};
 
 struct Run {

@@ -6,7 +6,7 @@
 //! `WGPU_BACKEND=metal` asks wgpu for a backend Linux does not have, so no adapter is found on
 //! any machine (this test binary is its own process: the variable touches no other test).
 
-use marths_fmi2::{Model, Values};
+use marths_fmi::{Model, Values};
 use plant::fmu::{vr, Plant};
 
 #[test]

@@ -14,7 +14,7 @@ mod common;
 use common::{ready, steps, CAMERA};
 use plant::fmu::vr;
 
-fn pipeline(pipelined: bool) -> (plant::fmu::Plant, marths_fmi2::Values) {
+fn pipeline(pipelined: bool) -> (plant::fmu::Plant, marths_fmi::Values) {
     ready("improved", |v| {
         v.set_boolean(vr::CAMERA_PIPELINE, pipelined)
     })

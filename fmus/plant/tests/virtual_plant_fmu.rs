@@ -8,7 +8,7 @@
 
 use std::f64::consts::PI;
 
-use marths_fmi2::{Model, Values};
+use marths_fmi::{Model, Values};
 use plant::fmu::{vr, Plant};
 
 const H: f64 = 1.0 / 1024.0;

@@ -1,3 +1,3 @@
-//! The structure FMU's binary: the export layer's C ABI ([`marths_fmi2::export_fmu!`]) over
+//! The structure FMU's binary: the export layer's C ABI ([`marths_fmi::export_fmu!`]) over
 //! [`model::Structure`]. Everything else lives in the model crate (`fmus/structure`).
-marths_fmi2::export_fmu!(model::Structure);
+marths_fmi::export_fmu!(model::Structure);

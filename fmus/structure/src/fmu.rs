@@ -12,7 +12,7 @@
 use std::path::Path;
 
 use marths_core::data::BenchmarkDir;
-use marths_fmi2::{Context, Error, FmuSpec, Model, Result, Values};
+use marths_fmi::{Context, Error, FmuSpec, Model, Result, Values};
 use serde::{Deserialize, Serialize};
 
 use crate::bay::DENSITY_BENCHMARK;
@@ -22,7 +22,7 @@ use crate::reference::ReferenceStructure;
 use crate::simulation::{InterfaceForces, Mode, Response, Simulation};
 use vr::*;
 
-marths_fmi2::variables! {
+marths_fmi::variables! {
     /// The FMU's variables.
     pub mod vr {
         MODE: Str = "mode"
@@ -153,7 +153,7 @@ impl Structure {
     /// The state as bytes.
     pub fn save(&self) -> Result<Vec<u8>> {
         let (newmark, ag) = self.sim.state();
-        marths_fmi2::state::encode(&Saved {
+        marths_fmi::state::encode(&Saved {
             params: self.params.clone(),
             newmark,
             ag,
@@ -167,7 +167,7 @@ impl Structure {
         previous: Option<Structure>,
         resource_dir: Option<&Path>,
     ) -> Result<Structure> {
-        let saved: Saved = marths_fmi2::state::decode(bytes)?;
+        let saved: Saved = marths_fmi::state::decode(bytes)?;
         let mut s = match previous {
             Some(p) if p.params == saved.params => p,
             _ => Structure {
@@ -238,8 +238,8 @@ mod tests {
 
     #[test]
     fn initial_outputs_depend_on_no_input() {
-        let ctx = marths_fmi2::Context::new("structure", None);
-        let undeclared = marths_fmi2::initial_dependencies::undeclared_initial_dependencies::<
+        let ctx = marths_fmi::Context::new("structure", None);
+        let undeclared = marths_fmi::initial_dependencies::undeclared_initial_dependencies::<
             Structure,
         >(&ctx, &|_| {})
         .unwrap();

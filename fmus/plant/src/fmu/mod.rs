@@ -50,7 +50,7 @@ pub use variables::{vr, DEFAULT_SEED};
 use std::path::Path;
 
 use marths_core::hold_simulator::Hold;
-use marths_fmi2::{Context, Error, FmuSpec, Model, Result, Values};
+use marths_fmi::{Context, Error, FmuSpec, Model, Result, Values};
 use serde::{Deserialize, Serialize};
 
 use crate::camera_link::{CameraLink, CameraMemory, CameraReading};
@@ -180,7 +180,7 @@ impl Plant {
     /// The plant of bytes from [`Model::save_state`] (of this or another instance): the
     /// camera of `previous` goes on where it fits the saved parameters, else one is built.
     pub fn restore(bytes: &[u8], previous: Option<Plant>) -> Result<Plant> {
-        let (s, memory): CameraState = marths_fmi2::state::decode(bytes)?;
+        let (s, memory): CameraState = marths_fmi::state::decode(bytes)?;
         let rest = Self::rest_poses(&s.engine).map_err(Error::new)?;
         let kept = previous.and_then(|p| p.camera);
         let fits = match (&kept, &s.params.camera, &rest) {
@@ -254,7 +254,7 @@ impl Model for Plant {
             Some(c) => Some(c.memory().map_err(Error::new)?),
             None => None,
         };
-        marths_fmi2::state::encode(&(&self.built, memory))
+        marths_fmi::state::encode(&(&self.built, memory))
     }
 
     fn load_state(bytes: &[u8], previous: Option<Self>, _ctx: &Context) -> Result<Self> {
@@ -279,7 +279,7 @@ mod tests {
     fn initial_outputs_depend_on_no_input() {
         let ctx = Context::new("plant", None);
         let undeclared =
-            marths_fmi2::initial_dependencies::undeclared_initial_dependencies::<Plant>(
+            marths_fmi::initial_dependencies::undeclared_initial_dependencies::<Plant>(
                 &ctx,
                 &|_| {},
             )

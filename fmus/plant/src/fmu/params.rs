@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use marths_camera::TrackerMode;
-use marths_fmi2::Values;
+use marths_fmi::Values;
 use serde::{Deserialize, Serialize};
 
 use super::vr;

@@ -1,13 +1,13 @@
-//! The plant FMU's variables, each declared once (`marths_fmi2::variables!`): the table
+//! The plant FMU's variables, each declared once (`marths_fmi::variables!`): the table
 //! modelDescription.xml is generated from, and the typed handles `vr::*` the adapter reads and
 //! writes.
 
-use marths_fmi2::Var;
+use marths_fmi::Var;
 
 use crate::camera_link;
 use crate::state_space::STROKE_LIMIT_MM;
 
-marths_fmi2::variables! {
+marths_fmi::variables! {
     /// The FMU's variables (the variable table is the one source of modelDescription.xml).
     pub mod vr {
         MODE: Str = "mode"

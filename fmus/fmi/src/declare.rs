@@ -11,7 +11,7 @@
 /// module sees the items of the module it is declared in.
 ///
 /// ```
-/// marths_fmi2::variables! {
+/// marths_fmi::variables! {
 ///     /// The variables of a gain.
 ///     pub mod vr {
 ///         K: Real = "k".parameter().start(2.0).unit("1").doc("gain"),
