@@ -1,4 +1,4 @@
-//! FMI 2.0 modelDescription.xml as Rust types: write it, read it back, check it.
+//! FMI 2.0 (and, in [`fmi3`], FMI 3.0) modelDescription.xml as Rust types: write it, read it back, check it.
 //!
 //! - [`ModelDescription::to_xml`] writes with quick-xml's serde serializer;
 //! - [`ModelDescription::from_xml`] reads any FMI 2.0 file (the master's loader uses it);
@@ -6,11 +6,15 @@
 //! - [`validate`](crate::validate::validate) checks the rules fmpy checks (and a few more).
 //! - [`platform`] names the binaries/ folders and reads which machine a library is built for.
 //!
+//! [`fmi3`] holds FMI 3.0's modelDescription.xml (types, reading and writing, the
+//! instantiation token); [`fmi_version`] tells which of the two a file is.
+//!
 //! The FMI 2.0 types both sides of an FMU's C API share live here too: the attributes of a
 //! variable ([`Causality`], [`Variability`], [`Initial`]), its base type and value
 //! ([`VarType`], [`Value`]) and the C typedefs ([`c_types`]).
 
 pub mod c_types;
+pub mod fmi3;
 pub mod platform;
 mod types;
 pub mod validate;
@@ -24,6 +28,10 @@ pub use value::{parse_hex, to_hex, Value, VarType};
 pub enum Error {
     #[error("modelDescription.xml is not valid FMI 2.0 XML: {0}")]
     Read(String),
+    #[error("modelDescription.xml is not valid FMI 3.0 XML: {0}")]
+    Read3(String),
+    #[error("modelDescription.xml has no readable fmiVersion on its root element: {0}")]
+    Version(String),
     #[error("cannot write modelDescription.xml: {0}")]
     Write(String),
 }
@@ -44,13 +52,7 @@ impl ModelDescription {
 
     /// Serialize to a complete XML document (declaration included, two-space indentation).
     pub fn to_xml(&self) -> Result<String, Error> {
-        let mut body = String::new();
-        let mut ser = quick_xml::se::Serializer::new(&mut body);
-        ser.indent(' ', 2);
-        serde::Serialize::serialize(self, ser).map_err(|e| Error::Write(e.to_string()))?;
-        Ok(format!(
-            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"
-        ))
+        write_document(self)
     }
 
     /// The variable with this name.
@@ -74,10 +76,39 @@ impl ModelDescription {
 /// an empty GUID, so the same description always gets the same GUID and any change a new one.
 pub fn content_guid(md: &mut ModelDescription) -> Result<(), Error> {
     md.guid.clear();
-    let xml = md.to_xml()?;
-    let uuid = uuid::Uuid::new_v5(&uuid::Uuid::NAMESPACE_OID, xml.as_bytes());
-    md.guid = format!("{{{uuid}}}");
+    md.guid = content_uuid(&md.to_xml()?);
     Ok(())
+}
+
+/// `{uuid}` of a document's text: the name-based UUID (version 5, OID namespace) of `xml`.
+fn content_uuid(xml: &str) -> String {
+    let uuid = uuid::Uuid::new_v5(&uuid::Uuid::NAMESPACE_OID, xml.as_bytes());
+    format!("{{{uuid}}}")
+}
+
+/// A description as a complete XML document: declaration, two-space indentation, final newline.
+fn write_document<T: serde::Serialize>(root: &T) -> Result<String, Error> {
+    let mut body = String::new();
+    let mut ser = quick_xml::se::Serializer::new(&mut body);
+    ser.indent(' ', 2);
+    root.serialize(ser)
+        .map_err(|e| Error::Write(e.to_string()))?;
+    Ok(format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"
+    ))
+}
+
+/// The `fmiVersion` of a modelDescription.xml document (`"2.0"`, `"3.0"` ...), read without
+/// the rest, so a host can pick the reader.
+pub fn fmi_version(xml: &str) -> Result<String, Error> {
+    #[derive(serde::Deserialize)]
+    struct Root {
+        #[serde(rename = "@fmiVersion")]
+        fmi_version: String,
+    }
+    quick_xml::de::from_str::<Root>(xml)
+        .map(|r| r.fmi_version)
+        .map_err(|e| Error::Version(e.to_string()))
 }
 
 impl Unknown {

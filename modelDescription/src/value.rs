@@ -105,9 +105,9 @@ impl Value {
                 _ => Err(format!("{text:?} is not a Boolean (true, false, 1 or 0)")),
             },
             VarType::String => Ok(Value::String(text.to_string())),
-            VarType::Binary => parse_hex(t)
-                .map(Value::Binary)
-                .ok_or_else(|| format!("{text:?} is not a Binary value (an even number of hexadecimal digits)")),
+            VarType::Binary => parse_hex(t).map(Value::Binary).ok_or_else(|| {
+                format!("{text:?} is not a Binary value (an even number of hexadecimal digits)")
+            }),
         }
     }
 
@@ -142,7 +142,7 @@ pub fn to_hex(bytes: &[u8]) -> String {
 /// Hexadecimal digits (either case, an even number) as bytes; None if the text is not that.
 pub fn parse_hex(text: &str) -> Option<Vec<u8>> {
     let digits = text.as_bytes();
-    if digits.len() % 2 != 0 {
+    if !digits.len().is_multiple_of(2) {
         return None;
     }
     digits
