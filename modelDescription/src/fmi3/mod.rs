@@ -6,8 +6,10 @@
 //! - [`content_token`] derives instantiationToken from the content, as
 //!   [`content_guid`](crate::content_guid) does the FMI 2.0 GUID;
 //! - [`ModelDescription::variables`] lists each variable's name, value reference, type,
-//!   causality, variability and start value.
+//!   causality, variability and start value;
+//! - [`c_types`] holds the C typedefs of the FMI 3.0 headers.
 
+pub mod c_types;
 mod types;
 
 pub use types::*;
