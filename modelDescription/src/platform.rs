@@ -5,7 +5,8 @@
 //! `<arch>-<os>` tuples, so aarch64 Linux is `aarch64-linux`). Some tools (FMPy, OpenModelica)
 //! put an aarch64 library in `linux64`; a host on aarch64 reads `aarch64-linux` first and takes
 //! `linux64` only when the library there really is an aarch64 ELF. The file header says which
-//! machine a binary is for: ELF `e_machine`, PE `Machine`, Mach-O `cputype`.
+//! machine a binary is for: ELF `e_machine`, PE `Machine`, Mach-O `cputype`. FMI 3.0 names
+//! every folder by its tuple ([`FMI3_KNOWN`]: `x86_64-linux`, `x86_64-windows`, ...).
 
 use std::io::Read;
 use std::path::Path;
@@ -86,6 +87,46 @@ pub const DARWIN64_AARCH64: Platform =
 
 /// Every platform folder the suite knows, by name (the packager accepts these).
 pub const KNOWN: [Platform; 5] = [LINUX64, WIN64, DARWIN64, AARCH64_LINUX, AARCH64_DARWIN];
+
+/// FMI 3.0's folders: every platform is an `<arch>-<os>` tuple (FMI 3.0 section 2.5.1).
+pub const X86_64_LINUX: Platform = platform("x86_64-linux", "so", Format::Elf, Machine::X86_64);
+pub const X86_64_WINDOWS: Platform = platform("x86_64-windows", "dll", Format::Pe, Machine::X86_64);
+pub const X86_64_DARWIN: Platform =
+    platform("x86_64-darwin", "dylib", Format::MachO, Machine::X86_64);
+
+/// Every FMI 3.0 platform folder the suite knows.
+pub const FMI3_KNOWN: [Platform; 5] = [
+    X86_64_LINUX,
+    X86_64_WINDOWS,
+    X86_64_DARWIN,
+    AARCH64_LINUX,
+    AARCH64_DARWIN,
+];
+
+/// The FMI 3.0 folder for the binary an FMI 2.0 folder holds (`linux64` -> `x86_64-linux`,
+/// `win64` -> `x86_64-windows`, `aarch64-linux` stays), so one build fills both archives.
+pub fn fmi3_platform(p: &Platform) -> Option<Platform> {
+    FMI3_KNOWN
+        .iter()
+        .copied()
+        .find(|q| q.kind == p.kind && q.ext == p.ext)
+}
+
+/// The FMI 3.0 folders a host on this machine may load from, in the order it tries them.
+pub fn host3() -> &'static [Platform] {
+    #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+    return &[X86_64_LINUX];
+    #[cfg(all(target_os = "linux", target_arch = "aarch64"))]
+    return &[AARCH64_LINUX];
+    #[cfg(all(target_os = "windows", target_arch = "x86_64"))]
+    return &[X86_64_WINDOWS];
+    #[cfg(all(target_os = "macos", target_arch = "x86_64"))]
+    return &[X86_64_DARWIN];
+    #[cfg(all(target_os = "macos", target_arch = "aarch64"))]
+    return &[AARCH64_DARWIN];
+    #[allow(unreachable_code)]
+    &[]
+}
 
 /// The platform named `folder`, if the suite knows it.
 pub fn by_folder(folder: &str) -> Option<Platform> {
@@ -256,5 +297,32 @@ mod tests {
         );
         assert_eq!(by_folder("win64"), Some(WIN64));
         assert_eq!(by_folder("linux32"), None);
+        assert_eq!(
+            host3().first().map(|p| p.kind),
+            host().first().map(|p| p.kind),
+            "the FMI 3.0 folder of this machine holds the same binary"
+        );
+    }
+
+    #[test]
+    fn every_fmi2_folder_has_its_fmi3_tuple() {
+        let names: Vec<_> = KNOWN
+            .iter()
+            .map(|p| fmi3_platform(p).map(|q| q.folder))
+            .collect();
+        assert_eq!(
+            names,
+            [
+                Some("x86_64-linux"),
+                Some("x86_64-windows"),
+                Some("x86_64-darwin"),
+                Some("aarch64-linux"),
+                Some("aarch64-darwin")
+            ]
+        );
+        assert_eq!(
+            fmi3_platform(&LINUX64_AARCH64).map(|q| q.folder),
+            Some("aarch64-linux")
+        );
     }
 }
