@@ -12,6 +12,8 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "target" / "fmu"
+# the FMI 3.0 archives of the same FMUs (scripts/build-fmus packages both)
+FMU3_DIR = ROOT / "target" / "fmu3"
 # the benchmark's data: MARTHS_BENCHMARK_DIR, or ../shared/benchmark beside the checkout
 BENCH = pathlib.Path(os.environ.get("MARTHS_BENCHMARK_DIR") or ROOT.parent / "shared" / "benchmark")
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
@@ -27,12 +29,22 @@ def _fmu_list():
 
 # every FMU of the workspace's list, and the FMUs of the v-maRTHS loop among them
 _FMU_LIST = _fmu_list()
-ALL_FMUS = [e["id"] for e in _FMU_LIST.fmus()]
-SUITE = [e["id"] for e in _FMU_LIST.fmus(suite_only=True)]
+ALL_FMUS = [e["id"] for e in _FMU_LIST.fmus(fmi="2.0")]
+SUITE = [e["id"] for e in _FMU_LIST.fmus(suite_only=True, fmi="2.0")]
+# the FMUs packaged for FMI 3.0 (target/fmu3), and the loop's among them
+ALL_FMUS3 = [e["id"] for e in _FMU_LIST.fmus(fmi="3.0")]
+SUITE3 = [e["id"] for e in _FMU_LIST.fmus(suite_only=True, fmi="3.0")]
 
 
 def fmu_path(name):
     p = FMU_DIR / f"{name}.fmu"
+    if not p.exists():
+        pytest.fail(f"{p} is missing: run scripts/build-fmus first (scripts/test does)")
+    return str(p)
+
+
+def fmu3_path(name):
+    p = FMU3_DIR / f"{name}.fmu"
     if not p.exists():
         pytest.fail(f"{p} is missing: run scripts/build-fmus first (scripts/test does)")
     return str(p)

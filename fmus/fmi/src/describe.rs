@@ -1,4 +1,6 @@
-//! FmuSpec -> modelDescription.xml: the one place the variable table becomes XML.
+//! FmuSpec -> modelDescription.xml: the one place the variable table becomes the FMI 2.0 XML
+//! (the FMI 3.0 one, from the same table and the same helpers below, is
+//! [`crate::fmi3::describe`]), and [`Described`], everything the layer derives from a table.
 //!
 //! Rules applied (FMI 2.0 section 2.2.7/2.2.8): `initial` is written explicitly except for
 //! inputs; start values only where initial is exact/approx and for inputs; every output appears
@@ -68,17 +70,89 @@ pub fn effective_initial(v: &Var) -> Option<Initial> {
     }
 }
 
+/// The start value a description writes for `v`: where initial is exact or approx and for
+/// inputs (the zero of the type where the table gives none), else none.
+pub fn written_start(v: &Var) -> Option<Value> {
+    let with_start = matches!(effective_initial(v), Some(Initial::Exact | Initial::Approx))
+        || v.causality == Causality::Input;
+    with_start.then(|| v.start.clone().unwrap_or_else(|| Value::zero(v.ty)))
+}
+
+/// Whether `v` is an initial unknown: an output with initial approx or calculated, or a
+/// calculated parameter.
+pub fn is_initial_unknown(v: &Var) -> bool {
+    (v.causality == Causality::Output
+        && matches!(
+            effective_initial(v),
+            Some(Initial::Approx | Initial::Calculated)
+        ))
+        || v.causality == Causality::CalculatedParameter
+}
+
+/// The value references an initial unknown depends on, ascending: every parameter and the
+/// inputs its variable declares (`Var::initially_from`).
+pub fn initial_dependencies(spec: &FmuSpec, v: &Var) -> Vec<u32> {
+    let mut deps: Vec<u32> = spec
+        .variables
+        .iter()
+        .filter(|w| w.causality == Causality::Parameter)
+        .map(|w| w.vr)
+        .chain(v.init_inputs.iter().copied())
+        .collect();
+    deps.sort_unstable();
+    deps.dedup();
+    deps
+}
+
+/// `<UnitDefinitions>` of the units `variables` use, None if they use none.
+pub fn unit_definitions<'a>(
+    variables: impl Iterator<Item = &'a Var>,
+) -> Option<md::UnitDefinitions> {
+    let units: BTreeSet<String> = variables.filter_map(|v| v.unit.clone()).collect();
+    (!units.is_empty()).then(|| md::UnitDefinitions {
+        units: units
+            .iter()
+            .map(|u| md::Unit {
+                name: u.clone(),
+                base_unit: base_unit(u),
+            })
+            .collect(),
+    })
+}
+
+/// `<LogCategories>`: the layer's categories.
+pub fn log_categories() -> md::LogCategories {
+    md::LogCategories {
+        categories: crate::logger::CATEGORIES
+            .iter()
+            .map(|(n, d)| md::Category {
+                name: n.to_string(),
+                description: Some(d.to_string()),
+            })
+            .collect(),
+    }
+}
+
+/// `<DefaultExperiment>` of a spec.
+pub fn default_experiment(spec: &FmuSpec) -> md::DefaultExperiment {
+    md::DefaultExperiment {
+        start_time: Some(spec.default_start),
+        stop_time: Some(spec.default_stop),
+        tolerance: None,
+        step_size: Some(spec.default_step),
+    }
+}
+
+/// The generationTool attribute.
+pub fn generation_tool() -> String {
+    format!("marths {}", env!("CARGO_PKG_VERSION"))
+}
+
 /// The FMI 2.0 variable of `v`; None for a Binary variable, which FMI 2.0 has no type for (an
 /// FMI 2.0 description leaves it out, and fmi2Get/Set refuse its value reference).
 fn scalar(v: &Var) -> Option<md::ScalarVariable> {
     let initial = effective_initial(v);
-    let with_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
-        || v.causality == Causality::Input;
-    let start = if with_start {
-        v.start.clone().or(Some(Value::zero(v.ty)))
-    } else {
-        None
-    };
+    let start = written_start(v);
     let kind = match v.ty {
         VarType::Real => md::VariableKind::Real(md::RealType {
             unit: v.unit.clone(),
@@ -191,7 +265,6 @@ pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String>
         .filter(|v| v.ty != VarType::Binary)
         .collect();
     let variables: Vec<md::ScalarVariable> = listed.iter().filter_map(|v| scalar(v)).collect();
-    let units: BTreeSet<String> = listed.iter().filter_map(|v| v.unit.clone()).collect();
     let unknown = |i: usize| md::Unknown {
         index: i as u32 + 1,
         dependencies: Some(String::new()),
@@ -203,33 +276,19 @@ pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String>
         .filter(|(_, v)| v.causality == Causality::Output)
         .map(|(i, _)| unknown(i))
         .collect();
-    // every parameter is a known of initialization (indices are 1-based)
-    let parameters: Vec<u32> = listed
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.causality == Causality::Parameter)
-        .map(|(i, _)| i as u32 + 1)
-        .collect();
+    // 1-based indices into the listed variables; the table is in value-reference order, so the
+    // ascending references of `initial_dependencies` give ascending indices (a Binary
+    // parameter has none and is left out)
     let index_of = |vr: u32| listed.iter().position(|w| w.vr == vr).map(|i| i as u32 + 1);
     let initial_unknowns: Vec<md::Unknown> = listed
         .iter()
         .enumerate()
-        .filter(|(_, v)| {
-            (v.causality == Causality::Output
-                && matches!(
-                    effective_initial(v),
-                    Some(Initial::Approx | Initial::Calculated)
-                ))
-                || v.causality == Causality::CalculatedParameter
-        })
+        .filter(|(_, v)| is_initial_unknown(v))
         .map(|(i, v)| {
-            let mut deps: Vec<u32> = parameters
-                .iter()
-                .copied()
-                .chain(v.init_inputs.iter().filter_map(|&vr| index_of(vr)))
+            let deps: Vec<u32> = initial_dependencies(spec, v)
+                .into_iter()
+                .filter_map(index_of)
                 .collect();
-            deps.sort_unstable();
-            deps.dedup();
             md::Unknown {
                 index: i as u32 + 1,
                 dependencies: Some(
@@ -248,7 +307,7 @@ pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String>
         guid: String::new(),
         description: Some(spec.description.clone()),
         version: Some(spec.version.clone()),
-        generation_tool: Some(format!("marths {}", env!("CARGO_PKG_VERSION"))),
+        generation_tool: Some(generation_tool()),
         variable_naming_convention: Some("flat".into()),
         number_of_event_indicators: Some(0),
         co_simulation: Some(md::CoSimulation {
@@ -259,30 +318,9 @@ pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String>
             can_serialize_fmu_state: true,
             ..Default::default()
         }),
-        unit_definitions: (!units.is_empty()).then(|| md::UnitDefinitions {
-            units: units
-                .iter()
-                .map(|u| md::Unit {
-                    name: u.clone(),
-                    base_unit: base_unit(u),
-                })
-                .collect(),
-        }),
-        log_categories: Some(md::LogCategories {
-            categories: crate::logger::CATEGORIES
-                .iter()
-                .map(|(n, d)| md::Category {
-                    name: n.to_string(),
-                    description: Some(d.to_string()),
-                })
-                .collect(),
-        }),
-        default_experiment: Some(md::DefaultExperiment {
-            start_time: Some(spec.default_start),
-            stop_time: Some(spec.default_stop),
-            tolerance: None,
-            step_size: Some(spec.default_step),
-        }),
+        unit_definitions: unit_definitions(listed.iter().copied()),
+        log_categories: Some(log_categories()),
+        default_experiment: Some(default_experiment(spec)),
         model_variables: md::ModelVariables { variables },
         model_structure: md::ModelStructure {
             outputs: (!outputs.is_empty()).then_some(md::Unknowns { unknowns: outputs }),
@@ -343,6 +381,11 @@ pub struct Described {
     pub guid: String,
     /// NUL-terminated modelDescription.xml, served by `marthsModelDescription()`.
     pub xml_c: std::ffi::CString,
+    /// The FMI 3.0 modelDescription.xml and its instantiationToken.
+    pub xml3: String,
+    pub token: String,
+    /// NUL-terminated FMI 3.0 modelDescription.xml, served by `marthsModelDescription3()`.
+    pub xml3_c: std::ffi::CString,
     /// Position in `spec.variables` of each value reference.
     by_vr: Vec<usize>,
     /// The access record of each value reference.
@@ -355,6 +398,9 @@ impl Described {
         let d = model_description(&spec)?;
         let xml = d.to_xml().map_err(|e| e.to_string())?;
         let xml_c = std::ffi::CString::new(xml.clone()).map_err(|e| e.to_string())?;
+        let d3 = crate::fmi3::describe::model_description(&spec)?;
+        let xml3 = d3.to_xml().map_err(|e| e.to_string())?;
+        let xml3_c = std::ffi::CString::new(xml3.clone()).map_err(|e| e.to_string())?;
         let mut by_vr = vec![0; spec.variables.len()];
         for (i, v) in spec.variables.iter().enumerate() {
             by_vr[v.vr as usize] = i;
@@ -368,6 +414,9 @@ impl Described {
             guid: d.guid,
             xml,
             xml_c,
+            token: d3.instantiation_token,
+            xml3,
+            xml3_c,
             by_vr,
             access,
         })

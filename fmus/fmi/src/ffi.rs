@@ -1,10 +1,14 @@
 //! The C side: every fmi2* function as a generic `unsafe fn` over a [`Model`], which
-//! [`export_fmu!`](crate::export_fmu) wraps in `#[no_mangle] extern "C"` symbols.
+//! [`export_fmu!`](crate::export_fmu) wraps in `#[no_mangle] extern "C"` symbols; the parts
+//! FMI 3.0 shares (the guard, get/set of the types both have, FMU states) take the calling
+//! function's `name`, so `fmi3/ffi.rs` adds only what FMI 3.0 has of its own.
 //!
 //! Each entry point (1) checks the component against the registry of live instances, so a
-//! NULL, foreign or already freed pointer is refused instead of dereferenced, (2) checks pointer
+//! NULL, foreign or already freed pointer is refused instead of dereferenced, and that the
+//! instance was made by its FMI version's instantiate function, (2) checks pointer
 //! arguments for NULL, (3) runs the safe logic of `instance.rs` inside `catch_unwind`: a panic
-//! becomes fmi2Error (the instance moves to the error state), never an abort of the host.
+//! becomes fmi2Error/fmi3Error (the instance moves to the error state), never an abort of the
+//! host.
 
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -15,11 +19,11 @@ use crate::instance::{decode_snapshot, encode_snapshot, Instance, Snapshot};
 use crate::logger::{Logger, CATEGORIES};
 use crate::model::{Context, Model};
 use crate::registry::{self, Kind};
-use crate::state_machine::{Call, State};
+use crate::state_machine::{Call, State, FMI2};
 use crate::variables::{Value, VarType};
 
 /// The text of a panic payload.
-fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+pub(crate) fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = p.downcast_ref::<&str>() {
         s.to_string()
     } else if let Some(s) = p.downcast_ref::<String>() {
@@ -29,21 +33,40 @@ fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
+/// A live instance of `c`, made by the FMI version of the entry point `name`; None (logged)
+/// otherwise.
+///
+/// # Safety
+/// `c` must be NULL or a pointer this layer returned (checked against the registry).
+unsafe fn live<'a, M: Model>(c: Fmi2Component, name: &str) -> Option<&'a mut Instance<M>> {
+    if c.is_null() || !registry::contains(c as usize, Kind::Instance) {
+        eprintln!("{name}: the component pointer is NULL, freed or not an instance of this FMU");
+        return None;
+    }
+    // SAFETY: registered pointers are live Box<Instance<M>> of this library's one Model type.
+    let inst = unsafe { &mut *(c as *mut Instance<M>) };
+    if !inst.version.owns(name) {
+        inst.error(&format!(
+            "{name}: this instance was made by {}Instantiate*; drive it with the {} functions",
+            inst.version.prefix, inst.version.standard
+        ));
+        return None;
+    }
+    Some(inst)
+}
+
 /// Run `f` on a live instance under the panic guard.
 ///
 /// # Safety
 /// `c` must be NULL or a pointer this layer returned (checked against the registry).
-unsafe fn with<M: Model>(
+pub(crate) unsafe fn with<M: Model>(
     c: Fmi2Component,
     name: &str,
     f: impl FnOnce(&mut Instance<M>) -> Fmi2Status,
 ) -> Fmi2Status {
-    if c.is_null() || !registry::contains(c as usize, Kind::Instance) {
-        eprintln!("{name}: the component pointer is NULL, freed or not an instance of this FMU");
+    let Some(inst) = (unsafe { live::<M>(c, name) }) else {
         return FMI2_ERROR;
-    }
-    // SAFETY: registered pointers are live Box<Instance<M>> of this library's one Model type.
-    let inst = unsafe { &mut *(c as *mut Instance<M>) };
+    };
     match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
         Ok(s) => s,
         Err(p) => {
@@ -56,7 +79,7 @@ unsafe fn with<M: Model>(
     }
 }
 
-fn status(r: Result<(), Fmi2Status>) -> Fmi2Status {
+pub(crate) fn status(r: Result<(), Fmi2Status>) -> Fmi2Status {
     match r {
         Ok(()) => FMI2_OK,
         Err(s) => s,
@@ -67,7 +90,7 @@ fn status(r: Result<(), Fmi2Status>) -> Fmi2Status {
 ///
 /// # Safety
 /// `p` must point to `n` valid elements when non-NULL.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if p.is_null() {
@@ -80,7 +103,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
 
 /// # Safety
 /// `p` must point to `n` writable elements when non-NULL.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if p.is_null() {
@@ -93,7 +116,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
 
 /// # Safety
 /// `s` must be NULL or a NUL-terminated string.
-unsafe fn text<'a>(s: *const c_char) -> Option<&'a str> {
+pub(crate) unsafe fn text<'a>(s: *const c_char) -> Option<&'a str> {
     // SAFETY: checked for NULL; the host passes NUL-terminated strings.
     (!s.is_null())
         .then(|| unsafe { CStr::from_ptr(s) }.to_str().ok())
@@ -173,7 +196,7 @@ pub unsafe fn instantiate<M: Model>(
             start_time: 0.0,
             logger: logger.clone(),
         };
-        let p = Box::into_raw(Box::new(Instance::<M>::new(d, ctx)));
+        let p = Box::into_raw(Box::new(Instance::<M>::new(d, ctx, &FMI2)));
         registry::insert(p as usize, Kind::Instance);
         p as Fmi2Component
     }));
@@ -186,13 +209,17 @@ pub unsafe fn instantiate<M: Model>(
     })
 }
 
-/// fmi2FreeInstance.
+/// fmi2FreeInstance / fmi3FreeInstance.
 ///
 /// # Safety
 /// `c` must be NULL or a pointer this layer returned.
-pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
-    if c.is_null() || !registry::remove(c as usize, Kind::Instance) {
-        eprintln!("fmi2FreeInstance: the component is NULL or was already freed; ignored");
+pub unsafe fn free_instance<M: Model>(c: Fmi2Component, name: &str) {
+    if c.is_null() || !registry::contains(c as usize, Kind::Instance) {
+        eprintln!("{name}: the component is NULL or was already freed; ignored");
+        return;
+    }
+    // SAFETY: registered, so a live instance; an instance of the other FMI version is kept
+    if unsafe { live::<M>(c, name) }.is_none() || !registry::remove(c as usize, Kind::Instance) {
         return;
     }
     // SAFETY: it was registered, so it is a Box<Instance<M>> not yet freed.
@@ -200,23 +227,24 @@ pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(move || drop(b)));
 }
 
-/// fmi2SetDebugLogging.
+/// fmi2SetDebugLogging / fmi3SetDebugLogging.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
+/// FMI 2.0 / 3.0 pointer rules.
 pub unsafe fn set_debug_logging<M: Model>(
     c: Fmi2Component,
-    on: Fmi2Boolean,
+    on: bool,
     n: usize,
     categories: *const Fmi2String,
+    name: &str,
 ) -> Fmi2Status {
     unsafe {
-        with::<M>(c, "fmi2SetDebugLogging", |i| {
-            if let Err(s) = i.allow(Call::SetDebugLogging, "fmi2SetDebugLogging") {
+        with::<M>(c, name, |i| {
+            if let Err(s) = i.allow(Call::SetDebugLogging, name) {
                 return s;
             }
             let Some(cats) = slice(categories, n) else {
-                return i.error("fmi2SetDebugLogging: nCategories > 0 but categories is NULL");
+                return i.error(&format!("{name}: nCategories > 0 but categories is NULL"));
             };
             let mut enabled = Vec::new();
             for &p in cats {
@@ -224,7 +252,7 @@ pub unsafe fn set_debug_logging<M: Model>(
                 let Some(cat) = text(p) else { continue };
                 if !CATEGORIES.iter().any(|(n, _)| *n == cat) {
                     return i.error(&format!(
-                        "fmi2SetDebugLogging: unknown log category {cat:?}; known: {}",
+                        "{name}: unknown log category {cat:?}; known: {}",
                         CATEGORIES
                             .iter()
                             .map(|c| c.0)
@@ -234,7 +262,7 @@ pub unsafe fn set_debug_logging<M: Model>(
                 }
                 enabled.push(cat.to_string());
             }
-            i.ctx.logger.debug = on != FMI2_FALSE;
+            i.ctx.logger.debug = on;
             i.ctx.logger.enabled = enabled;
             FMI2_OK
         })
@@ -260,52 +288,56 @@ pub unsafe fn setup_experiment<M: Model>(
     }
 }
 
-/// fmi2EnterInitializationMode / Exit / Terminate / Reset.
+/// fmi2EnterInitializationMode / Exit / Terminate / Reset (and fmi3's Exit, Terminate,
+/// Reset): `call` names which.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn simple<M: Model>(c: Fmi2Component, call: Call) -> Fmi2Status {
-    let name = match call {
-        Call::EnterInitializationMode => "fmi2EnterInitializationMode",
-        Call::ExitInitializationMode => "fmi2ExitInitializationMode",
-        Call::Terminate => "fmi2Terminate",
-        _ => "fmi2Reset",
-    };
+/// FMI 2.0 / 3.0 pointer rules.
+pub unsafe fn simple<M: Model>(c: Fmi2Component, call: Call, name: &str) -> Fmi2Status {
     unsafe {
         with::<M>(c, name, |i| {
             status(match call {
-                Call::EnterInitializationMode => i.enter_initialization(),
-                Call::ExitInitializationMode => i.exit_initialization(),
-                Call::Terminate => i.terminate(),
-                _ => i.reset(),
+                Call::EnterInitializationMode => i.enter_initialization(name),
+                Call::ExitInitializationMode => i.exit_initialization(name),
+                Call::Terminate => i.terminate(name),
+                _ => i.reset(name),
             })
         })
     }
 }
 
-/// The C representation of one base type, for the generic get/set.
+/// The C representation of one base type, for the generic get/set (FMI 2.0 and 3.0 share
+/// Float64/Real, Int32/Integer and String; their Booleans differ in size).
 pub trait CValue: Copy {
     const TYPE: VarType;
-    const GET: &'static str;
-    const SET: &'static str;
     /// # Safety
     /// For strings: `self` is NULL or NUL-terminated.
     unsafe fn to_value(self) -> Option<Value>;
+    /// The C value of a value of this type (strings are written by `get` itself).
+    fn from_value(v: &Value) -> Self;
 }
 impl CValue for Fmi2Real {
     const TYPE: VarType = VarType::Real;
-    const GET: &'static str = "fmi2GetReal";
-    const SET: &'static str = "fmi2SetReal";
     unsafe fn to_value(self) -> Option<Value> {
         Some(Value::Real(self))
+    }
+    fn from_value(v: &Value) -> Self {
+        match v {
+            Value::Real(x) => *x,
+            _ => f64::NAN,
+        }
     }
 }
 impl CValue for Fmi2Integer {
     const TYPE: VarType = VarType::Integer;
-    const GET: &'static str = "fmi2GetInteger";
-    const SET: &'static str = "fmi2SetInteger";
     unsafe fn to_value(self) -> Option<Value> {
         Some(Value::Integer(self))
+    }
+    fn from_value(v: &Value) -> Self {
+        match v {
+            Value::Integer(x) => *x,
+            _ => 0,
+        }
     }
 }
 /// Booleans are passed as fmi2Boolean (int); this newtype keeps them apart from Integer.
@@ -314,90 +346,155 @@ impl CValue for Fmi2Integer {
 pub struct CBool(pub Fmi2Boolean);
 impl CValue for CBool {
     const TYPE: VarType = VarType::Boolean;
-    const GET: &'static str = "fmi2GetBoolean";
-    const SET: &'static str = "fmi2SetBoolean";
     unsafe fn to_value(self) -> Option<Value> {
         Some(Value::Boolean(self.0 != FMI2_FALSE))
+    }
+    fn from_value(v: &Value) -> Self {
+        CBool(if matches!(v, Value::Boolean(true)) {
+            FMI2_TRUE
+        } else {
+            FMI2_FALSE
+        })
+    }
+}
+/// An fmi3Boolean (C `bool`, one byte), read as a byte so that any non-zero byte is true
+/// and no byte is an invalid Rust `bool`.
+#[derive(Clone, Copy)]
+#[repr(transparent)]
+pub struct CBool8(pub u8);
+impl CValue for CBool8 {
+    const TYPE: VarType = VarType::Boolean;
+    unsafe fn to_value(self) -> Option<Value> {
+        Some(Value::Boolean(self.0 != 0))
+    }
+    fn from_value(v: &Value) -> Self {
+        CBool8(matches!(v, Value::Boolean(true)) as u8)
     }
 }
 impl CValue for Fmi2String {
     const TYPE: VarType = VarType::String;
-    const GET: &'static str = "fmi2GetString";
-    const SET: &'static str = "fmi2SetString";
     unsafe fn to_value(self) -> Option<Value> {
         // SAFETY: NULL or NUL-terminated, by the FMI calling convention.
         unsafe { text(self) }.map(|s| Value::String(s.to_string()))
     }
+    fn from_value(_: &Value) -> Self {
+        std::ptr::null()
+    }
 }
 
-/// fmi2Get{Real,Integer,Boolean,String}.
+/// The values array of a get or set must have one element per value reference: every
+/// variable of these FMUs is a scalar (FMI 3.0's nValues; FMI 2.0 passes nvr).
+pub(crate) fn check_n_values<M: Model>(
+    i: &Instance<M>,
+    name: &str,
+    nvr: usize,
+    n_values: usize,
+) -> Result<(), Fmi2Status> {
+    if n_values == nvr {
+        Ok(())
+    } else {
+        Err(i.error(&format!(
+            "{name}: nValues = {n_values} but nValueReferences = {nvr}; every variable of this \
+             FMU is a scalar, so they must be equal"
+        )))
+    }
+}
+
+/// The value references and values of a get or set as slices: one value per reference
+/// ([`check_n_values`]), neither NULL when there are any.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules: `vr` and `out` have `n` elements.
+/// `vr` has `n` elements, `values` `n_values`, where not NULL.
+pub(crate) unsafe fn arrays<'a, M: Model, T>(
+    i: &Instance<M>,
+    vr: *const Fmi2ValueReference,
+    n: usize,
+    values: *mut T,
+    n_values: usize,
+    name: &str,
+) -> Result<(&'a [u32], &'a mut [T]), Fmi2Status> {
+    check_n_values(i, name, n, n_values)?;
+    // SAFETY: as the caller guarantees
+    match unsafe { (slice(vr, n), slice_mut(values, n)) } {
+        (Some(vrs), Some(vals)) => Ok((vrs, vals)),
+        _ => Err(i.error(&format!("{name}: vr or value is NULL with nvr = {n}"))),
+    }
+}
+
+/// The values of `vrs` into `out` (strings: pointers to the instance's buffers, valid until
+/// the next call).
+pub(crate) fn get_values<M: Model, T: CValue>(
+    i: &mut Instance<M>,
+    vrs: &[u32],
+    out: &mut [T],
+    name: &str,
+) -> Fmi2Status {
+    let values = match i.get(vrs, T::TYPE, name) {
+        Ok(v) => v,
+        Err(s) => return s,
+    };
+    if T::TYPE != VarType::String {
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            // the types were checked by get
+            if let Some(v) = values.get(vr) {
+                *o = T::from_value(v);
+            }
+        }
+        return FMI2_OK;
+    }
+    let texts: Vec<CString> = vrs
+        .iter()
+        .map(|&vr| match values.get(vr) {
+            Some(Value::String(s)) => CString::new(s.replace('\0', "")).expect("NULs removed"),
+            _ => CString::default(),
+        })
+        .collect();
+    i.strings = texts;
+    for (o, cs) in out.iter_mut().zip(&i.strings) {
+        // SAFETY: T is the C string pointer type when TYPE is String
+        unsafe { *(o as *mut T as *mut Fmi2String) = cs.as_ptr() };
+    }
+    FMI2_OK
+}
+
+/// fmi2Get{Real,Integer,Boolean,String}, fmi3Get{Float64,Int32,Boolean,String}.
+///
+/// # Safety
+/// FMI 2.0 / 3.0 pointer rules: `vr` has `n` elements, `out` `n_values`.
 pub unsafe fn get<M: Model, T: CValue>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     n: usize,
     out: *mut T,
+    n_values: usize,
+    name: &str,
 ) -> Fmi2Status {
     unsafe {
-        with::<M>(c, T::GET, |i| {
-            let (Some(vrs), Some(out)) = (slice(vr, n), slice_mut(out, n)) else {
-                return i.error(&format!("{}: vr or value is NULL with nvr = {n}", T::GET));
-            };
-            let values = match i.get(vrs, T::TYPE, T::GET) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
-            if T::TYPE != VarType::String {
-                for (o, &vr) in out.iter_mut().zip(vrs) {
-                    // write through the concrete type of T (the types were checked by get)
-                    let dst = o as *mut T;
-                    match values.get(vr) {
-                        Some(Value::Real(x)) => *(dst as *mut Fmi2Real) = *x,
-                        Some(Value::Integer(x)) => *(dst as *mut Fmi2Integer) = *x,
-                        Some(Value::Boolean(b)) => {
-                            *(dst as *mut Fmi2Boolean) = if *b { FMI2_TRUE } else { FMI2_FALSE }
-                        }
-                        _ => {}
-                    }
-                }
-                return FMI2_OK;
-            }
-            let texts: Vec<CString> = vrs
-                .iter()
-                .map(|&vr| match values.get(vr) {
-                    Some(Value::String(s)) => {
-                        CString::new(s.replace('\0', "")).expect("NULs removed")
-                    }
-                    _ => CString::default(),
-                })
-                .collect();
-            i.strings = texts;
-            for (o, cs) in out.iter_mut().zip(&i.strings) {
-                *(o as *mut T as *mut Fmi2String) = cs.as_ptr();
-            }
-            FMI2_OK
+        with::<M>(c, name, |i| match arrays(i, vr, n, out, n_values, name) {
+            Ok((vrs, out)) => get_values(i, vrs, out, name),
+            Err(s) => s,
         })
     }
 }
 
-/// fmi2Set{Real,Integer,Boolean,String}.
+/// fmi2Set{Real,Integer,Boolean,String}, fmi3Set{Float64,Int32,Boolean,String}.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules: `vr` and `values` have `n` elements.
+/// FMI 2.0 / 3.0 pointer rules: `vr` has `n` elements, `values` `n_values`.
 pub unsafe fn set<M: Model, T: CValue>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     n: usize,
     values: *const T,
+    n_values: usize,
+    name: &str,
 ) -> Fmi2Status {
     unsafe {
-        with::<M>(c, T::SET, |i| {
-            let (Some(vrs), Some(vals)) = (slice(vr, n), slice(values, n)) else {
-                return i.error(&format!("{}: vr or value is NULL with nvr = {n}", T::SET));
-            };
-            status(i.set(vrs, |k| vals[k].to_value(), T::SET))
+        with::<M>(c, name, |i| {
+            match arrays(i, vr, n, values as *mut T, n_values, name) {
+                Ok((vrs, vals)) => status(i.set(vrs, |k| vals[k].to_value(), name)),
+                Err(s) => s,
+            }
         })
     }
 }
@@ -407,20 +504,25 @@ pub unsafe fn set<M: Model, T: CValue>(
 /// # Safety
 /// FMI 2.0 pointer rules.
 pub unsafe fn do_step<M: Model>(c: Fmi2Component, t: Fmi2Real, h: Fmi2Real) -> Fmi2Status {
-    unsafe { with::<M>(c, "fmi2DoStep", |i| status(i.do_step(t, h))) }
+    unsafe { with::<M>(c, "fmi2DoStep", |i| status(i.do_step(t, h, "fmi2DoStep"))) }
 }
 
-/// fmi2GetFMUstate: allocate a snapshot, or overwrite the one `*state` points to.
+/// fmi2GetFMUstate / fmi3GetFMUState: allocate a snapshot, or overwrite the one `*state`
+/// points to.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+/// FMI 2.0 / 3.0 pointer rules.
+pub unsafe fn get_fmu_state<M: Model>(
+    c: Fmi2Component,
+    state: *mut Fmi2FmuState,
+    name: &str,
+) -> Fmi2Status {
     unsafe {
-        with::<M>(c, "fmi2GetFMUstate", |i| {
+        with::<M>(c, name, |i| {
             if state.is_null() {
-                return i.error("fmi2GetFMUstate: FMUstate is NULL");
+                return i.error(&format!("{name}: FMUstate is NULL"));
             }
-            let snap = match i.snapshot() {
+            let snap = match i.snapshot(name) {
                 Ok(s) => s,
                 Err(s) => return s,
             };
@@ -447,43 +549,51 @@ unsafe fn snapshot_ref<'a>(p: Fmi2FmuState) -> Result<&'a Snapshot, &'static str
     }
 }
 
-/// fmi2SetFMUstate.
+/// fmi2SetFMUstate / fmi3SetFMUState.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
+/// FMI 2.0 / 3.0 pointer rules.
+pub unsafe fn set_fmu_state<M: Model>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    name: &str,
+) -> Fmi2Status {
     unsafe {
-        with::<M>(c, "fmi2SetFMUstate", |i| match snapshot_ref(state) {
+        with::<M>(c, name, |i| match snapshot_ref(state) {
             Ok(s) => {
                 let s = s.clone();
-                status(i.restore(&s))
+                status(i.restore(&s, name))
             }
-            Err(e) => i.error(&format!("fmi2SetFMUstate: {e}")),
+            Err(e) => i.error(&format!("{name}: {e}")),
         })
     }
 }
 
-/// fmi2FreeFMUstate.
+/// fmi2FreeFMUstate / fmi3FreeFMUState.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+/// FMI 2.0 / 3.0 pointer rules.
+pub unsafe fn free_fmu_state<M: Model>(
+    c: Fmi2Component,
+    state: *mut Fmi2FmuState,
+    name: &str,
+) -> Fmi2Status {
     unsafe {
-        with::<M>(c, "fmi2FreeFMUstate", |i| {
-            if let Err(s) = i.allow(Call::FreeFmuState, "fmi2FreeFMUstate") {
+        with::<M>(c, name, |i| {
+            if let Err(s) = i.allow(Call::FreeFmuState, name) {
                 return s;
             }
             if state.is_null() {
-                return i.error("fmi2FreeFMUstate: FMUstate is NULL");
+                return i.error(&format!("{name}: FMUstate is NULL"));
             }
             let p = *state;
             if p.is_null() {
                 return FMI2_OK; // freeing NULL is a no-op
             }
             if !registry::remove(p as usize, Kind::State) {
-                return i.error(
-                    "fmi2FreeFMUstate: the FMU state was already freed or not made by this FMU",
-                );
+                return i.error(&format!(
+                    "{name}: the FMU state was already freed or not made by this FMU"
+                ));
             }
             drop(Box::from_raw(p as *mut Snapshot));
             *state = std::ptr::null_mut();
@@ -492,22 +602,23 @@ pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuStat
     }
 }
 
-/// fmi2SerializedFMUstateSize.
+/// fmi2SerializedFMUstateSize / fmi3SerializedFMUStateSize.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
+/// FMI 2.0 / 3.0 pointer rules.
 pub unsafe fn serialized_size<M: Model>(
     c: Fmi2Component,
     state: Fmi2FmuState,
     size: *mut usize,
+    name: &str,
 ) -> Fmi2Status {
     unsafe {
-        with::<M>(c, "fmi2SerializedFMUstateSize", |i| {
-            if let Err(s) = i.allow(Call::SerializedFmuStateSize, "fmi2SerializedFMUstateSize") {
+        with::<M>(c, name, |i| {
+            if let Err(s) = i.allow(Call::SerializedFmuStateSize, name) {
                 return s;
             }
             if size.is_null() {
-                return i.error("fmi2SerializedFMUstateSize: size is NULL");
+                return i.error(&format!("{name}: size is NULL"));
             }
             match snapshot_ref(state)
                 .map_err(String::from)
@@ -517,25 +628,27 @@ pub unsafe fn serialized_size<M: Model>(
                     *size = b.len();
                     FMI2_OK
                 }
-                Err(e) => i.error(&format!("fmi2SerializedFMUstateSize: {e}")),
+                Err(e) => i.error(&format!("{name}: {e}")),
             }
         })
     }
 }
 
-/// fmi2SerializeFMUstate.
+/// fmi2SerializeFMUstate / fmi3SerializeFMUState.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules: `bytes` has `size` writable bytes.
+/// FMI 2.0 / 3.0 pointer rules: `bytes` has `size` writable bytes.
 pub unsafe fn serialize<M: Model>(
     c: Fmi2Component,
     state: Fmi2FmuState,
-    bytes: *mut Fmi2Byte,
+    bytes: *mut u8,
     size: usize,
+    name: &str,
+    size_function: &str,
 ) -> Fmi2Status {
     unsafe {
-        with::<M>(c, "fmi2SerializeFMUstate", |i| {
-            if let Err(s) = i.allow(Call::SerializeFmuState, "fmi2SerializeFMUstate") {
+        with::<M>(c, name, |i| {
+            if let Err(s) = i.allow(Call::SerializeFmuState, name) {
                 return s;
             }
             let b = match snapshot_ref(state)
@@ -543,16 +656,16 @@ pub unsafe fn serialize<M: Model>(
                 .and_then(encode_snapshot)
             {
                 Ok(b) => b,
-                Err(e) => return i.error(&format!("fmi2SerializeFMUstate: {e}")),
+                Err(e) => return i.error(&format!("{name}: {e}")),
             };
             if b.len() != size {
                 return i.error(&format!(
-                    "fmi2SerializeFMUstate: size {size} differs from fmi2SerializedFMUstateSize {}",
+                    "{name}: size {size} differs from {size_function} {}",
                     b.len()
                 ));
             }
-            let Some(out) = slice_mut(bytes as *mut u8, size) else {
-                return i.error("fmi2SerializeFMUstate: serializedState is NULL");
+            let Some(out) = slice_mut(bytes, size) else {
+                return i.error(&format!("{name}: serializedState is NULL"));
             };
             out.copy_from_slice(&b);
             FMI2_OK
@@ -560,41 +673,41 @@ pub unsafe fn serialize<M: Model>(
     }
 }
 
-/// fmi2DeSerializeFMUstate.
+/// fmi2DeSerializeFMUstate / fmi3DeserializeFMUState.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules: `bytes` has `size` bytes.
+/// FMI 2.0 / 3.0 pointer rules: `bytes` has `size` bytes.
 pub unsafe fn deserialize<M: Model>(
     c: Fmi2Component,
-    bytes: *const Fmi2Byte,
+    bytes: *const u8,
     size: usize,
     state: *mut Fmi2FmuState,
+    name: &str,
 ) -> Fmi2Status {
     unsafe {
-        with::<M>(c, "fmi2DeSerializeFMUstate", |i| {
-            if let Err(s) = i.allow(Call::DeSerializeFmuState, "fmi2DeSerializeFMUstate") {
+        with::<M>(c, name, |i| {
+            if let Err(s) = i.allow(Call::DeSerializeFmuState, name) {
                 return s;
             }
-            let (Some(b), false) = (slice(bytes as *const u8, size), state.is_null()) else {
-                return i.error("fmi2DeSerializeFMUstate: serializedState or FMUstate is NULL");
+            let (Some(b), false) = (slice(bytes, size), state.is_null()) else {
+                return i.error(&format!("{name}: serializedState or FMUstate is NULL"));
             };
             match decode_snapshot(b) {
-                Ok(s) if s.guid != i.d.guid => i.error(
-                    "fmi2DeSerializeFMUstate: the state belongs to another FMU (GUID differs)",
-                ),
+                Ok(s) if s.guid != i.id() => i.foreign_state(name),
                 Ok(s) => {
                     let p = Box::into_raw(Box::new(s));
                     registry::insert(p as usize, Kind::State);
                     *state = p as Fmi2FmuState;
                     FMI2_OK
                 }
-                Err(e) => i.error(&format!("fmi2DeSerializeFMUstate: {e}")),
+                Err(e) => i.error(&format!("{name}: {e}")),
             }
         })
     }
 }
 
-/// A function the capability flags declare unsupported: fmi2Error with a message.
+/// A function the capability flags declare unsupported: fmi2Error with a message (after the
+/// state check, which FMI 2.0's table has for it).
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
@@ -609,9 +722,14 @@ pub unsafe fn unsupported<M: Model>(
             if let Err(s) = i.allow(call, name) {
                 return s;
             }
-            i.error(&format!("{name} is not supported: {why}"))
+            not_supported(i, name, why)
         })
     }
+}
+
+/// The refusal of a function the FMU does not provide, naming the capability that says so.
+pub(crate) fn not_supported<M: Model>(i: &Instance<M>, name: &str, why: &str) -> Fmi2Status {
+    i.error(&format!("{name} is not supported: {why}"))
 }
 
 /// fmi2GetStatus and the typed variants: `kind` answered for what the standard defines.

@@ -1,6 +1,9 @@
-//! One FMU instance and the safe half of every fmi2* call: the state machine, argument checks,
-//! the set rules of FMI 2.0 (which causality and variability may be set in which state),
-//! initialization on demand, stepping and FMU state snapshots. `ffi.rs` only converts pointers.
+//! One FMU instance and the safe half of every fmi2* and fmi3* call: the state machine,
+//! argument checks, the set rules (which causality and variability may be set in which state:
+//! the same in FMI 2.0 and 3.0), initialization on demand, stepping and FMU state snapshots.
+//! What differs between the versions is the instance's [`Version`]; `ffi.rs` and
+//! `fmi3/ffi.rs` only convert pointers. Each call names itself (`name`, e.g. `fmi3DoStep`) for
+//! its messages.
 
 use std::ffi::CString;
 use std::sync::Arc;
@@ -10,10 +13,13 @@ use crate::describe::{Described, Settable};
 use crate::model::{Context, Error, Model, Severity, Values};
 use crate::state_machine::{Call, State};
 use crate::variables::{Causality, Value, VarType};
+use crate::version::Version;
 
-/// A snapshot of an instance (fmi2GetFMUstate); serialized as postcard bytes without pointers.
+/// A snapshot of an instance (fmi2GetFMUstate, fmi3GetFMUState); serialized as postcard bytes
+/// without pointers.
 #[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct Snapshot {
+    /// The GUID (FMI 2.0) or instantiationToken (FMI 3.0) of the instance that made it.
     pub guid: String,
     pub state: State,
     pub time: f64,
@@ -26,6 +32,8 @@ pub struct Snapshot {
 /// An instance as the layer holds it behind the fmi2Component pointer.
 pub struct Instance<M: Model> {
     pub(crate) d: Arc<Described>,
+    /// The FMI version whose functions made and drive this instance.
+    pub(crate) version: &'static Version,
     /// The model, built at initialization (None before).
     pub(crate) model: Option<M>,
     pub(crate) values: Values,
@@ -35,8 +43,13 @@ pub struct Instance<M: Model> {
     pub(crate) time: f64,
     /// Parameters or inputs changed since the last `Model::build` (before stepping).
     pub(crate) needs_init: bool,
-    /// Buffers behind the pointers fmi2GetString returned (valid until the next call).
+    /// Buffers behind the pointers fmi2GetString/fmi3GetString returned (valid until the next
+    /// call).
     pub(crate) strings: Vec<CString>,
+    /// Buffers behind the pointers fmi3GetBinary returned (valid until the next call).
+    pub(crate) binaries: Vec<Vec<u8>>,
+    /// stopTime of the experiment, where one was given.
+    pub(crate) stop: Option<f64>,
     pub(crate) last_step: Fmi2Status,
 }
 
@@ -52,18 +65,26 @@ fn status_of(e: &Error) -> Fmi2Status {
 
 impl<M: Model> Instance<M> {
     /// An instance with the table's start values and no model yet.
-    pub fn new(d: Arc<Described>, ctx: Context) -> Self {
+    pub fn new(d: Arc<Described>, ctx: Context, version: &'static Version) -> Self {
         Instance {
             model: None,
             values: Values::from_spec(&d.spec),
             d,
+            version,
             state: State::Instantiated,
             ctx,
             time: 0.0,
             needs_init: true,
             strings: Vec::new(),
+            binaries: Vec::new(),
+            stop: None,
             last_step: FMI2_OK,
         }
+    }
+
+    /// The standard's name of the current state.
+    pub fn state_name(&self) -> &'static str {
+        (self.version.state_name)(self.state)
     }
 
     /// Status of the last fmi2DoStep (fmi2GetStatus, fmi2DoStepStatus).
@@ -97,8 +118,8 @@ impl<M: Model> Instance<M> {
         status_of(e)
     }
 
-    /// Check that `call` is legal in the current state; log which call in which state if not.
-    pub fn allow(&self, call: Call, name: &str) -> CallResult {
+    /// Refuse every call but freeing after a fatal error (fmi2Fatal / fmi3Fatal, logged).
+    pub fn alive(&self, name: &str) -> CallResult {
         if self.state == State::Fatal {
             self.ctx.logger.log_fatal(
                 &self.ctx.instance_name,
@@ -106,15 +127,22 @@ impl<M: Model> Instance<M> {
             );
             return Err(FMI2_FATAL);
         }
-        if call.legal_in(self.state) {
+        Ok(())
+    }
+
+    /// Check that `call` is legal in the current state; log which call in which state if not.
+    pub fn allow(&self, call: Call, name: &str) -> CallResult {
+        self.alive(name)?;
+        if (self.version.legal)(call, self.state) {
             self.ctx
                 .logger
                 .log_ok(&self.ctx.instance_name, "logCalls", name);
             Ok(())
         } else {
             Err(self.error(&format!(
-                "{name} is not allowed in state {} (FMI 2.0 co-simulation state machine)",
-                self.state.name()
+                "{name} is not allowed in state {} ({} co-simulation state machine)",
+                self.state_name(),
+                self.version.standard
             )))
         }
     }
@@ -203,12 +231,23 @@ impl<M: Model> Instance<M> {
             return Err(self.error(&format!(
                 "{name}: cannot set {:?} (value reference {vr}) in state {}: {why}",
                 v.name,
-                self.state.name()
+                self.state_name()
             )));
         }
         let x = match value {
             Value::Real(x) => *x,
             Value::Integer(i) => f64::from(*i),
+            Value::Binary(b) => {
+                let v = var();
+                return match v.max_size {
+                    Some(max) if b.len() > max => Err(self.error(&format!(
+                        "{name}: {} bytes for {:?} (value reference {vr}) exceed its maxSize of {max}",
+                        b.len(),
+                        v.name
+                    ))),
+                    _ => Ok(()),
+                };
+            }
             _ => return Ok(()),
         };
         if !x.is_finite() {
@@ -231,54 +270,80 @@ impl<M: Model> Instance<M> {
     /// fmi2SetupExperiment.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
         self.allow(Call::SetupExperiment, "fmi2SetupExperiment")?;
+        self.set_experiment(start, stop, "fmi2SetupExperiment")
+    }
+
+    /// The experiment's start and stop time (fmi2SetupExperiment, fmi3EnterInitializationMode).
+    fn set_experiment(&mut self, start: f64, stop: Option<f64>, name: &str) -> CallResult {
         if !start.is_finite() || stop.is_some_and(|s| !s.is_finite() || s < start) {
             return Err(self.error(&format!(
-                "fmi2SetupExperiment: startTime {start} / stopTime {stop:?} must be finite with stop >= start"
+                "{name}: startTime {start} / stopTime {stop:?} must be finite with stop >= start"
             )));
         }
         self.time = start;
         self.ctx.start_time = start;
+        self.stop = stop;
         Ok(())
     }
 
     /// fmi2EnterInitializationMode.
-    pub fn enter_initialization(&mut self) -> CallResult {
-        self.allow(Call::EnterInitializationMode, "fmi2EnterInitializationMode")?;
+    pub fn enter_initialization(&mut self, name: &str) -> CallResult {
+        self.allow(Call::EnterInitializationMode, name)?;
         self.state = State::InitializationMode;
         self.needs_init = true;
         Ok(())
     }
 
+    /// fmi3EnterInitializationMode: the experiment's times and initialization in one call.
+    pub fn enter_initialization_at(
+        &mut self,
+        start: f64,
+        stop: Option<f64>,
+        name: &str,
+    ) -> CallResult {
+        self.allow(Call::EnterInitializationMode, name)?;
+        self.set_experiment(start, stop, name)?;
+        self.enter_initialization(name)
+    }
+
     /// fmi2ExitInitializationMode: the model is initialized with the final parameters.
-    pub fn exit_initialization(&mut self) -> CallResult {
-        self.allow(Call::ExitInitializationMode, "fmi2ExitInitializationMode")?;
-        self.ensure_initialized("fmi2ExitInitializationMode")?;
+    pub fn exit_initialization(&mut self, name: &str) -> CallResult {
+        self.allow(Call::ExitInitializationMode, name)?;
+        self.ensure_initialized(name)?;
         self.state = State::StepComplete;
         Ok(())
     }
 
-    /// fmi2DoStep from `t` by `h`.
-    pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
-        self.allow(Call::DoStep, "fmi2DoStep")?;
+    /// fmi2DoStep / fmi3DoStep from `t` by `h`.
+    pub fn do_step(&mut self, t: f64, h: f64, name: &str) -> CallResult {
+        self.allow(Call::DoStep, name)?;
         let max = self.d.spec.max_step;
         if !h.is_finite() || h <= 0.0 || h > max || t + h <= t {
             return Err(self.error(&format!(
-                "fmi2DoStep: communicationStepSize {h} must be positive, finite, at most {max} s \
+                "{name}: communicationStepSize {h} must be positive, finite, at most {max} s \
                  and large enough to advance time {t}"
             )));
         }
         if !t.is_finite() || (t - self.time).abs() > 1e-9 * (1.0 + self.time.abs()) {
             return Err(self.error(&format!(
-                "fmi2DoStep: currentCommunicationPoint {t} is not the last communication point \
+                "{name}: currentCommunicationPoint {t} is not the last communication point \
                  {}; steps must follow each other (or restore an FMU state first)",
                 self.time
             )));
         }
+        if let Some(stop) = self.stop.filter(|_| self.version.stop_time_binds) {
+            if t + h > stop + 1e-9 * (1.0 + stop.abs()) {
+                return Err(self.error(&format!(
+                    "{name}: the step from {t} s by {h} s passes stopTime {stop} s of \
+                     EnterInitializationMode; stop at stopTime or pass a later one"
+                )));
+            }
+        }
         let Some(model) = self.model.as_mut() else {
-            // the state machine allows fmi2DoStep only after initialization built the model
-            return Err(self.error(
-                "fmi2DoStep: no model is built (internal error of the FMI layer); reset the instance",
-            ));
+            // the state machine allows a step only after initialization built the model
+            return Err(self.error(&format!(
+                "{name}: no model is built (internal error of the FMI layer); reset the instance"
+            )));
         };
         match model.do_step(&mut self.values, t, h, &self.ctx) {
             Ok(()) => {
@@ -289,14 +354,16 @@ impl<M: Model> Instance<M> {
             Err(e) if e.severity == Severity::Discard => {
                 self.ctx.logger.log_discard(
                     &self.ctx.instance_name,
-                    &format!("fmi2DoStep at t = {t} s: {}", e.message),
+                    &format!("{name} at t = {t} s: {}", e.message),
                 );
-                self.state = State::StepFailed;
+                if let Some(s) = self.version.after_discard {
+                    self.state = s;
+                }
                 self.last_step = FMI2_DISCARD;
                 Err(FMI2_DISCARD)
             }
             Err(e) => {
-                let s = self.model_error(&format!("fmi2DoStep at t = {t} s"), &e);
+                let s = self.model_error(&format!("{name} at t = {t} s"), &e);
                 if self.state != State::Fatal {
                     self.state = State::Error;
                 }
@@ -306,36 +373,50 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// fmi2Terminate.
-    pub fn terminate(&mut self) -> CallResult {
-        self.allow(Call::Terminate, "fmi2Terminate")?;
+    /// fmi2Terminate / fmi3Terminate.
+    pub fn terminate(&mut self, name: &str) -> CallResult {
+        self.allow(Call::Terminate, name)?;
         self.state = State::Terminated;
         Ok(())
     }
 
-    /// fmi2Reset: no model and the start values, as after fmi2Instantiate.
-    pub fn reset(&mut self) -> CallResult {
-        self.allow(Call::Reset, "fmi2Reset")?;
+    /// fmi2Reset / fmi3Reset: no model and the start values, as after instantiation.
+    pub fn reset(&mut self, name: &str) -> CallResult {
+        self.allow(Call::Reset, name)?;
         self.model = None;
         self.values = Values::from_spec(&self.d.spec);
         self.state = State::Instantiated;
         self.time = 0.0;
         self.ctx.start_time = 0.0;
+        self.stop = None;
         self.needs_init = true;
         Ok(())
     }
 
-    /// fmi2GetFMUstate: a snapshot of everything that changes.
-    pub fn snapshot(&self) -> CallResult<Snapshot> {
-        self.allow(Call::GetFmuState, "fmi2GetFMUstate")?;
+    /// The identifier of the description that snapshots of this instance carry.
+    pub fn id(&self) -> &str {
+        (self.version.id)(&self.d)
+    }
+
+    /// Why a snapshot of another FMU (or FMI version) is refused.
+    pub fn foreign_state(&self, name: &str) -> Fmi2Status {
+        self.error(&format!(
+            "{name}: the state belongs to another FMU ({} differs)",
+            self.version.id_name
+        ))
+    }
+
+    /// fmi2GetFMUstate / fmi3GetFMUState: a snapshot of everything that changes.
+    pub fn snapshot(&self, name: &str) -> CallResult<Snapshot> {
+        self.allow(Call::GetFmuState, name)?;
         let model = self
             .model
             .as_ref()
             .map(M::save_state)
             .transpose()
-            .map_err(|e| self.error(&format!("fmi2GetFMUstate: {e}")))?;
+            .map_err(|e| self.error(&format!("{name}: {e}")))?;
         Ok(Snapshot {
-            guid: self.d.guid.clone(),
+            guid: self.id().to_string(),
             state: self.state,
             time: self.time,
             needs_init: self.needs_init,
@@ -344,18 +425,17 @@ impl<M: Model> Instance<M> {
         })
     }
 
-    /// fmi2SetFMUstate: restore a snapshot of this FMU (also one made by another instance).
-    pub fn restore(&mut self, s: &Snapshot) -> CallResult {
-        self.allow(Call::SetFmuState, "fmi2SetFMUstate")?;
-        if s.guid != self.d.guid {
-            return Err(
-                self.error("fmi2SetFMUstate: the state belongs to another FMU (GUID differs)")
-            );
+    /// fmi2SetFMUstate / fmi3SetFMUState: restore a snapshot of this FMU (also one made by
+    /// another instance).
+    pub fn restore(&mut self, s: &Snapshot, name: &str) -> CallResult {
+        self.allow(Call::SetFmuState, name)?;
+        if s.guid != self.id() {
+            return Err(self.foreign_state(name));
         }
         self.model = match &s.model {
             Some(bytes) => match M::load_state(bytes, self.model.take(), &self.ctx) {
                 Ok(m) => Some(m),
-                Err(e) => return Err(self.model_error("fmi2SetFMUstate", &e)),
+                Err(e) => return Err(self.model_error(name, &e)),
             },
             None => None,
         };

@@ -1,14 +1,19 @@
-//! The one FMI 2.0 Co-Simulation export layer of the marths FMUs.
+//! The one Co-Simulation export layer of the marths FMUs, FMI 2.0 and FMI 3.0 from the same
+//! model.
 //!
 //! An FMU crate declares its variables once with [`variables!`] (typed handles and the
 //! variable table), implements the safe [`Model`] trait (its physics, built at initialization)
 //! and calls [`export_fmu!`] once; this crate holds every `unsafe` and `extern "C"` of the suite:
-//! all fmi2* functions, the co-simulation state machine, logging, the panic guard and FMU state
-//! (de)serialization, after the Modelica Association's Reference FMUs (`fmi2Functions.c`).
+//! all fmi2* and fmi3* functions, the co-simulation state machines, logging, the panic guard and
+//! FMU state (de)serialization, after the Modelica Association's Reference FMUs
+//! (`fmi2Functions.c`, `fmi3Functions.c`). The FMI 2.0 side is the crate's top-level modules;
+//! the FMI 3.0 side is [`fmi3`], which adds only what 3.0 has of its own ([`version`] says
+//! what differs in the shared instance logic).
 
 pub mod declare;
 pub mod describe;
 pub mod ffi;
+pub mod fmi3;
 pub mod handles;
 pub mod initial_dependencies;
 pub mod instance;
@@ -19,6 +24,7 @@ pub mod state;
 pub mod state_machine;
 pub mod uri;
 pub mod variables;
+pub mod version;
 
 /// The C typedefs of the FMI 2.0 headers, shared with the master's loader.
 pub use model_description::c_types;
@@ -52,26 +58,34 @@ pub fn release_description(cache: &'static std::sync::Mutex<std::sync::Weak<Desc
     }
 }
 
-/// Emit the FMI 2.0 Co-Simulation C ABI (every fmi2* function of the standard) for one
-/// [`Model`] type, plus `marthsModelDescription()`, which returns the generated
-/// modelDescription.xml (the packager reads it from the built library).
+/// Emit the FMI 2.0 and the FMI 3.0 Co-Simulation C ABI (every fmi2* and fmi3* function of
+/// the standards) for one [`Model`] type, plus `marthsModelDescription()` and
+/// `marthsModelDescription3()`, which return the generated modelDescription.xml of each
+/// version (the packager reads them from the built library). Instances of both versions share
+/// one description of the model.
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
+        mod __marths_fmu {
+            #[allow(unused_imports)]
+            use super::*;
+            pub type M = $model;
+
+            /// The description shared by the live instances of both FMI versions.
+            pub static SHARED: std::sync::Mutex<std::sync::Weak<$crate::Described>> =
+                std::sync::Mutex::new(std::sync::Weak::new());
+            pub fn described() -> std::result::Result<std::sync::Arc<$crate::Described>, String> {
+                $crate::shared_description::<M>(&SHARED)
+            }
+        }
+        $crate::export_fmi3!();
         mod __fmi2_export {
             #![allow(non_snake_case, clippy::missing_safety_doc)]
-            use super::*;
+            use super::__marths_fmu::{described, M, SHARED};
             use std::ffi::c_char;
             use $crate::c_types::*;
             use $crate::ffi;
             use $crate::state_machine::Call;
-            type M = $model;
-
-            static SHARED: std::sync::Mutex<std::sync::Weak<$crate::Described>> =
-                std::sync::Mutex::new(std::sync::Weak::new());
-            fn described() -> std::result::Result<std::sync::Arc<$crate::Described>, String> {
-                $crate::shared_description::<M>(&SHARED)
-            }
 
             /// The generated modelDescription.xml (NUL-terminated), or NULL if the table is
             /// inconsistent. For the packager: the text is kept until the library is unloaded.
@@ -104,7 +118,9 @@ macro_rules! export_fmu {
                 n: usize,
                 cats: *const Fmi2String,
             ) -> Fmi2Status {
-                unsafe { ffi::set_debug_logging::<M>(c, on, n, cats) }
+                unsafe {
+                    ffi::set_debug_logging::<M>(c, on != FMI2_FALSE, n, cats, "fmi2SetDebugLogging")
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Instantiate(
@@ -122,7 +138,7 @@ macro_rules! export_fmu {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
-                unsafe { ffi::free_instance::<M>(c) };
+                unsafe { ffi::free_instance::<M>(c, "fmi2FreeInstance") };
                 $crate::release_description(&SHARED);
             }
             #[no_mangle]
@@ -138,19 +154,31 @@ macro_rules! export_fmu {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
-                unsafe { ffi::simple::<M>(c, Call::EnterInitializationMode) }
+                unsafe {
+                    ffi::simple::<M>(
+                        c,
+                        Call::EnterInitializationMode,
+                        "fmi2EnterInitializationMode",
+                    )
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
-                unsafe { ffi::simple::<M>(c, Call::ExitInitializationMode) }
+                unsafe {
+                    ffi::simple::<M>(
+                        c,
+                        Call::ExitInitializationMode,
+                        "fmi2ExitInitializationMode",
+                    )
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
-                unsafe { ffi::simple::<M>(c, Call::Terminate) }
+                unsafe { ffi::simple::<M>(c, Call::Terminate, "fmi2Terminate") }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
-                unsafe { ffi::simple::<M>(c, Call::Reset) }
+                unsafe { ffi::simple::<M>(c, Call::Reset, "fmi2Reset") }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetReal(
@@ -159,7 +187,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *mut Fmi2Real,
             ) -> Fmi2Status {
-                unsafe { ffi::get::<M, Fmi2Real>(c, vr, n, v) }
+                unsafe { ffi::get::<M, Fmi2Real>(c, vr, n, v, n, "fmi2GetReal") }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetInteger(
@@ -168,7 +196,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *mut Fmi2Integer,
             ) -> Fmi2Status {
-                unsafe { ffi::get::<M, Fmi2Integer>(c, vr, n, v) }
+                unsafe { ffi::get::<M, Fmi2Integer>(c, vr, n, v, n, "fmi2GetInteger") }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetBoolean(
@@ -177,7 +205,9 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *mut Fmi2Boolean,
             ) -> Fmi2Status {
-                unsafe { ffi::get::<M, ffi::CBool>(c, vr, n, v as *mut ffi::CBool) }
+                unsafe {
+                    ffi::get::<M, ffi::CBool>(c, vr, n, v as *mut ffi::CBool, n, "fmi2GetBoolean")
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetString(
@@ -186,7 +216,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *mut Fmi2String,
             ) -> Fmi2Status {
-                unsafe { ffi::get::<M, Fmi2String>(c, vr, n, v) }
+                unsafe { ffi::get::<M, Fmi2String>(c, vr, n, v, n, "fmi2GetString") }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetReal(
@@ -195,7 +225,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *const Fmi2Real,
             ) -> Fmi2Status {
-                unsafe { ffi::set::<M, Fmi2Real>(c, vr, n, v) }
+                unsafe { ffi::set::<M, Fmi2Real>(c, vr, n, v, n, "fmi2SetReal") }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetInteger(
@@ -204,7 +234,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *const Fmi2Integer,
             ) -> Fmi2Status {
-                unsafe { ffi::set::<M, Fmi2Integer>(c, vr, n, v) }
+                unsafe { ffi::set::<M, Fmi2Integer>(c, vr, n, v, n, "fmi2SetInteger") }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetBoolean(
@@ -213,7 +243,9 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *const Fmi2Boolean,
             ) -> Fmi2Status {
-                unsafe { ffi::set::<M, ffi::CBool>(c, vr, n, v as *const ffi::CBool) }
+                unsafe {
+                    ffi::set::<M, ffi::CBool>(c, vr, n, v as *const ffi::CBool, n, "fmi2SetBoolean")
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetString(
@@ -222,28 +254,28 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *const Fmi2String,
             ) -> Fmi2Status {
-                unsafe { ffi::set::<M, Fmi2String>(c, vr, n, v) }
+                unsafe { ffi::set::<M, Fmi2String>(c, vr, n, v, n, "fmi2SetString") }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetFMUstate(
                 c: Fmi2Component,
                 s: *mut Fmi2FmuState,
             ) -> Fmi2Status {
-                unsafe { ffi::get_fmu_state::<M>(c, s) }
+                unsafe { ffi::get_fmu_state::<M>(c, s, "fmi2GetFMUstate") }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetFMUstate(
                 c: Fmi2Component,
                 s: Fmi2FmuState,
             ) -> Fmi2Status {
-                unsafe { ffi::set_fmu_state::<M>(c, s) }
+                unsafe { ffi::set_fmu_state::<M>(c, s, "fmi2SetFMUstate") }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeFMUstate(
                 c: Fmi2Component,
                 s: *mut Fmi2FmuState,
             ) -> Fmi2Status {
-                unsafe { ffi::free_fmu_state::<M>(c, s) }
+                unsafe { ffi::free_fmu_state::<M>(c, s, "fmi2FreeFMUstate") }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
@@ -251,7 +283,7 @@ macro_rules! export_fmu {
                 s: Fmi2FmuState,
                 size: *mut usize,
             ) -> Fmi2Status {
-                unsafe { ffi::serialized_size::<M>(c, s, size) }
+                unsafe { ffi::serialized_size::<M>(c, s, size, "fmi2SerializedFMUstateSize") }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializeFMUstate(
@@ -260,7 +292,16 @@ macro_rules! export_fmu {
                 b: *mut Fmi2Byte,
                 size: usize,
             ) -> Fmi2Status {
-                unsafe { ffi::serialize::<M>(c, s, b, size) }
+                unsafe {
+                    ffi::serialize::<M>(
+                        c,
+                        s,
+                        b as *mut u8,
+                        size,
+                        "fmi2SerializeFMUstate",
+                        "fmi2SerializedFMUstateSize",
+                    )
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
@@ -269,7 +310,9 @@ macro_rules! export_fmu {
                 size: usize,
                 s: *mut Fmi2FmuState,
             ) -> Fmi2Status {
-                unsafe { ffi::deserialize::<M>(c, b, size, s) }
+                unsafe {
+                    ffi::deserialize::<M>(c, b as *const u8, size, s, "fmi2DeSerializeFMUstate")
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(

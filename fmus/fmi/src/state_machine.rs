@@ -1,7 +1,23 @@
 //! The FMI 2.0 co-simulation state machine (standard section 4.2.4), as bit masks of the states
-//! in which each call is allowed, after the Reference FMUs' `fmi2Functions.c`.
+//! in which each call is allowed, after the Reference FMUs' `fmi2Functions.c`. The states and
+//! calls are shared with FMI 3.0, whose masks are in [`crate::fmi3::state_machine`].
 
-/// States of a co-simulation slave.
+use crate::version::Version;
+
+/// The FMI 2.0 rules of the shared instance logic.
+pub const FMI2: Version = Version {
+    prefix: "fmi2",
+    standard: "FMI 2.0",
+    legal: Call::legal_in,
+    state_name: State::name,
+    after_discard: Some(State::StepFailed),
+    stop_time_binds: false,
+    id: |d| &d.guid,
+    id_name: "GUID",
+};
+
+/// States of a co-simulation slave (FMI 2.0's names; FMI 3.0 calls stepComplete Step Mode and
+/// reaches neither stepInProgress, stepFailed nor stepCanceled).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[repr(u32)]
 pub enum State {
@@ -33,14 +49,14 @@ impl State {
     }
 }
 
-const INST: u32 = State::Instantiated as u32;
-const INIT: u32 = State::InitializationMode as u32;
-const COMPLETE: u32 = State::StepComplete as u32;
+pub(crate) const INST: u32 = State::Instantiated as u32;
+pub(crate) const INIT: u32 = State::InitializationMode as u32;
+pub(crate) const COMPLETE: u32 = State::StepComplete as u32;
 const IN_PROGRESS: u32 = State::StepInProgress as u32;
 const FAILED: u32 = State::StepFailed as u32;
 const CANCELED: u32 = State::StepCanceled as u32;
-const TERMINATED: u32 = State::Terminated as u32;
-const ERROR: u32 = State::Error as u32;
+pub(crate) const TERMINATED: u32 = State::Terminated as u32;
+pub(crate) const ERROR: u32 = State::Error as u32;
 
 /// Every state but fatal.
 const ANY: u32 = INST | INIT | COMPLETE | IN_PROGRESS | FAILED | CANCELED | TERMINATED | ERROR;

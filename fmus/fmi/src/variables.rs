@@ -1,6 +1,7 @@
 //! The variable table an FMU declares once: names, value references, causality, variability,
 //! initial, start, unit and description. It is what the layer serves through fmi2Get/Set and
-//! what generates modelDescription.xml, so nothing is written twice.
+//! fmi3Get/Set and what generates both modelDescription.xml files (FMI 2.0 and 3.0), so
+//! nothing is written twice.
 //!
 //! Value references are dense and unique across all types: variable `vr` is stored at index
 //! `vr` of [`Values`](crate::Values). [`variables!`](crate::variables) numbers them in
@@ -31,6 +32,10 @@ pub struct Var {
     /// Outputs: the inputs whose values at initialization the initial value is computed from
     /// (ModelStructure/InitialUnknowns lists these and every parameter).
     pub init_inputs: Vec<u32>,
+    /// Binary: the MIME type of the bytes (FMI 3.0 `mimeType`; None: application/octet-stream).
+    pub mime_type: Option<String>,
+    /// Binary: the most bytes a value may have (FMI 3.0 `maxSize`; a longer set is refused).
+    pub max_size: Option<usize>,
 }
 
 impl Var {
@@ -55,6 +60,8 @@ impl Var {
             min: None,
             max: None,
             init_inputs: Vec::new(),
+            mime_type: None,
+            max_size: None,
         }
     }
     /// Apply a function of the FMU's own (a group of setters several variables share).
@@ -115,6 +122,16 @@ impl Var {
     /// Upper bound (Real/Integer), written to modelDescription.xml and checked on set.
     pub fn max(mut self, v: f64) -> Var {
         self.max = Some(v);
+        self
+    }
+    /// The MIME type of a Binary variable's bytes (`image/x-grey8`, ...).
+    pub fn mime_type(mut self, m: &str) -> Var {
+        self.mime_type = Some(m.to_string());
+        self
+    }
+    /// The most bytes a Binary value may have; fmi3SetBinary refuses longer ones.
+    pub fn max_size(mut self, n: usize) -> Var {
+        self.max_size = Some(n);
         self
     }
     /// An output's initial value is computed from these inputs, besides the parameters

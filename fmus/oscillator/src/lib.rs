@@ -6,7 +6,8 @@
 //! wd = omega sqrt(1 - zeta^2), and v(h) its derivative; so with u = 0 the FMU reproduces
 //! the analytic solution from (x0, v0) at every communication point, whatever the step.
 //!
-//! It exercises every base type (Integer `steps`, Boolean `moving`, String `label`) and has four
+//! It exercises every base type (Integer `steps`, Boolean `moving`, String `label`, and in FMI
+//! 3.0 Binary `blob`, echoed in `blob_out`; an FMI 2.0 description leaves those two out) and has four
 //! fault parameters for the layer's tests, each acting once t passes it: `panic_at` (a panic
 //! inside fmi2DoStep), `fail_at` (an ordinary model error: fmi2Error, the error state),
 //! `fatal_at` (fmi2Fatal, the fatal state) and `discard_at` (fmi2Discard, the step not taken:
@@ -82,6 +83,15 @@ marths_fmi::variables! {
             .start(-1.0)
             .unit("s")
             .doc("test fault: fmi2Discard from fmi2DoStep once t >= discard_at, the step not taken (negative: never)"),
+        BLOB: Bin = "blob"
+            .input()
+            .start(vec![0xca_u8, 0xfe])
+            .max_size(16)
+            .mime_type("application/octet-stream")
+            .doc("test Binary input (FMI 3.0 only), at most 16 bytes, echoed in blob_out"),
+        BLOB_OUT: Bin = "blob_out"
+            .output()
+            .doc("the bytes of blob at the last communication point (FMI 3.0 only)"),
     }
 }
 
@@ -113,6 +123,8 @@ impl Oscillator {
         vars.set_boolean(MOVING, self.v.abs() > 1e-12);
         let label = format!("{}#{}", vars.string(LABEL), self.steps);
         vars.set_string(LABEL_OUT, &label);
+        let blob = vars.binary(BLOB).to_vec();
+        vars.set_binary(BLOB_OUT, &blob);
     }
 }
 

@@ -1,10 +1,14 @@
-//! `fmu-package --lib target/release/libNAME.so --out target/fmu/NAME.fmu [--resources FILE]
-//! [--binary FOLDER=LIBRARY]...`
+//! `fmu-package --lib target/release/libNAME.so [--out target/fmu/NAME.fmu]
+//! [--out3 target/fmu3/NAME.fmu] [--resources FILE] [--binary FOLDER=LIBRARY]...`
 //!
-//! Builds an FMI 2.0 co-simulation archive from a marths cdylib:
-//! - `modelDescription.xml`: read from the library itself (`marthsModelDescription()`, generated
-//!   from the FMU's variable table), checked with `model_description::validate` first;
-//! - `binaries/<this machine's folder>/<modelIdentifier>.<ext>`: the library;
+//! Builds the FMI 2.0 (`--out`) and/or the FMI 3.0 (`--out3`) co-simulation archive of a marths
+//! cdylib, from the same binaries and resources (one binary serves both versions):
+//! - `modelDescription.xml`: read from the library itself (`marthsModelDescription()` and
+//!   `marthsModelDescription3()`, generated from the FMU's variable table); the FMI 2.0 one is
+//!   checked with `model_description::validate` first, the FMI 3.0 one is read back;
+//! - `binaries/<this machine's folder>/<modelIdentifier>.<ext>`: the library (FMI 3.0 names
+//!   the folder by its `<arch>-<os>` tuple: `x86_64-linux` for `linux64`, `x86_64-windows` for
+//!   `win64`);
 //! - `binaries/<FOLDER>/<modelIdentifier>.<ext>`: each `--binary`, the same crate built for
 //!   another platform (`win64`, `aarch64-linux`, ...); its header must name the machine the
 //!   folder stands for. It cannot be loaded here, so it must come from the same source as
@@ -24,7 +28,8 @@ use model_description::ModelDescription;
 
 struct Args {
     lib: PathBuf,
-    out: PathBuf,
+    out: Option<PathBuf>,
+    out3: Option<PathBuf>,
     resources: Option<PathBuf>,
     /// (platform folder, library) for the other platforms
     binaries: Vec<(Platform, PathBuf)>,
@@ -32,20 +37,26 @@ struct Args {
 
 fn parse_args() -> Result<Args, String> {
     let mut it = std::env::args().skip(1);
-    let (mut lib, mut out, mut resources, mut binaries) = (None, None, None, Vec::new());
+    let (mut lib, mut out, mut out3, mut resources, mut binaries) =
+        (None, None, None, None, Vec::new());
     while let Some(a) = it.next() {
         let mut val = || it.next().ok_or(format!("{a} needs a value"));
         match a.as_str() {
             "--lib" => lib = Some(PathBuf::from(val()?)),
             "--out" => out = Some(PathBuf::from(val()?)),
+            "--out3" => out3 = Some(PathBuf::from(val()?)),
             "--resources" => resources = Some(PathBuf::from(val()?)),
             "--binary" => binaries.push(parse_binary(&val()?)?),
             _ => return Err(format!("unknown argument {a:?}")),
         }
     }
+    if out.is_none() && out3.is_none() {
+        return Err("give --out NAME.fmu (FMI 2.0), --out3 NAME.fmu (FMI 3.0) or both".into());
+    }
     Ok(Args {
         lib: lib.ok_or("--lib LIBRARY.so is required")?,
-        out: out.ok_or("--out NAME.fmu is required")?,
+        out,
+        out3,
         resources,
         binaries,
     })
@@ -76,14 +87,15 @@ fn platform_binary(p: &Platform, lib: &Path) -> Result<Vec<u8>, String> {
     }
 }
 
-/// The modelDescription.xml a marths library generates.
-fn read_description(lib: &Path) -> Result<String, String> {
+/// The modelDescription.xml a marths library generates: `symbol` is
+/// `marthsModelDescription` (FMI 2.0) or `marthsModelDescription3` (FMI 3.0).
+fn read_description(lib: &Path, symbol: &str) -> Result<String, String> {
     // SAFETY: loading our own cdylib; its initialisers are Rust statics without side effects.
     let l = unsafe { libloading::Library::new(lib) }
         .map_err(|e| format!("cannot load {}: {e}", lib.display()))?;
     // SAFETY: the symbol's signature is fixed by marths_fmi::export_fmu!.
     let f: libloading::Symbol<unsafe extern "C" fn() -> *const c_char> =
-        unsafe { l.get(b"marthsModelDescription\0") }
+        unsafe { l.get(symbol.as_bytes()) }
             .map_err(|e| format!("{} is not a marths FMU library: {e}", lib.display()))?;
     // SAFETY: the function returns NULL or a static NUL-terminated string.
     let p = unsafe { f() };
@@ -97,9 +109,9 @@ fn read_description(lib: &Path) -> Result<String, String> {
     Ok(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
 }
 
-fn run() -> Result<(), String> {
-    let a = parse_args()?;
-    let xml = read_description(&a.lib)?;
+/// The FMI 2.0 description, checked.
+fn description2(lib: &Path) -> Result<(String, String, String), String> {
+    let xml = read_description(lib, "marthsModelDescription")?;
     let md = ModelDescription::from_xml(&xml).map_err(|e| e.to_string())?;
     let problems = model_description::validate::validate(&md);
     if !problems.is_empty() {
@@ -108,22 +120,69 @@ fn run() -> Result<(), String> {
             problems.join("\n  ")
         ));
     }
-    let id = &md
+    let id = md
         .co_simulation
         .as_ref()
         .ok_or("no CoSimulation element")?
-        .model_identifier;
+        .model_identifier
+        .clone();
+    Ok((xml, id, format!("GUID {}", md.guid)))
+}
+
+/// The FMI 3.0 description, read back.
+fn description3(lib: &Path) -> Result<(String, String, String), String> {
+    let xml = read_description(lib, "marthsModelDescription3")?;
+    let md =
+        model_description::fmi3::ModelDescription::from_xml(&xml).map_err(|e| e.to_string())?;
+    let id = md
+        .co_simulation
+        .as_ref()
+        .ok_or("no CoSimulation element in the FMI 3.0 description")?
+        .model_identifier
+        .clone();
+    Ok((
+        xml,
+        id,
+        format!("instantiationToken {}", md.instantiation_token),
+    ))
+}
+
+/// Write the archive `out` (atomically: a partial file renamed at the end).
+fn write_archive(out: &Path, files: &[(String, &[u8])]) -> Result<(), String> {
+    if let Some(dir) = out.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    let tmp = out.with_extension("fmu.partial");
+    let f = std::fs::File::create(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    let mut z = zip::ZipWriter::new(f);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    for (name, bytes) in files {
+        z.start_file(name.as_str(), opts)
+            .map_err(|e| e.to_string())?;
+        z.write_all(bytes).map_err(|e| e.to_string())?;
+    }
+    z.finish().map_err(|e| e.to_string())?;
+    std::fs::rename(&tmp, out).map_err(|e| format!("{}: {e}", out.display()))
+}
+
+fn run() -> Result<(), String> {
+    let a = parse_args()?;
     let own = platform::host()
         .first()
         .ok_or("this machine has no FMI platform folder")?;
-    let mut files: Vec<(String, Vec<u8>)> = vec![("modelDescription.xml".into(), xml.into_bytes())];
+    let mut binaries: Vec<(Platform, Vec<u8>)> = Vec::new();
     for (p, lib) in std::iter::once((own, &a.lib)).chain(a.binaries.iter().map(|(p, l)| (p, l))) {
-        let name = format!("binaries/{}/{id}.{}", p.folder, p.ext);
-        if files.iter().any(|(n, _)| *n == name) {
-            return Err(format!("{name} is given twice; pass each platform once"));
+        if binaries.iter().any(|(q, _)| q.folder == p.folder) {
+            return Err(format!(
+                "binaries/{} is given twice; pass each platform once",
+                p.folder
+            ));
         }
-        files.push((name, platform_binary(p, lib)?));
+        binaries.push((*p, platform_binary(p, lib)?));
     }
+    let mut resources: Vec<(String, Vec<u8>)> = Vec::new();
     if let Some(list) = &a.resources {
         let text = std::fs::read_to_string(list).map_err(|e| format!("{}: {e}", list.display()))?;
         let data = BenchmarkDir::locate(None)?;
@@ -134,31 +193,34 @@ fn run() -> Result<(), String> {
         {
             let src = data.file(line)?;
             let bytes = std::fs::read(&src).map_err(|e| format!("{}: {e}", src.display()))?;
-            files.push((format!("resources/{line}"), bytes));
+            resources.push((format!("resources/{line}"), bytes));
         }
     }
-    if let Some(dir) = a.out.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    type Describe = fn(&Path) -> Result<(String, String, String), String>;
+    let versions: [(&Option<PathBuf>, Describe, bool); 2] =
+        [(&a.out, description2, false), (&a.out3, description3, true)];
+    for (out, describe, fmi3) in versions {
+        let Some(out) = out else { continue };
+        let (xml, id, identity) = describe(&a.lib)?;
+        let mut files: Vec<(String, &[u8])> = vec![("modelDescription.xml".into(), xml.as_bytes())];
+        for (p, bytes) in &binaries {
+            let folder = if fmi3 {
+                platform::fmi3_platform(p)
+                    .ok_or_else(|| format!("{} has no FMI 3.0 platform tuple", p.folder))?
+                    .folder
+            } else {
+                p.folder
+            };
+            files.push((format!("binaries/{folder}/{id}.{}", p.ext), bytes));
+        }
+        files.extend(resources.iter().map(|(n, b)| (n.clone(), b.as_slice())));
+        write_archive(out, &files)?;
+        println!(
+            "packaged {} ({} files, {identity})",
+            out.display(),
+            files.len()
+        );
     }
-    let tmp = a.out.with_extension("fmu.partial");
-    let f = std::fs::File::create(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
-    let mut z = zip::ZipWriter::new(f);
-    let opts = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated)
-        .unix_permissions(0o644);
-    for (name, bytes) in &files {
-        z.start_file(name.as_str(), opts)
-            .map_err(|e| e.to_string())?;
-        z.write_all(bytes).map_err(|e| e.to_string())?;
-    }
-    z.finish().map_err(|e| e.to_string())?;
-    std::fs::rename(&tmp, &a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
-    println!(
-        "packaged {} ({} files, GUID {})",
-        a.out.display(),
-        files.len(),
-        md.guid
-    );
     Ok(())
 }
 

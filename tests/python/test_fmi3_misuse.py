@@ -1,0 +1,386 @@
+"""FMI 3.0 misuse suite for every FMI 3.0 FMU of the suite, through a ctypes host that is not
+ours (fmi3_host.py, after the FMI 3.0 headers).
+
+The allowed-states table below is transcribed from the FMI 3.0 standard (section 2.3, the
+"Allowed Function Calls" of the common states Instantiated, Initialization Mode, Terminated and
+the super states FMU State Setable and Initialized; section 4.2, Step Mode), for a
+Co-Simulation FMU without Event Mode (hasEventMode = false): independently of the Rust masks in
+fmus/fmi/src/fmi3/state_machine.rs. Every state-dependent call is made in every reachable
+state; where the standard forbids it the FMU must answer fmi3Error (fmi3Fatal where the
+instance is fatal) with a log message, and the instance must stay usable: after each call it is
+reset and, at the end, simulated normally. After fmi3Error from a model the standard puts the
+FMU in Terminated, so the error state allows what Terminated allows.
+"""
+import ctypes
+import os
+import xml.etree.ElementTree as ET
+from ctypes import byref, c_bool, c_char_p, c_double, c_int32, c_size_t, c_uint8, c_uint32, c_void_p
+
+import pytest
+
+from conftest import ALL_FMUS3, fmu3_path
+from fmi3_host import DISCARD, ERROR, FATAL, FMI3_FUNCTIONS, OK, Fmu3
+
+H = 1.0 / 1024
+
+I, INIT, STEP, TERM, ERR, FATAL_STATE = (
+    "Instantiated", "Initialization Mode", "Step Mode", "Terminated", "error", "fatal")
+SETABLE = {I, INIT, STEP, TERM, ERR}
+GET_STATES = {INIT, STEP, TERM, ERR}
+SET_STATES = {I, INIT, STEP}
+ALLOWED = {
+    "fmi3SetDebugLogging": SETABLE,
+    "fmi3EnterInitializationMode": {I},
+    "fmi3ExitInitializationMode": {INIT},
+    # super state Initialized: after fmi3ExitInitializationMode, until fmi3Terminate
+    "fmi3Terminate": {STEP},
+    "fmi3GetFloat64": GET_STATES,
+    "fmi3GetInt32": GET_STATES,
+    "fmi3GetBoolean": GET_STATES,
+    "fmi3GetString": GET_STATES,
+    "fmi3GetBinary": GET_STATES,
+    "fmi3SetFloat64": SET_STATES,
+    "fmi3GetFMUState": SETABLE,
+    "fmi3DoStep": {STEP},
+    # fmi3EnterStepMode leaves Event Mode, which an FMU without Event Mode never enters
+    "fmi3EnterStepMode": set(),
+}
+# what the error state is called in messages: Terminated (after the error)
+NAME_IN_MESSAGES = {ERR: TERM}
+
+# the functions a capability flag of <CoSimulation> (or the absence of <ModelExchange>,
+# <ScheduledExecution>, Clocks, structural parameters) declares unsupported, with the flag
+UNSUPPORTED = {
+    "fmi3EnterEventMode": "hasEventMode",
+    "fmi3GetDirectionalDerivative": "providesDirectionalDerivatives",
+    "fmi3GetAdjointDerivative": "providesAdjointDerivatives",
+    "fmi3GetOutputDerivatives": "maxOutputDerivativeOrder",
+    "fmi3EvaluateDiscreteStates": "providesEvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates": "hasEventMode",
+    "fmi3GetNumberOfVariableDependencies": "providesPerElementDependencies",
+    "fmi3GetVariableDependencies": "providesPerElementDependencies",
+    "fmi3EnterConfigurationMode": "structural parameters",
+    "fmi3ExitConfigurationMode": "structural parameters",
+    "fmi3SetTime": "Model Exchange",
+    "fmi3GetContinuousStates": "Model Exchange",
+    "fmi3GetNumberOfContinuousStates": "Model Exchange",
+    "fmi3EnterContinuousTimeMode": "Model Exchange",
+    "fmi3ActivateModelPartition": "Scheduled Execution",
+    "fmi3GetIntervalDecimal": "Clocks",
+    "fmi3SetShiftDecimal": "Clocks",
+}
+
+
+def flags(fmu):
+    cs = fmu.cosim
+    return {k: cs.get(k, "false") == "true" for k in (
+        "hasEventMode", "providesDirectionalDerivatives", "providesAdjointDerivatives",
+        "providesEvaluateDiscreteStates", "providesPerElementDependencies",
+        "providesIntermediateUpdate", "canGetAndSetFMUState", "canSerializeFMUState")}
+
+
+def into_state(fmu, state):
+    """A fresh instance brought into `state`."""
+    inst = fmu.instantiate("misuse")
+    assert inst.c, inst.messages
+    if state == I:
+        return inst
+    # the oscillator's test faults at t = 0: a model error (error) and fmi3Fatal (fatal)
+    fault = {ERR: "fail_at", FATAL_STATE: "fatal_at"}.get(state)
+    if fault:
+        assert inst.set(fault, 0.0) == OK, inst.messages
+    assert inst.enter_init(0.0) == OK, inst.messages
+    if state == INIT:
+        return inst
+    assert inst.call("fmi3ExitInitializationMode") == OK, inst.messages
+    if state == STEP:
+        return inst
+    if state == TERM:
+        assert inst.call("fmi3Terminate") == OK, inst.messages
+        return inst
+    want = {ERR: ERROR, FATAL_STATE: FATAL}[state]
+    s = inst.step(0.0, H)[0]
+    assert s == want and fault in inst.last_message(), inst.messages
+    return inst
+
+
+def make_call(inst, fn):
+    """`fn` with good arguments for this FMU (None where it has no variable for it)."""
+    fmu = inst.fmu
+    one = lambda vr: (c_uint32 * 1)(vr)  # noqa: E731
+    if fn == "fmi3SetDebugLogging":
+        return inst.call(fn, c_bool(False), c_size_t(0), None)
+    if fn == "fmi3EnterInitializationMode":
+        return inst.enter_init(0.0)
+    if fn in ("fmi3ExitInitializationMode", "fmi3Terminate", "fmi3EnterStepMode",
+              "fmi3EnterEventMode", "fmi3EnterConfigurationMode", "fmi3ExitConfigurationMode",
+              "fmi3EvaluateDiscreteStates", "fmi3EnterContinuousTimeMode"):
+        return inst.call(fn)
+    types = {"fmi3GetFloat64": ("Float64", c_double), "fmi3GetInt32": ("Int32", c_int32),
+             "fmi3GetBoolean": ("Boolean", c_bool), "fmi3GetString": ("String", c_char_p)}
+    if fn in types:
+        tag, ctype = types[fn]
+        vr = fmu.first(tag)
+        if vr is None:
+            return None
+        return inst.call(fn, one(vr), c_size_t(1), (ctype * 1)(), c_size_t(1))
+    if fn == "fmi3GetBinary":
+        vr = fmu.first("Binary")
+        if vr is None:
+            return None
+        return inst.call(fn, one(vr), c_size_t(1), (c_size_t * 1)(), (c_void_p * 1)(), c_size_t(1))
+    if fn == "fmi3SetFloat64":
+        vr = fmu.first("Float64", "input")
+        if vr is None:
+            return None
+        return inst.call(fn, one(vr), c_size_t(1), (c_double * 1)(0.0), c_size_t(1))
+    if fn == "fmi3GetFMUState":
+        s = c_void_p()
+        r = inst.call(fn, byref(s))
+        if r == OK:
+            assert inst.call("fmi3FreeFMUState", byref(s)) == OK
+        return r
+    if fn == "fmi3DoStep":
+        return inst.step(0.0, H)[0]
+    vr = one(fmu.first("Float64") or 0)
+    if fn in ("fmi3GetDirectionalDerivative", "fmi3GetAdjointDerivative"):
+        return inst.call(fn, vr, c_size_t(1), vr, c_size_t(1), (c_double * 1)(1.0), c_size_t(1),
+                         (c_double * 1)(), c_size_t(1))
+    if fn == "fmi3GetOutputDerivatives":
+        return inst.call(fn, vr, c_size_t(1), (c_int32 * 1)(1), (c_double * 1)(), c_size_t(1))
+    if fn == "fmi3UpdateDiscreteStates":
+        b = [c_bool() for _ in range(5)]
+        return inst.call(fn, *[byref(x) for x in b], byref(c_double()))
+    if fn == "fmi3GetNumberOfVariableDependencies":
+        return inst.call(fn, c_uint32(0), byref(c_size_t()))
+    if fn == "fmi3GetVariableDependencies":
+        return inst.call(fn, c_uint32(0), (c_size_t * 1)(), (c_uint32 * 1)(), (c_size_t * 1)(),
+                         (ctypes.c_int * 1)(), c_size_t(1))
+    if fn == "fmi3SetTime":
+        return inst.call(fn, c_double(0.0))
+    if fn in ("fmi3GetContinuousStates",):
+        return inst.call(fn, (c_double * 1)(), c_size_t(1))
+    if fn == "fmi3GetNumberOfContinuousStates":
+        return inst.call(fn, byref(c_size_t()))
+    if fn == "fmi3ActivateModelPartition":
+        return inst.call(fn, c_uint32(0), c_double(0.0))
+    if fn == "fmi3GetIntervalDecimal":
+        return inst.call(fn, vr, c_size_t(1), (c_double * 1)(), (ctypes.c_int * 1)())
+    if fn == "fmi3SetShiftDecimal":
+        return inst.call(fn, vr, c_size_t(1), (c_double * 1)(0.0))
+    raise AssertionError(fn)
+
+
+def test_the_library_exports_every_fmi3_function():
+    for name in ALL_FMUS3:
+        fmu = Fmu3(fmu3_path(name))
+        missing = [f for f in FMI3_FUNCTIONS if not hasattr(fmu.lib, f)]
+        assert not missing, (name, missing)
+        assert fmu.lib.fmi3GetVersion() == b"3.0"
+        # and the FMI 2.0 ones beside them: one binary serves both descriptions
+        assert hasattr(fmu.lib, "fmi2Instantiate") and hasattr(fmu.lib, "fmi2DoStep")
+
+
+SWEEP = [(n, s) for n in ALL_FMUS3 for s in (I, INIT, STEP, TERM)] + [
+    ("oscillator", s) for s in (ERR, FATAL_STATE)]
+
+
+@pytest.mark.parametrize("name,state", SWEEP)
+def test_every_call_forbidden_in_a_state_is_refused(name, state):
+    fmu = Fmu3(fmu3_path(name))
+    f = flags(fmu)
+    assert not f["hasEventMode"] and not f["providesIntermediateUpdate"]
+    assert f["canGetAndSetFMUState"] and f["canSerializeFMUState"]
+    calls = list(ALLOWED) + list(UNSUPPORTED)
+    for fn in calls:
+        inst = into_state(fmu, state)
+        n = len(inst.messages)
+        r = make_call(inst, fn)
+        if r is None:
+            inst.free()
+            continue
+        new = [m[2] for m in inst.messages[n:]]
+        if state == FATAL_STATE:
+            # after fmi3Fatal only fmi3FreeInstance may be called; each call answers fmi3Fatal
+            assert r == FATAL and any("the instance is in the fatal state" in m for m in new), (fn, r, new)
+            assert inst.call("fmi3Reset") == FATAL, inst.messages
+            inst.free()
+            continue
+        if fn in UNSUPPORTED:
+            # never provided: fmi3Error in every state, naming the capability
+            assert r == ERROR and any("is not supported" in m and UNSUPPORTED[fn] in m for m in new), (fn, state, r, new)
+        elif state not in ALLOWED[fn]:
+            where = NAME_IN_MESSAGES.get(state, state)
+            if fn == "fmi3EnterStepMode":
+                assert r == ERROR and any("hasEventMode" in m for m in new), (fn, state, r, new)
+            else:
+                assert r == ERROR and any(f"not allowed in state {where}" in m for m in new), (fn, state, r, new)
+        else:
+            # legal, with good arguments: it must succeed
+            assert r == OK, (fn, state, r, new)
+        # the instance is still usable: reset (allowed in every state) and simulate
+        assert inst.call("fmi3Reset") == OK, inst.messages
+        inst.free()
+    inst = fmu.instantiate("after the sweep")
+    inst.init()
+    for k in range(3):
+        assert inst.step(k * H, H) == (OK, False, False, False, (k + 1) * H), inst.messages
+    inst.free()
+
+
+def binary_call(inst, fn, vr, sizes, ptrs, n_values=1):
+    return inst.call(fn, (c_uint32 * 1)(vr), c_size_t(1), sizes, ptrs, c_size_t(n_values))
+
+
+def state_as_instance(fmu, inst):
+    """fmi3DoStep on an FMU-state pointer: the layer keeps instances and states apart."""
+    state = c_void_p()
+    assert inst.call("fmi3GetFMUState", byref(state)) == OK
+    e, t, er, last = c_bool(), c_bool(), c_bool(), c_double()
+    r = fmu.lib.fmi3DoStep(state, 0.0, H, True, byref(e), byref(t), byref(er), byref(last))
+    assert inst.call("fmi3FreeFMUState", byref(state)) == OK
+    return r
+
+
+@pytest.mark.parametrize("name", ALL_FMUS3)
+def test_bad_arguments_are_refused_and_the_instance_stays_usable(name):
+    fmu = Fmu3(fmu3_path(name))
+    # instantiation: a wrong token, eventModeUsed, intermediate variables; NULL, not a crash
+    bad = fmu.instantiate("bad token", token="{00000000-0000-0000-0000-000000000000}")
+    assert not bad.c and "instantiationToken" in bad.last_message(), bad.messages
+    bad = fmu.instantiate("event mode", event_mode_used=True)
+    assert not bad.c and "eventModeUsed" in bad.last_message(), bad.messages
+    bad = fmu.instantiate("intermediate", required=(0,))
+    assert not bad.c and "providesIntermediateUpdate" in bad.last_message(), bad.messages
+    for other in ("fmi3InstantiateModelExchange",):
+        msgs = []
+        log = fmu.lib.fmi3InstantiateModelExchange.argtypes[-1](lambda e, s, c, m: msgs.append(m.decode()))
+        p = fmu.lib.fmi3InstantiateModelExchange(b"me", fmu.token.encode(), None, False, True, None, log)
+        assert not p and any("Co-Simulation only" in m for m in msgs), msgs
+
+    inst = into_state(fmu, STEP)
+    out = fmu.first("Float64", "output")
+    inp = fmu.first("Float64", "input")
+    one = lambda vr: (c_uint32 * 1)(vr)  # noqa: E731
+    cases = [
+        ("unknown vr get", lambda: inst.call("fmi3GetFloat64", one(99999), c_size_t(1), (c_double * 1)(), c_size_t(1))),
+        ("unknown vr set", lambda: inst.call("fmi3SetFloat64", one(99999), c_size_t(1), (c_double * 1)(0.0), c_size_t(1))),
+        ("wrong type", lambda: inst.call("fmi3GetInt32", one(out), c_size_t(1), (c_int32 * 1)(), c_size_t(1))),
+        ("a type the FMU has none of", lambda: inst.call("fmi3GetInt64", one(out), c_size_t(1), (ctypes.c_int64 * 1)(), c_size_t(1))),
+        ("nValues differs from nValueReferences", lambda: inst.call("fmi3GetFloat64", one(out), c_size_t(1), (c_double * 2)(), c_size_t(2))),
+        ("NULL vr", lambda: inst.call("fmi3GetFloat64", None, c_size_t(1), (c_double * 1)(), c_size_t(1))),
+        ("NULL value", lambda: inst.call("fmi3GetFloat64", one(out), c_size_t(1), None, c_size_t(1))),
+        ("set output", lambda: inst.call("fmi3SetFloat64", one(out), c_size_t(1), (c_double * 1)(1.0), c_size_t(1))),
+        ("zero step", lambda: inst.step(0.0, 0.0)[0]),
+        ("negative step", lambda: inst.step(0.0, -H)[0]),
+        ("enormous step", lambda: inst.step(0.0, 1e300)[0]),
+        ("NaN step", lambda: inst.step(0.0, float("nan"))[0]),
+        ("step not at the last point", lambda: inst.step(1.0, H)[0]),
+        ("NULL lastSuccessfulTime", lambda: fmu.lib.fmi3DoStep(inst.c, 0.0, H, True, byref(c_bool()), byref(c_bool()), byref(c_bool()), None)),
+        ("NULL FMU state", lambda: inst.call("fmi3GetFMUState", None)),
+        ("bad serialized state", lambda: inst.call("fmi3DeserializeFMUState", (c_uint8 * 4)(*b"junk"), c_size_t(4), byref(c_void_p()))),
+        ("the instance passed as an FMU state", lambda: inst.call("fmi3SetFMUState", c_void_p(inst.c))),
+        ("an FMU state passed as the instance", lambda: state_as_instance(fmu, inst)),
+        ("NULL instance", lambda: fmu.lib.fmi3EnterInitializationMode(None, False, 0.0, 0.0, False, 0.0)),
+        ("an FMI 3.0 instance to an FMI 2.0 function", lambda: fmu.lib.fmi2Terminate(c_void_p(inst.c))),
+    ]
+    if inp is not None:
+        for v in (float("nan"), float("inf")):
+            cases.append((f"input {v}", lambda v=v: inst.call("fmi3SetFloat64", one(inp), c_size_t(1), (c_double * 1)(v), c_size_t(1))))
+    blob = fmu.first("Binary", "input")
+    if blob is not None:
+        max_size = int(next(v for v in fmu.root.find("ModelVariables") if v.get("name") and int(v.get("valueReference")) == blob).get("maxSize"))
+        big = (c_uint8 * (max_size + 1))()
+        cases += [
+            ("Binary longer than maxSize", lambda: binary_call(inst, "fmi3SetBinary", blob, (c_size_t * 1)(max_size + 1), (c_void_p * 1)(ctypes.addressof(big)))),
+            ("Binary NULL bytes with a size", lambda: binary_call(inst, "fmi3SetBinary", blob, (c_size_t * 1)(3), (c_void_p * 1)(None))),
+            ("Binary NULL sizes", lambda: binary_call(inst, "fmi3SetBinary", blob, None, (c_void_p * 1)(ctypes.addressof(big)))),
+            ("Binary to a Float64", lambda: binary_call(inst, "fmi3SetBinary", out, (c_size_t * 1)(1), (c_void_p * 1)(ctypes.addressof(big)))),
+            ("Binary get with nValues 2", lambda: binary_call(inst, "fmi3GetBinary", blob, (c_size_t * 2)(), (c_void_p * 2)(), 2)),
+            ("Float64 get of a Binary", lambda: inst.call("fmi3GetFloat64", one(blob), c_size_t(1), (c_double * 1)(), c_size_t(1))),
+        ]
+    for what, f in cases:
+        n = len(inst.messages)
+        r = f()
+        # a call without a valid instance has no instance logger to log to (it writes stderr)
+        logged = len(inst.messages) > n or what in ("NULL instance", "an FMU state passed as the instance")
+        assert r in (ERROR, FATAL) and logged, (what, r, inst.messages[n:])
+    assert inst.step(0.0, H)[0] == OK, inst.messages
+    c = inst.c
+    inst.free()
+    # double free is harmless, a freed instance refused
+    fmu.lib.fmi3FreeInstance(c_void_p(c))
+    e, t, er, last = c_bool(), c_bool(), c_bool(), c_double()
+    assert fmu.lib.fmi3DoStep(c_void_p(c), H, H, True, byref(e), byref(t), byref(er), byref(last)) == ERROR
+
+
+def test_binary_values_round_trip_and_an_empty_one_is_allowed():
+    fmu = Fmu3(fmu3_path("oscillator"))
+    inst = fmu.instantiate("binary")
+    root = fmu.root.find("ModelVariables")
+    blob = next(v for v in root if v.get("name") == "blob")
+    assert blob.tag == "Binary" and blob.find("Start").get("value") == "cafe"
+    inst.init()
+    assert inst.get("blob") == bytes.fromhex("cafe") and inst.get("blob_out") == bytes.fromhex("cafe")
+    data = bytes(range(16))
+    assert inst.set("blob", data) == OK, inst.messages
+    assert inst.step(0.0, H)[0] == OK
+    assert inst.get("blob_out") == data
+    # a size of zero with a NULL pointer is an empty value
+    vr = fmu.vr("blob")
+    assert binary_call(inst, "fmi3SetBinary", vr, (c_size_t * 1)(0), (c_void_p * 1)(None)) == OK, inst.messages
+    assert inst.step(H, H)[0] == OK and inst.get("blob_out") == b""
+    inst.free()
+
+
+def test_a_discarded_step_leaves_the_fmu_in_step_mode_at_the_last_good_time():
+    """fmi3Discard from fmi3DoStep (FMI 3.0 section 4.2: the FMU is in the same state as
+    before the call and the computation may continue): lastSuccessfulTime is the start of the
+    step, the outputs are those before it, and the FMU is still in Step Mode (fmi3DoStep is
+    accepted again, fmi3Terminate too)."""
+    fmu = Fmu3(fmu3_path("oscillator"))
+    inst = fmu.instantiate("discard")
+    assert inst.set("discard_at", 2 * H) == OK
+    inst.init()
+    assert inst.step(0.0, H)[0] == OK and inst.step(H, H)[0] == OK
+    x = inst.get("x")
+    s, event, term, early, last = inst.step(2 * H, H)
+    assert (s, event, term, early, last) == (DISCARD, False, False, False, 2 * H), inst.messages
+    assert "discard_at" in inst.last_message()
+    assert inst.get("x") == x
+    # still Step Mode: the same step is asked again (and discarded again), then terminated
+    assert inst.step(2 * H, H)[0] == DISCARD
+    assert inst.call("fmi3Terminate") == OK
+    inst.free()
+
+
+def test_a_state_of_the_fmi2_side_is_refused_by_the_fmi3_side():
+    """Serialized FMU states carry the description's identity: the FMI 2.0 GUID or the FMI 3.0
+    instantiationToken, so bytes of one version do not restore into the other."""
+    from conftest import fmu_path
+    from fmi_host import Fmu
+
+    a = Fmu(fmu_path("oscillator")).instantiate("two")
+    a.init()
+    state, size = c_void_p(), c_size_t()
+    assert a.call("fmi2GetFMUstate", byref(state)) == OK
+    assert a.call("fmi2SerializedFMUstateSize", state, byref(size)) == OK
+    buf = (ctypes.c_char * size.value)()
+    assert a.call("fmi2SerializeFMUstate", state, buf, size) == OK
+    b = into_state(Fmu3(fmu3_path("oscillator")), STEP)
+    other = c_void_p()
+    assert b.call("fmi3DeserializeFMUState", buf, size, byref(other)) == ERROR
+    assert "instantiationToken differs" in b.last_message(), b.messages
+    # its own states round trip through bytes
+    s3 = c_void_p()
+    assert b.call("fmi3GetFMUState", byref(s3)) == OK
+    assert b.call("fmi3SerializedFMUStateSize", s3, byref(size)) == OK
+    buf3 = (c_uint8 * size.value)()
+    assert b.call("fmi3SerializeFMUState", s3, buf3, size) == OK
+    assert b.call("fmi3DeserializeFMUState", buf3, size, byref(other)) == OK
+    assert b.call("fmi3SetFMUState", other) == OK
+    for p in (s3, other):
+        assert b.call("fmi3FreeFMUState", byref(p)) == OK
+    a.call("fmi2FreeFMUstate", byref(state))
+    a.free()
+    b.free()
