@@ -43,21 +43,33 @@ def test_the_fmi3_oscillator_follows_its_analytic_solution_under_fmpy():
 
 
 def outputs(md):
-    return [v.name for v in md.modelVariables if v.causality == "output" and v.type != "Binary"]
+    """The outputs fmpy records (numbers and Booleans; it records no String or Binary)."""
+    return [v.name for v in md.modelVariables
+            if v.causality == "output" and v.type not in ("String", "Binary")]
 
 
 @pytest.mark.parametrize("name", [n for n in ALL_FMUS3 if n in ALL_FMUS])
 def test_the_fmi3_fmu_gives_the_outputs_of_its_fmi2_twin_under_fmpy(name):
     """Same model, same table, same binary: every output of the FMI 3.0 archive equals the FMI
     2.0 one's, bit for bit (the plant in its default state-space mode), over a short run at
-    the suite's 1/1024 s step."""
+    the suite's 1/1024 s step with every Real input driven by a sine."""
     md2 = read_model_description(fmu_path(name))
     md3 = read_model_description(fmu3_path(name))
     names = outputs(md2)
     assert names == outputs(md3)
     stop = 0.25 if name in SUITE3 else 2.0
-    r2 = simulate_fmu(fmu_path(name), stop_time=stop, output_interval=1.0 / FS, output=names)
-    r3 = simulate_fmu(fmu3_path(name), stop_time=stop, output_interval=1.0 / FS, output=names)
+    # every Real input driven by a small sine, the same signal for both
+    inputs = [v.name for v in md2.modelVariables if v.causality == "input" and v.type == "Real"]
+    t = np.arange(0.0, stop + 0.5 / FS, 1.0 / FS)
+    signal = None
+    if inputs:
+        signal = np.zeros(len(t), dtype=[("time", float)] + [(n, float) for n in inputs])
+        signal["time"] = t
+        for k, n in enumerate(inputs):
+            signal[n] = 1e-3 * np.sin(2 * np.pi * (2.0 + k) * t)
+    run = dict(stop_time=stop, output_interval=1.0 / FS, output=names, input=signal)
+    r2 = simulate_fmu(fmu_path(name), **run)
+    r3 = simulate_fmu(fmu3_path(name), **run)
     assert len(r2) == len(r3) == int(round(stop * FS)) + 1
     np.testing.assert_array_equal(r2["time"], r3["time"])
     for n in names:
