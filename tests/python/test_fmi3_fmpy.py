@@ -3,6 +3,8 @@ variable names, ModelStructure, start values, units), simulates, and gives exact
 its FMI 2.0 twin gives under fmpy (same model, same binary); the oscillator follows its
 analytic solution, computed here from the formula.
 """
+import zipfile
+
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
@@ -22,6 +24,28 @@ def test_every_fmi3_fmu_validates_under_fmpy(name):
     assert md.modelExchange is None and md.scheduledExecution is None
     independent = [v for v in md.modelVariables if v.causality == "independent"]
     assert [(v.name, v.type) for v in independent] == [("time", "Float64")]
+
+
+# FMI 2.0 platform folder -> FMI 3.0 platform tuple (FMI 3.0 section 2.5.1)
+FMI3_FOLDER = {"linux64": "x86_64-linux", "win64": "x86_64-windows", "darwin64": "x86_64-darwin",
+               "aarch64-linux": "aarch64-linux", "aarch64-darwin": "aarch64-darwin"}
+
+
+@pytest.mark.parametrize("name", [n for n in ALL_FMUS3 if n in ALL_FMUS])
+def test_the_fmi3_archive_holds_the_fmi2_binaries_in_fmi3_folders(name):
+    """One build fills both archives: the same library bytes, under FMI 3.0's tuples, and the
+    same resources."""
+    with zipfile.ZipFile(fmu_path(name)) as z2, zipfile.ZipFile(fmu3_path(name)) as z3:
+        files2 = {n: z2.read(n) for n in z2.namelist() if n != "modelDescription.xml"}
+        files3 = {n: z3.read(n) for n in z3.namelist() if n != "modelDescription.xml"}
+    want = {}
+    for n, data in files2.items():
+        parts = n.split("/")
+        if parts[0] == "binaries":
+            parts[1] = FMI3_FOLDER[parts[1]]
+        want["/".join(parts)] = data
+    assert sorted(files3) == sorted(want)
+    assert all(files3[n] == want[n] for n in want)
 
 
 def oscillator_analytic(t, omega, zeta, x0, v0):

@@ -104,11 +104,9 @@ pub fn initial_dependencies(spec: &FmuSpec, v: &Var) -> Vec<u32> {
     deps
 }
 
-/// `<UnitDefinitions>` of the units `variables` use, None if they use none.
-pub fn unit_definitions<'a>(
-    variables: impl Iterator<Item = &'a Var>,
-) -> Option<md::UnitDefinitions> {
-    let units: BTreeSet<String> = variables.filter_map(|v| v.unit.clone()).collect();
+/// `<UnitDefinitions>` of the units named, in name order, None if there are none.
+pub fn unit_definitions<'a>(names: impl Iterator<Item = &'a str>) -> Option<md::UnitDefinitions> {
+    let units: BTreeSet<String> = names.map(str::to_string).collect();
     (!units.is_empty()).then(|| md::UnitDefinitions {
         units: units
             .iter()
@@ -318,7 +316,7 @@ pub fn model_description(spec: &FmuSpec) -> Result<md::ModelDescription, String>
             can_serialize_fmu_state: true,
             ..Default::default()
         }),
-        unit_definitions: unit_definitions(listed.iter().copied()),
+        unit_definitions: unit_definitions(listed.iter().filter_map(|v| v.unit.as_deref())),
         log_categories: Some(log_categories()),
         default_experiment: Some(default_experiment(spec)),
         model_variables: md::ModelVariables { variables },

@@ -131,6 +131,55 @@ pub fn get_version() -> *const c_char {
     c"2.0".as_ptr()
 }
 
+/// Run an instantiation under the panic guard: a panic is reported on stderr (there may be
+/// no logger yet) and gives NULL.
+pub(crate) fn guard_instantiate(name: &str, f: impl FnOnce() -> Fmi2Component) -> Fmi2Component {
+    catch_unwind(AssertUnwindSafe(f)).unwrap_or_else(|p| {
+        eprintln!("{name}: internal error (panic: {})", panic_text(&*p));
+        std::ptr::null_mut()
+    })
+}
+
+/// The description's identifier the host passed (`what`: fmuGUID, instantiationToken) against
+/// this binary's; the error names the remedy.
+///
+/// # Safety
+/// `given` is NULL or NUL-terminated.
+pub(crate) unsafe fn check_identity(
+    given: *const c_char,
+    expected: &str,
+    what: &str,
+) -> Result<(), String> {
+    // SAFETY: NULL or NUL-terminated.
+    match unsafe { text(given) } {
+        None => Err(format!("{what} is NULL")),
+        Some(g) if g != expected => Err(format!(
+            "{what} {g} does not match this binary's {expected}; the modelDescription.xml and the \
+             binary come from different builds: repackage the FMU"
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// A new instance of `version`'s functions, registered: the end of every instantiation.
+pub(crate) fn register<M: Model>(
+    d: std::sync::Arc<Described>,
+    name: &str,
+    resource_dir: Option<std::path::PathBuf>,
+    logger: Logger,
+    version: &'static crate::version::Version,
+) -> Fmi2Component {
+    let ctx = Context {
+        instance_name: name.to_string(),
+        resource_dir,
+        start_time: 0.0,
+        logger,
+    };
+    let p = Box::into_raw(Box::new(Instance::<M>::new(d, ctx, version)));
+    registry::insert(p as usize, Kind::Instance);
+    p as Fmi2Component
+}
+
 /// fmi2Instantiate.
 ///
 /// # Safety
@@ -146,7 +195,7 @@ pub unsafe fn instantiate<M: Model>(
     _visible: Fmi2Boolean,
     logging_on: Fmi2Boolean,
 ) -> Fmi2Component {
-    let r = catch_unwind(AssertUnwindSafe(|| {
+    guard_instantiate("fmi2Instantiate", || {
         if functions.is_null() {
             eprintln!("fmi2Instantiate: the callback functions pointer is NULL");
             return std::ptr::null_mut();
@@ -171,16 +220,8 @@ pub unsafe fn instantiate<M: Model>(
             return fail("this FMU supports co-simulation only (fmuType must be fmi2CoSimulation)");
         }
         // SAFETY: NULL or NUL-terminated.
-        match unsafe { text(guid) } {
-            None => return fail("fmuGUID is NULL"),
-            Some(g) if g != d.guid => {
-                return fail(&format!(
-                    "fmuGUID {g} does not match this binary's {}; the modelDescription.xml and the \
-                     binary come from different builds: repackage the FMU",
-                    d.guid
-                ))
-            }
-            _ => {}
+        if let Err(e) = unsafe { check_identity(guid, &d.guid, "fmuGUID") } {
+            return fail(&e);
         }
         // SAFETY: NULL or NUL-terminated.
         let resource_dir = match unsafe { text(resource_location) } {
@@ -190,22 +231,7 @@ pub unsafe fn instantiate<M: Model>(
                 Err(e) => return fail(&e),
             },
         };
-        let ctx = Context {
-            instance_name: name.to_string(),
-            resource_dir,
-            start_time: 0.0,
-            logger: logger.clone(),
-        };
-        let p = Box::into_raw(Box::new(Instance::<M>::new(d, ctx, &FMI2)));
-        registry::insert(p as usize, Kind::Instance);
-        p as Fmi2Component
-    }));
-    r.unwrap_or_else(|p| {
-        eprintln!(
-            "fmi2Instantiate: internal error (panic: {})",
-            panic_text(&*p)
-        );
-        std::ptr::null_mut()
+        register::<M>(d, name, resource_dir, logger.clone(), &FMI2)
     })
 }
 

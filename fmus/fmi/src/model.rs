@@ -1,7 +1,9 @@
 //! The safe side of the layer: what an FMU crate implements ([`Model`]) and what it is given
 //! ([`Values`], [`Context`]). No `unsafe` and no FMI C types appear here.
 //!
-//! Life cycle as the layer drives it (FMI 2.0 co-simulation); the layer owns it, so a model
+//! Life cycle as the layer drives it (FMI 2.0 co-simulation; FMI 3.0 the same with
+//! fmi3InstantiateCoSimulation, fmi3EnterInitializationMode carrying the experiment's times,
+//! Step Mode, and a discarded step leaving the FMU in Step Mode); the layer owns it, so a model
 //! exists only built and has no state of "not initialized yet":
 //! - `fmi2Instantiate`: the layer fills [`Values`] with start values; there is no model yet.
 //! - `fmi2Set*` while instantiated / in initialization mode writes parameters and inputs.
@@ -61,7 +63,8 @@ impl FmuSpec {
 
 /// How bad an error is: `Error` leaves the instance resettable, `Fatal` does not; `Discard`
 /// (from `do_step` only) says the step cannot be taken as asked: fmi2Discard, the instance goes
-/// to stepFailed (FMI 2.0: the host may read the outputs, terminate, reset or restore a state).
+/// to stepFailed (FMI 2.0: the host may read the outputs, terminate, reset or restore a state;
+/// FMI 3.0: fmi3Discard, the FMU stays in Step Mode at the start of the step).
 /// A `Discard` from any other call is an fmi2Error.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Severity {
@@ -275,7 +278,8 @@ impl Context {
     }
 }
 
-/// What an FMU crate implements once; `export_fmu!(Type)` emits the FMI 2.0 C ABI for it.
+/// What an FMU crate implements once; `export_fmu!(Type)` emits the FMI 2.0 and FMI 3.0 C ABI
+/// for it.
 /// `Self` is the model as built from its parameters: the layer holds none before
 /// initialization and one after, so a model never sees a call out of order.
 pub trait Model: Sized + Send + 'static {

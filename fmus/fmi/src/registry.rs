@@ -1,5 +1,6 @@
 //! The pointers this library handed to hosts: live instances and live FMU-state snapshots,
-//! kept apart so that one is never taken for the other. Every fmi2* entry checks its pointer
+//! kept apart so that one is never taken for the other (instances of both FMI versions share
+//! it; the instance itself says which version made it). Every fmi2*/fmi3* entry checks its pointer
 //! here before dereferencing it, so a NULL, foreign, already freed or wrong-kind pointer is
 //! refused instead of followed.
 //!

@@ -109,10 +109,6 @@ pub fn model_description(spec: &FmuSpec) -> Result<fmi3::ModelDescription, Strin
             dependencies_kind: None,
         })
         .collect();
-    let time_unit = Var {
-        unit: Some("s".into()),
-        ..Var::of(crate::Real::new(time_vr(spec), "time"))
-    };
     let mut d = fmi3::ModelDescription {
         fmi_version: "3.0".into(),
         model_name: spec.model_name.clone(),
@@ -128,7 +124,12 @@ pub fn model_description(spec: &FmuSpec) -> Result<fmi3::ModelDescription, Strin
             can_serialize_fmu_state: true,
             ..Default::default()
         }),
-        unit_definitions: unit_definitions(spec.variables.iter().chain([&time_unit])),
+        unit_definitions: unit_definitions(
+            spec.variables
+                .iter()
+                .filter_map(|v| v.unit.as_deref())
+                .chain(["s"]),
+        ),
         log_categories: Some(log_categories()),
         default_experiment: Some(default_experiment(spec)),
         model_variables: fmi3::ModelVariables { variables },

@@ -17,13 +17,14 @@ use std::path::PathBuf;
 use model_description::fmi3::c_types::*;
 
 use crate::describe::Described;
-use crate::ffi::{arrays, get_values, not_supported, panic_text, slice, status, text, with};
+use crate::ffi::{
+    arrays, check_identity, get_values, guard_instantiate, not_supported, register, slice, status,
+    text, with,
+};
 use crate::fmi3::describe::time_vr;
 use crate::fmi3::state_machine::FMI3;
-use crate::instance::Instance;
 use crate::logger::Logger;
-use crate::model::{Context, Model};
-use crate::registry::{self, Kind};
+use crate::model::Model;
 use crate::state_machine::Call;
 use crate::variables::{Value, VarType};
 
@@ -47,9 +48,9 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
     env: Fmi3InstanceEnvironment,
     log_message: Fmi3LogMessageCallback,
 ) -> Fmi3Instance {
-    let r = catch_unwind(AssertUnwindSafe(|| {
+    const NAME: &str = "fmi3InstantiateCoSimulation";
+    guard_instantiate(NAME, || {
         let logger = Logger::fmi3(log_message, env, logging_on);
-        const NAME: &str = "fmi3InstantiateCoSimulation";
         // SAFETY: NULL or NUL-terminated.
         let Some(name) = (unsafe { text(instance_name) }) else {
             logger.log_error("?", &format!("{NAME}: instanceName is NULL or not UTF-8"));
@@ -64,17 +65,8 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
             Err(e) => return fail(&e),
         };
         // SAFETY: NULL or NUL-terminated.
-        match unsafe { text(token) } {
-            None => return fail("instantiationToken is NULL"),
-            Some(t) if t != d.token => {
-                return fail(&format!(
-                    "instantiationToken {t} does not match this binary's {}; the \
-                     modelDescription.xml and the binary come from different builds: repackage \
-                     the FMU",
-                    d.token
-                ))
-            }
-            _ => {}
+        if let Err(e) = unsafe { check_identity(token, &d.token, "instantiationToken") } {
+            return fail(&e);
         }
         if event_mode_used {
             return fail(
@@ -95,22 +87,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
             None | Some("") => None,
             Some(p) => Some(PathBuf::from(p)),
         };
-        let ctx = Context {
-            instance_name: name.to_string(),
-            resource_dir,
-            start_time: 0.0,
-            logger: logger.clone(),
-        };
-        let p = Box::into_raw(Box::new(Instance::<M>::new(d, ctx, &FMI3)));
-        registry::insert(p as usize, Kind::Instance);
-        p as Fmi3Instance
-    }));
-    r.unwrap_or_else(|p| {
-        eprintln!(
-            "fmi3InstantiateCoSimulation: internal error (panic: {})",
-            panic_text(&*p)
-        );
-        std::ptr::null_mut()
+        register::<M>(d, name, resource_dir, logger.clone(), &FMI3)
     })
 }
 
