@@ -364,17 +364,23 @@ macro_rules! export_fmi3 {
                 fmi3EnterEventMode() =>
                     "hasEventMode is false (this FMU has no Event Mode)";
                 fmi3EnterStepMode() =>
-                    "it leaves Event Mode, which this FMU does not have (hasEventMode is false); \
-    fmi3ExitInitializationMode enters Step Mode";
+                    concat!(
+                        "it leaves Event Mode, which this FMU does not have (hasEventMode is false); ",
+                        "fmi3ExitInitializationMode enters Step Mode"
+                    );
                 fmi3GetNumberOfVariableDependencies(Fmi3ValueReference, *mut usize) =>
-                    "providesPerElementDependencies is false; ModelStructure in \
-    modelDescription.xml lists the dependencies";
+                    concat!(
+                        "providesPerElementDependencies is false; ModelStructure in ",
+                        "modelDescription.xml lists the dependencies"
+                    );
                 fmi3GetVariableDependencies(
                     Fmi3ValueReference, *mut usize, *mut Fmi3ValueReference, *mut usize,
                     *mut Fmi3DependencyKind, usize
                 ) =>
-                    "providesPerElementDependencies is false; ModelStructure in \
-    modelDescription.xml lists the dependencies";
+                    concat!(
+                        "providesPerElementDependencies is false; ModelStructure in ",
+                        "modelDescription.xml lists the dependencies"
+                    );
                 fmi3GetDirectionalDerivative(
                     *const Fmi3ValueReference, usize, *const Fmi3ValueReference, usize,
                     *const Fmi3Float64, usize, *mut Fmi3Float64, usize
@@ -438,8 +444,10 @@ macro_rules! export_fmi3 {
                     *const Fmi3ValueReference, usize, *const Fmi3Int32, *mut Fmi3Float64, usize
                 ) => "maxOutputDerivativeOrder is 0";
                 fmi3ActivateModelPartition(Fmi3ValueReference, Fmi3Float64) =>
-                    "Scheduled Execution: this FMU is Co-Simulation only (no \
-    <ScheduledExecution> element)";
+                    concat!(
+                        "Scheduled Execution: this FMU is Co-Simulation only (no ",
+                        "<ScheduledExecution> element)"
+                    );
             }
         }
     };
