@@ -266,6 +266,36 @@ impl Camera {
         Ok(())
     }
 
+    /// Sets the render window to `window`, any size inside the sensor (a readout window that a
+    /// tracker asks for frame by frame); same size as before: [`Camera::move_window`].
+    pub fn set_window(&mut self, window: PixelRect) -> Result<(), CameraError> {
+        if (window.width, window.height) == (self.frame.rect.width, self.frame.rect.height) {
+            return self.move_window(window.x, window.y);
+        }
+        let full = PixelRect {
+            x: 0,
+            y: 0,
+            width: self.params.width,
+            height: self.params.height,
+        };
+        if window.width == 0 || window.height == 0 || !full.contains(&window) {
+            return Err(CameraError::Parameter {
+                name: "window",
+                cause: format!(
+                    "render window {window:?} must be non-empty and inside the {}x{} sensor",
+                    self.params.width, self.params.height
+                ),
+            });
+        }
+        self.renderer.set_window(window)?;
+        self.frame.rect = window;
+        self.frame
+            .pixels
+            .resize((window.width * window.height) as usize, 0);
+        self.params.window = Some(window);
+        Ok(())
+    }
+
     /// Renders `boxes` at their poses and returns the picture (frame counter increments).
     pub fn render(&mut self, boxes: &[SceneBox]) -> Result<&Frame, CameraError> {
         for (index, b) in boxes.iter().enumerate() {

@@ -84,6 +84,9 @@ pub enum CameraError {
         /// Why.
         cause: String,
     },
+    /// A camera frame's bytes (the Binary `image`, gray_frame.rs) cannot be read or written.
+    #[error("camera frame bytes: {0}")]
+    FrameBytes(String),
     /// Calibration could not be computed.
     #[error("calibration failed: {0}")]
     Calibration(String),

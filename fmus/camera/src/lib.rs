@@ -7,6 +7,10 @@
 //! - [`Tracker`]: the seed's frame-to-frame Lucas-Kanade (`seed-lk`) and the drift-free
 //!   inverse-compositional rigid tracker (`improved`), both giving the node's horizontal
 //!   displacement [m] and rotation [rad] through the calibration.
+//! - [`RoiLayout`] and [`NodeTracker`]: the ROI on the sensor, the window drawn around its
+//!   predicted place and the node's motion from the tracked face point, shared by the plant's
+//!   built-in tracker and the tracker FMU; [`gray_frame`]: a frame as the bytes of the FMI 3.0
+//!   Binary `image` between them.
 //!
 //! What the plant FMU does each camera frame:
 //!
@@ -39,10 +43,13 @@ pub mod camera;
 pub mod checkerboard;
 pub mod error;
 pub mod frame;
+pub mod gray_frame;
 pub mod intrinsics;
 pub mod lucas_kanade;
 pub mod mesh;
+pub mod node_tracker;
 mod renderer;
+pub mod roi_layout;
 pub mod scene;
 pub mod speckle;
 pub mod tracker;
@@ -53,5 +60,7 @@ pub use error::CameraError;
 pub use frame::{Frame, PixelRect};
 pub use intrinsics::Intrinsics;
 pub use lucas_kanade::RigidMotion;
+pub use node_tracker::{node_reading, NodeTracker, NodeTrackerMemory};
+pub use roi_layout::{predicted_motion, RoiLayout, WINDOW_MARGIN_PX};
 pub use scene::{Material, SceneBox};
 pub use tracker::{Calibration, Measurement, Tracker, TrackerMemory, TrackerMode};

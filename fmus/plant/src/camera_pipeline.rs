@@ -21,6 +21,8 @@ use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
+use marths_camera::PixelRect;
+
 use crate::camera_link::{CameraLink, CameraMemory, CameraReading, CameraSettings};
 use crate::virtual_bay::BodyPose;
 
@@ -102,7 +104,7 @@ fn serve(link: &Mutex<CameraLink>, frames: Job) -> Reply {
         let mut link = link.lock().unwrap_or_else(|e| e.into_inner());
         let mut r = Ok(link.reading());
         for poses in &frames {
-            r = link.capture(poses);
+            r = link.capture(poses, None);
             if r.is_err() {
                 break;
             }
@@ -173,14 +175,19 @@ impl CameraPipeline {
         self.run.get_mut().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// The end of a step whose due frames are `frames` (module doc): the reading to output now,
-    /// None to keep the last one.
-    pub fn step(&mut self, frames: Vec<Vec<BodyPose>>) -> Result<Option<CameraReading>, String> {
+    /// The end of a step whose due frames are `frames` (module doc), drawn in the window `aoi`
+    /// with `tracker = external` (which runs inline only): the reading to output now, None to
+    /// keep the last one.
+    pub fn step(
+        &mut self,
+        frames: Vec<Vec<BodyPose>>,
+        aoi: Option<PixelRect>,
+    ) -> Result<Option<CameraReading>, String> {
         match self.run() {
             Run::Inline(link) => {
                 let mut reading = None;
                 for poses in &frames {
-                    reading = Some(link.capture(poses)?);
+                    reading = Some(link.capture(poses, aoi)?);
                 }
                 Ok(reading)
             }
@@ -191,6 +198,15 @@ impl CameraPipeline {
                 }
                 Ok(out)
             }
+        }
+    }
+
+    /// The last frame encoded ([`CameraLink::image`]; `tracker = external` runs inline, a
+    /// pipelined camera has none).
+    pub fn image(&mut self) -> &[u8] {
+        match self.run() {
+            Run::Inline(link) => link.image(),
+            Run::Pipelined(_) => &[],
         }
     }
 

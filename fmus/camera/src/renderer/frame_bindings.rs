@@ -92,6 +92,13 @@ impl FrameBindings {
         self.globals.window[1] = y as f32;
         queue.write_buffer(&self.buffer, 0, bytemuck::bytes_of(&self.globals));
     }
+
+    /// Sets the window's origin and size in the uniforms.
+    pub(super) fn set_window(&mut self, queue: &wgpu::Queue, window: PixelRect) {
+        self.globals.window[2] = window.width as f32;
+        self.globals.window[3] = window.height as f32;
+        self.move_window(queue, window.x, window.y);
+    }
 }
 
 /// The speckle tile as a texture. RGBA8 (grey in every channel): the format every backend

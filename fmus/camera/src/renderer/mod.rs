@@ -53,6 +53,7 @@ pub(crate) struct Renderer {
     pipelines: Pipelines,
     targets: Targets,
     window: PixelRect,
+    msaa: u32,
     meshes: MeshCache,
     errors: Arc<Mutex<Option<String>>>,
 }
@@ -74,6 +75,7 @@ impl Renderer {
             pipelines,
             targets,
             window,
+            msaa: p.msaa,
             meshes: MeshCache::new(p.max_cell_m),
             errors: gpu.errors,
         };
@@ -87,6 +89,27 @@ impl Renderer {
         self.window.x = x;
         self.window.y = y;
         self.frame.move_window(&self.queue, x, y);
+    }
+
+    /// Sets the render window to `window` (the caller checks that it lies inside the sensor):
+    /// a move when the size stays, new targets of the new size otherwise.
+    pub(crate) fn set_window(&mut self, window: PixelRect) -> Result<(), CameraError> {
+        if (window.width, window.height) != (self.window.width, self.window.height) {
+            let most = self.device.limits().max_texture_dimension_2d;
+            if window.width > most || window.height > most {
+                return Err(CameraError::Parameter {
+                    name: "window",
+                    cause: format!(
+                        "render window {} x {} px exceeds the adapter's {most} px texture limit",
+                        window.width, window.height
+                    ),
+                });
+            }
+            self.targets = Targets::new(&self.device, window, self.msaa);
+        }
+        self.window = window;
+        self.frame.set_window(&self.queue, window);
+        Ok(())
     }
 
     /// Adapter name, backend and device type.

@@ -7,16 +7,13 @@
 //! coordinates, `Z` = 375 mm and `T_wc` the world-from-camera pose.
 //!
 //! The tracker measures the displacement `x_c` of the face point `c` under the ROI's centre and
-//! the turn `theta` of the ROI. The plate is rigid, so with `d` the rest offset of that point
-//! from joint 7 (metres on the face) the node moved by
-//!
-//! `x_node = x_c - [(R(theta) - I) d].x = x_c + (1 - cos theta) d_x + sin theta d_y`
-//!
-//! ([`node_reading`]). Carrying the ROI's image motion to the node's pixel instead would misread
-//! x by the lens's change of scale between the two pixels.
+//! the turn `theta` of the ROI; with `d` the rest offset of that point from joint 7 (metres on
+//! the face, [`rest_lever`]) the node moved by
+//! `x_node = x_c + (1 - cos theta) d_x + sin theta d_y` (`marths_camera::node_reading`, shared
+//! with the tracker FMU, whose `lever_x`, `lever_y` default to this camera's `d`).
 
 use marths_camera::camera::SEED_DISTANCE_M;
-use marths_camera::{Intrinsics, Measurement};
+use marths_camera::{CameraParams, Intrinsics, PixelRect};
 use nalgebra::{Isometry3, Point2, Point3};
 
 use crate::virtual_bay::BodyPose;
@@ -41,10 +38,14 @@ pub(super) fn face_point(px: Point2<f64>, cam: &Isometry3<f64>, k: &Intrinsics) 
     cam.inverse() * Point3::new(n.x * z, n.y * z, z)
 }
 
-/// The node's displacement [m] and rotation [rad] from the tracker's measurement `m` of the
-/// face point at `offset` [m] from joint 7 at rest (module doc).
-pub(super) fn node_reading(m: &Measurement, offset: [f64; 2]) -> (f64, f64) {
-    let (s, c) = m.theta_rad.sin_cos();
-    let [dx, dy] = offset;
-    (m.x_m + (1.0 - c) * dx + s * dy, m.theta_rad)
+/// The lever `d` [m] from joint 7 (`node`) to the face point seen at the centre of `roi` at
+/// rest by the camera `params` (module doc).
+pub(super) fn rest_lever(node: &Point3<f64>, roi: &PixelRect, params: &CameraParams) -> [f64; 2] {
+    let (cx, cy) = roi.centre();
+    let seen = face_point(
+        Point2::new(cx, cy),
+        &params.camera_from_world,
+        &params.intrinsics,
+    );
+    [seen.x - node.x, seen.y - node.y]
 }

@@ -2,21 +2,21 @@
 //! state that is the camera's (its GPU state is not saved; a camera built with the same
 //! settings for the same bay at rest takes it up).
 
-use marths_camera::{RigidMotion, TrackerMemory};
+use marths_camera::NodeTrackerMemory;
 use serde::{Deserialize, Serialize};
 
 use super::{camera_error, CameraLink, CameraReading, CameraSettings};
 use crate::virtual_bay::BodyPose;
 
 /// What the camera carries from one frame to the next (the part of the plant's FMU state that
-/// is the camera's): the last reading, the last two image motions (the window's prediction)
-/// and the tracker's memory. Given to a camera built with the same settings for the same bay
+/// is the camera's): the last reading and the built-in tracker's memory (its last two image
+/// motions, the window's prediction, and the Lucas-Kanade tracker's; none with `tracker =
+/// external`). Given to a camera built with the same settings for the same bay
 /// at rest, it takes the next frames exactly as the camera it came from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CameraMemory {
     reading: CameraReading,
-    motion: [RigidMotion; 2],
-    tracker: TrackerMemory,
+    tracker: Option<NodeTrackerMemory>,
 }
 
 impl CameraLink {
@@ -30,18 +30,24 @@ impl CameraLink {
     pub fn memory(&self) -> CameraMemory {
         CameraMemory {
             reading: self.reading,
-            motion: self.motion,
-            tracker: self.tracker.memory(),
+            tracker: self.node.as_ref().map(|n| n.memory()),
         }
     }
 
     /// Take up `memory` from a camera that [`CameraLink::fits`] the same settings and bay.
     pub fn set_memory(&mut self, memory: &CameraMemory) -> Result<(), String> {
-        self.tracker
-            .set_memory(&memory.tracker)
-            .map_err(camera_error)?;
+        match (&mut self.node, &memory.tracker) {
+            (Some(node), Some(m)) => node.set_memory(m).map_err(camera_error)?,
+            (None, None) => {}
+            _ => {
+                return Err(
+                    "virtual camera: the saved camera memory is of another tracker setting \
+                     (built-in vs external)"
+                        .into(),
+                )
+            }
+        }
         self.reading = memory.reading;
-        self.motion = memory.motion;
         Ok(())
     }
 }

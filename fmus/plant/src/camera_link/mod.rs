@@ -9,8 +9,10 @@
 //!   `camera_height`);
 //! - geometry.rs: where the camera looks and how the measured face point becomes the node
 //!   (`x_node = x_c + (1 - cos theta) d_x + sin theta d_y`);
-//! - window.rs: only a window [`WINDOW_MARGIN_PX`] larger than the ROI on each side is drawn
-//!   and read back, placed where the ROI is predicted to be;
+//! - `marths_camera::RoiLayout` and `marths_camera::NodeTracker` (shared with the tracker
+//!   FMU): only a window [`WINDOW_MARGIN_PX`] larger than the ROI on each side is drawn and
+//!   read back, placed where the ROI is predicted to be, and the tracked face point becomes the
+//!   node's motion;
 //! - culling.rs: only the boxes whose image can reach the window are sent to the renderer;
 //! - patch.rs: the coupler is drawn as the patch of it the window sees;
 //! - scene.rs: the bay's bodies as the renderer's boxes, refilled in one reused buffer;
@@ -18,6 +20,13 @@
 //!
 //! The tracker converts pixels with the renderer's own lens (an exact calibration; the crate's
 //! virtual Zhang calibration recovers it within 0.1 %). The PNG of `frames_dir` is the window.
+//!
+//! `tracker = external`: the frames are drawn exactly as for the built-in tracker, but in the
+//! window the caller gives for each frame (the plant's inputs `aoi_*`, which a tracker FMU
+//! predicts as the built-in tracker would), and not tracked: each is kept encoded
+//! (`marths_camera::gray_frame`, the plant's Binary output `image`) with its frame index, and
+//! the reading is 0 with the frame counted. The patch of the coupler is sized for the window of
+//! each frame.
 //!
 //! Timing: frame `j` is taken at the instant `j / camera_rate` (the plant cuts its step there,
 //! `marths_core::sample_clock`), from the poses at that instant, and its reading is output in
@@ -32,20 +41,20 @@ mod memory;
 mod patch;
 mod scene;
 mod settings;
-mod window;
 
+use marths_camera::gray_frame::encode_into;
 use marths_camera::{
-    Calibration, Camera, CameraError, CameraParams, RigidMotion, SceneBox, Tracker,
+    Calibration, Camera, CameraError, CameraParams, NodeTracker, PixelRect, RigidMotion, SceneBox,
 };
-use nalgebra::{Point2, Vector3};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 pub use geometry::AIM_OFFSET_M;
+pub use marths_camera::WINDOW_MARGIN_PX;
 pub use memory::CameraMemory;
 pub use settings::{
     CameraSettings, DEFAULT_HEIGHT, DEFAULT_RATE_HZ, DEFAULT_ROI_PX, DEFAULT_WIDTH,
 };
-pub use window::WINDOW_MARGIN_PX;
 
 use crate::virtual_bay::{BodyKind, BodyPose};
 
@@ -63,15 +72,14 @@ pub struct CameraReading {
 pub struct CameraLink {
     settings: CameraSettings,
     camera: Camera,
-    tracker: Tracker,
+    /// The built-in tracker; None with `tracker = external`.
+    node: Option<NodeTracker>,
+    /// The last frame encoded (`tracker = external`; empty otherwise).
+    image: Vec<u8>,
     scene: Vec<SceneBox>,
     reading: CameraReading,
-    /// Image motion of the ROI in the last two frames (the window's prediction).
-    motion: [RigidMotion; 2],
-    /// Half size of the coupler patch [m] (fixed: one mesh in the renderer).
-    patch_half: [f64; 2],
-    /// The face point under the ROI's centre from joint 7, at rest [m] (geometry.rs).
-    offset: [f64; 2],
+    /// Half extents of the coupler plate [m] (the patch is cut from it, patch.rs).
+    plate_half: [f64; 3],
     /// The bodies at rest (the reference frame's poses).
     rest: Vec<BodyPose>,
 }
@@ -97,8 +105,13 @@ fn camera_error(e: CameraError) -> String {
 
 impl CameraLink {
     /// Open the graphics adapter, aim the camera at the coupler of the bay at rest (`rest`:
-    /// its poses) and take the reference frame.
-    pub fn new(settings: &CameraSettings, rest: &[BodyPose]) -> Result<CameraLink, String> {
+    /// its poses) and take the reference frame (with `tracker = external` in the window `aoi`,
+    /// else where the built-in tracker's would be drawn).
+    pub fn new(
+        settings: &CameraSettings,
+        rest: &[BodyPose],
+        aoi: Option<PixelRect>,
+    ) -> Result<CameraLink, String> {
         settings.validate()?;
         let coupler = rest
             .iter()
@@ -113,35 +126,24 @@ impl CameraLink {
             intrinsics: params.intrinsics,
             distance_m: marths_camera::camera::SEED_DISTANCE_M,
         };
-        // the face point under the ROI's centre at rest, from joint 7 (geometry.rs)
-        let (cx, cy) = settings.roi().centre();
-        let seen = geometry::face_point(
-            Point2::new(cx, cy),
-            &params.camera_from_world,
-            &params.intrinsics,
-        );
-        let offset = [seen.x - node.x, seen.y - node.y];
-        let patch_half = patch::patch_half(
-            &settings.window(&RigidMotion::default()),
-            &params.intrinsics,
-            coupler.half_extents,
-        );
+        let lever = geometry::rest_lever(&node, &settings.roi(), &params);
+        let tracker = (!settings.external)
+            .then(|| NodeTracker::new(settings.tracker, settings.layout(), calibration, lever))
+            .transpose()
+            .map_err(|e| format!("virtual camera: {e}"))?;
         let camera = Camera::new(params).map_err(camera_error)?;
-        let tracker =
-            Tracker::new(settings.tracker, settings.roi(), calibration).map_err(camera_error)?;
         let mut link = CameraLink {
             settings: settings.clone(),
             camera,
-            tracker,
+            node: tracker,
+            image: Vec::new(),
             scene: Vec::with_capacity(rest.len()),
             reading: CameraReading::default(),
-            motion: [RigidMotion::default(); 2],
-            patch_half,
-            offset,
+            plate_half: coupler.half_extents,
             rest: rest.to_vec(),
         };
-        let reference = link.take(rest)?;
-        debug_assert_eq!(reference, CameraReading::default());
+        let reference = link.take(rest, aoi, 0)?;
+        debug_assert_eq!(reference, (0.0, 0.0));
         Ok(link)
     }
 
@@ -160,41 +162,52 @@ impl CameraLink {
         self.reading
     }
 
-    /// Take the next frame of the bodies at `poses`: draw them in the window around the
-    /// predicted ROI, track the ROI and return the reading.
-    pub fn capture(&mut self, poses: &[BodyPose]) -> Result<CameraReading, String> {
-        let mut r = self.take(poses)?;
-        r.frame = self.reading.frame.saturating_add(1);
-        self.reading = r;
-        Ok(r)
+    /// The last frame encoded with its index (`tracker = external`; empty otherwise).
+    pub fn image(&self) -> &[u8] {
+        &self.image
     }
 
-    /// Draw and track one frame (module doc); the reading's frame count is the caller's.
-    fn take(&mut self, poses: &[BodyPose]) -> Result<CameraReading, String> {
-        let predicted = window::predicted_motion(self.settings.tracker, self.motion);
-        let window = self.settings.window(&predicted);
-        self.camera
-            .move_window(window.x, window.y)
-            .map_err(camera_error)?;
+    /// Take the next frame of the bodies at `poses`: draw them in the window around the
+    /// predicted ROI (with `tracker = external`: in `aoi`), track the ROI (or keep the frame
+    /// encoded) and return the reading.
+    pub fn capture(
+        &mut self,
+        poses: &[BodyPose],
+        aoi: Option<PixelRect>,
+    ) -> Result<CameraReading, String> {
+        let frame = self.reading.frame.saturating_add(1);
+        let (x, theta) = self.take(poses, aoi, frame)?;
+        self.reading = CameraReading { x, theta, frame };
+        Ok(self.reading)
+    }
+
+    /// Draw and track (or encode) frame `index` (module doc): the node's displacement and
+    /// rotation, 0 with `tracker = external`.
+    fn take(
+        &mut self,
+        poses: &[BodyPose],
+        aoi: Option<PixelRect>,
+        index: i32,
+    ) -> Result<(f64, f64), String> {
+        let window = match (&self.node, aoi) {
+            (Some(node), _) => node.next_window(),
+            (None, Some(aoi)) => aoi,
+            (None, None) => self.settings.window(&RigidMotion::default()),
+        };
+        self.camera.set_window(window).map_err(camera_error)?;
         let params = self.camera.params();
         let (cam, k) = (params.camera_from_world, params.intrinsics);
-        scene::fill_scene(&mut self.scene, poses, self.patch_half, &window, &cam, &k);
+        let patch_half = patch::patch_half(&window, &k, self.plate_half);
+        scene::fill_scene(&mut self.scene, poses, patch_half, &window, &cam, &k);
         let frame = self.camera.render(&self.scene).map_err(camera_error)?;
-        let m = self.tracker.track(frame).map_err(|e| {
-            format!(
-                "{} (the ROI left the picture or the speckled face, or the coupler turned more \
-                 than the drawn window's {WINDOW_MARGIN_PX} px margin holds, about {:.3} rad: \
-                 reduce the motion or roi_width)",
-                camera_error(e),
-                self.settings.largest_turn_rad()
-            )
-        })?;
-        self.motion = [self.motion[1], m.motion];
-        let (x, theta) = geometry::node_reading(&m, self.offset);
-        Ok(CameraReading {
-            x,
-            theta,
-            frame: self.reading.frame,
-        })
+        match &mut self.node {
+            Some(node) => node
+                .track(frame)
+                .map_err(|e| format!("virtual camera: {e}")),
+            None => {
+                encode_into(frame, index.max(0) as u32, &mut self.image).map_err(camera_error)?;
+                Ok((0.0, 0.0))
+            }
+        }
     }
 }

@@ -1,11 +1,11 @@
 //! The camera's parameters as the plant FMU takes them (`camera_width`, `camera_height`,
 //! `camera_rate`, `tracker`, `frames_dir`, `roi_width`, `roi_height`, `camera_pipeline`), their
-//! checks and the region of interest they define.
+//! checks and the region of interest and drawn window they define (`marths_camera::RoiLayout`,
+//! the rule the tracker FMU follows too).
 
 use std::path::PathBuf;
 
-use marths_camera::lucas_kanade::IC_MARGIN;
-use marths_camera::{PixelRect, TrackerMode};
+use marths_camera::{PixelRect, RigidMotion, RoiLayout, TrackerMode};
 use marths_core::identified_plant::SAMPLE_TIME;
 use serde::{Deserialize, Serialize};
 
@@ -28,7 +28,12 @@ pub struct CameraSettings {
     pub height: u32,
     /// Frames per second [Hz], at most the plant's 1024.
     pub rate_hz: f64,
+    /// The built-in tracker (unused when `external`).
     pub tracker: TrackerMode,
+    /// `tracker = external`: frames are drawn where the inputs `aoi_*` say and output as the
+    /// Binary `image`; the plant tracks nothing (its `x_camera`, `theta_camera` stay 0).
+    #[serde(default)]
+    pub external: bool,
     /// Save every frame (the drawn window) as PNG here.
     pub frames_dir: Option<PathBuf>,
     /// ROI width and height [px].
@@ -46,6 +51,7 @@ impl Default for CameraSettings {
             height: DEFAULT_HEIGHT,
             rate_hz: DEFAULT_RATE_HZ,
             tracker: TrackerMode::Improved,
+            external: false,
             frames_dir: None,
             roi_px: DEFAULT_ROI_PX,
             pipelined: false,
@@ -63,37 +69,33 @@ impl CameraSettings {
                 self.rate_hz
             ));
         }
-        if !(16..=16384).contains(&self.width) || !(16..=16384).contains(&self.height) {
-            return Err(format!(
-                "camera_width x camera_height = {} x {} px must be 16..16384 px on each side",
-                self.width, self.height
-            ));
+        if self.external && self.pipelined {
+            return Err(
+                "tracker = external outputs each frame as the Binary image in the step \
+                        that takes it; camera_pipeline = true would output it a step late: set \
+                        camera_pipeline = false"
+                    .into(),
+            );
         }
-        for (name, roi, side) in [
-            ("roi_width", self.roi_px[0], self.width),
-            ("roi_height", self.roi_px[1], self.height),
-        ] {
-            let most = side.saturating_sub(2 * IC_MARGIN + 2);
-            if roi < 8 || roi > most {
-                return Err(format!(
-                    "{name} = {roi} px must be in 8..={most} px for a {} x {} px camera (the ROI \
-                     and the tracker's {IC_MARGIN} px border must lie inside the picture): \
-                     shrink {name} or enlarge the camera",
-                    self.width, self.height
-                ));
-            }
-        }
-        Ok(())
+        self.layout().validate()
     }
 
-    /// The ROI: `roi_px` centred on the principal point.
+    /// The sensor and its ROI (`marths_camera::RoiLayout`).
+    pub fn layout(&self) -> RoiLayout {
+        RoiLayout {
+            sensor: [self.width, self.height],
+            roi_px: self.roi_px,
+        }
+    }
+
+    /// The ROI: `roi_px` centred on the principal point ([`RoiLayout::roi`]).
     pub fn roi(&self) -> PixelRect {
-        PixelRect::centred(
-            (self.width as f64 - 1.0) / 2.0,
-            (self.height as f64 - 1.0) / 2.0,
-            self.roi_px[0],
-            self.roi_px[1],
-        )
+        self.layout().roi()
+    }
+
+    /// The drawn window for the ROI moved by `m` ([`RoiLayout::window`]).
+    pub fn window(&self, m: &RigidMotion) -> PixelRect {
+        self.layout().window(m)
     }
 }
 
@@ -114,6 +116,11 @@ mod tests {
         assert!(bad(|s| s.roi_px = [316, 32]).contains("roi_width"));
         assert!(bad(|s| s.roi_px = [64, 4]).contains("roi_height"));
         assert!(bad(|s| s.roi_px = [64, 300]).contains("roi_height"));
+        assert!(bad(|s| {
+            s.external = true;
+            s.pipelined = true
+        })
+        .contains("camera_pipeline = false"));
         CameraSettings::default().validate().unwrap();
     }
 }

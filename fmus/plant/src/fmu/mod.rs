@@ -44,11 +44,12 @@ mod engine;
 mod params;
 mod variables;
 
-pub use params::{Mode, Params};
+pub use params::{read_aoi, Mode, Params};
 pub use variables::{vr, DEFAULT_SEED};
 
 use std::path::Path;
 
+use marths_camera::PixelRect;
 use marths_core::hold_simulator::Hold;
 use marths_fmi::{Context, Error, FmuSpec, Model, Result, Values};
 use serde::{Deserialize, Serialize};
@@ -89,18 +90,28 @@ impl Plant {
         self.camera.as_ref().map(|c| c.adapter())
     }
 
-    /// The camera for `p` looking at the bay of `engine` at rest (None without a camera).
+    /// The camera for `p` looking at the bay of `engine` at rest (None without a camera); with
+    /// `tracker = external` its reference frame is drawn in `aoi`.
     fn build_camera(
         p: &Params,
         engine: &Engine,
+        aoi: Option<PixelRect>,
     ) -> std::result::Result<Option<CameraPipeline>, String> {
         let (Some(settings), Engine::Virtual(v)) = (&p.camera, engine) else {
             return Ok(None);
         };
         let rest = VirtualBay::new(v.bay().params())?.body_poses();
-        CameraLink::new(settings, &rest)
+        CameraLink::new(settings, &rest, aoi)
             .and_then(CameraPipeline::new)
             .map(Some)
+    }
+
+    /// The readout window of the next frame with `tracker = external` (None otherwise).
+    fn external_aoi(p: &Params, vars: &Values) -> std::result::Result<Option<PixelRect>, String> {
+        match &p.camera {
+            Some(c) if c.external => read_aoi(vars, [c.width, c.height]).map(Some),
+            _ => Ok(None),
+        }
     }
 
     /// The bodies of the virtual bay at rest (its camera's reference), None in state-space mode.
@@ -118,8 +129,12 @@ impl Plant {
         let p = Params::read(vars).map_err(Error::new)?;
         let engine = engine(&p, resource_dir).map_err(Error::new)?;
         let clocks = Clocks::new(start, &p).map_err(Error::new)?;
-        let camera = Self::build_camera(&p, &engine).map_err(Error::new)?;
+        let aoi = Self::external_aoi(&p, vars).map_err(Error::new)?;
+        let mut camera = Self::build_camera(&p, &engine, aoi).map_err(Error::new)?;
         write_outputs(vars, engine.outputs());
+        if let Some(c) = camera.as_mut().filter(|_| aoi.is_some()) {
+            vars.set_binary(vr::IMAGE, c.image());
+        }
         Ok(Plant {
             built: Built {
                 params: p,
@@ -135,8 +150,18 @@ impl Plant {
         let built = &mut self.built;
         let u = [vars.real(vr::U1), vars.real(vr::U2)];
         check_commands(u).map_err(Error::new)?;
+        let aoi = Self::external_aoi(&built.params, vars).map_err(Error::new)?;
         let mut clocks = built.clocks.clone();
         let segments = clocks.segments(time, step);
+        let instants = segments.iter().filter(|s| s.fires(CAMERA)).count();
+        if aoi.is_some() && instants > 1 {
+            return Err(Error::new(format!(
+                "the step from t = {time} s by {step} s holds {instants} camera frames, but with \
+                 tracker = external the plant outputs one image per step: take steps of at most \
+                 1 / camera_rate = {} s",
+                1.0 / built.params.camera.as_ref().map_or(1.0, |c| c.rate_hz)
+            )));
+        }
         // the physics first, all segments or none; then the frames due in them
         let mut frames = Vec::new();
         let mut run = |engine: &mut Engine| -> std::result::Result<(), String> {
@@ -158,9 +183,12 @@ impl Plant {
         built.clocks = clocks;
         match self.camera.as_mut() {
             Some(camera) => {
-                if let Some(r) = camera.step(frames).map_err(Error::new)? {
+                if let Some(r) = camera.step(frames, aoi).map_err(Error::new)? {
                     if let Engine::Virtual(v) = &mut built.engine {
                         v.set_camera(r.x, r.theta, r.frame);
+                    }
+                    if aoi.is_some() {
+                        vars.set_binary(vr::IMAGE, camera.image());
                     }
                 }
             }
@@ -191,7 +219,7 @@ impl Plant {
         let mut camera = if fits {
             kept
         } else {
-            Self::build_camera(&s.params, &s.engine).map_err(Error::new)?
+            Self::build_camera(&s.params, &s.engine, None).map_err(Error::new)?
         };
         match (&mut camera, &memory) {
             (Some(camera), Some((m, pending))) => {

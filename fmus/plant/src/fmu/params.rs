@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use marths_camera::TrackerMode;
+use marths_camera::{PixelRect, TrackerMode};
 use marths_fmi::Values;
 use serde::{Deserialize, Serialize};
 
@@ -71,16 +71,21 @@ fn read_camera(vars: &Values) -> std::result::Result<CameraSettings, String> {
         let v = vars.integer(vr);
         u32::try_from(v).map_err(|_| format!("{name} = {v} px must be positive"))
     };
-    let tracker = vars
-        .string(vr::TRACKER)
-        .parse::<TrackerMode>()
-        .map_err(|e| e.to_string())?;
+    let (tracker, external) = match vars.string(vr::TRACKER) {
+        "external" => (TrackerMode::Improved, true),
+        name => (
+            name.parse::<TrackerMode>()
+                .map_err(|e| format!("{e}, or `external` (a tracker FMU fed the Binary image)"))?,
+            false,
+        ),
+    };
     let dir = vars.string(vr::FRAMES_DIR);
     let s = CameraSettings {
         width: px(vr::CAMERA_WIDTH, "camera_width")?,
         height: px(vr::CAMERA_HEIGHT, "camera_height")?,
         rate_hz: vars.real(vr::CAMERA_RATE),
         tracker,
+        external,
         frames_dir: (!dir.is_empty()).then(|| PathBuf::from(dir)),
         roi_px: [
             px(vr::ROI_WIDTH, "roi_width")?,
@@ -90,4 +95,30 @@ fn read_camera(vars: &Values) -> std::result::Result<CameraSettings, String> {
     };
     s.validate()?;
     Ok(s)
+}
+
+/// The readout window of the next frame from the inputs `aoi_x`, `aoi_y`, `aoi_width`,
+/// `aoi_height` (`tracker = external`; a size 0 reaches the sensor's edge), checked against the
+/// `sensor` [px].
+pub fn read_aoi(vars: &Values, sensor: [u32; 2]) -> std::result::Result<PixelRect, String> {
+    let v = [vr::AOI_X, vr::AOI_Y, vr::AOI_WIDTH, vr::AOI_HEIGHT].map(|h| vars.integer(h));
+    let [x, y, w, h] = v;
+    let (sw, sh) = (sensor[0] as i64, sensor[1] as i64);
+    let (x, y) = (x as i64, y as i64);
+    let w = if w == 0 { sw - x } else { w as i64 };
+    let h = if h == 0 { sh - y } else { h as i64 };
+    if x < 0 || y < 0 || w <= 0 || h <= 0 || x + w > sw || y + h > sh {
+        return Err(format!(
+            "the readout window aoi_x, aoi_y, aoi_width, aoi_height = {}, {}, {}, {} px is empty \
+             or outside the {sw} x {sh} px sensor (camera_width x camera_height): give a window \
+             inside it (aoi_width, aoi_height 0 reach the sensor's edge)",
+            v[0], v[1], v[2], v[3]
+        ));
+    }
+    Ok(PixelRect {
+        x: x as u32,
+        y: y as u32,
+        width: w as u32,
+        height: h as u32,
+    })
 }

@@ -67,7 +67,7 @@ marths_fmi::variables! {
         TRACKER: Str = "tracker"
             .parameter()
             .start("improved")
-            .doc("node tracker: improved (drift-free inverse-compositional rigid alignment) | seed-lk (the seed study's frame-to-frame Lucas-Kanade)"),
+            .doc("node tracker: improved (drift-free inverse-compositional rigid alignment) | seed-lk (the seed study's frame-to-frame Lucas-Kanade) | external (FMI 3.0: output each frame as the Binary image, drawn in the window aoi_*, and track nothing: x_camera, theta_camera stay 0)"),
         FRAMES_DIR: Str = "frames_dir"
             .parameter()
             .start("")
@@ -86,6 +86,14 @@ marths_fmi::variables! {
             .parameter()
             .start(false)
             .doc("virtual mode with the camera: draw and track each step's frames on a second thread while the master goes on, and output their reading one communication step later (one sample at 1024 Hz)"),
+        AOI_X: Int = "aoi_x".with(aoi).doc("tracker = external: left column of the window to draw for the next frame [px]"),
+        AOI_Y: Int = "aoi_y".with(aoi).doc("tracker = external: top row of the window to draw for the next frame [px]"),
+        AOI_WIDTH: Int = "aoi_width".with(aoi).doc("tracker = external: width of the window to draw for the next frame [px]; 0: to the sensor's right edge"),
+        AOI_HEIGHT: Int = "aoi_height".with(aoi).doc("tracker = external: height of the window to draw for the next frame [px]; 0: to the sensor's bottom edge"),
+        IMAGE: Bin = "image"
+            .output()
+            .initially_from(&[AOI_X, AOI_Y, AOI_WIDTH, AOI_HEIGHT])
+            .doc("tracker = external: the last camera frame, a 20-byte header (magic MGF1, frame index, sensor and window size and place) and 8-bit grey pixels (docs/MODEL.md \"Tracker\"); empty otherwise"),
     }
 }
 
@@ -97,6 +105,12 @@ fn command(v: Var) -> Var {
         .unit("mm")
         .min(-STROKE_LIMIT_MM)
         .max(STROKE_LIMIT_MM)
+}
+
+/// The setters of the readout window `aoi_*` of `tracker = external`: Int32 inputs in px, the
+/// whole sensor by default (0 at the origin, 0 = to the sensor's edge for the size).
+fn aoi(v: Var) -> Var {
+    v.input().start(0).min(0.0)
 }
 
 /// Default seed of the trials and the noise.
