@@ -6,6 +6,7 @@
 
 pub mod batch;
 pub mod benchmark;
+pub mod calibrate;
 pub mod frequency_response;
 pub mod ground_motion;
 pub mod html;

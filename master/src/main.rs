@@ -118,6 +118,9 @@ fn main() -> ExitCode {
         }),
         Command::Simulate(args) => simulate(&args),
         Command::Check { fmu, fault } => check(&fmu, fault.as_deref()),
+        Command::Calibrate { width, height, out } => {
+            marths::calibrate::run(width, height, &out).map(|text| say(&text))
+        }
         Command::Pack { ssd, out } => marths_host::ssp_pack::pack(&ssd, &out)
             .map(|names| say(&format!("{}: {}\n", out.display(), names.join(", ")))),
         Command::System { file } => (|| {

@@ -105,9 +105,9 @@ impl Value {
                 _ => Err(format!("{text:?} is not a Boolean (true, false, 1 or 0)")),
             },
             VarType::String => Ok(Value::String(text.to_string())),
-            VarType::Binary => parse_hex(t)
-                .map(Value::Binary)
-                .ok_or_else(|| format!("{text:?} is not a Binary value (an even number of hexadecimal digits)")),
+            VarType::Binary => parse_hex(t).map(Value::Binary).ok_or_else(|| {
+                format!("{text:?} is not a Binary value (an even number of hexadecimal digits)")
+            }),
         }
     }
 

@@ -19,6 +19,10 @@ use crate::speckle::SpeckleParams;
 /// Seed study's camera distance from the coupler face [m].
 pub const SEED_DISTANCE_M: f64 = 0.375;
 
+/// Horizontal distance from the node (joint 7) to the coupler-face point the plant's camera is
+/// aimed at [m] (the lever of the tracked point at rest, the tracker FMU's default `lever_x`).
+pub const AIM_OFFSET_M: f64 = 0.12;
+
 /// Which graphics API to open.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Backend {

@@ -55,6 +55,20 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Calibrate the virtual camera with the checkerboard (Zhang's method, as a lab does) and
+    /// write its lens as an SSP parameter-values file for the tracker FMU (fx fy cx cy k1 k2
+    /// k3 p1 p2 and calibration; bind it with <ssd:ParameterBinding source="FILE"/>).
+    Calibrate {
+        /// Sensor width [px].
+        #[arg(long, default_value_t = 320)]
+        width: u32,
+        /// Sensor height [px].
+        #[arg(long, default_value_t = 240)]
+        height: u32,
+        /// The .ssv file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Evaluate J1..J10, the frequency-domain tracking indicator of each actuator (and the
     /// tracker, when the camera columns are not all zero) of a results.csv; prints JSON.
     Indices {

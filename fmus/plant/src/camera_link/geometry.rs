@@ -18,8 +18,7 @@ use nalgebra::{Isometry3, Point2, Point3};
 
 use crate::virtual_bay::BodyPose;
 
-/// Horizontal distance from joint 7 to the face point the camera is aimed at [m].
-pub const AIM_OFFSET_M: f64 = 0.12;
+pub use marths_camera::camera::AIM_OFFSET_M;
 
 /// Joint 7 on the coupler's face, world [m]: the plate's centre minus half its width along its
 /// axis (the plate runs from the node towards +x, state.rs / params.rs of the bay).

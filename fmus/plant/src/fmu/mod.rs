@@ -6,13 +6,24 @@
 //! the camera of the virtual mode: `camera` (Boolean, default true; the state-space mode has no
 //! camera and ignores it and the other camera parameters), `camera_width` x `camera_height`
 //! [px] (default 320 x 240; seed intrinsics at every size), `camera_rate` [Hz] (default 1024),
-//! `tracker` (improved | seed-lk, default improved), `frames_dir` (PNG of every frame; empty:
+//! `tracker` (improved | seed-lk | external, default improved), `frames_dir` (PNG of every frame; empty:
 //! none), `roi_width` x `roi_height` [px] (default 128 x 32), `camera_pipeline` (default false:
 //! draw and track each step's frames on a second thread and output their reading one
 //! communication step later, crate::camera_pipeline).
-//! Inputs `u1`, `u2` [mm], held over the step. Outputs `stroke1_meas`, `stroke2_meas`,
+//! Inputs `u1`, `u2` [mm], held over the step; `aoi_x`, `aoi_y`, `aoi_width`, `aoi_height` [px]
+//! (Int32, `tracker = external` only, start 0: the whole sensor). Outputs `stroke1_meas`, `stroke2_meas`,
 //! `stroke1`, `stroke2` [mm], `x_node` [m], `theta_node` [rad], `F27` [N], `M21`, `M29` [N.m],
-//! `load1`, `load2` [N], `x_camera` [m], `theta_camera` [rad], `frame` (0 without a camera).
+//! `load1`, `load2` [N], `x_camera` [m], `theta_camera` [rad], `frame` (0 without a camera),
+//! and the Binary `image` (FMI 3.0 only; empty unless `tracker = external`).
+//!
+//! `tracker = external` (docs/MODEL.md "Tracker"): the camera draws each frame as for the
+//! built-in tracker but in the window of the inputs `aoi_*` (a size 0 reaches the sensor's
+//! edge), tracks nothing, and outputs the frame as `image` (`marths_camera::gray_frame`: the
+//! reference frame at initialization, then each step's); `x_camera`, `theta_camera` stay 0 and
+//! `frame` counts. A tracker FMU reads `image` and gives the next window back. A window outside
+//! the sensor is an fmi2Error naming the inputs, and so is a step that holds more than one
+//! camera instant (one image per step: steps of at most `1 / camera_rate`); both leave the
+//! plant as it was. `camera_pipeline` is refused with it.
 //!
 //! Engines: [`crate::state_space`] (`mode = state-space`) and [`crate::virtual_plant`]
 //! (`mode = virtual`), with the camera of [`crate::camera_link`] in the loop when `camera` is
