@@ -8,9 +8,10 @@
 
 use std::path::Path;
 
-use marths_camera::calibration::{virtual_calibration, CalibrationResult};
-use marths_camera::checkerboard::Board;
+use marths_camera::calibration::{virtual_calibration_seed, CalibrationResult};
+#[cfg(test)]
 use marths_camera::CameraParams;
+#[cfg(test)]
 use nalgebra::Point3;
 
 use crate::html::escape;
@@ -39,12 +40,12 @@ pub fn provenance(r: &CalibrationResult) -> String {
     )
 }
 
-/// Calibrate the seed camera of a `width` x `height` px sensor (needs a graphics adapter, as the
-/// plant's camera does).
+/// Calibrate the seed camera of a `width` x `height` px sensor
+/// (`marths_camera::calibration::virtual_calibration_seed`: a sensor smaller than 640 x 480 px
+/// as the centred crop of one that large; needs a graphics adapter, as the plant's camera
+/// does).
 pub fn calibrate(width: u32, height: u32) -> Result<CalibrationResult, String> {
-    let params = CameraParams::seed(width, height, Point3::origin());
-    virtual_calibration(&params, &Board::default())
-        .map(|(r, _)| r)
+    virtual_calibration_seed(width, height)
         .map_err(|e| format!("virtual calibration of a {width} x {height} px camera: {e}"))
 }
 

@@ -368,6 +368,34 @@ pub fn virtual_calibration(
     Ok((result, frames))
 }
 
+/// The smallest sensor [px] that holds the checkerboard in all nine [`calibration_poses`] at
+/// the seed distance.
+pub const BOARD_SENSOR: [u32; 2] = [640, 480];
+
+/// The virtual calibration of the seed camera of a `width` x `height` px sensor. The seed lens
+/// is the same at every sensor size with the principal point at the centre, so a sensor
+/// smaller than [`BOARD_SENSOR`] (where the board's poses do not fit) is the centred crop of
+/// one that large: that one is calibrated and the principal point moved by the crop's origin,
+/// `c' = c - ((W0 - W) / 2, (H0 - H) / 2)` (the distortion, in normalised coordinates, stays).
+pub fn virtual_calibration_seed(width: u32, height: u32) -> Result<CalibrationResult, CameraError> {
+    let full = [width.max(BOARD_SENSOR[0]), height.max(BOARD_SENSOR[1])];
+    if (full[0] - width) % 2 != 0 || (full[1] - height) % 2 != 0 {
+        return Err(CameraError::Parameter {
+            name: "width/height",
+            cause: format!(
+                "a {width} x {height} px sensor is not a centred whole-pixel crop of the {} x {} px \
+                 one the checkerboard is calibrated on: give an even width and height",
+                full[0], full[1]
+            ),
+        });
+    }
+    let params = CameraParams::seed(full[0], full[1], Point3::origin());
+    let (mut r, _) = virtual_calibration(&params, &Board::default())?;
+    r.intrinsics.cx -= ((full[0] - width) / 2) as f64;
+    r.intrinsics.cy -= ((full[1] - height) / 2) as f64;
+    Ok(r)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -15,15 +15,15 @@
 mod common;
 
 use common::{drive, ready, H};
-use marths_camera::calibration::virtual_calibration;
-use marths_camera::checkerboard::Board;
-use marths_camera::{CameraParams, Intrinsics};
+use marths_camera::calibration::virtual_calibration_seed;
+use marths_camera::Intrinsics;
 use marths_fmi::{Context, Model, Values};
 use plant::fmu::vr as pv;
 use tracker::{vr as tv, Tracker};
 
-/// Steps of each run: the drive's ramp (0.25 s) and some of its full swing.
-const STEPS: usize = 320;
+/// Steps of each run: the drive's ramp (0.25 s) and half a second of its full swing (as the
+/// plant's camera-loop test).
+const STEPS: usize = 768;
 
 /// Per step: the true node x, theta and the tracked x, theta.
 struct Run {
@@ -177,10 +177,14 @@ fn whole_sensor_frames_are_tracked_within_the_goals() {
 #[test]
 fn calibrated_intrinsics_track_within_the_goals() {
     // the lab's way: the checkerboard calibration of this camera, not the renderer's lens
-    let params = CameraParams::seed(320, 240, nalgebra::Point3::origin());
-    let (cal, _) = virtual_calibration(&params, &Board::default()).expect("calibrates");
+    let cal = virtual_calibration_seed(320, 240).expect("calibrates");
     let k: Intrinsics = cal.intrinsics;
-    assert_ne!(k, params.intrinsics, "an estimate, not the exact lens");
+    println!("calibrated lens: {k:?}");
+    assert_ne!(
+        k,
+        Intrinsics::seed(320, 240),
+        "an estimate, not the exact lens"
+    );
     let r = external(
         |v| {
             for (h, x) in [
