@@ -165,19 +165,20 @@ impl Model for Tracker {
 mod tests {
     use super::*;
     use marths_camera::gray_frame::encode_into;
-    use marths_camera::{Frame, RigidMotion, RoiLayout};
+    use marths_camera::lucas_kanade::test_pattern::pattern_frame;
+    use marths_camera::{RigidMotion, RoiLayout};
 
-    /// A whole-sensor frame of a smooth texture moved right by `shift` px.
+    /// A whole-sensor frame of the trackers' test pattern moved right by `shift` px.
     fn image(index: u32, shift: f64, sensor: [u32; 2]) -> Vec<u8> {
         let [w, h] = sensor;
-        let pixels = (0..w * h)
-            .map(|k| {
-                let (x, y) = ((k % w) as f64 - shift, (k / w) as f64);
-                (128.0 + 60.0 * (0.21 * x).sin() * (0.17 * y + 0.09 * x).cos()) as u8
-            })
-            .collect();
+        let m = RigidMotion {
+            tx: shift,
+            ty: 0.0,
+            phi: 0.0,
+        };
+        let c = [(w as f64 - 1.0) / 2.0, (h as f64 - 1.0) / 2.0];
         let mut b = Vec::new();
-        encode_into(&Frame::full(w, h, pixels), index, &mut b).unwrap();
+        encode_into(&pattern_frame(w, h, m, c[0], c[1]), index, &mut b).unwrap();
         b
     }
 

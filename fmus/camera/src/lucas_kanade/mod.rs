@@ -14,8 +14,7 @@
 mod interpolation;
 mod inverse_compositional;
 mod seed_lk;
-#[cfg(test)]
-mod test_pattern;
+pub mod test_pattern;
 
 pub use interpolation::Interpolation;
 pub use inverse_compositional::{InverseCompositional, IC_KEEP, IC_MARGIN};

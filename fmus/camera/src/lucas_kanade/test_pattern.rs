@@ -1,11 +1,12 @@
-//! The test pattern of the trackers' tests: a smooth random image moved by a rigid motion.
+//! The test pattern of the trackers' tests (here and in the tracker FMU's): a smooth random
+//! image moved by a rigid motion.
 
 use super::RigidMotion;
 use crate::frame::Frame;
 
 /// A smooth random pattern (sum of sinusoids below 0.2 cycle/px) moved by (tx, ty, phi)
 /// about (cx, cy), sampled at pixel centres, 8-bit.
-pub(super) fn pattern_frame(w: u32, h: u32, m: RigidMotion, cx: f64, cy: f64) -> Frame {
+pub fn pattern_frame(w: u32, h: u32, m: RigidMotion, cx: f64, cy: f64) -> Frame {
     let waves: Vec<(f64, f64, f64)> = (0..24)
         .map(|k| {
             let a = k as f64 * 2.39996;
