@@ -379,7 +379,7 @@ pub const BOARD_SENSOR: [u32; 2] = [640, 480];
 /// `c' = c - ((W0 - W) / 2, (H0 - H) / 2)` (the distortion, in normalised coordinates, stays).
 pub fn virtual_calibration_seed(width: u32, height: u32) -> Result<CalibrationResult, CameraError> {
     let full = [width.max(BOARD_SENSOR[0]), height.max(BOARD_SENSOR[1])];
-    if (full[0] - width) % 2 != 0 || (full[1] - height) % 2 != 0 {
+    if (full[0] - width) & 1 == 1 || (full[1] - height) & 1 == 1 {
         return Err(CameraError::Parameter {
             name: "width/height",
             cause: format!(
