@@ -6,7 +6,8 @@
 //! 4 mm, at most the plate's), centred on the plate point seen at the window's centre
 //! (geometry.rs) and kept inside the plate. Its speckle is offset by the patch's centre `c` in
 //! the plate's frame, so the pattern stays the plate's: `uv_patch + c = uv_plate` (`uv` is the
-//! box-local face position). One fixed size means one mesh in the renderer.
+//! box-local face position). One size per window size means one mesh in the renderer (the
+//! built-in tracker's window keeps its size; `tracker = external` may ask for others).
 
 use marths_camera::camera::SEED_DISTANCE_M;
 use marths_camera::{Intrinsics, PixelRect, SceneBox};
