@@ -19,6 +19,10 @@ use crate::speckle::SpeckleParams;
 /// Seed study's camera distance from the coupler face [m].
 pub const SEED_DISTANCE_M: f64 = 0.375;
 
+/// Horizontal distance from the node (joint 7) to the coupler-face point the plant's camera is
+/// aimed at [m] (the lever of the tracked point at rest, the tracker FMU's default `lever_x`).
+pub const AIM_OFFSET_M: f64 = 0.12;
+
 /// Which graphics API to open.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Backend {
@@ -263,6 +267,36 @@ impl Camera {
         self.renderer.move_window(x, y);
         self.frame.rect = moved;
         self.params.window = Some(moved);
+        Ok(())
+    }
+
+    /// Sets the render window to `window`, any size inside the sensor (a readout window that a
+    /// tracker asks for frame by frame); same size as before: [`Camera::move_window`].
+    pub fn set_window(&mut self, window: PixelRect) -> Result<(), CameraError> {
+        if (window.width, window.height) == (self.frame.rect.width, self.frame.rect.height) {
+            return self.move_window(window.x, window.y);
+        }
+        let full = PixelRect {
+            x: 0,
+            y: 0,
+            width: self.params.width,
+            height: self.params.height,
+        };
+        if window.width == 0 || window.height == 0 || !full.contains(&window) {
+            return Err(CameraError::Parameter {
+                name: "window",
+                cause: format!(
+                    "render window {window:?} must be non-empty and inside the {}x{} sensor",
+                    self.params.width, self.params.height
+                ),
+            });
+        }
+        self.renderer.set_window(window)?;
+        self.frame.rect = window;
+        self.frame
+            .pixels
+            .resize((window.width * window.height) as usize, 0);
+        self.params.window = Some(window);
         Ok(())
     }
 
