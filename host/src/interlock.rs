@@ -4,10 +4,10 @@
 //! a finite value outside that range stops the run as a lab's interlock would stop the test.
 //! (A value that is not finite is a divergence, crate::divergence, not an interlock.)
 
-use model_description::{Causality, ModelDescription, VariableKind};
+use model_description::Causality;
 use serde::{Deserialize, Serialize};
 
-use crate::fmu::VarType;
+use crate::fmu::{Fmu, VarType};
 use crate::system::System;
 
 /// A user's interlock on one Real output: the run stops when it leaves [lo, hi].
@@ -38,16 +38,14 @@ impl Ranges {
         }
         let mut all = Vec::with_capacity(outputs.len());
         for (vrs, c) in outputs.iter().zip(&sys.components) {
-            let mut ranges: Vec<(f64, f64)> = vrs
-                .iter()
-                .map(|&vr| declared_range(&c.fmu.description, vr))
-                .collect();
+            let mut ranges: Vec<(f64, f64)> =
+                vrs.iter().map(|&vr| declared_range(&c.fmu, vr)).collect();
             for l in limits.iter().filter(|l| l.instance == c.name) {
                 let vr = c
                     .fmu
-                    .description
                     .variables_with(Causality::Output)
-                    .find(|v| v.name == l.variable && VarType::of(v) == VarType::Real)
+                    .into_iter()
+                    .find(|v| v.name == l.variable && v.ty == VarType::Real)
                     .map(|v| v.value_reference)
                     .ok_or_else(|| {
                         format!(
@@ -85,16 +83,12 @@ pub fn message(at: &str, name: &str, unit: &str, x: f64, (lo, hi): (f64, f64)) -
 }
 
 /// The [min, max] an FMU declares for the Real variable `vr` (its safe operating range).
-fn declared_range(md: &ModelDescription, vr: u32) -> (f64, f64) {
-    md.model_variables
-        .variables
-        .iter()
-        .find_map(|v| match &v.kind {
-            VariableKind::Real(r) if v.value_reference == vr => Some((
-                r.min.unwrap_or(f64::NEG_INFINITY),
-                r.max.unwrap_or(f64::INFINITY),
-            )),
-            _ => None,
+fn declared_range(fmu: &Fmu, vr: u32) -> (f64, f64) {
+    fmu.by_reference(vr, VarType::Real)
+        .map_or((f64::NEG_INFINITY, f64::INFINITY), |v| {
+            (
+                v.min.unwrap_or(f64::NEG_INFINITY),
+                v.max.unwrap_or(f64::INFINITY),
+            )
         })
-        .unwrap_or((f64::NEG_INFINITY, f64::INFINITY))
 }

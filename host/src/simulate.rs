@@ -116,7 +116,7 @@ pub fn simulate(path: &Path, options: &SimulateOptions) -> Result<Outcome, Strin
     } else {
         sys.components[0]
             .fmu
-            .description
+            .info
             .default_experiment
             .as_ref()
             .and_then(|d| d.step_size)

@@ -62,15 +62,7 @@ impl System {
             }
             let key = std::fs::canonicalize(&c.source).unwrap_or_else(|_| c.source.clone());
             let fmu = match cache.get(&key) {
-                Some(f)
-                    if !f
-                        .description
-                        .co_simulation
-                        .as_ref()
-                        .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process) =>
-                {
-                    f.clone()
-                }
+                Some(f) if !f.info.can_be_instantiated_only_once_per_process => f.clone(),
                 _ => {
                     let f = Arc::new(
                         Fmu::load(&c.source)
@@ -85,7 +77,7 @@ impl System {
                     .variable(&con.name)
                     .map_err(|e| format!("{file}: connector {}.{}: {e}", c.name, con.name))?;
                 if let Some(t) = con.ty {
-                    let vt = VarType::of(v);
+                    let vt = v.ty;
                     if t != vt {
                         return Err(format!(
                             "{file}: connector {}.{} is declared {} but the FMU's variable is {}; fix the connector type",
@@ -144,7 +136,7 @@ impl System {
                     con.end_element, con.end_connector, ev.causality
                 ));
             }
-            let (st, et) = (VarType::of(sv), VarType::of(ev));
+            let (st, et) = (sv.ty, ev.ty);
             if st != et {
                 return Err(format!(
                     "{file}: connection {label}: type mismatch, {} output to {} input; connect variables of the same type",
@@ -167,7 +159,7 @@ impl System {
                 to,
                 to_vr: ev.value_reference,
                 ty: st,
-                direct: feedthrough(ff, &con.start_connector),
+                direct: sv.depends_on_input,
                 label,
             });
         }
@@ -190,11 +182,7 @@ impl System {
     pub fn single(path: &std::path::Path) -> Result<System, String> {
         let fmu = Arc::new(Fmu::load(path)?);
         let name = fmu.model_identifier.clone();
-        let de = fmu
-            .description
-            .default_experiment
-            .clone()
-            .unwrap_or_default();
+        let de = fmu.info.default_experiment.clone().unwrap_or_default();
         Ok(System {
             name: name.clone(),
             file: path.to_path_buf(),
@@ -258,7 +246,7 @@ impl System {
             return Some(v.clone());
         }
         let v = c.fmu.variable(variable).ok()?;
-        Value::parse(VarType::of(v), &v.start()?).ok()
+        Value::parse(v.ty, v.start.as_deref()?).ok()
     }
 
     /// Names of the components in execution order.
@@ -274,15 +262,13 @@ impl Component {
     /// Set a parameter (or an input's start value) before initialization.
     pub fn set(&mut self, variable: &str, value: Value) -> Result<(), String> {
         let v = self.fmu.variable(variable)?;
-        let ty = VarType::of(v);
+        let ty = v.ty;
         if !matches!(v.causality, Causality::Parameter | Causality::Input)
-            || v.variability() == Variability::Constant
+            || v.variability == Variability::Constant
         {
             return Err(format!(
                 "{}.{variable} is a {:?} {:?} variable; only parameters and inputs can be set",
-                self.name,
-                v.variability(),
-                v.causality
+                self.name, v.variability, v.causality
             ));
         }
         let value = match (ty, value) {
@@ -305,30 +291,8 @@ impl Component {
     /// Set from text, parsed as the variable's type.
     pub fn set_text(&mut self, variable: &str, text: &str) -> Result<(), String> {
         let v = self.fmu.variable(variable)?;
-        let value = Value::parse(VarType::of(v), text)
-            .map_err(|e| format!("{}.{variable}: {e}", self.name))?;
+        let value =
+            Value::parse(v.ty, text).map_err(|e| format!("{}.{variable}: {e}", self.name))?;
         self.set(variable, value)
     }
-}
-
-/// Whether output `name` of `fmu` declares a direct dependency on one of its inputs.
-fn feedthrough(fmu: &Fmu, name: &str) -> bool {
-    let Some(index) = fmu.index_of(name) else {
-        return false;
-    };
-    let vars = &fmu.description.model_variables.variables;
-    let Some(outs) = &fmu.description.model_structure.outputs else {
-        return false;
-    };
-    outs.unknowns
-        .iter()
-        .filter(|u| u.index as usize == index + 1)
-        .any(|u| {
-            u.dependency_indices().is_some_and(|deps| {
-                deps.iter().any(|&d| {
-                    vars.get((d as usize).wrapping_sub(1))
-                        .is_some_and(|v| v.causality == Causality::Input)
-                })
-            })
-        })
 }

@@ -39,7 +39,7 @@ fn loads_instantiates_steps_and_logs_with_printf_arguments() {
     let log = i.log();
     assert_eq!(
         log[0].text,
-        format!("instantiated first ({})", fmu.description.guid)
+        format!("instantiated first ({})", fmu.info.token)
     );
     i.setup_experiment(0.0, None).unwrap();
     let u = fmu.variable("u").unwrap().value_reference;

@@ -134,7 +134,7 @@ fn main() -> ExitCode {
                     serde_json::json!({
                         "name": c.name,
                         "source": c.fmu.source.display().to_string(),
-                        "model": c.fmu.description.model_name,
+                        "model": c.fmu.info.model_name,
                         "parameters": params,
                     })
                 })

@@ -32,10 +32,10 @@ impl Component {
             .iter()
             .map(|c| Component {
                 name: c.name.clone(),
-                model: c.fmu.description.model_name.clone(),
-                guid: c.fmu.description.guid.clone(),
-                version: c.fmu.description.version.clone(),
-                generation_tool: c.fmu.description.generation_tool.clone(),
+                model: c.fmu.info.model_name.clone(),
+                guid: c.fmu.info.token.clone(),
+                version: c.fmu.info.version.clone(),
+                generation_tool: c.fmu.info.generation_tool.clone(),
                 source: c.fmu.source.display().to_string(),
             })
             .collect()

@@ -322,25 +322,14 @@ fn check_outputs(
         .position(|(&x, &r)| divergence::diverged(x) || interlock::trips(x, r))?;
     let c = &sys.components[i];
     let vr = io.out_real[j];
-    let var = c
-        .fmu
-        .description
-        .model_variables
-        .variables
-        .iter()
-        .find(|v| v.value_reference == vr && VarType::of(v) == VarType::Real);
+    let var = c.fmu.by_reference(vr, VarType::Real);
     let name = var.map_or_else(|| format!("with value reference {vr}"), |v| v.name.clone());
     let x = io.real[j];
     let at = site(sys, i, &at());
     if divergence::diverged(x) {
         return Some(divergence::message(&at, &name, x));
     }
-    let unit = var
-        .and_then(|v| match &v.kind {
-            model_description::VariableKind::Real(r) => r.unit.clone(),
-            _ => None,
-        })
-        .unwrap_or_default();
+    let unit = var.and_then(|v| v.unit.clone()).unwrap_or_default();
     Some(interlock::message(&at, &name, &unit, x, range[j]))
 }
 

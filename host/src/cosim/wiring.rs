@@ -67,7 +67,7 @@ pub(super) fn wire(sys: &System, naming: Naming) -> (Vec<Io>, Vec<String>) {
     let mut columns = vec!["time".to_string()];
     for (i, c) in sys.components.iter().enumerate() {
         for v in c.fmu.variables_with(Causality::Output) {
-            let ty = VarType::of(v);
+            let ty = v.ty;
             let vr = v.value_reference;
             let io = &mut io[i];
             let s = match ty {

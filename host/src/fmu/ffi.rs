@@ -25,6 +25,7 @@ macro_rules! functions {
         /// The FMI 2.0 co-simulation functions of one binary. The pointers are valid while
         /// the [`Library`] they came from stays loaded (the owner keeps both together).
         #[allow(clippy::type_complexity)]
+        #[derive(Clone, Copy)]
         pub struct Functions {
             $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
         }

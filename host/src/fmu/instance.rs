@@ -62,6 +62,8 @@ pub struct Instance {
     // The FMU may keep pointers to these for its lifetime: boxed, freed after fmi2FreeInstance.
     _callbacks: Box<CallbackFunctions>,
     sink: Box<LogSink>,
+    /// The FMU's function table (valid while `fmu` holds its library).
+    functions: ffi::Functions,
     pub fmu: Arc<Fmu>,
 }
 
@@ -95,6 +97,14 @@ impl Instance {
         echo_log: bool,
         debug_logging: bool,
     ) -> Result<Instance, String> {
+        let Some((description, &functions)) = fmu.fmi2() else {
+            return Err(format!(
+                "{} is an FMI {} FMU, not FMI 2.0; instantiate it with its own version's API",
+                fmu.source.display(),
+                fmu.info.fmi_version
+            ));
+        };
+        let guid = description.guid.clone();
         let sink = Box::new(LogSink::new(name, echo_log));
         let callbacks = Box::new(CallbackFunctions {
             logger: logger::c_logger(),
@@ -104,12 +114,12 @@ impl Instance {
             component_environment: &*sink as *const LogSink as *mut c_void,
         });
         let c_name = cstring(name, "instance name")?;
-        let c_guid = cstring(&fmu.description.guid, "GUID")?;
+        let c_guid = cstring(&guid, "GUID")?;
         let c_uri = cstring(&fmu.resource_uri(), "resource location")?;
         // SAFETY: all pointers are valid NUL-terminated strings / a live callbacks struct that
         // outlives the instance (boxed in it).
         let comp = unsafe {
-            (fmu.functions.instantiate)(
+            (functions.instantiate)(
                 c_name.as_ptr(),
                 ffi::FMI2_COSIMULATION,
                 c_guid.as_ptr(),
@@ -129,7 +139,7 @@ impl Instance {
                 "fmi2Instantiate of {:?} from {} returned NULL: the FMU refused to start (a GUID {} that does not match its binary, or an error it logged){}",
                 name,
                 fmu.source.display(),
-                fmu.description.guid,
+                guid,
                 if log.is_empty() { " (it logged nothing)".to_string() } else { format!("; it logged:{}", log.concat()) }
             ));
         }
@@ -139,6 +149,7 @@ impl Instance {
             phase: Phase::Instantiated,
             _callbacks: callbacks,
             sink,
+            functions,
             fmu,
         })
     }
@@ -174,6 +185,11 @@ impl Instance {
         self.comp
     }
 
+    /// The function table, for raw calls (the misuse check).
+    pub(crate) fn functions(&self) -> &ffi::Functions {
+        &self.functions
+    }
+
     /// The FMU answered fmi2Fatal to a raw call: no call of any kind follows, not even
     /// fmi2FreeInstance.
     pub(crate) fn lost(&mut self) {
@@ -198,7 +214,7 @@ impl Instance {
         self.alive("fmi2SetupExperiment")?;
         // SAFETY: live component.
         let s = unsafe {
-            (self.fmu.functions.setup_experiment)(
+            (self.functions.setup_experiment)(
                 self.comp,
                 ffi::FMI2_FALSE,
                 0.0,
@@ -217,14 +233,14 @@ impl Instance {
     pub fn enter_initialization_mode(&mut self) -> Result<(), CallError> {
         self.alive("fmi2EnterInitializationMode")?;
         // SAFETY: live component.
-        let s = unsafe { (self.fmu.functions.enter_initialization_mode)(self.comp) };
+        let s = unsafe { (self.functions.enter_initialization_mode)(self.comp) };
         self.check("fmi2EnterInitializationMode", s)
     }
 
     pub fn exit_initialization_mode(&mut self) -> Result<(), CallError> {
         self.alive("fmi2ExitInitializationMode")?;
         // SAFETY: live component.
-        let s = unsafe { (self.fmu.functions.exit_initialization_mode)(self.comp) };
+        let s = unsafe { (self.functions.exit_initialization_mode)(self.comp) };
         self.check("fmi2ExitInitializationMode", s)?;
         self.phase = Phase::Initialized;
         Ok(())
@@ -234,14 +250,14 @@ impl Instance {
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
         self.alive("fmi2DoStep")?;
         // SAFETY: live component.
-        let s = unsafe { (self.fmu.functions.do_step)(self.comp, t, h, ffi::FMI2_TRUE) };
+        let s = unsafe { (self.functions.do_step)(self.comp, t, h, ffi::FMI2_TRUE) };
         self.check("fmi2DoStep", s)
     }
 
     pub fn terminate(&mut self) -> Result<(), CallError> {
         self.alive("fmi2Terminate")?;
         // SAFETY: live component.
-        let s = unsafe { (self.fmu.functions.terminate)(self.comp) };
+        let s = unsafe { (self.functions.terminate)(self.comp) };
         self.phase = Phase::Terminated;
         self.check("fmi2Terminate", s)
     }
@@ -251,7 +267,7 @@ impl Instance {
         self.alive("fmi2GetReal")?;
         // SAFETY: both slices have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.get_real)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+            (self.functions.get_real)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
         };
         self.check("fmi2GetReal", s)
     }
@@ -261,7 +277,7 @@ impl Instance {
         self.alive("fmi2SetReal")?;
         // SAFETY: both slices have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.set_real)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            (self.functions.set_real)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr())
         };
         self.check("fmi2SetReal", s)
     }
@@ -271,7 +287,7 @@ impl Instance {
         self.alive("fmi2GetInteger")?;
         // SAFETY: both slices have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.get_integer)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+            (self.functions.get_integer)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
         };
         self.check("fmi2GetInteger", s)
     }
@@ -281,7 +297,7 @@ impl Instance {
         self.alive("fmi2SetInteger")?;
         // SAFETY: both slices have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.set_integer)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            (self.functions.set_integer)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr())
         };
         self.check("fmi2SetInteger", s)
     }
@@ -299,7 +315,7 @@ impl Instance {
         };
         // SAFETY: both buffers have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.get_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+            (self.functions.get_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         };
         self.check("fmi2GetBoolean", s)?;
         for (o, r) in out.iter_mut().zip(raw.iter()) {
@@ -327,7 +343,7 @@ impl Instance {
         };
         // SAFETY: both buffers have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.set_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_ptr())
+            (self.functions.set_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_ptr())
         };
         self.check("fmi2SetBoolean", s)
     }
@@ -338,7 +354,7 @@ impl Instance {
         let mut raw: Vec<ffi::FmiString> = vec![std::ptr::null(); vrs.len()];
         // SAFETY: both buffers have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.get_string)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+            (self.functions.get_string)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         };
         self.check("fmi2GetString", s)?;
         Ok(raw
@@ -366,7 +382,7 @@ impl Instance {
         let ptrs: Vec<ffi::FmiString> = owned.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: both buffers have vrs.len() elements; the strings live through the call.
         let s = unsafe {
-            (self.fmu.functions.set_string)(self.comp, vrs.as_ptr(), vrs.len(), ptrs.as_ptr())
+            (self.functions.set_string)(self.comp, vrs.as_ptr(), vrs.len(), ptrs.as_ptr())
         };
         self.check("fmi2SetString", s)
     }
@@ -403,9 +419,9 @@ impl Drop for Instance {
         // SAFETY: live component, freed exactly once.
         unsafe {
             if self.phase == Phase::Initialized {
-                (self.fmu.functions.terminate)(self.comp);
+                (self.functions.terminate)(self.comp);
             }
-            (self.fmu.functions.free_instance)(self.comp);
+            (self.functions.free_instance)(self.comp);
         }
     }
 }

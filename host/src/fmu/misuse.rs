@@ -22,10 +22,10 @@ use std::ffi::c_char;
 use std::ptr::{null, null_mut};
 use std::sync::Arc;
 
-use model_description::{Causality, ScalarVariable, VariableKind};
+use model_description::Causality;
 
 use super::ffi::{self, Component, Status, ERROR, FATAL, OK};
-use super::{Fmu, Instance};
+use super::{Fmu, Instance, VarType, Variable};
 
 const H: f64 = 1.0 / 1024.0;
 
@@ -111,29 +111,10 @@ impl Report {
 }
 
 /// The first variable of this type (and causality, if given).
-fn first(
-    fmu: &Fmu,
-    ty: fn(&VariableKind) -> bool,
-    c: Option<Causality>,
-) -> Option<&ScalarVariable> {
-    fmu.description
-        .model_variables
-        .variables
+fn first(fmu: &Fmu, ty: VarType, c: Option<Causality>) -> Option<&Variable> {
+    fmu.variables
         .iter()
-        .find(|v| ty(&v.kind) && c.is_none_or(|c| v.causality == c))
-}
-
-fn is_real(k: &VariableKind) -> bool {
-    matches!(k, VariableKind::Real(_))
-}
-fn is_integer(k: &VariableKind) -> bool {
-    matches!(k, VariableKind::Integer(_) | VariableKind::Enumeration(_))
-}
-fn is_boolean(k: &VariableKind) -> bool {
-    matches!(k, VariableKind::Boolean(_))
-}
-fn is_string(k: &VariableKind) -> bool {
-    matches!(k, VariableKind::String(_))
+        .find(|v| v.ty == ty && c.is_none_or(|c| v.causality == c))
 }
 
 /// The sweep of `fmu`; `fault` is a Real setting (name, value) that makes fmi2DoStep fail, to
@@ -143,6 +124,13 @@ pub fn check(
     fault: Option<(&str, f64)>,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Report, String> {
+    if fmu.fmi2().is_none() {
+        return Err(format!(
+            "{} is an FMI {} FMU; marths check sweeps the FMI 2.0 co-simulation state machine only (check the FMU's FMI 2.0 version, e.g. target/fmu/ for target/fmu3/)",
+            fmu.source.display(),
+            fmu.info.fmi_version
+        ));
+    }
     let fault = match fault {
         Some((name, v)) => Some((fmu.variable(name)?.value_reference, v)),
         None => None,
@@ -224,7 +212,7 @@ fn finish(
         failure
     } else {
         // SAFETY: live component of this instance.
-        let r = unsafe { (inst.fmu.functions.reset)(inst.component()) };
+        let r = unsafe { (inst.functions().reset)(inst.component()) };
         if r == FATAL {
             inst.lost();
         }
@@ -243,7 +231,7 @@ fn finish(
 
 /// Which legal calls the capability flags declare unsupported.
 fn unsupported(fmu: &Fmu, call: &str) -> bool {
-    let Some(cs) = fmu.description.co_simulation.as_ref() else {
+    let Some(cs) = fmu.fmi2().and_then(|(md, _)| md.co_simulation.as_ref()) else {
         return false;
     };
     match call {
@@ -265,7 +253,7 @@ fn into_state(
 ) -> Result<Option<Instance>, String> {
     let inst = Instance::new(fmu.clone(), "misuse", false, false)?;
     let c = inst.component();
-    let f = &fmu.functions;
+    let f = inst.functions();
     let mut path: Vec<&str> = vec![];
     if state == Err_ {
         path.push("fmi2SetReal (the fault)");
@@ -320,9 +308,9 @@ fn into_state(
 /// The call with good arguments; None when the FMU has no variable of the type it needs.
 fn state_call(inst: &Instance, call: &str) -> Option<Status> {
     let fmu = &inst.fmu;
-    let f = &fmu.functions;
+    let f = inst.functions();
     let c = inst.component();
-    let real = first(fmu, is_real, None)
+    let real = first(fmu, VarType::Real, None)
         .map(|v| v.value_reference)
         .unwrap_or(0);
     let mut x = [0.0f64];
@@ -339,13 +327,13 @@ fn state_call(inst: &Instance, call: &str) -> Option<Status> {
             "fmi2GetReal" => (f.get_real)(c, &real, 1, x.as_mut_ptr()),
             "fmi2GetInteger" => (f.get_integer)(
                 c,
-                &first(fmu, is_integer, None)?.value_reference,
+                &first(fmu, VarType::Integer, None)?.value_reference,
                 1,
                 n.as_mut_ptr(),
             ),
             "fmi2GetBoolean" => (f.get_boolean)(
                 c,
-                &first(fmu, is_boolean, None)?.value_reference,
+                &first(fmu, VarType::Boolean, None)?.value_reference,
                 1,
                 n.as_mut_ptr(),
             ),
@@ -353,14 +341,14 @@ fn state_call(inst: &Instance, call: &str) -> Option<Status> {
                 let mut s: [*const c_char; 1] = [null()];
                 (f.get_string)(
                     c,
-                    &first(fmu, is_string, None)?.value_reference,
+                    &first(fmu, VarType::String, None)?.value_reference,
                     1,
                     s.as_mut_ptr(),
                 )
             }
             "fmi2SetReal" => (f.set_real)(
                 c,
-                &first(fmu, is_real, Some(Causality::Input))?.value_reference,
+                &first(fmu, VarType::Real, Some(Causality::Input))?.value_reference,
                 1,
                 x.as_ptr(),
             ),
@@ -404,8 +392,8 @@ fn bad_arguments(
     report: &mut Report,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<(), String> {
-    let real_out = first(fmu, is_real, Some(Causality::Output)).map(|v| v.value_reference);
-    let real_in = first(fmu, is_real, Some(Causality::Input)).map(|v| v.value_reference);
+    let real_out = first(fmu, VarType::Real, Some(Causality::Output)).map(|v| v.value_reference);
+    let real_in = first(fmu, VarType::Real, Some(Causality::Input)).map(|v| v.value_reference);
     type Bad = Box<dyn Fn(&ffi::Functions, Component) -> Status>;
     // SAFETY (all closures): a live component; the pointers are either valid for the length
     // given or the NULL the case is about.
@@ -486,7 +474,7 @@ fn bad_arguments(
         };
         let what = format!("bad argument: {what}");
         progress(Progress::Starting(&what));
-        let status = call(&fmu.functions, inst.component());
+        let status = call(inst.functions(), inst.component());
         let log = inst.take_log();
         let failure = (!(status == ERROR || status == FATAL) || log.is_empty()).then(|| {
             format!(

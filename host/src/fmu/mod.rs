@@ -13,16 +13,18 @@ pub mod ffi;
 pub mod instance;
 pub mod logger;
 pub mod misuse;
+pub mod variable;
 
 use std::collections::HashMap;
 use std::ffi::CStr;
 use std::path::{Path, PathBuf};
 
 use libloading::Library;
-use model_description::{platform, Causality, ModelDescription, ScalarVariable};
+use model_description::{platform, Causality, ModelDescription};
 
 pub use instance::Instance;
 pub use model_description::{Value, VarType};
+pub use variable::{Info, Variable};
 
 /// Where an FMU's files are: a temporary directory it was unpacked into (removed on drop) or
 /// an already unpacked directory given by the user (left alone).
@@ -40,14 +42,25 @@ impl Unpacked {
     }
 }
 
+/// The description and the function table of one FMI version.
+pub enum Api {
+    Fmi2 {
+        description: Box<ModelDescription>,
+        functions: ffi::Functions,
+    },
+}
+
 /// A loaded FMU: its description, its binary and its unpacked files.
 pub struct Fmu {
     /// The `.fmu` file (or directory) it came from, for messages.
     pub source: PathBuf,
-    pub description: ModelDescription,
     /// CoSimulation modelIdentifier.
     pub model_identifier: String,
-    pub(crate) functions: ffi::Functions,
+    /// The description attributes the host acts on, whatever the FMI version.
+    pub info: Info,
+    /// The variables in ModelVariables order, whatever the FMI version.
+    pub variables: Vec<Variable>,
+    pub api: Api,
     by_name: HashMap<String, usize>,
     // Field order is drop order: close the library before removing its directory.
     _library: Library,
@@ -91,18 +104,21 @@ impl Fmu {
         if version != "2.0" {
             return Err(format!("FMU {what}: fmi2GetVersion returns {version:?}, not \"2.0\"; the binary does not match FMI 2.0"));
         }
-        let by_name = description
-            .model_variables
-            .variables
+        let (info, variables) = variable::fmi2_view(&description);
+        let by_name = variables
             .iter()
             .enumerate()
             .map(|(i, v)| (v.name.clone(), i))
             .collect();
         Ok(Fmu {
             source: path.to_path_buf(),
-            description,
             model_identifier,
-            functions,
+            info,
+            variables,
+            api: Api::Fmi2 {
+                description: Box::new(description),
+                functions,
+            },
             by_name,
             _library: library,
             unpacked,
@@ -119,14 +135,22 @@ impl Fmu {
         file_uri(&self.root().join("resources"))
     }
 
+    /// The FMI 2.0 description and functions, None for an FMU of another version.
+    pub fn fmi2(&self) -> Option<(&ModelDescription, &ffi::Functions)> {
+        match &self.api {
+            Api::Fmi2 {
+                description,
+                functions,
+            } => Some((description, functions)),
+        }
+    }
+
     /// The variable with this name; the error lists a few names that do exist.
-    pub fn variable(&self, name: &str) -> Result<&ScalarVariable, String> {
+    pub fn variable(&self, name: &str) -> Result<&Variable, String> {
         match self.by_name.get(name) {
-            Some(&i) => Ok(&self.description.model_variables.variables[i]),
+            Some(&i) => Ok(&self.variables[i]),
             None => {
                 let mut near: Vec<&str> = self
-                    .description
-                    .model_variables
                     .variables
                     .iter()
                     .map(|v| v.name.as_str())
@@ -138,8 +162,6 @@ impl Fmu {
                     .collect();
                 if near.is_empty() {
                     near = self
-                        .description
-                        .model_variables
                         .variables
                         .iter()
                         .map(|v| v.name.as_str())
@@ -149,7 +171,7 @@ impl Fmu {
                 Err(format!(
                     "FMU {} ({}) has no variable {name:?}; it has e.g. {}",
                     self.source.display(),
-                    self.description.model_name,
+                    self.info.model_name,
                     near.join(", ")
                 ))
             }
@@ -162,8 +184,15 @@ impl Fmu {
     }
 
     /// Variables with this causality, in file order.
-    pub fn variables_with(&self, c: Causality) -> Vec<&ScalarVariable> {
-        self.description.variables_with(c).collect()
+    pub fn variables_with(&self, c: Causality) -> Vec<&Variable> {
+        self.variables.iter().filter(|v| v.causality == c).collect()
+    }
+
+    /// The variable with value reference `vr` and type `ty`.
+    pub fn by_reference(&self, vr: u32, ty: VarType) -> Option<&Variable> {
+        self.variables
+            .iter()
+            .find(|v| v.value_reference == vr && v.ty == ty)
     }
 }
 
