@@ -20,9 +20,12 @@ pub use model_description::c_types::{
     FMI2_PENDING as PENDING, FMI2_TRUE, FMI2_WARNING as WARNING,
 };
 
+/// A struct `Functions` of the listed C functions and its `resolve(&Library)`, which looks
+/// every symbol up and names the first one missing (one macro for FMI 2.0 here and FMI 3.0
+/// in `fmi3_ffi.rs`).
 macro_rules! functions {
-    ($($field:ident: $sym:literal => fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {
-        /// The FMI 2.0 co-simulation functions of one binary. The pointers are valid while
+    ($version:literal; $($field:ident: $sym:literal => fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {
+        #[doc = concat!("The FMI ", $version, " co-simulation functions of one binary. The pointers are valid while")]
         /// the [`Library`] they came from stays loaded (the owner keeps both together).
         #[allow(clippy::type_complexity)]
         #[derive(Clone, Copy)]
@@ -32,7 +35,7 @@ macro_rules! functions {
         impl Functions {
             /// Look up every function; the error names the first symbol missing.
             pub fn resolve(lib: &Library) -> Result<Functions, String> {
-                // SAFETY: each symbol is read with the signature FMI 2.0 gives it; the
+                // SAFETY: each symbol is read with the signature the standard gives it; the
                 // pointers are only used while `lib` is loaded (see the struct doc).
                 unsafe {
                     Ok(Functions {
@@ -48,7 +51,10 @@ macro_rules! functions {
     };
 }
 
+pub(super) use functions;
+
 functions! {
+    "2.0";
     get_types_platform: "fmi2GetTypesPlatform" => fn() -> *const c_char;
     get_version: "fmi2GetVersion" => fn() -> *const c_char;
     set_debug_logging: "fmi2SetDebugLogging" => fn(Component, Boolean, usize, *const FmiString) -> Status;

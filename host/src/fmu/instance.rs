@@ -13,24 +13,33 @@ use super::ffi::{self, CallbackFunctions, Component};
 use super::logger::{self, LogRecord, LogSink};
 use super::Fmu;
 
-/// A failed FMI call.
+/// A failed FMI call (FMI 2.0 or 3.0: the status names follow the call's prefix).
 #[derive(Clone, Debug)]
 pub struct CallError {
     pub instance: String,
     pub call: &'static str,
     pub status: ffi::Status,
+    /// What went wrong when the status does not say it (an FMI 3.0 fmi3DoStep that returned
+    /// OK but asks for what this master does not do).
+    pub reason: Option<String>,
     pub log: Vec<LogRecord>,
 }
 
 impl std::fmt::Display for CallError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "{} returned {} for instance {:?}",
-            self.call,
-            ffi::status_name(self.status),
-            self.instance
-        )?;
+        let status = if self.call.starts_with("fmi3") {
+            super::fmi3_ffi::status_name(self.status)
+        } else {
+            ffi::status_name(self.status)
+        };
+        match &self.reason {
+            Some(r) => write!(f, "{} for instance {:?}: {r}", self.call, self.instance)?,
+            None => write!(
+                f,
+                "{} returned {status} for instance {:?}",
+                self.call, self.instance
+            )?,
+        }
         if self.log.is_empty() {
             write!(f, " (the FMU logged nothing)")
         } else {
@@ -83,7 +92,7 @@ unsafe extern "C" fn free_memory(p: *mut c_void) {
     unsafe { free(p) }
 }
 
-fn cstring(s: &str, what: &str) -> Result<CString, String> {
+pub(super) fn cstring(s: &str, what: &str) -> Result<CString, String> {
     CString::new(s).map_err(|_| format!("{what} {s:?} contains a NUL character"))
 }
 
@@ -165,6 +174,7 @@ impl Instance {
             instance: self.name.clone(),
             call,
             status,
+            reason: None,
             log: self.sink.drain(),
         })
     }
@@ -202,6 +212,7 @@ impl Instance {
                 instance: self.name.clone(),
                 call,
                 status: ffi::FATAL,
+                reason: None,
                 log: vec![],
             })
         } else {
@@ -395,18 +406,24 @@ impl Instance {
             Value::Integer(i) => self.set_integer(&[vr], &[*i]),
             Value::Boolean(b) => self.set_boolean(&[vr], &[*b]),
             Value::String(s) => self.set_string(&[vr], &[s.as_str()]),
-            Value::Binary(_) => Err(CallError {
-                instance: self.name.clone(),
-                call: "fmi2Set*",
+            Value::Binary(_) => Err(self.no_binary(vr)),
+        }
+    }
+
+    /// The error of a Binary value for `vr`: FMI 2.0 has no Binary type.
+    pub(super) fn no_binary(&self, vr: u32) -> CallError {
+        CallError {
+            instance: self.name.clone(),
+            call: "fmi2Set*",
+            status: model_description::c_types::FMI2_ERROR,
+            reason: None,
+            log: vec![super::logger::LogRecord {
                 status: model_description::c_types::FMI2_ERROR,
-                log: vec![super::logger::LogRecord {
-                    status: model_description::c_types::FMI2_ERROR,
-                    category: "marths".into(),
-                    text: format!(
-                        "value reference {vr} was given a Binary value, which FMI 2.0 has no type for; use the FMU's FMI 3.0 version"
-                    ),
-                }],
-            }),
+                category: "marths".into(),
+                text: format!(
+                    "value reference {vr} was given a Binary value, which FMI 2.0 has no type for; use the FMU's FMI 3.0 version"
+                ),
+            }],
         }
     }
 }

@@ -1,8 +1,11 @@
-//! Where FMU log messages go (FMI 2.0 section 2.1.5, fmi2CallbackLogger).
+//! Where FMU log messages go (FMI 2.0 section 2.1.5, fmi2CallbackLogger; FMI 3.0 section
+//! 2.3.1, fmi3LogMessageCallback).
 //!
-//! The variadic C logger in `logger.c` formats each message and calls [`marths_log_sink`]
-//! with the `componentEnvironment` it was given, which is a pointer to this instance's
-//! [`LogSink`]. The sink keeps the most recent messages (so that an error can quote what the
+//! FMI 2.0: the variadic C logger in `logger.c` formats each message and calls
+//! [`marths_log_sink`] with the `componentEnvironment` it was given, which is a pointer to
+//! this instance's [`LogSink`]. FMI 3.0's callback is not variadic (the message comes
+//! formatted): [`fmi3_logger`] takes it directly, with the instanceEnvironment pointing to the
+//! sink. The sink keeps the most recent messages (so that an error can quote what the
 //! FMU said before it failed) and echoes warnings and errors to stderr when asked to.
 
 use std::collections::VecDeque;
@@ -123,6 +126,35 @@ pub unsafe extern "C" fn marths_log_sink(
     category: *const c_char,
     message: *const c_char,
 ) {
+    // SAFETY: as this function's.
+    unsafe { deliver(env, status, category, message) }
+}
+
+/// The fmi3LogMessageCallback to pass to fmi3InstantiateCoSimulation. Never unwinds into C.
+///
+/// # Safety
+/// `env` is null or the `LogSink` pointer the master passed as instanceEnvironment; the
+/// strings are null or NUL-terminated.
+pub unsafe extern "C" fn fmi3_logger(
+    env: *mut c_void,
+    status: ffi::Status,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    // SAFETY: as this function's.
+    unsafe { deliver(env, status, category, message) }
+}
+
+/// Push one message into the sink `env` points to (stderr when it is null).
+///
+/// # Safety
+/// As [`marths_log_sink`].
+unsafe fn deliver(
+    env: *mut c_void,
+    status: ffi::Status,
+    category: *const c_char,
+    message: *const c_char,
+) {
     let _ = std::panic::catch_unwind(|| {
         let record = LogRecord {
             status,
@@ -169,6 +201,33 @@ mod tests {
         assert_eq!(r[0].text, "x = 42, s = hello, 1.500");
         assert_eq!(r[0].category, "logInfo");
         assert_eq!(r[0].status, ffi::WARNING);
+    }
+
+    #[test]
+    fn the_fmi3_logger_takes_the_message_as_it_is() {
+        let sink = LogSink::new("t", false);
+        let msg = CString::new("100% done").unwrap();
+        let cat = CString::new("logStatusWarning").unwrap();
+        // SAFETY: the sink outlives the call.
+        unsafe {
+            fmi3_logger(
+                &sink as *const LogSink as *mut c_void,
+                ffi::WARNING,
+                cat.as_ptr(),
+                msg.as_ptr(),
+            );
+            fmi3_logger(
+                &sink as *const LogSink as *mut c_void,
+                ffi::OK,
+                std::ptr::null(),
+                std::ptr::null(),
+            );
+        }
+        let r = sink.drain();
+        assert_eq!(r.len(), 2);
+        assert_eq!(r[0].text, "100% done");
+        assert_eq!(r[0].category, "logStatusWarning");
+        assert_eq!((r[1].text.as_str(), r[1].category.as_str()), ("", ""));
     }
 
     #[test]

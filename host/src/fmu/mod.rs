@@ -1,16 +1,23 @@
-//! Loading an FMI 2.0 co-simulation FMU (FMI 2.0 sections 2.3 and 4): unpack the archive
-//! safely ([`archive`]), read `modelDescription.xml` with the `model-description` crate, open
-//! `binaries/<platform>/<modelIdentifier>.<ext>` for this machine ([`library_for_host`]) and
-//! resolve every fmi2 function ([`ffi`]).
-//! Instances are created from a loaded [`Fmu`] ([`instance::Instance`]).
+//! Loading an FMI 2.0 or FMI 3.0 co-simulation FMU (FMI 2.0 sections 2.3 and 4, FMI 3.0
+//! sections 2.5 and 4): unpack the archive safely ([`archive`]), read the `fmiVersion` of
+//! `modelDescription.xml` and the file with the `model-description` crate's types of that
+//! version, open `binaries/<platform>/<modelIdentifier>.<ext>` for this machine
+//! ([`library_for_host`]: the FMI 2.0 folders such as `linux64` for 2.0, the FMI 3.0 tuples
+//! such as `x86_64-linux` for 3.0) and resolve every function of that version ([`ffi`],
+//! [`fmi3_ffi`]). The rest of the host sees both versions through one view of the variables
+//! ([`variable`]) and one instance type ([`AnyInstance`] over [`Instance`] and
+//! [`Instance3`]).
 //!
 //! Drop order frees everything on every path: instances hold an `Arc<Fmu>`, so the library is
 //! unloaded only after the last instance is freed, and the unpacked directory is removed
 //! after the library is closed.
 
+pub mod any_instance;
 pub mod archive;
 pub mod ffi;
+pub mod fmi3_ffi;
 pub mod instance;
+pub mod instance3;
 pub mod logger;
 pub mod misuse;
 pub mod variable;
@@ -20,9 +27,11 @@ use std::ffi::CStr;
 use std::path::{Path, PathBuf};
 
 use libloading::Library;
-use model_description::{platform, Causality, ModelDescription};
+use model_description::{fmi3, platform, Causality, ModelDescription};
 
+pub use any_instance::AnyInstance;
 pub use instance::Instance;
+pub use instance3::Instance3;
 pub use model_description::{Value, VarType};
 pub use variable::{Info, Variable};
 
@@ -47,6 +56,10 @@ pub enum Api {
     Fmi2 {
         description: Box<ModelDescription>,
         functions: ffi::Functions,
+    },
+    Fmi3 {
+        description: Box<fmi3::ModelDescription>,
+        functions: fmi3_ffi::Functions,
     },
 }
 
@@ -84,43 +97,27 @@ impl Fmu {
         let xml = std::fs::read_to_string(&md_path).map_err(|e| {
             format!("FMU {what} has no readable modelDescription.xml ({e}); it is not an FMU or it is corrupt")
         })?;
-        let description =
-            ModelDescription::from_xml(&xml).map_err(|e| format!("FMU {what}: {e}"))?;
-        let cs = description.co_simulation.as_ref().ok_or_else(|| {
-            format!("FMU {what} is not a co-simulation FMU (no <CoSimulation> element); the master runs FMI 2.0 CS FMUs only")
-        })?;
-        let model_identifier = cs.model_identifier.clone();
-        let lib_path = library_for_host(root, &model_identifier, &what)?;
-        // SAFETY: loading a shared library runs its initialisers; that is what an FMU is for.
-        let library = unsafe { Library::new(&lib_path) }
-            .map_err(|e| format!("FMU {what}: cannot load {} ({e}); the binary is corrupt or built for another system", lib_path.display()))?;
-        let functions = ffi::Functions::resolve(&library).map_err(|sym| {
-            format!("FMU {what}: its binary does not export {sym}, which every FMI 2.0 co-simulation FMU must; it is not an FMI 2.0 CS binary")
-        })?;
-        // SAFETY: fmi2GetVersion takes no arguments and returns a static string.
-        let version = unsafe { CStr::from_ptr((functions.get_version)()) }
-            .to_string_lossy()
-            .into_owned();
-        if version != "2.0" {
-            return Err(format!("FMU {what}: fmi2GetVersion returns {version:?}, not \"2.0\"; the binary does not match FMI 2.0"));
-        }
-        let (info, variables) = variable::fmi2_view(&description);
-        let by_name = variables
+        let version =
+            model_description::fmi_version(&xml).map_err(|e| format!("FMU {what}: {e}"))?;
+        let loaded = if version.starts_with("3.") {
+            load3(root, &xml, &what)?
+        } else {
+            load2(root, &xml, &what)?
+        };
+        let by_name = loaded
+            .variables
             .iter()
             .enumerate()
             .map(|(i, v)| (v.name.clone(), i))
             .collect();
         Ok(Fmu {
             source: path.to_path_buf(),
-            model_identifier,
-            info,
-            variables,
-            api: Api::Fmi2 {
-                description: Box::new(description),
-                functions,
-            },
+            model_identifier: loaded.model_identifier,
+            info: loaded.info,
+            variables: loaded.variables,
+            api: loaded.api,
             by_name,
-            _library: library,
+            _library: loaded.library,
             unpacked,
         })
     }
@@ -135,6 +132,18 @@ impl Fmu {
         file_uri(&self.root().join("resources"))
     }
 
+    /// `resources/` of the unpacked FMU as an absolute directory path ending in a separator
+    /// (FMI 3.0 resourcePath).
+    pub fn resource_path(&self) -> String {
+        let dir = self.root().join("resources");
+        let mut s = std::path::absolute(&dir)
+            .unwrap_or(dir)
+            .to_string_lossy()
+            .into_owned();
+        s.push(std::path::MAIN_SEPARATOR);
+        s
+    }
+
     /// The FMI 2.0 description and functions, None for an FMU of another version.
     pub fn fmi2(&self) -> Option<(&ModelDescription, &ffi::Functions)> {
         match &self.api {
@@ -142,7 +151,29 @@ impl Fmu {
                 description,
                 functions,
             } => Some((description, functions)),
+            Api::Fmi3 { .. } => None,
         }
+    }
+
+    /// The FMI 3.0 description, None for an FMU of another version.
+    pub fn fmi3(&self) -> Option<&fmi3::ModelDescription> {
+        match &self.api {
+            Api::Fmi3 { description, .. } => Some(description),
+            Api::Fmi2 { .. } => None,
+        }
+    }
+
+    /// The FMI 3.0 function table (copied: valid while this FMU is loaded).
+    pub(crate) fn fmi3_functions(&self) -> Option<fmi3_ffi::Functions> {
+        match &self.api {
+            Api::Fmi3 { functions, .. } => Some(*functions),
+            Api::Fmi2 { .. } => None,
+        }
+    }
+
+    /// Whether this is an FMI 3.0 FMU.
+    pub fn is_fmi3(&self) -> bool {
+        matches!(self.api, Api::Fmi3 { .. })
     }
 
     /// The variable with this name; the error lists a few names that do exist.
@@ -196,6 +227,101 @@ impl Fmu {
     }
 }
 
+/// What [`Fmu::load`] reads from an unpacked FMU of one version.
+struct Loaded {
+    model_identifier: String,
+    info: Info,
+    variables: Vec<Variable>,
+    api: Api,
+    library: Library,
+}
+
+/// Open `lib_path` and resolve a function table with `resolve`; the errors name the FMI
+/// version whose functions are missing.
+fn open_library<F>(
+    lib_path: &Path,
+    what: &str,
+    version: &str,
+    resolve: fn(&Library) -> Result<F, String>,
+) -> Result<(Library, F), String> {
+    // SAFETY: loading a shared library runs its initialisers; that is what an FMU is for.
+    let library = unsafe { Library::new(lib_path) }.map_err(|e| {
+        format!(
+            "FMU {what}: cannot load {} ({e}); the binary is corrupt or built for another system",
+            lib_path.display()
+        )
+    })?;
+    let functions = resolve(&library).map_err(|sym| {
+        format!("FMU {what}: its binary does not export {sym}, which every FMI {version} co-simulation FMU must; it is not an FMI {version} CS binary")
+    })?;
+    Ok((library, functions))
+}
+
+/// The string a `GetVersion` function returns.
+fn version_string(get_version: unsafe extern "C" fn() -> *const std::ffi::c_char) -> String {
+    // SAFETY: fmi2GetVersion / fmi3GetVersion take no arguments and return a static string.
+    let p = unsafe { get_version() };
+    if p.is_null() {
+        return String::new();
+    }
+    // SAFETY: as above, NUL-terminated.
+    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+}
+
+/// An FMI 2.0 CS FMU: its description, `binaries/<FMI 2.0 platform>/`, the fmi2 functions.
+fn load2(root: &Path, xml: &str, what: &str) -> Result<Loaded, String> {
+    let description = ModelDescription::from_xml(xml).map_err(|e| format!("FMU {what}: {e}"))?;
+    let cs = description.co_simulation.as_ref().ok_or_else(|| {
+        format!("FMU {what} is not a co-simulation FMU (no <CoSimulation> element); the master runs FMI 2.0 and 3.0 CS FMUs only")
+    })?;
+    let model_identifier = cs.model_identifier.clone();
+    let lib_path = library_for_host(root, &model_identifier, what, platform::host())?;
+    let (library, functions) = open_library(&lib_path, what, "2.0", ffi::Functions::resolve)?;
+    let version = version_string(functions.get_version);
+    if version != "2.0" {
+        return Err(format!("FMU {what}: fmi2GetVersion returns {version:?}, not \"2.0\"; the binary does not match FMI 2.0"));
+    }
+    let (info, variables) = variable::fmi2_view(&description);
+    Ok(Loaded {
+        model_identifier,
+        info,
+        variables,
+        api: Api::Fmi2 {
+            description: Box::new(description),
+            functions,
+        },
+        library,
+    })
+}
+
+/// An FMI 3.0 CS FMU: its description, `binaries/<FMI 3.0 platform tuple>/`, the fmi3
+/// functions (fmi3GetVersion must say 3.x).
+fn load3(root: &Path, xml: &str, what: &str) -> Result<Loaded, String> {
+    let description =
+        fmi3::ModelDescription::from_xml(xml).map_err(|e| format!("FMU {what}: {e}"))?;
+    let cs = description.co_simulation.as_ref().ok_or_else(|| {
+        format!("FMU {what} is an FMI 3.0 FMU without co-simulation (no <CoSimulation> element); the master runs FMI 2.0 and 3.0 CS FMUs only")
+    })?;
+    let model_identifier = cs.model_identifier.clone();
+    let lib_path = library_for_host(root, &model_identifier, what, platform::host3())?;
+    let (library, functions) = open_library(&lib_path, what, "3.0", fmi3_ffi::Functions::resolve)?;
+    let version = version_string(functions.get_version);
+    if !version.starts_with("3.") {
+        return Err(format!("FMU {what}: fmi3GetVersion returns {version:?}, not 3.x; the binary does not match its FMI 3.0 description"));
+    }
+    let (info, variables) = variable::fmi3_view(&description);
+    Ok(Loaded {
+        model_identifier,
+        info,
+        variables,
+        api: Api::Fmi3 {
+            description: Box::new(description),
+            functions,
+        },
+        library,
+    })
+}
+
 /// `file:///...` URI of a path, percent-encoding everything but unreserved characters and `/`.
 pub fn file_uri(path: &Path) -> String {
     let abs = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
@@ -215,8 +341,8 @@ pub fn file_uri(path: &Path) -> String {
     s
 }
 
-/// The library of `binaries/` that this machine can load: the first folder of
-/// [`platform::host`] that holds `<model_identifier>.<ext>` built for this machine. A library
+/// The library of `binaries/` that this machine can load: the first folder of `candidates`
+/// ([`platform::host`] for FMI 2.0, [`platform::host3`] for FMI 3.0) that holds `<model_identifier>.<ext>` built for this machine. A library
 /// in this machine's own folder built for another machine is an error (a mislabelled archive);
 /// in a fallback folder (aarch64 in `linux64`) it is passed over. The error when none fits
 /// lists the platforms the FMU has.
@@ -224,8 +350,8 @@ pub fn library_for_host(
     root: &Path,
     model_identifier: &str,
     what: &str,
+    candidates: &[platform::Platform],
 ) -> Result<PathBuf, String> {
-    let candidates = platform::host();
     let Some(own) = candidates.first() else {
         return Err(format!("FMU {what}: the master was built for a platform without an FMI binaries folder; build it for linux64, win64, darwin64, aarch64-linux or aarch64-darwin"));
     };

@@ -10,7 +10,7 @@
 //! ModelVariables; 3.0: value references).
 
 use model_description::{
-    Causality, DefaultExperiment, ModelDescription, ScalarVariable, Variability, VariableKind,
+    fmi3, Causality, DefaultExperiment, ModelDescription, ScalarVariable, Variability, VariableKind,
 };
 
 use super::VarType;
@@ -100,5 +100,68 @@ pub fn fmi2_view(md: &ModelDescription) -> (Info, Vec<Variable>) {
             }
         }
     }
+    (info, vars)
+}
+
+/// The host's view of an FMI 3.0 description (module doc). Variables of types the host does
+/// not move (Float32, the 8-, 16-, 64-bit and unsigned integers, Enumeration, Clock) and
+/// arrays (a `<Dimension>`) are left out: a connection or `--set` naming one is refused as
+/// naming no variable.
+pub fn fmi3_view(md: &fmi3::ModelDescription) -> (Info, Vec<Variable>) {
+    let cs = md.co_simulation.clone().unwrap_or_default();
+    let info = Info {
+        fmi_version: md.fmi_version.clone(),
+        model_name: md.model_name.clone(),
+        token: md.instantiation_token.clone(),
+        version: md.version.clone(),
+        generation_tool: md.generation_tool.clone(),
+        default_experiment: md.default_experiment.clone(),
+        can_be_instantiated_only_once_per_process: cs.can_be_instantiated_only_once_per_process,
+        can_get_and_set_fmu_state: cs.can_get_and_set_fmu_state,
+        can_serialize_fmu_state: cs.can_serialize_fmu_state,
+    };
+    let inputs: Vec<u32> = md
+        .model_variables
+        .variables
+        .iter()
+        .filter(|v| v.causality() == fmi3::Causality::Input)
+        .map(|v| v.attributes().value_reference)
+        .collect();
+    let on_input = |vr: u32| {
+        md.model_structure
+            .outputs
+            .iter()
+            .filter(|u| u.value_reference == vr)
+            .any(|u| {
+                u.dependency_refs()
+                    .unwrap_or_default()
+                    .iter()
+                    .any(|d| inputs.contains(d))
+            })
+    };
+    let vars = md
+        .model_variables
+        .variables
+        .iter()
+        .filter(|v| v.attributes().dimensions.is_empty())
+        .filter_map(|v| {
+            let ty = v.var_type()?;
+            let a = v.attributes();
+            let number = |t: &Option<String>| t.as_deref().and_then(|t| t.trim().parse().ok());
+            let real = ty == VarType::Real;
+            Some(Variable {
+                name: a.name.clone(),
+                value_reference: a.value_reference,
+                ty,
+                causality: v.causality().fmi2(),
+                variability: v.variability(),
+                start: v.start_text().map(str::to_string),
+                unit: a.unit.clone().filter(|_| real),
+                min: number(&a.min).filter(|_| real),
+                max: number(&a.max).filter(|_| real),
+                depends_on_input: on_input(a.value_reference),
+            })
+        })
+        .collect();
     (info, vars)
 }
