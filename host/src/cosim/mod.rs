@@ -1,9 +1,14 @@
 //! Fixed-step co-simulation of a [`System`] (FMI 2.0 section 4.2.2, the master's loop).
 //!
-//! Communication points t_n = t0 + n h (computed, never accumulated), n = 0..N with
-//! N = floor((t_stop - t0) / h + 1e-9). Initialization: fmi2SetupExperiment(t0, t_stop),
-//! parameters and input start values set, fmi2EnterInitializationMode and
-//! fmi2ExitInitializationMode on every instance in execution order, outputs read at t0.
+//! One engine for FMI 2.0 and FMI 3.0 instances (crate::fmu::AnyInstance), mixed in one
+//! system. Communication points t_n = t0 + n h (computed, never accumulated), n = 0..N with
+//! N = floor((t_stop - t0) / h + 1e-9). Initialization: the experiment's t0 and t_stop
+//! (fmi2SetupExperiment, or fmi3EnterInitializationMode's arguments), parameters and input
+//! start values set, initialization mode entered on every instance in execution order;
+//! then in execution order each instance's inputs set from the outputs of the instances
+//! before it and its outputs read (so a downstream FMU sees its upstream's initial outputs,
+//! a camera frame included, before it leaves initialization mode); initialization mode left
+//! in execution order, outputs read at t0.
 //! Each step:
 //! - Gauss-Seidel (default): for each instance in execution order, set its connected inputs
 //!   from the latest outputs, fmi2DoStep(t_n, h), read its outputs; an upstream instance's new
@@ -29,7 +34,7 @@ use std::time::Instant;
 use crate::deadline_report::DeadlineReport;
 use crate::divergence;
 use crate::fmu::instance::CallError;
-use crate::fmu::{Instance, VarType};
+use crate::fmu::{AnyInstance, VarType};
 use crate::interlock::{self, Limit, Ranges};
 use crate::pacing::OnOverrun;
 use crate::realtime_rights;
@@ -172,10 +177,10 @@ fn check_times(cfg: &Config) -> Result<(), String> {
 }
 
 /// Instantiate every component in .ssd order, set up the experiment and set its parameters.
-fn instantiate(sys: &System, cfg: &Config) -> Result<Vec<Instance>, String> {
-    let mut inst: Vec<Instance> = Vec::with_capacity(sys.components.len());
+fn instantiate(sys: &System, cfg: &Config) -> Result<Vec<AnyInstance>, String> {
+    let mut inst: Vec<AnyInstance> = Vec::with_capacity(sys.components.len());
     for c in &sys.components {
-        let mut i = Instance::new(c.fmu.clone(), &c.name, cfg.echo_log, false)?;
+        let mut i = AnyInstance::new(c.fmu.clone(), &c.name, cfg.echo_log, false)?;
         let at = "setup";
         i.setup_experiment(cfg.start, Some(cfg.stop))
             .map_err(|e| format!("instance {:?}: {e} ({at})", c.name))?;
@@ -191,21 +196,37 @@ fn instantiate(sys: &System, cfg: &Config) -> Result<Vec<Instance>, String> {
 /// The instances of a run and the values moving between them (wiring.rs).
 struct Coupled<'a> {
     sys: &'a System,
-    inst: Vec<Instance>,
+    inst: Vec<AnyInstance>,
     io: Vec<Io>,
     ranges: Ranges,
     scratch: Scratch,
 }
 
 impl Coupled<'_> {
-    /// Enter and exit initialization mode in execution order, then read and check the
-    /// outputs at `t0`.
+    /// Enter initialization mode on every instance in execution order; then, in that order,
+    /// set each one's inputs from the instances before it and read its outputs, so an
+    /// upstream output reaches a downstream input before fmi2ExitInitializationMode /
+    /// fmi3ExitInitializationMode (a feedback input keeps its start value); exit
+    /// initialization mode in execution order, then read and check the outputs at `t0`.
     fn initialize(&mut self, t0: f64) -> Result<(), String> {
         let at = format!("initialization (t = {t0} s)");
         for &i in &self.sys.order {
             self.inst[i]
                 .enter_initialization_mode()
                 .map_err(|e| self.call_error(i, e, &at))?;
+        }
+        let mut ready = vec![false; self.inst.len()];
+        for &i in &self.sys.order {
+            set_inputs(
+                &mut self.inst[i],
+                &self.io,
+                i,
+                &mut self.scratch,
+                Some(&ready),
+            )
+            .and_then(|_| read_outputs(&mut self.inst[i], &mut self.io[i]))
+            .map_err(|e| self.call_error(i, e, &at))?;
+            ready[i] = true;
         }
         for &i in &self.sys.order {
             self.inst[i]
@@ -222,7 +243,7 @@ impl Coupled<'_> {
     /// outputs, step it, read and check its outputs.
     fn gauss_seidel(&mut self, t: f64, h: f64, at: &dyn Fn() -> String) -> Result<(), String> {
         for &i in &self.sys.order {
-            set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch)
+            set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch, None)
                 .and_then(|_| self.inst[i].do_step(t, h))
                 .map_err(|e| self.call_error(i, e, &at()))?;
             self.read(i, at)?;
@@ -234,7 +255,7 @@ impl Coupled<'_> {
     /// and check all.
     fn jacobi(&mut self, t: f64, h: f64, at: &dyn Fn() -> String) -> Result<(), String> {
         for &i in &self.sys.order {
-            set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch)
+            set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch, None)
                 .map_err(|e| self.call_error(i, e, &at()))?;
         }
         for &i in &self.sys.order {
