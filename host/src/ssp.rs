@@ -7,12 +7,12 @@
 //!   to the .ssd, or to the archive root in an .ssp; `type` absent or
 //!   `application/x-fmu-sharedlibrary`); nested systems are refused with a clear error;
 //! - `ssd:Connectors` of each component (`name`, `kind`, optional `ssc:Real|Integer|Boolean|
-//!   String` type), checked against the FMU's modelDescription;
+//!   String|Binary` type), checked against the FMU's modelDescription;
 //! - `ssd:Connections` between component connectors (`startElement`, `startConnector`,
 //!   `endElement`, `endConnector`); connections to the system's own connectors are refused;
 //! - `ssd:ParameterBindings` / `ssd:ParameterBinding` with inline `ssd:ParameterValues` /
 //!   `ssv:ParameterSet` or a `source` file (`.ssv`), values as `ssv:Real|Integer|Boolean|String`
-//!   `value` attributes; a binding `prefix` is prepended to each parameter name.
+//!   `value` attributes (`ssv:Binary` as hexadecimal digits); a binding `prefix` is prepended to each parameter name.
 //! - `ssd:DefaultExperiment` `startTime` / `stopTime`.
 
 use std::path::{Path, PathBuf};
@@ -67,6 +67,7 @@ fn type_of(e: &Element) -> Option<VarType> {
         "Integer" | "Enumeration" => Some(VarType::Integer),
         "Boolean" => Some(VarType::Boolean),
         "String" => Some(VarType::String),
+        "Binary" => Some(VarType::Binary),
         _ => None,
     })
 }
@@ -79,6 +80,7 @@ fn parse_value(p: &Element, file: &str) -> Result<Value, String> {
             "Integer" => VarType::Integer,
             "Boolean" => VarType::Boolean,
             "String" => VarType::String,
+            "Binary" => VarType::Binary,
             "Enumeration" => {
                 return Err(format!("{file}: parameter {name:?} is an ssv:Enumeration; give its integer value as ssv:Integer instead"))
             }

@@ -300,7 +300,7 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
         if is_benchmark(&rec) {
             per_trial.push(evaluate(k, &rec, fs)?);
             if k == 0 && setup.camera {
-                tracker = Some(indices::tracker(&rec, fs)?);
+                tracker = Some(tracker_indices(&sys, &rec, fs)?);
             }
         }
         if k == 0 {
@@ -315,6 +315,29 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
     report.write(&options.out)?;
     write_pages(options, &sys, &report, &nominal, fs)?;
     Ok(RunResult { report, nominal })
+}
+
+/// The tracker indices of the nominal trial: of the separate tracker FMU (instance
+/// `tracker`, its calibration named) when the system has one, else of the plant's built-in
+/// tracker.
+fn tracker_indices(sys: &System, rec: &Recording, fs: f64) -> Result<indices::Tracker, String> {
+    let Ok(t) = sys.component(instance::TRACKER) else {
+        return indices::tracker(rec, fs, &col::CAMERA);
+    };
+    let c = &sys.components[t];
+    let mut tracker = indices::tracker(rec, fs, &col::TRACKER_CAMERA)?;
+    tracker.source = Some(format!(
+        "{} ({}, FMI {}, {})",
+        c.name,
+        c.fmu.info.model_name,
+        c.fmu.info.fmi_version,
+        c.fmu.source.display()
+    ));
+    tracker.calibration = match sys.value_of(instance::TRACKER, parameter::CALIBRATION) {
+        Some(Value::String(s)) => Some(s),
+        _ => None,
+    };
+    Ok(tracker)
 }
 
 /// J1..J10 and the frequency-domain indicator of trial `k`.

@@ -142,17 +142,28 @@ pub struct Tracker {
     pub rot_nrmse_pct: f64,
     /// None (null) when the camera signal is all zero.
     pub delay_samples: Option<i64>,
+    /// Which tracker gave the camera signal: a separate tracker FMU (its instance, model and
+    /// file); absent for the plant's built-in tracker.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
+    /// Where that tracker's intrinsics came from (its `calibration` parameter).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<String>,
 }
 
-/// Tracker accuracy from a run with the camera on.
-pub fn tracker(rec: &Recording, fs: f64) -> Result<Tracker, String> {
+/// Tracker accuracy from a run with the camera on: the true node motion against the camera
+/// signal in the columns `camera` ([`col::CAMERA`], or [`col::TRACKER_CAMERA`] of a separate
+/// tracker FMU).
+pub fn tracker(rec: &Recording, fs: f64, camera: &[&str; 2]) -> Result<Tracker, String> {
     let (x, th) = (get(rec, col::TRUE_NODE[0])?, get(rec, col::TRUE_NODE[1])?);
-    let (xc, thc) = (get(rec, col::CAMERA[0])?, get(rec, col::CAMERA[1])?);
+    let (xc, thc) = (get(rec, camera[0])?, get(rec, camera[1])?);
     Ok(Tracker {
         disp_rmse_mm: rmse(&x, &xc) * 1000.0,
         disp_nrmse_pct: nrmse_pct(&x, &xc),
         rot_nrmse_pct: nrmse_pct(&th, &thc),
         delay_samples: delay_samples(&x, &xc, (MAX_LAG_S * fs).round() as usize),
+        source: None,
+        calibration: None,
     })
 }
 

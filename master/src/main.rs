@@ -135,6 +135,7 @@ fn main() -> ExitCode {
                         "name": c.name,
                         "source": c.fmu.source.display().to_string(),
                         "model": c.fmu.info.model_name,
+                        "fmiVersion": c.fmu.info.fmi_version,
                         "parameters": params,
                     })
                 })
@@ -152,11 +153,15 @@ fn main() -> ExitCode {
         Command::Indices { csv, fs } => (|| {
             let rec = Recording::read_csv(&csv)?;
             let j = marths::indices::evaluate(&rec, fs)?;
-            let camera = rec
-                .column(marths::vmarths::col::CAMERA[0])
-                .is_some_and(|c| c.iter().any(|x| *x != 0.0));
-            let tracker = if camera {
-                Some(marths::indices::tracker(&rec, fs)?)
+            use marths::vmarths::col;
+            let signal = |cols: &[&str; 2]| {
+                rec.column(cols[0])
+                    .is_some_and(|c| c.iter().any(|x| *x != 0.0))
+            };
+            let tracker = if signal(&col::TRACKER_CAMERA) {
+                Some(marths::indices::tracker(&rec, fs, &col::TRACKER_CAMERA)?)
+            } else if signal(&col::CAMERA) {
+                Some(marths::indices::tracker(&rec, fs, &col::CAMERA)?)
             } else {
                 None
             };

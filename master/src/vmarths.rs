@@ -11,6 +11,9 @@ pub mod instance {
     pub const PLANT: &str = "plant";
     /// The whole structure alone, the reference of J7..J10 (optional).
     pub const REFERENCE: &str = "reference";
+    /// A camera tracker FMU fed the plant's frames (optional; FMI 3.0 systems): when the
+    /// system has it, the tracker indices read its outputs, [`super::col::TRACKER_CAMERA`].
+    pub const TRACKER: &str = "tracker";
 }
 
 /// The parameters the run options set.
@@ -29,6 +32,9 @@ pub mod parameter {
     pub const RECORD: &str = "record";
     /// structure.scale and reference.scale: the ground-motion scale factor.
     pub const SCALE: &str = "scale";
+    /// tracker.calibration: where the tracker's intrinsics came from (a String the indices
+    /// report).
+    pub const CALIBRATION: &str = "calibration";
 }
 
 /// The values of plant.mode.
@@ -47,6 +53,9 @@ pub mod feedback {
 pub mod system_file {
     pub const STATE_SPACE: &str = "vmarths_state_space.ssd";
     pub const VIRTUAL: &str = "vmarths_virtual_camera.ssd";
+    /// The same systems with the FMI 3.0 FMUs (the camera one with the separate tracker).
+    pub const STATE_SPACE_FMI3: &str = "vmarths_state_space_fmi3.ssd";
+    pub const VIRTUAL_FMI3: &str = "vmarths_virtual_camera_fmi3.ssd";
 }
 
 /// The columns the indices and plots read (names as in results.csv).
@@ -71,6 +80,8 @@ pub mod col {
     ];
     pub const TRUE_NODE: [&str; 2] = ["plant.x_node", "plant.theta_node"];
     pub const CAMERA: [&str; 2] = ["plant.x_camera", "plant.theta_camera"];
+    /// The tracked node motion of a separate tracker FMU (instance [`super::instance::TRACKER`]).
+    pub const TRACKER_CAMERA: [&str; 2] = ["tracker.x_camera", "tracker.theta_camera"];
 
     /// Every column J1..J10 read.
     pub const INDICES: [&[&str]; 8] = [
