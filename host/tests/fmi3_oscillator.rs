@@ -77,7 +77,11 @@ fn load(three: bool) -> Arc<Fmu> {
 fn the_fmi3_description_maps_to_the_same_variables_as_the_fmi2_one() {
     let (f3, f2) = (load(true), load(false));
     assert!(f3.is_fmi3() && !f2.is_fmi3());
-    assert!(f3.info.fmi_version.starts_with("3."), "{}", f3.info.fmi_version);
+    assert!(
+        f3.info.fmi_version.starts_with("3."),
+        "{}",
+        f3.info.fmi_version
+    );
     assert_eq!(f3.model_identifier, "oscillator");
     let view = |f: &Fmu| {
         f.variables
@@ -87,7 +91,10 @@ fn the_fmi3_description_maps_to_the_same_variables_as_the_fmi2_one() {
     };
     let (a, b) = (view(&f3), view(&f2));
     // the FMI 3.0 description adds the independent variable time; the others are the same
-    let a: Vec<_> = a.into_iter().filter(|v| b.iter().any(|w| w.0 == v.0)).collect();
+    let a: Vec<_> = a
+        .into_iter()
+        .filter(|v| b.iter().any(|w| w.0 == v.0))
+        .collect();
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
         assert_eq!((&x.0, x.1, x.2), (&y.0, y.1, y.2));
@@ -139,7 +146,10 @@ fn steps_match_the_closed_form_response_and_the_fmi2_api_of_the_same_binary() {
     let mut m2 = [false];
     j.get_boolean(&[vr(&j.fmu, "moving")], &mut m2).unwrap();
     assert_eq!(m, m2);
-    assert_eq!(i.get_string(&[label]).unwrap(), j.get_string(&[vr(&j.fmu, "label_out")]).unwrap());
+    assert_eq!(
+        i.get_string(&[label]).unwrap(),
+        j.get_string(&[vr(&j.fmu, "label_out")]).unwrap()
+    );
     i.terminate().unwrap();
     i.reset().unwrap();
 }
@@ -190,7 +200,10 @@ fn a_failing_step_names_the_call_the_status_and_the_fmus_message() {
         .find_map(|n| i.do_step(n as f64 * h, h).err())
         .expect("fail_at = 0.05 makes a step fail");
     let text = e.to_string();
-    assert!(text.contains("fmi3DoStep returned fmi3Error for instance \"failing\""), "{text}");
+    assert!(
+        text.contains("fmi3DoStep returned fmi3Error for instance \"failing\""),
+        "{text}"
+    );
     assert!(text.contains("fail_at = 0.05 reached"), "{text}");
 }
 

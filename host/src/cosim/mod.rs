@@ -5,10 +5,11 @@
 //! N = floor((t_stop - t0) / h + 1e-9). Initialization: the experiment's t0 and t_stop
 //! (fmi2SetupExperiment, or fmi3EnterInitializationMode's arguments), parameters and input
 //! start values set, initialization mode entered on every instance in execution order;
-//! then in execution order each instance's inputs set from the outputs of the instances
-//! before it and its outputs read (so a downstream FMU sees its upstream's initial outputs,
-//! a camera frame included, before it leaves initialization mode); initialization mode left
-//! in execution order, outputs read at t0.
+//! with FMI 3.0 instances in the system, then in execution order each FMI 3.0 instance's
+//! inputs set from the outputs of the instances before it and every instance's outputs read
+//! (so a downstream FMI 3.0 FMU sees its upstream's initial outputs, a camera frame included,
+//! before it leaves initialization mode; FMI 2.0 inputs keep their start values until the
+//! first step, as before); initialization mode left in execution order, outputs read at t0.
 //! Each step:
 //! - Gauss-Seidel (default): for each instance in execution order, set its connected inputs
 //!   from the latest outputs, fmi2DoStep(t_n, h), read its outputs; an upstream instance's new
@@ -203,11 +204,13 @@ struct Coupled<'a> {
 }
 
 impl Coupled<'_> {
-    /// Enter initialization mode on every instance in execution order; then, in that order,
-    /// set each one's inputs from the instances before it and read its outputs, so an
-    /// upstream output reaches a downstream input before fmi2ExitInitializationMode /
-    /// fmi3ExitInitializationMode (a feedback input keeps its start value); exit
-    /// initialization mode in execution order, then read and check the outputs at `t0`.
+    /// Enter initialization mode on every instance in execution order; in a system with FMI
+    /// 3.0 instances then, in that order, set each FMI 3.0 instance's inputs from the
+    /// instances before it and read every instance's outputs, so an upstream output reaches a
+    /// downstream FMI 3.0 input before fmi3ExitInitializationMode (a feedback input, and every
+    /// FMI 2.0 input, keeps its start value until the first step, as the FMI 2.0 engine has
+    /// always done); exit initialization mode in execution order, then read and check the
+    /// outputs at `t0`.
     fn initialize(&mut self, t0: f64) -> Result<(), String> {
         let at = format!("initialization (t = {t0} s)");
         for &i in &self.sys.order {
@@ -215,18 +218,18 @@ impl Coupled<'_> {
                 .enter_initialization_mode()
                 .map_err(|e| self.call_error(i, e, &at))?;
         }
-        let mut ready = vec![false; self.inst.len()];
-        for &i in &self.sys.order {
-            set_inputs(
-                &mut self.inst[i],
-                &self.io,
-                i,
-                &mut self.scratch,
-                Some(&ready),
-            )
-            .and_then(|_| read_outputs(&mut self.inst[i], &mut self.io[i]))
-            .map_err(|e| self.call_error(i, e, &at))?;
-            ready[i] = true;
+        if self.inst.iter().any(AnyInstance::is_fmi3) {
+            let mut ready = vec![false; self.inst.len()];
+            for &i in &self.sys.order {
+                let inst = &mut self.inst[i];
+                if inst.is_fmi3() {
+                    set_inputs(inst, &self.io, i, &mut self.scratch, Some(&ready))
+                        .map_err(|e| self.call_error(i, e, &at))?;
+                }
+                read_outputs(&mut self.inst[i], &mut self.io[i])
+                    .map_err(|e| self.call_error(i, e, &at))?;
+                ready[i] = true;
+            }
         }
         for &i in &self.sys.order {
             self.inst[i]

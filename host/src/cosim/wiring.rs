@@ -195,19 +195,22 @@ pub(super) fn set_inputs(
     let vrs = me.in_real.chosen(ready, &mut s.vrs);
     if !vrs.is_empty() {
         s.real.clear();
-        s.real.extend(me.in_real.sources(ready).map(|(f, k)| io[f].real[k]));
+        s.real
+            .extend(me.in_real.sources(ready).map(|(f, k)| io[f].real[k]));
         inst.set_real(vrs, &s.real)?;
     }
     let vrs = me.in_int.chosen(ready, &mut s.vrs);
     if !vrs.is_empty() {
         s.int.clear();
-        s.int.extend(me.in_int.sources(ready).map(|(f, k)| io[f].int[k]));
+        s.int
+            .extend(me.in_int.sources(ready).map(|(f, k)| io[f].int[k]));
         inst.set_integer(vrs, &s.int)?;
     }
     let vrs = me.in_bool.chosen(ready, &mut s.vrs);
     if !vrs.is_empty() {
         s.boolean.clear();
-        s.boolean.extend(me.in_bool.sources(ready).map(|(f, k)| io[f].boolean[k]));
+        s.boolean
+            .extend(me.in_bool.sources(ready).map(|(f, k)| io[f].boolean[k]));
         inst.set_boolean(vrs, &s.boolean)?;
     }
     let vrs = me.in_str.chosen(ready, &mut s.vrs);

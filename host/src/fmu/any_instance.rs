@@ -44,6 +44,11 @@ impl AnyInstance {
         })
     }
 
+    /// Whether this is an FMI 3.0 instance.
+    pub fn is_fmi3(&self) -> bool {
+        matches!(self, AnyInstance::Fmi3(_))
+    }
+
     /// The instance name.
     pub fn name(&self) -> &str {
         both!(self, i => &i.name)

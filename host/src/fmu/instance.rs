@@ -6,9 +6,10 @@
 //! as the standard requires. Otherwise dropping it calls fmi2Terminate (when initialised and
 //! not yet terminated) and fmi2FreeInstance.
 
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::{c_void, CString};
 use std::sync::Arc;
 
+use super::c_strings;
 use super::ffi::{self, CallbackFunctions, Component};
 use super::logger::{self, LogRecord, LogSink};
 use super::Fmu;
@@ -54,13 +55,62 @@ impl std::fmt::Display for CallError {
 
 impl std::error::Error for CallError {}
 
-/// Where an instance is in the FMI 2.0 co-simulation state machine (as far as Drop needs).
+/// Where an instance is in the co-simulation state machine (as far as Drop needs), FMI 2.0
+/// and FMI 3.0 alike.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Phase {
+pub(super) enum Phase {
     Instantiated,
     Initialized,
     Terminated,
     Fatal,
+}
+
+// The statuses the rules below read have the same numbers in FMI 2.0 and FMI 3.0.
+const _: () = assert!(
+    ffi::OK == super::fmi3_ffi::OK
+        && ffi::WARNING == super::fmi3_ffi::WARNING
+        && ffi::FATAL == super::fmi3_ffi::FATAL
+);
+
+impl Phase {
+    /// The outcome of `call` returning `status`: OK and Warning succeed; anything else is a
+    /// [`CallError`] with the messages `sink` kept, and after Fatal the phase is Fatal.
+    pub(super) fn outcome(
+        &mut self,
+        instance: &str,
+        call: &'static str,
+        status: ffi::Status,
+        sink: &LogSink,
+    ) -> Result<(), CallError> {
+        if status == ffi::OK || status == ffi::WARNING {
+            return Ok(());
+        }
+        if status == ffi::FATAL {
+            *self = Phase::Fatal;
+        }
+        Err(CallError {
+            instance: instance.to_string(),
+            call,
+            status,
+            reason: None,
+            log: sink.drain(),
+        })
+    }
+
+    /// No call of any kind after Fatal: the error `call` gets then.
+    pub(super) fn alive(self, instance: &str, call: &'static str) -> Result<(), CallError> {
+        if self == Phase::Fatal {
+            Err(CallError {
+                instance: instance.to_string(),
+                call,
+                status: ffi::FATAL,
+                reason: None,
+                log: vec![],
+            })
+        } else {
+            Ok(())
+        }
+    }
 }
 
 /// A live FMI 2.0 CS instance.
@@ -164,19 +214,7 @@ impl Instance {
     }
 
     fn check(&mut self, call: &'static str, status: ffi::Status) -> Result<(), CallError> {
-        if status == ffi::OK || status == ffi::WARNING {
-            return Ok(());
-        }
-        if status == ffi::FATAL {
-            self.phase = Phase::Fatal;
-        }
-        Err(CallError {
-            instance: self.name.clone(),
-            call,
-            status,
-            reason: None,
-            log: self.sink.drain(),
-        })
+        self.phase.outcome(&self.name, call, status, &self.sink)
     }
 
     /// Messages the FMU logged since the last error (oldest first).
@@ -207,17 +245,7 @@ impl Instance {
     }
 
     fn alive(&self, call: &'static str) -> Result<(), CallError> {
-        if self.phase == Phase::Fatal {
-            Err(CallError {
-                instance: self.name.clone(),
-                call,
-                status: ffi::FATAL,
-                reason: None,
-                log: vec![],
-            })
-        } else {
-            Ok(())
-        }
+        self.phase.alive(&self.name, call)
     }
 
     /// fmi2SetupExperiment(tolerance undefined, start, stop if given).
@@ -368,29 +396,15 @@ impl Instance {
             (self.functions.get_string)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         };
         self.check("fmi2GetString", s)?;
-        Ok(raw
-            .into_iter()
-            .map(|p| {
-                if p.is_null() {
-                    String::new()
-                } else {
-                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-                }
-            })
-            .collect())
+        // SAFETY: the FMU returned NUL-terminated strings (or NULL), valid until its next call.
+        Ok(unsafe { c_strings::read(&raw) })
     }
 
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), CallError> {
         assert_eq!(vrs.len(), values.len());
         self.alive("fmi2SetString")?;
-        let owned: Vec<CString> = values
-            .iter()
-            .map(|v| {
-                CString::new(*v)
-                    .unwrap_or_else(|_| CString::new(v.replace('\0', "")).unwrap_or_default())
-            })
-            .collect();
-        let ptrs: Vec<ffi::FmiString> = owned.iter().map(|c| c.as_ptr()).collect();
+        let owned = c_strings::owned(values);
+        let ptrs = c_strings::pointers(&owned);
         // SAFETY: both buffers have vrs.len() elements; the strings live through the call.
         let s = unsafe {
             (self.functions.set_string)(self.comp, vrs.as_ptr(), vrs.len(), ptrs.as_ptr())

@@ -13,22 +13,14 @@
 //! [`CallError`] whose reason says so. resourcePath is the unpacked `resources/` directory as
 //! a plain path ending in a separator (FMI 3.0 section 2.3.1; not a URI as in FMI 2.0).
 
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::c_void;
 use std::sync::Arc;
 
+use super::c_strings;
 use super::fmi3_ffi::{self as ffi, Functions};
-use super::instance::{cstring, CallError};
+use super::instance::{cstring, CallError, Phase};
 use super::logger::{self, LogRecord, LogSink};
 use super::{Fmu, Value};
-
-/// Where an instance is in the FMI 3.0 co-simulation state machine (as far as Drop needs).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Phase {
-    Instantiated,
-    Initialized,
-    Terminated,
-    Fatal,
-}
 
 /// An FMU state taken with [`Instance3::get_fmu_state`]; give it back with
 /// [`Instance3::free_fmu_state`] (the FMU owns its memory).
@@ -130,38 +122,12 @@ impl Instance3 {
         })
     }
 
-    fn error(&self, call: &'static str, status: ffi::Status, reason: Option<String>) -> CallError {
-        CallError {
-            instance: self.name.clone(),
-            call,
-            status,
-            reason,
-            log: self.sink.drain(),
-        }
-    }
-
     fn check(&mut self, call: &'static str, status: ffi::Status) -> Result<(), CallError> {
-        if status == ffi::OK || status == ffi::WARNING {
-            return Ok(());
-        }
-        if status == ffi::FATAL {
-            self.phase = Phase::Fatal;
-        }
-        Err(self.error(call, status, None))
+        self.phase.outcome(&self.name, call, status, &self.sink)
     }
 
     fn alive(&self, call: &'static str) -> Result<(), CallError> {
-        if self.phase == Phase::Fatal {
-            Err(CallError {
-                instance: self.name.clone(),
-                call,
-                status: ffi::FATAL,
-                reason: None,
-                log: vec![],
-            })
-        } else {
-            Ok(())
-        }
+        self.phase.alive(&self.name, call)
     }
 
     /// Messages the FMU logged since the last error (oldest first).
@@ -242,7 +208,13 @@ impl Instance3 {
             None
         };
         match reason {
-            Some(r) => Err(self.error(CALL, s, Some(r))),
+            Some(r) => Err(CallError {
+                instance: self.name.clone(),
+                call: CALL,
+                status: s,
+                reason: Some(r),
+                log: self.sink.drain(),
+            }),
             None => Ok(()),
         }
     }
@@ -384,30 +356,15 @@ impl Instance3 {
             )
         };
         self.check("fmi3GetString", s)?;
-        Ok(raw
-            .into_iter()
-            .map(|p| {
-                if p.is_null() {
-                    String::new()
-                } else {
-                    // SAFETY: the FMU returns NUL-terminated strings valid until its next call.
-                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-                }
-            })
-            .collect())
+        // SAFETY: the FMU returned NUL-terminated strings (or NULL), valid until its next call.
+        Ok(unsafe { c_strings::read(&raw) })
     }
 
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), CallError> {
         assert_eq!(vrs.len(), values.len());
         self.alive("fmi3SetString")?;
-        let owned: Vec<CString> = values
-            .iter()
-            .map(|v| {
-                CString::new(*v)
-                    .unwrap_or_else(|_| CString::new(v.replace('\0', "")).unwrap_or_default())
-            })
-            .collect();
-        let ptrs: Vec<ffi::FmiString> = owned.iter().map(|c| c.as_ptr()).collect();
+        let owned = c_strings::owned(values);
+        let ptrs = c_strings::pointers(&owned);
         // SAFETY: both buffers have vrs.len() elements; the strings live through the call.
         let s = unsafe {
             (self.functions.set_string)(

@@ -14,6 +14,7 @@
 
 pub mod any_instance;
 pub mod archive;
+mod c_strings;
 pub mod ffi;
 pub mod fmi3_ffi;
 pub mod instance;

@@ -72,20 +72,28 @@ impl Variable {
     }
 }
 
+/// The [`Info`] of a description `md` of either version, its token in the field `token`
+/// (the attributes have the same names in FMI 2.0 and 3.0 but for guid/instantiationToken).
+macro_rules! info {
+    ($md:ident, $token:ident) => {{
+        let cs = $md.co_simulation.clone().unwrap_or_default();
+        Info {
+            fmi_version: $md.fmi_version.clone(),
+            model_name: $md.model_name.clone(),
+            token: $md.$token.clone(),
+            version: $md.version.clone(),
+            generation_tool: $md.generation_tool.clone(),
+            default_experiment: $md.default_experiment.clone(),
+            can_be_instantiated_only_once_per_process: cs.can_be_instantiated_only_once_per_process,
+            can_get_and_set_fmu_state: cs.can_get_and_set_fmu_state,
+            can_serialize_fmu_state: cs.can_serialize_fmu_state,
+        }
+    }};
+}
+
 /// The host's view of an FMI 2.0 description (module doc).
 pub fn fmi2_view(md: &ModelDescription) -> (Info, Vec<Variable>) {
-    let cs = md.co_simulation.clone().unwrap_or_default();
-    let info = Info {
-        fmi_version: md.fmi_version.clone(),
-        model_name: md.model_name.clone(),
-        token: md.guid.clone(),
-        version: md.version.clone(),
-        generation_tool: md.generation_tool.clone(),
-        default_experiment: md.default_experiment.clone(),
-        can_be_instantiated_only_once_per_process: cs.can_be_instantiated_only_once_per_process,
-        can_get_and_set_fmu_state: cs.can_get_and_set_fmu_state,
-        can_serialize_fmu_state: cs.can_serialize_fmu_state,
-    };
+    let info = info!(md, guid);
     let all = &md.model_variables.variables;
     let mut vars: Vec<Variable> = all.iter().map(Variable::of_fmi2).collect();
     if let Some(outs) = &md.model_structure.outputs {
@@ -108,18 +116,7 @@ pub fn fmi2_view(md: &ModelDescription) -> (Info, Vec<Variable>) {
 /// arrays (a `<Dimension>`) are left out: a connection or `--set` naming one is refused as
 /// naming no variable.
 pub fn fmi3_view(md: &fmi3::ModelDescription) -> (Info, Vec<Variable>) {
-    let cs = md.co_simulation.clone().unwrap_or_default();
-    let info = Info {
-        fmi_version: md.fmi_version.clone(),
-        model_name: md.model_name.clone(),
-        token: md.instantiation_token.clone(),
-        version: md.version.clone(),
-        generation_tool: md.generation_tool.clone(),
-        default_experiment: md.default_experiment.clone(),
-        can_be_instantiated_only_once_per_process: cs.can_be_instantiated_only_once_per_process,
-        can_get_and_set_fmu_state: cs.can_get_and_set_fmu_state,
-        can_serialize_fmu_state: cs.can_serialize_fmu_state,
-    };
+    let info = info!(md, instantiation_token);
     let inputs: Vec<u32> = md
         .model_variables
         .variables
