@@ -185,8 +185,15 @@ fn tracker_section(r: &Report) -> String {
             seed_study::TRACKER_DELAY.into(),
         ],
     ];
+    let source = t.source.as_ref().map_or(String::new(), |s| {
+        format!(
+            "<p>Tracked by the FMU {}; its intrinsics: {}.</p>\n",
+            html::escape(s),
+            html::escape(t.calibration.as_deref().unwrap_or("not given"))
+        )
+    });
     format!(
-        "<h2>Camera tracker</h2>\n{}",
+        "<h2>Camera tracker</h2>\n{source}{}",
         html::table(&header, &rows, false)
     )
 }

@@ -54,6 +54,12 @@ pub fn table(report: &Report) -> String {
             t.rot_nrmse_pct,
             t.delay_samples.map_or("-".to_string(), |d| d.to_string())
         );
+        if let Some(source) = &t.source {
+            s += &format!(
+                "tracker FMU: {source}, calibration: {}\n",
+                t.calibration.as_deref().unwrap_or("not given")
+            );
+        }
     }
     if let Some(t) = report.trials.first() {
         for (a, i) in t.frequency.iter().enumerate() {
