@@ -232,3 +232,128 @@ fn one_engine_runs_the_fmi3_fmu_alone_with_the_fmi2_results() {
     let bits = |r: &marths_host::Recording| r.data.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&a), bits(&b));
 }
+
+#[test]
+fn binary_values_go_in_and_come_back_byte_for_byte() {
+    let f = load(true);
+    let (blob, out) = (f.variable("blob").unwrap(), f.variable("blob_out").unwrap());
+    assert_eq!((blob.ty, out.ty), (VarType::Binary, VarType::Binary));
+    assert_eq!(blob.start.as_deref(), Some("cafe"));
+    let (blob, out) = (blob.value_reference, out.value_reference);
+    let mut i = Instance3::new(f, "bytes", false, false).unwrap();
+    i.enter_initialization_mode().unwrap();
+    let mut got = vec![Vec::with_capacity(16)];
+    i.get_binary(&[out], &mut got).unwrap();
+    assert_eq!(got[0], [0xca, 0xfe]);
+    i.exit_initialization_mode().unwrap();
+    let capacity = got[0].capacity();
+    for (n, bytes) in [vec![0u8, 1, 2, 255], vec![], vec![7; 16]]
+        .iter()
+        .enumerate()
+    {
+        i.set_binary(&[blob], &[bytes.as_slice()]).unwrap();
+        i.do_step(n as f64 * 0.01, 0.01).unwrap();
+        i.get_binary(&[out], &mut got).unwrap();
+        assert_eq!(&got[0], bytes);
+    }
+    assert_eq!(got[0].capacity(), capacity, "the buffer is reused");
+    // more than maxSize is the FMU's to refuse
+    let e = i.set_binary(&[blob], &[&[0u8; 17]]).unwrap_err();
+    assert!(
+        e.to_string().contains("fmi3SetBinary returned fmi3Error"),
+        "{e}"
+    );
+}
+
+/// A system of two oscillators (FMI 3.0, or one of each version) with `connection`.
+fn pair(a3: bool, b3: bool, connection: &str) -> Result<System, String> {
+    let d = tempfile::tempdir().unwrap();
+    let ssd = d.path().join("pair.ssd");
+    std::fs::write(
+        &ssd,
+        format!(
+            r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="pair"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription">
+  <ssd:System name="pair">
+    <ssd:Elements>
+      <ssd:Component name="a" source="{}"/>
+      <ssd:Component name="b" source="{}"/>
+    </ssd:Elements>
+    <ssd:Connections>{connection}</ssd:Connections>
+  </ssd:System>
+</ssd:SystemStructureDescription>
+"#,
+            unpacked(a3).display(),
+            unpacked(b3).display()
+        ),
+    )
+    .unwrap();
+    System::load(marths_host::ssp::read(&ssd)?)
+}
+
+#[test]
+fn a_binary_link_runs_records_no_bytes_and_a_mismatch_is_refused() {
+    let link = r#"<ssd:Connection startElement="a" startConnector="blob_out" endElement="b" endConnector="blob"/>"#;
+    let mut sys = pair(true, true, link).unwrap();
+    sys.set_text("a.blob=00112233").unwrap();
+    let cfg = cosim::Config {
+        start: 0.0,
+        stop: 0.1,
+        step: 0.01,
+        jacobi: false,
+        pace: None,
+        naming: Naming::Prefixed,
+        echo_log: false,
+        progress: None,
+        limits: &[],
+    };
+    let o = cosim::run(&sys, &cfg).unwrap();
+    assert!(o.error.is_none(), "{:?}", o.error);
+    assert!(o.recording.columns.iter().any(|c| c == "b.x"));
+    assert!(!o.recording.columns.iter().any(|c| c.contains("blob")));
+    let wrong = r#"<ssd:Connection startElement="a" startConnector="blob_out" endElement="b" endConnector="u"/>"#;
+    let e = pair(true, true, wrong).err().unwrap();
+    assert!(
+        e.contains("type mismatch, Binary output to Real input"),
+        "{e}"
+    );
+    // an FMI 2.0 oscillator has no Binary input to connect to
+    let e = pair(true, false, link).err().unwrap();
+    assert!(e.contains("no variable \"blob\""), "{e}");
+}
+
+#[test]
+fn a_mixed_pair_steps_as_the_fmi2_pair() {
+    let link =
+        r#"<ssd:Connection startElement="a" startConnector="x" endElement="b" endConnector="u"/>"#;
+    let run = |a3: bool, b3: bool| {
+        let sys = pair(a3, b3, link).unwrap();
+        let cfg = cosim::Config {
+            start: 0.0,
+            stop: 0.5,
+            step: 1.0 / 256.0,
+            jacobi: false,
+            pace: None,
+            naming: Naming::Prefixed,
+            echo_log: false,
+            progress: None,
+            limits: &[],
+        };
+        let o = cosim::run(&sys, &cfg).unwrap();
+        assert!(o.error.is_none(), "{:?}", o.error);
+        o.recording
+    };
+    let reference = run(false, false);
+    for (a3, b3) in [(true, false), (false, true), (true, true)] {
+        let r = run(a3, b3);
+        assert_eq!(r.columns, reference.columns);
+        let bits =
+            |r: &marths_host::Recording| r.data.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(
+            bits(&r),
+            bits(&reference),
+            "a FMI 3.0: {a3}, b FMI 3.0: {b3}"
+        );
+    }
+}
