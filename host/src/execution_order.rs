@@ -216,6 +216,28 @@ mod tests {
     }
 
     #[test]
+    fn a_separate_tracker_runs_after_the_plant_that_films_for_it() {
+        // systems/vmarths_virtual_camera_fmi3.ssd: s -> c -> p -> s, p -> c, p -> t (the
+        // frame), t -> c (the tracked motion), t -> p (the next readout window)
+        let names = ["structure", "controller", "plant", "tracker", "reference"];
+        let links = [
+            link(0, 1, false),
+            link(1, 2, false),
+            link(2, 1, false),
+            link(2, 0, false),
+            link(2, 3, false),
+            link(3, 1, false),
+            link(3, 2, false),
+        ];
+        let o = order(&names, &links).unwrap();
+        let got: Vec<&str> = o.iter().map(|&i| names[i]).collect();
+        assert_eq!(
+            got,
+            ["structure", "controller", "plant", "tracker", "reference"]
+        );
+    }
+
+    #[test]
     fn feeds_forward_chains_in_topological_order() {
         let names = ["c", "b", "a"];
         let links = [link(2, 1, false), link(1, 0, false)];
