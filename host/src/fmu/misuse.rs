@@ -126,7 +126,7 @@ pub fn check(
 ) -> Result<Report, String> {
     if fmu.fmi2().is_none() {
         return Err(format!(
-            "{} is an FMI {} FMU; marths check sweeps the FMI 2.0 co-simulation state machine only (check the FMU's FMI 2.0 version, e.g. target/fmu/ for target/fmu3/)",
+            "{} is an FMI {} FMU; marths check sweeps the FMI 2.0 co-simulation state machine only: check the FMU's FMI 2.0 build instead (scripts/build-fmus packages it in target/fmu/; tests/python/test_fmi3_misuse.py sweeps the FMI 3.0 state machine)",
             fmu.source.display(),
             fmu.info.fmi_version
         ));
