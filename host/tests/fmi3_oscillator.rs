@@ -69,6 +69,21 @@ fn unpacked(three: bool) -> &'static Path {
         .path()
 }
 
+/// A run from 0 to `stop` with steps of `h`, columns named by `naming`.
+fn config(stop: f64, h: f64, naming: Naming) -> cosim::Config<'static> {
+    cosim::Config {
+        start: 0.0,
+        stop,
+        step: h,
+        jacobi: false,
+        pace: None,
+        naming,
+        echo_log: false,
+        progress: None,
+        limits: &[],
+    }
+}
+
 fn load(three: bool) -> Arc<Fmu> {
     Arc::new(Fmu::load(unpacked(three)).unwrap())
 }
@@ -211,17 +226,7 @@ fn a_failing_step_names_the_call_the_status_and_the_fmus_message() {
 fn one_engine_runs_the_fmi3_fmu_alone_with_the_fmi2_results() {
     let run = |three: bool| {
         let sys = System::single(unpacked(three)).unwrap();
-        let cfg = cosim::Config {
-            start: 0.0,
-            stop: 0.5,
-            step: 1.0 / 1024.0,
-            jacobi: false,
-            pace: None,
-            naming: Naming::Plain,
-            echo_log: false,
-            progress: None,
-            limits: &[],
-        };
+        let cfg = config(0.5, 1.0 / 1024.0, Naming::Plain);
         let o = cosim::run(&sys, &cfg).unwrap();
         assert!(o.error.is_none(), "{:?}", o.error);
         o.recording
@@ -297,17 +302,7 @@ fn a_binary_link_runs_records_no_bytes_and_a_mismatch_is_refused() {
     let link = r#"<ssd:Connection startElement="a" startConnector="blob_out" endElement="b" endConnector="blob"/>"#;
     let mut sys = pair(true, true, link).unwrap();
     sys.set_text("a.blob=00112233").unwrap();
-    let cfg = cosim::Config {
-        start: 0.0,
-        stop: 0.1,
-        step: 0.01,
-        jacobi: false,
-        pace: None,
-        naming: Naming::Prefixed,
-        echo_log: false,
-        progress: None,
-        limits: &[],
-    };
+    let cfg = config(0.1, 0.01, Naming::Prefixed);
     let o = cosim::run(&sys, &cfg).unwrap();
     assert!(o.error.is_none(), "{:?}", o.error);
     assert!(o.recording.columns.iter().any(|c| c == "b.x"));
@@ -329,17 +324,7 @@ fn a_mixed_pair_steps_as_the_fmi2_pair() {
         r#"<ssd:Connection startElement="a" startConnector="x" endElement="b" endConnector="u"/>"#;
     let run = |a3: bool, b3: bool| {
         let sys = pair(a3, b3, link).unwrap();
-        let cfg = cosim::Config {
-            start: 0.0,
-            stop: 0.5,
-            step: 1.0 / 256.0,
-            jacobi: false,
-            pace: None,
-            naming: Naming::Prefixed,
-            echo_log: false,
-            progress: None,
-            limits: &[],
-        };
+        let cfg = config(0.5, 1.0 / 256.0, Naming::Prefixed);
         let o = cosim::run(&sys, &cfg).unwrap();
         assert!(o.error.is_none(), "{:?}", o.error);
         o.recording
