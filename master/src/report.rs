@@ -32,10 +32,10 @@ impl Component {
             .iter()
             .map(|c| Component {
                 name: c.name.clone(),
-                model: c.fmu.description.model_name.clone(),
-                guid: c.fmu.description.guid.clone(),
-                version: c.fmu.description.version.clone(),
-                generation_tool: c.fmu.description.generation_tool.clone(),
+                model: c.fmu.info.model_name.clone(),
+                guid: c.fmu.info.token.clone(),
+                version: c.fmu.info.version.clone(),
+                generation_tool: c.fmu.info.generation_tool.clone(),
                 source: c.fmu.source.display().to_string(),
             })
             .collect()
@@ -185,8 +185,15 @@ fn tracker_section(r: &Report) -> String {
             seed_study::TRACKER_DELAY.into(),
         ],
     ];
+    let source = t.source.as_ref().map_or(String::new(), |s| {
+        format!(
+            "<p>Tracked by the FMU {}; its intrinsics: {}.</p>\n",
+            html::escape(s),
+            html::escape(t.calibration.as_deref().unwrap_or("not given"))
+        )
+    });
     format!(
-        "<h2>Camera tracker</h2>\n{}",
+        "<h2>Camera tracker</h2>\n{source}{}",
         html::table(&header, &rows, false)
     )
 }

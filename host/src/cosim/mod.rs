@@ -1,9 +1,15 @@
 //! Fixed-step co-simulation of a [`System`] (FMI 2.0 section 4.2.2, the master's loop).
 //!
-//! Communication points t_n = t0 + n h (computed, never accumulated), n = 0..N with
-//! N = floor((t_stop - t0) / h + 1e-9). Initialization: fmi2SetupExperiment(t0, t_stop),
-//! parameters and input start values set, fmi2EnterInitializationMode and
-//! fmi2ExitInitializationMode on every instance in execution order, outputs read at t0.
+//! One engine for FMI 2.0 and FMI 3.0 instances (crate::fmu::AnyInstance), mixed in one
+//! system. Communication points t_n = t0 + n h (computed, never accumulated), n = 0..N with
+//! N = floor((t_stop - t0) / h + 1e-9). Initialization: the experiment's t0 and t_stop
+//! (fmi2SetupExperiment, or fmi3EnterInitializationMode's arguments), parameters and input
+//! start values set, initialization mode entered on every instance in execution order;
+//! with FMI 3.0 instances in the system, then in execution order each FMI 3.0 instance's
+//! inputs set from the outputs of the instances before it and every instance's outputs read
+//! (so a downstream FMI 3.0 FMU sees its upstream's initial outputs, a camera frame included,
+//! before it leaves initialization mode; FMI 2.0 inputs keep their start values until the
+//! first step, as before); initialization mode left in execution order, outputs read at t0.
 //! Each step:
 //! - Gauss-Seidel (default): for each instance in execution order, set its connected inputs
 //!   from the latest outputs, fmi2DoStep(t_n, h), read its outputs; an upstream instance's new
@@ -29,7 +35,7 @@ use std::time::Instant;
 use crate::deadline_report::DeadlineReport;
 use crate::divergence;
 use crate::fmu::instance::CallError;
-use crate::fmu::{Instance, VarType};
+use crate::fmu::{AnyInstance, VarType};
 use crate::interlock::{self, Limit, Ranges};
 use crate::pacing::OnOverrun;
 use crate::realtime_rights;
@@ -172,10 +178,10 @@ fn check_times(cfg: &Config) -> Result<(), String> {
 }
 
 /// Instantiate every component in .ssd order, set up the experiment and set its parameters.
-fn instantiate(sys: &System, cfg: &Config) -> Result<Vec<Instance>, String> {
-    let mut inst: Vec<Instance> = Vec::with_capacity(sys.components.len());
+fn instantiate(sys: &System, cfg: &Config) -> Result<Vec<AnyInstance>, String> {
+    let mut inst: Vec<AnyInstance> = Vec::with_capacity(sys.components.len());
     for c in &sys.components {
-        let mut i = Instance::new(c.fmu.clone(), &c.name, cfg.echo_log, false)?;
+        let mut i = AnyInstance::new(c.fmu.clone(), &c.name, cfg.echo_log, false)?;
         let at = "setup";
         i.setup_experiment(cfg.start, Some(cfg.stop))
             .map_err(|e| format!("instance {:?}: {e} ({at})", c.name))?;
@@ -191,14 +197,19 @@ fn instantiate(sys: &System, cfg: &Config) -> Result<Vec<Instance>, String> {
 /// The instances of a run and the values moving between them (wiring.rs).
 struct Coupled<'a> {
     sys: &'a System,
-    inst: Vec<Instance>,
+    inst: Vec<AnyInstance>,
     io: Vec<Io>,
     ranges: Ranges,
     scratch: Scratch,
 }
 
 impl Coupled<'_> {
-    /// Enter and exit initialization mode in execution order, then read and check the
+    /// Enter initialization mode on every instance in execution order; in a system with FMI
+    /// 3.0 instances then, in that order, set each FMI 3.0 instance's inputs from the
+    /// instances before it and read every instance's outputs, so an upstream output reaches a
+    /// downstream FMI 3.0 input before fmi3ExitInitializationMode (a feedback input, and every
+    /// FMI 2.0 input, keeps its start value until the first step, as the FMI 2.0 engine has
+    /// always done); exit initialization mode in execution order, then read and check the
     /// outputs at `t0`.
     fn initialize(&mut self, t0: f64) -> Result<(), String> {
         let at = format!("initialization (t = {t0} s)");
@@ -206,6 +217,19 @@ impl Coupled<'_> {
             self.inst[i]
                 .enter_initialization_mode()
                 .map_err(|e| self.call_error(i, e, &at))?;
+        }
+        if self.inst.iter().any(AnyInstance::is_fmi3) {
+            let mut ready = vec![false; self.inst.len()];
+            for &i in &self.sys.order {
+                let inst = &mut self.inst[i];
+                if inst.is_fmi3() {
+                    set_inputs(inst, &self.io, i, &mut self.scratch, Some(&ready))
+                        .map_err(|e| self.call_error(i, e, &at))?;
+                }
+                read_outputs(&mut self.inst[i], &mut self.io[i])
+                    .map_err(|e| self.call_error(i, e, &at))?;
+                ready[i] = true;
+            }
         }
         for &i in &self.sys.order {
             self.inst[i]
@@ -222,7 +246,7 @@ impl Coupled<'_> {
     /// outputs, step it, read and check its outputs.
     fn gauss_seidel(&mut self, t: f64, h: f64, at: &dyn Fn() -> String) -> Result<(), String> {
         for &i in &self.sys.order {
-            set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch)
+            set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch, None)
                 .and_then(|_| self.inst[i].do_step(t, h))
                 .map_err(|e| self.call_error(i, e, &at()))?;
             self.read(i, at)?;
@@ -234,7 +258,7 @@ impl Coupled<'_> {
     /// and check all.
     fn jacobi(&mut self, t: f64, h: f64, at: &dyn Fn() -> String) -> Result<(), String> {
         for &i in &self.sys.order {
-            set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch)
+            set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch, None)
                 .map_err(|e| self.call_error(i, e, &at()))?;
         }
         for &i in &self.sys.order {
@@ -322,25 +346,14 @@ fn check_outputs(
         .position(|(&x, &r)| divergence::diverged(x) || interlock::trips(x, r))?;
     let c = &sys.components[i];
     let vr = io.out_real[j];
-    let var = c
-        .fmu
-        .description
-        .model_variables
-        .variables
-        .iter()
-        .find(|v| v.value_reference == vr && VarType::of(v) == VarType::Real);
+    let var = c.fmu.by_reference(vr, VarType::Real);
     let name = var.map_or_else(|| format!("with value reference {vr}"), |v| v.name.clone());
     let x = io.real[j];
     let at = site(sys, i, &at());
     if divergence::diverged(x) {
         return Some(divergence::message(&at, &name, x));
     }
-    let unit = var
-        .and_then(|v| match &v.kind {
-            model_description::VariableKind::Real(r) => r.unit.clone(),
-            _ => None,
-        })
-        .unwrap_or_default();
+    let unit = var.and_then(|v| v.unit.clone()).unwrap_or_default();
     Some(interlock::message(&at, &name, &unit, x, range[j]))
 }
 

@@ -6,31 +6,41 @@
 //! as the standard requires. Otherwise dropping it calls fmi2Terminate (when initialised and
 //! not yet terminated) and fmi2FreeInstance.
 
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::{c_void, CString};
 use std::sync::Arc;
 
+use super::c_strings;
 use super::ffi::{self, CallbackFunctions, Component};
 use super::logger::{self, LogRecord, LogSink};
 use super::Fmu;
 
-/// A failed FMI call.
+/// A failed FMI call (FMI 2.0 or 3.0: the status names follow the call's prefix).
 #[derive(Clone, Debug)]
 pub struct CallError {
     pub instance: String,
     pub call: &'static str,
     pub status: ffi::Status,
+    /// What went wrong when the status does not say it (an FMI 3.0 fmi3DoStep that returned
+    /// OK but asks for what this master does not do).
+    pub reason: Option<String>,
     pub log: Vec<LogRecord>,
 }
 
 impl std::fmt::Display for CallError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "{} returned {} for instance {:?}",
-            self.call,
-            ffi::status_name(self.status),
-            self.instance
-        )?;
+        let status = if self.call.starts_with("fmi3") {
+            super::fmi3_ffi::status_name(self.status)
+        } else {
+            ffi::status_name(self.status)
+        };
+        match &self.reason {
+            Some(r) => write!(f, "{} for instance {:?}: {r}", self.call, self.instance)?,
+            None => write!(
+                f,
+                "{} returned {status} for instance {:?}",
+                self.call, self.instance
+            )?,
+        }
         if self.log.is_empty() {
             write!(f, " (the FMU logged nothing)")
         } else {
@@ -45,13 +55,62 @@ impl std::fmt::Display for CallError {
 
 impl std::error::Error for CallError {}
 
-/// Where an instance is in the FMI 2.0 co-simulation state machine (as far as Drop needs).
+/// Where an instance is in the co-simulation state machine (as far as Drop needs), FMI 2.0
+/// and FMI 3.0 alike.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Phase {
+pub(super) enum Phase {
     Instantiated,
     Initialized,
     Terminated,
     Fatal,
+}
+
+// The statuses the rules below read have the same numbers in FMI 2.0 and FMI 3.0.
+const _: () = assert!(
+    ffi::OK == super::fmi3_ffi::OK
+        && ffi::WARNING == super::fmi3_ffi::WARNING
+        && ffi::FATAL == super::fmi3_ffi::FATAL
+);
+
+impl Phase {
+    /// The outcome of `call` returning `status`: OK and Warning succeed; anything else is a
+    /// [`CallError`] with the messages `sink` kept, and after Fatal the phase is Fatal.
+    pub(super) fn outcome(
+        &mut self,
+        instance: &str,
+        call: &'static str,
+        status: ffi::Status,
+        sink: &LogSink,
+    ) -> Result<(), CallError> {
+        if status == ffi::OK || status == ffi::WARNING {
+            return Ok(());
+        }
+        if status == ffi::FATAL {
+            *self = Phase::Fatal;
+        }
+        Err(CallError {
+            instance: instance.to_string(),
+            call,
+            status,
+            reason: None,
+            log: sink.drain(),
+        })
+    }
+
+    /// No call of any kind after Fatal: the error `call` gets then.
+    pub(super) fn alive(self, instance: &str, call: &'static str) -> Result<(), CallError> {
+        if self == Phase::Fatal {
+            Err(CallError {
+                instance: instance.to_string(),
+                call,
+                status: ffi::FATAL,
+                reason: None,
+                log: vec![],
+            })
+        } else {
+            Ok(())
+        }
+    }
 }
 
 /// A live FMI 2.0 CS instance.
@@ -62,6 +121,8 @@ pub struct Instance {
     // The FMU may keep pointers to these for its lifetime: boxed, freed after fmi2FreeInstance.
     _callbacks: Box<CallbackFunctions>,
     sink: Box<LogSink>,
+    /// The FMU's function table (valid while `fmu` holds its library).
+    functions: ffi::Functions,
     pub fmu: Arc<Fmu>,
 }
 
@@ -81,7 +142,7 @@ unsafe extern "C" fn free_memory(p: *mut c_void) {
     unsafe { free(p) }
 }
 
-fn cstring(s: &str, what: &str) -> Result<CString, String> {
+pub(super) fn cstring(s: &str, what: &str) -> Result<CString, String> {
     CString::new(s).map_err(|_| format!("{what} {s:?} contains a NUL character"))
 }
 
@@ -95,6 +156,14 @@ impl Instance {
         echo_log: bool,
         debug_logging: bool,
     ) -> Result<Instance, String> {
+        let Some((description, &functions)) = fmu.fmi2() else {
+            return Err(format!(
+                "{} is an FMI {} FMU, not FMI 2.0; instantiate it with its own version's API",
+                fmu.source.display(),
+                fmu.info.fmi_version
+            ));
+        };
+        let guid = description.guid.clone();
         let sink = Box::new(LogSink::new(name, echo_log));
         let callbacks = Box::new(CallbackFunctions {
             logger: logger::c_logger(),
@@ -104,12 +173,12 @@ impl Instance {
             component_environment: &*sink as *const LogSink as *mut c_void,
         });
         let c_name = cstring(name, "instance name")?;
-        let c_guid = cstring(&fmu.description.guid, "GUID")?;
+        let c_guid = cstring(&guid, "GUID")?;
         let c_uri = cstring(&fmu.resource_uri(), "resource location")?;
         // SAFETY: all pointers are valid NUL-terminated strings / a live callbacks struct that
         // outlives the instance (boxed in it).
         let comp = unsafe {
-            (fmu.functions.instantiate)(
+            (functions.instantiate)(
                 c_name.as_ptr(),
                 ffi::FMI2_COSIMULATION,
                 c_guid.as_ptr(),
@@ -129,7 +198,7 @@ impl Instance {
                 "fmi2Instantiate of {:?} from {} returned NULL: the FMU refused to start (a GUID {} that does not match its binary, or an error it logged){}",
                 name,
                 fmu.source.display(),
-                fmu.description.guid,
+                guid,
                 if log.is_empty() { " (it logged nothing)".to_string() } else { format!("; it logged:{}", log.concat()) }
             ));
         }
@@ -139,23 +208,13 @@ impl Instance {
             phase: Phase::Instantiated,
             _callbacks: callbacks,
             sink,
+            functions,
             fmu,
         })
     }
 
     fn check(&mut self, call: &'static str, status: ffi::Status) -> Result<(), CallError> {
-        if status == ffi::OK || status == ffi::WARNING {
-            return Ok(());
-        }
-        if status == ffi::FATAL {
-            self.phase = Phase::Fatal;
-        }
-        Err(CallError {
-            instance: self.name.clone(),
-            call,
-            status,
-            log: self.sink.drain(),
-        })
+        self.phase.outcome(&self.name, call, status, &self.sink)
     }
 
     /// Messages the FMU logged since the last error (oldest first).
@@ -174,6 +233,11 @@ impl Instance {
         self.comp
     }
 
+    /// The function table, for raw calls (the misuse check).
+    pub(crate) fn functions(&self) -> &ffi::Functions {
+        &self.functions
+    }
+
     /// The FMU answered fmi2Fatal to a raw call: no call of any kind follows, not even
     /// fmi2FreeInstance.
     pub(crate) fn lost(&mut self) {
@@ -181,16 +245,7 @@ impl Instance {
     }
 
     fn alive(&self, call: &'static str) -> Result<(), CallError> {
-        if self.phase == Phase::Fatal {
-            Err(CallError {
-                instance: self.name.clone(),
-                call,
-                status: ffi::FATAL,
-                log: vec![],
-            })
-        } else {
-            Ok(())
-        }
+        self.phase.alive(&self.name, call)
     }
 
     /// fmi2SetupExperiment(tolerance undefined, start, stop if given).
@@ -198,7 +253,7 @@ impl Instance {
         self.alive("fmi2SetupExperiment")?;
         // SAFETY: live component.
         let s = unsafe {
-            (self.fmu.functions.setup_experiment)(
+            (self.functions.setup_experiment)(
                 self.comp,
                 ffi::FMI2_FALSE,
                 0.0,
@@ -217,14 +272,14 @@ impl Instance {
     pub fn enter_initialization_mode(&mut self) -> Result<(), CallError> {
         self.alive("fmi2EnterInitializationMode")?;
         // SAFETY: live component.
-        let s = unsafe { (self.fmu.functions.enter_initialization_mode)(self.comp) };
+        let s = unsafe { (self.functions.enter_initialization_mode)(self.comp) };
         self.check("fmi2EnterInitializationMode", s)
     }
 
     pub fn exit_initialization_mode(&mut self) -> Result<(), CallError> {
         self.alive("fmi2ExitInitializationMode")?;
         // SAFETY: live component.
-        let s = unsafe { (self.fmu.functions.exit_initialization_mode)(self.comp) };
+        let s = unsafe { (self.functions.exit_initialization_mode)(self.comp) };
         self.check("fmi2ExitInitializationMode", s)?;
         self.phase = Phase::Initialized;
         Ok(())
@@ -234,14 +289,14 @@ impl Instance {
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
         self.alive("fmi2DoStep")?;
         // SAFETY: live component.
-        let s = unsafe { (self.fmu.functions.do_step)(self.comp, t, h, ffi::FMI2_TRUE) };
+        let s = unsafe { (self.functions.do_step)(self.comp, t, h, ffi::FMI2_TRUE) };
         self.check("fmi2DoStep", s)
     }
 
     pub fn terminate(&mut self) -> Result<(), CallError> {
         self.alive("fmi2Terminate")?;
         // SAFETY: live component.
-        let s = unsafe { (self.fmu.functions.terminate)(self.comp) };
+        let s = unsafe { (self.functions.terminate)(self.comp) };
         self.phase = Phase::Terminated;
         self.check("fmi2Terminate", s)
     }
@@ -251,7 +306,7 @@ impl Instance {
         self.alive("fmi2GetReal")?;
         // SAFETY: both slices have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.get_real)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+            (self.functions.get_real)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
         };
         self.check("fmi2GetReal", s)
     }
@@ -261,7 +316,7 @@ impl Instance {
         self.alive("fmi2SetReal")?;
         // SAFETY: both slices have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.set_real)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            (self.functions.set_real)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr())
         };
         self.check("fmi2SetReal", s)
     }
@@ -271,7 +326,7 @@ impl Instance {
         self.alive("fmi2GetInteger")?;
         // SAFETY: both slices have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.get_integer)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+            (self.functions.get_integer)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
         };
         self.check("fmi2GetInteger", s)
     }
@@ -281,7 +336,7 @@ impl Instance {
         self.alive("fmi2SetInteger")?;
         // SAFETY: both slices have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.set_integer)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            (self.functions.set_integer)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr())
         };
         self.check("fmi2SetInteger", s)
     }
@@ -299,7 +354,7 @@ impl Instance {
         };
         // SAFETY: both buffers have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.get_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+            (self.functions.get_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         };
         self.check("fmi2GetBoolean", s)?;
         for (o, r) in out.iter_mut().zip(raw.iter()) {
@@ -327,7 +382,7 @@ impl Instance {
         };
         // SAFETY: both buffers have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.set_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_ptr())
+            (self.functions.set_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_ptr())
         };
         self.check("fmi2SetBoolean", s)
     }
@@ -338,35 +393,21 @@ impl Instance {
         let mut raw: Vec<ffi::FmiString> = vec![std::ptr::null(); vrs.len()];
         // SAFETY: both buffers have vrs.len() elements.
         let s = unsafe {
-            (self.fmu.functions.get_string)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+            (self.functions.get_string)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         };
         self.check("fmi2GetString", s)?;
-        Ok(raw
-            .into_iter()
-            .map(|p| {
-                if p.is_null() {
-                    String::new()
-                } else {
-                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-                }
-            })
-            .collect())
+        // SAFETY: the FMU returned NUL-terminated strings (or NULL), valid until its next call.
+        Ok(unsafe { c_strings::read(&raw) })
     }
 
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), CallError> {
         assert_eq!(vrs.len(), values.len());
         self.alive("fmi2SetString")?;
-        let owned: Vec<CString> = values
-            .iter()
-            .map(|v| {
-                CString::new(*v)
-                    .unwrap_or_else(|_| CString::new(v.replace('\0', "")).unwrap_or_default())
-            })
-            .collect();
-        let ptrs: Vec<ffi::FmiString> = owned.iter().map(|c| c.as_ptr()).collect();
+        let owned = c_strings::owned(values);
+        let ptrs = c_strings::pointers(&owned);
         // SAFETY: both buffers have vrs.len() elements; the strings live through the call.
         let s = unsafe {
-            (self.fmu.functions.set_string)(self.comp, vrs.as_ptr(), vrs.len(), ptrs.as_ptr())
+            (self.functions.set_string)(self.comp, vrs.as_ptr(), vrs.len(), ptrs.as_ptr())
         };
         self.check("fmi2SetString", s)
     }
@@ -379,18 +420,24 @@ impl Instance {
             Value::Integer(i) => self.set_integer(&[vr], &[*i]),
             Value::Boolean(b) => self.set_boolean(&[vr], &[*b]),
             Value::String(s) => self.set_string(&[vr], &[s.as_str()]),
-            Value::Binary(_) => Err(CallError {
-                instance: self.name.clone(),
-                call: "fmi2Set*",
+            Value::Binary(_) => Err(self.no_binary(vr)),
+        }
+    }
+
+    /// The error of a Binary value for `vr`: FMI 2.0 has no Binary type.
+    pub(super) fn no_binary(&self, vr: u32) -> CallError {
+        CallError {
+            instance: self.name.clone(),
+            call: "fmi2Set*",
+            status: model_description::c_types::FMI2_ERROR,
+            reason: None,
+            log: vec![super::logger::LogRecord {
                 status: model_description::c_types::FMI2_ERROR,
-                log: vec![super::logger::LogRecord {
-                    status: model_description::c_types::FMI2_ERROR,
-                    category: "marths".into(),
-                    text: format!(
-                        "value reference {vr} was given a Binary value, which FMI 2.0 has no type for; use the FMU's FMI 3.0 version"
-                    ),
-                }],
-            }),
+                category: "marths".into(),
+                text: format!(
+                    "value reference {vr} was given a Binary value, which FMI 2.0 has no type for; use the FMU's FMI 3.0 version"
+                ),
+            }],
         }
     }
 }
@@ -403,9 +450,9 @@ impl Drop for Instance {
         // SAFETY: live component, freed exactly once.
         unsafe {
             if self.phase == Phase::Initialized {
-                (self.fmu.functions.terminate)(self.comp);
+                (self.functions.terminate)(self.comp);
             }
-            (self.fmu.functions.free_instance)(self.comp);
+            (self.functions.free_instance)(self.comp);
         }
     }
 }
