@@ -42,7 +42,7 @@ use crate::realtime_rights;
 pub use crate::recording::Recording;
 use crate::system::System;
 use paced::Paced;
-use wiring::{read_outputs, record, set_inputs, wire, Io, Scratch};
+use wiring::{read_outputs, record, set_inputs, wire, InputValues, Io, Scratch};
 
 /// How results columns are named.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -219,17 +219,7 @@ impl Coupled<'_> {
                 .map_err(|e| self.call_error(i, e, &at))?;
         }
         if self.inst.iter().any(AnyInstance::is_fmi3) {
-            let mut ready = vec![false; self.inst.len()];
-            for &i in &self.sys.order {
-                let inst = &mut self.inst[i];
-                if inst.is_fmi3() {
-                    set_inputs(inst, &self.io, i, &mut self.scratch, Some(&ready))
-                        .map_err(|e| self.call_error(i, e, &at))?;
-                }
-                read_outputs(&mut self.inst[i], &mut self.io[i])
-                    .map_err(|e| self.call_error(i, e, &at))?;
-                ready[i] = true;
-            }
+            self.settle_initial_values(&at)?;
         }
         for &i in &self.sys.order {
             self.inst[i]
@@ -240,6 +230,52 @@ impl Coupled<'_> {
             self.read(i, &|| at.clone())?;
         }
         Ok(())
+    }
+
+    /// In initialization mode, pass connected values to the FMI 3.0 instances until they
+    /// settle: in execution order each FMI 3.0 instance gets the values of its inputs whose
+    /// source was read in this or an earlier pass (only when they differ from what it was last
+    /// given), then its outputs are read; passes repeat until one gives no instance new
+    /// values. A loop of initial values (the tracker's first readout window feeds the plant,
+    /// whose reference frame feeds the tracker) thus reaches every instance, with at most one
+    /// pass more than the instances in it. FMI 2.0 instances keep their inputs' start values
+    /// until the first step, as before.
+    fn settle_initial_values(&mut self, at: &str) -> Result<(), String> {
+        let n = self.inst.len();
+        let mut ready = vec![false; n];
+        let mut given: Vec<Option<InputValues>> = vec![None; n];
+        for _pass in 0..=n {
+            let mut changed = false;
+            for &i in &self.sys.order {
+                if self.inst[i].is_fmi3() {
+                    let now = InputValues::of(&self.io, i, &ready);
+                    if given[i].as_ref() != Some(&now) {
+                        set_inputs(
+                            &mut self.inst[i],
+                            &self.io,
+                            i,
+                            &mut self.scratch,
+                            Some(&ready),
+                        )
+                        .map_err(|e| self.call_error(i, e, at))?;
+                        given[i] = Some(now);
+                        changed = true;
+                    }
+                }
+                read_outputs(&mut self.inst[i], &mut self.io[i])
+                    .map_err(|e| self.call_error(i, e, at))?;
+                ready[i] = true;
+            }
+            if !changed {
+                return Ok(());
+            }
+        }
+        Err(format!(
+            "{at}: the values connected between the FMI 3.0 instances did not settle after {} \
+             passes (an output's initial value depends on an input fed back from it); break \
+             the loop of initial values in the .ssd",
+            n + 1
+        ))
     }
 
     /// One Gauss-Seidel step: per instance in execution order, set its inputs from the latest

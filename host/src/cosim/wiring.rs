@@ -8,7 +8,8 @@
 //! Integer as a number); String outputs are read and never recorded; Binary outputs (FMI 3.0)
 //! are read only when connected, into buffers reused from step to step, and never recorded.
 //! During initialization an instance's inputs are set only from instances already read in
-//! that pass ([`set_inputs`] with `ready`).
+//! that pass ([`set_inputs`] with `ready`), and again in later passes only when the values
+//! they would get changed ([`InputValues`]).
 
 use model_description::Causality;
 
@@ -234,6 +235,49 @@ pub(super) fn set_inputs(
         inst.set_binary(chunk, &vals[..chunk.len()])?;
     }
     Ok(())
+}
+
+/// The values instance `i`'s connected inputs would be set to from the ready sources (Real by
+/// its bits, so that a NaN compares equal to itself): the initialization sets an instance's
+/// inputs again only when these changed.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(super) struct InputValues {
+    real: Vec<u64>,
+    int: Vec<i32>,
+    boolean: Vec<bool>,
+    string: Vec<String>,
+    binary: Vec<Vec<u8>>,
+}
+
+impl InputValues {
+    /// The values of instance `i`'s inputs whose source is ready.
+    pub(super) fn of(io: &[Io], i: usize, ready: &[bool]) -> InputValues {
+        let me = &io[i];
+        let r = Some(ready);
+        InputValues {
+            real: me
+                .in_real
+                .sources(r)
+                .map(|(f, k)| io[f].real[k].to_bits())
+                .collect(),
+            int: me.in_int.sources(r).map(|(f, k)| io[f].int[k]).collect(),
+            boolean: me
+                .in_bool
+                .sources(r)
+                .map(|(f, k)| io[f].boolean[k])
+                .collect(),
+            string: me
+                .in_str
+                .sources(r)
+                .map(|(f, k)| io[f].string[k].clone())
+                .collect(),
+            binary: me
+                .in_bin
+                .sources(r)
+                .map(|(f, k)| io[f].binary[k].clone())
+                .collect(),
+        }
+    }
 }
 
 pub(super) fn record(rec: &mut Recording, t: f64, io: &[Io]) {
