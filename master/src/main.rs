@@ -1,4 +1,4 @@
-//! `marths`: run the v-maRTHS benchmark (`run`), any FMI 2.0 CS FMU alone (`simulate`), check an
+//! `marths`: run the v-maRTHS benchmark (`run`), any FMI 2.0 or 3.0 CS FMU alone (`simulate`), check an
 //! FMU against misuse (`check`), or a sweep of runs (`batch`). See master/README.md.
 
 mod cli;

@@ -289,10 +289,15 @@ def test_bad_arguments_are_refused_and_the_instance_stays_usable(name):
             cases.append((f"input {v}", lambda v=v: inst.call("fmi3SetFloat64", one(inp), c_size_t(1), (c_double * 1)(v), c_size_t(1))))
     blob = fmu.first("Binary", "input")
     if blob is not None:
-        max_size = int(next(v for v in fmu.root.find("ModelVariables") if v.get("name") and int(v.get("valueReference")) == blob).get("maxSize"))
-        big = (c_uint8 * (max_size + 1))()
+        declared = next(v for v in fmu.root.find("ModelVariables")
+                        if v.get("name") and int(v.get("valueReference")) == blob).get("maxSize")
+        # a Binary without maxSize (the tracker's frame: its size follows the camera) has no
+        # length to exceed
+        max_size = int(declared) if declared is not None else None
+        big = (c_uint8 * ((max_size or 16) + 1))()
+        if max_size is not None:
+            cases.append(("Binary longer than maxSize", lambda: binary_call(inst, "fmi3SetBinary", blob, (c_size_t * 1)(max_size + 1), (c_void_p * 1)(ctypes.addressof(big)))))
         cases += [
-            ("Binary longer than maxSize", lambda: binary_call(inst, "fmi3SetBinary", blob, (c_size_t * 1)(max_size + 1), (c_void_p * 1)(ctypes.addressof(big)))),
             ("Binary NULL bytes with a size", lambda: binary_call(inst, "fmi3SetBinary", blob, (c_size_t * 1)(3), (c_void_p * 1)(None))),
             ("Binary NULL sizes", lambda: binary_call(inst, "fmi3SetBinary", blob, None, (c_void_p * 1)(ctypes.addressof(big)))),
             ("Binary to a Float64", lambda: binary_call(inst, "fmi3SetBinary", out, (c_size_t * 1)(1), (c_void_p * 1)(ctypes.addressof(big)))),

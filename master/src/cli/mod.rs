@@ -15,7 +15,7 @@ pub use run_args::RunArgs;
 #[command(
     name = "marths",
     version,
-    about = "v-maRTHS co-simulation master for FMI 2.0 co-simulation FMUs"
+    about = "v-maRTHS co-simulation master for FMI 2.0 and FMI 3.0 co-simulation FMUs"
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -27,7 +27,7 @@ pub enum Command {
     /// Run the closed loop of an SSP system and evaluate J1..J10 (default: El Centro x0.8,
     /// state-space plant, 1 nominal + 3 uncertain trials).
     Run(RunArgs),
-    /// Simulate one FMI 2.0 co-simulation FMU alone and write its outputs as CSV.
+    /// Simulate one FMI 2.0 or FMI 3.0 co-simulation FMU alone and write its outputs as CSV.
     Simulate(SimulateArgs),
     /// Load an SSP system (.ssd or .ssp), check it and print it as JSON: components, their
     /// parameter values, connections and the derived execution order.
