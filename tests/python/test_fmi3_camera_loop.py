@@ -78,12 +78,8 @@ def with_calibration(ssv):
     binding = (f'<ssd:ParameterBindings><ssd:ParameterBinding source="{ssv}"/>'
                f'</ssd:ParameterBindings>')
     tracker = re.search(r'<ssd:Component name="tracker".*?</ssd:Component>', text, re.S).group(0)
-    if "<ssd:ParameterBindings>" in tracker:
-        calibrated = tracker.replace("<ssd:ParameterBindings>",
-                                     binding.replace("</ssd:ParameterBindings>", ""), 1)
-    else:
-        calibrated = tracker.replace("</ssd:Component>", binding + "</ssd:Component>")
-    return text.replace(tracker, calibrated)
+    assert "<ssd:ParameterBindings>" not in tracker, "the tracker's defaults are its start values"
+    return text.replace(tracker, tracker.replace("</ssd:Component>", binding + "</ssd:Component>"))
 
 
 def test_calibrated_intrinsics_keep_the_tracker_within_its_goals(tmp_path, record):
