@@ -56,7 +56,8 @@ pub struct DeadlineReport {
     pub period_us: f64,
     pub realtime_factor_target: f64,
     pub on_overrun: OnOverrun,
-    /// The spin before each deadline [us].
+    /// The spin before each deadline [us]: at most the period, equal to it when the loop
+    /// never slept.
     pub spin_us: f64,
     pub steps: u64,
     pub compute_us: Percentiles,

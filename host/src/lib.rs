@@ -18,6 +18,7 @@ pub mod pacing;
 pub mod realtime_rights;
 pub mod recording;
 pub mod simulate;
+pub mod spin_policy;
 pub mod ssp;
 pub mod ssp_pack;
 pub mod system;

@@ -50,8 +50,9 @@ pub struct Realtime {
     /// Real-time factor target: simulated / wall time.
     pub rtf: f64,
     pub on_overrun: OnOverrun,
-    /// Spin this long before each deadline instead of sleeping to it [us].
-    pub spin_us: f64,
+    /// Spin this long before each deadline instead of sleeping to it [us]; None: the whole
+    /// wait (the loop never sleeps; crate::cosim::paced resolves it).
+    pub spin_us: Option<f64>,
     /// SCHED_FIFO priority of the loop thread.
     pub priority: Option<i32>,
     /// The CPU to pin the loop thread to.
@@ -63,7 +64,7 @@ impl Default for Realtime {
         Realtime {
             rtf: 1.0,
             on_overrun: OnOverrun::Continue,
-            spin_us: 50.0,
+            spin_us: None,
             priority: None,
             cpu: None,
         }
@@ -76,7 +77,7 @@ impl Realtime {
         Pace {
             rtf: self.rtf,
             on_overrun: self.on_overrun,
-            spin_ns: (self.spin_us * 1e3).round() as u64,
+            spin_ns: self.spin_us.map(|us| (us * 1e3).round() as u64),
             rights: Request {
                 priority: self.priority,
                 cpu: self.cpu,

@@ -166,11 +166,13 @@ impl RunOptions {
         let d = Realtime::default();
         let rtf = self.rtf.unwrap_or(d.rtf);
         pacing::period_ns(self.step.unwrap_or(STEP), rtf)?;
-        let spin = self.spin_us.unwrap_or(d.spin_us);
-        if !(spin.is_finite() && (0.0..=1e6).contains(&spin)) {
-            return Err(format!(
-                "--spin-us {spin}: the spin before each deadline must be 0..=1000000 us (0: sleep              to the deadline)"
-            ));
+        if let Some(spin) = self.spin_us {
+            if !(spin.is_finite() && (0.0..=1e6).contains(&spin)) {
+                return Err(format!(
+                    "--spin-us {spin}: the spin before each deadline must be 0..=1000000 us (0: \
+                     sleep to the deadline; leave it out to spin the whole wait)"
+                ));
+            }
         }
         realtime_rights::check(&Request {
             priority: self.rt_priority,
@@ -179,7 +181,7 @@ impl RunOptions {
         Ok(Some(Realtime {
             rtf,
             on_overrun: self.on_overrun.unwrap_or(d.on_overrun),
-            spin_us: spin,
+            spin_us: self.spin_us,
             priority: self.rt_priority,
             cpu: self.cpu,
         }))

@@ -5,6 +5,7 @@ keeping the rows, and bad pacing options are clear errors. No timing threshold: 
 themselves go to scripts/bench."""
 import json
 import os
+import pathlib
 import subprocess
 
 import numpy as np
@@ -53,6 +54,8 @@ def test_a_paced_run_reports_consistent_deadlines_and_unchanged_results(tmp_path
     p = rep["deadlines"][0]
     assert p["trial"] == 0 and p["on_overrun"] == "continue" and p["realtime_factor_target"] == 1
     consistent(p, 1024)
+    # by default the loop spins the whole wait (never sleeps) at normal priority
+    assert p["spin_us"] == p["period_us"] and p["rights"]["fifo_priority"] is None
     assert (paced / "plots" / "step_times.png").stat().st_size > 0
     html = (paced / "report.html").read_text()
     assert "Step times against the period" in html and "missed deadlines / steps" in html
@@ -76,6 +79,21 @@ def test_rights_that_are_asked_for_are_granted_or_noted(tmp_path):
     assert (g["cpu"] == 0) != any("pinned" in n for n in g["notes"]), g
     for n in g["notes"]:
         assert "\n" not in n and n in r.stderr  # one line each, printed
+
+
+def test_a_fifo_loop_under_rt_throttling_sleeps_and_says_so(tmp_path):
+    fmu_path("plant")
+    r = run("--realtime", "--rt-priority", "10", "--no-plots", out=tmp_path)
+    p = json.loads((tmp_path / "indices.json").read_text())["deadlines"][0]
+    runtime = int(pathlib.Path("/proc/sys/kernel/sched_rt_runtime_us").read_text())
+    period = int(pathlib.Path("/proc/sys/kernel/sched_rt_period_us").read_text())
+    throttled = p["rights"]["fifo_priority"] == 10 and 0 <= runtime < period
+    notes = [n for n in p["rights"]["notes"] if "RT throttling" in n]
+    # spinning the whole wait at SCHED_FIFO would be stopped by the kernel's RT limit
+    assert (p["spin_us"] == 50) == throttled == bool(notes), (p, runtime, period)
+    assert throttled or p["spin_us"] == p["period_us"]
+    for n in notes:
+        assert f"kernel.sched_rt_runtime_us = {runtime}" in n and n in r.stderr
 
 
 def test_stop_ends_the_run_at_the_first_missed_deadline_keeping_the_rows(tmp_path):

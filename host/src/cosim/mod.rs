@@ -76,8 +76,9 @@ pub struct Pace<'a> {
     /// Real-time factor target (1 = wall clock).
     pub rtf: f64,
     pub on_overrun: OnOverrun,
-    /// Spin before each deadline [ns] (crate::monotonic_clock).
-    pub spin_ns: u64,
+    /// Spin before each deadline [ns] (crate::monotonic_clock); None: the whole wait
+    /// (crate::cosim::paced).
+    pub spin_ns: Option<u64>,
     /// SCHED_FIFO priority and CPU asked for the loop thread.
     pub rights: realtime_rights::Request,
     /// Called every 256 steps with (steps done, deadlines missed, worst release lateness [us]).

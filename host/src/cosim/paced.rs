@@ -1,6 +1,7 @@
 //! The wall-clock side of a paced run: the period h / rtf checked and the rights of
 //! crate::realtime_rights acquired before instantiation (memory and priority; the threads the
-//! FMUs start inherit the priority), the loop thread pinned when the loop starts, a
+//! FMUs start inherit the priority), the spin resolved (crate::spin_policy: it depends on the
+//! priority granted), the loop thread pinned when the loop starts, a
 //! crate::pacing::Pacer releasing each step, and the deadline report at the end. The rights
 //! are given back when this is dropped.
 
@@ -9,11 +10,14 @@ use crate::deadline_report::DeadlineReport;
 use crate::monotonic_clock::MonotonicClock;
 use crate::pacing::{self, Next, Pacer};
 use crate::realtime_rights::{self, Granted, Request};
+use crate::spin_policy::{self, RtThrottle};
 
 /// A paced run's pacer and the rights it holds.
 pub(super) struct Paced<'a> {
     pace: &'a Pace<'a>,
     period_ns: f64,
+    /// The spin before each deadline [ns] (crate::spin_policy).
+    spin_ns: u64,
     granted: Granted,
     pacer: Option<Pacer<MonotonicClock>>,
 }
@@ -24,13 +28,18 @@ impl<'a> Paced<'a> {
     pub fn acquire(pace: &'a Pace<'a>, h: f64) -> Result<Paced<'a>, String> {
         let period_ns = pacing::period_ns(h, pace.rtf)?;
         realtime_rights::check(&pace.rights)?;
-        let granted = realtime_rights::acquire(&Request {
+        let mut granted = realtime_rights::acquire(&Request {
             cpu: None,
             ..pace.rights
         });
+        let fifo = granted.rights.fifo_priority.is_some();
+        let (spin_ns, note) =
+            spin_policy::spin_ns(pace.spin_ns, period_ns, fifo, RtThrottle::current());
+        granted.rights.notes.extend(note);
         Ok(Paced {
             pace,
             period_ns,
+            spin_ns,
             granted,
             pacer: None,
         })
@@ -40,7 +49,7 @@ impl<'a> Paced<'a> {
     pub fn start(&mut self, t0: f64, h: f64, steps: u64) {
         self.granted.pin(self.pace.rights.cpu);
         self.pacer = Some(Pacer::start(
-            MonotonicClock::new(self.pace.spin_ns),
+            MonotonicClock::new(self.spin_ns),
             self.period_ns,
             t0,
             h,
@@ -75,8 +84,8 @@ impl<'a> Paced<'a> {
         Ok(())
     }
 
-    /// The deadline report of the loop with steps of `h` [s] (trial 0); the rights are given
-    /// back.
+    /// The deadline report of the loop with steps of `h` [s] (trial 0; its spin is at most the
+    /// period: the whole wait); the rights are given back.
     pub fn report(self, h: f64) -> Option<DeadlineReport> {
         let pacer = self.pacer.as_ref()?;
         Some(DeadlineReport::of(
@@ -85,7 +94,7 @@ impl<'a> Paced<'a> {
             h,
             self.pace.rtf,
             self.pace.on_overrun,
-            self.pace.spin_ns as f64 * 1e-3,
+            (self.spin_ns as f64).min(self.period_ns) * 1e-3,
             self.granted.rights.clone(),
         ))
     }

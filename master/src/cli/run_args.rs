@@ -95,7 +95,8 @@ pub struct RunArgs {
     #[arg(long, value_name = "K")]
     pub cpu: Option<usize>,
     /// Under --realtime, spin this long before each deadline instead of sleeping to it [us]
-    /// (absorbs the OS's wake-up latency, at that much CPU time per step) [default: 50].
+    /// (absorbs the OS's wake-up latency, at that much CPU time per step) [default: the whole
+    /// wait: the loop never sleeps; 50 under SCHED_FIFO with the kernel's RT throttling].
     #[arg(long, allow_negative_numbers = true, value_name = "US")]
     pub spin_us: Option<f64>,
     /// Any parameter: INSTANCE.VARIABLE=VALUE (repeatable; applied last).
