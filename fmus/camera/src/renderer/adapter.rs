@@ -154,6 +154,7 @@ fn check_adapter(
 pub(super) fn open(p: &CameraParams, window: PixelRect) -> Result<Gpu, CameraError> {
     let backends = backends_of(p.backend);
     quiet_headless_vulkan();
+    super::raster_threads::choose(window);
     keep_display(backends);
     let instance = instance(backends);
     let adapter = choose_adapter(&instance, backends)?;

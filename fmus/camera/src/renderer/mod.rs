@@ -13,12 +13,13 @@
 //! - Only the faces turned towards the camera are drawn (pass.rs).
 //! - Monochrome 8-bit target (R8Unorm), read back each frame; only the render window (the
 //!   whole sensor or a small window around the ROI) is drawn (targets.rs).
-//! - Adapter: a real GPU when present, else Mesa's software renderers (adapter.rs).
+//! - Adapter: a real GPU when present, else Mesa's software renderers (adapter.rs), which
+//!   draw a small window on the calling thread (raster_threads.rs).
 //!
 //! Files: adapter.rs (adapter and device), frame_bindings.rs (lens, window and light uniforms,
 //! speckle texture), objects.rs (per-box uniforms), meshes.rs (GPU meshes per box size),
-//! pipelines.rs (shader and pipelines), targets.rs (render targets and read-back), pass.rs
-//! (the draw calls of a frame).
+//! pipelines.rs (shader and pipelines), raster_threads.rs (Mesa's rasterizer threads),
+//! targets.rs (render targets and read-back), pass.rs (the draw calls of a frame).
 
 mod adapter;
 mod frame_bindings;
@@ -26,6 +27,7 @@ mod meshes;
 mod objects;
 mod pass;
 mod pipelines;
+mod raster_threads;
 mod targets;
 
 use std::sync::{Arc, Mutex};
