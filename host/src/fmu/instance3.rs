@@ -22,6 +22,12 @@ use super::instance::{cstring, CallError, Phase};
 use super::logger::{self, LogRecord, LogSink};
 use super::{Fmu, Value};
 
+/// The C signatures of the scalar fmi3Get* and fmi3Set* functions of element type `T`.
+type GetFn<T> =
+    unsafe extern "C" fn(ffi::Instance, *const u32, usize, *mut T, usize) -> ffi::Status;
+type SetFn<T> =
+    unsafe extern "C" fn(ffi::Instance, *const u32, usize, *const T, usize) -> ffi::Status;
+
 /// An FMU state taken with [`Instance3::get_fmu_state`]; give it back with
 /// [`Instance3::free_fmu_state`] (the FMU owns its memory).
 #[derive(Debug)]
@@ -237,12 +243,19 @@ impl Instance3 {
         Ok(())
     }
 
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), CallError> {
+    /// fmi3Get{Float64,Int32,...} `f` (named `call`) of `vrs` into `out`.
+    fn get_values<T>(
+        &mut self,
+        call: &'static str,
+        f: GetFn<T>,
+        vrs: &[u32],
+        out: &mut [T],
+    ) -> Result<(), CallError> {
         assert_eq!(vrs.len(), out.len());
-        self.alive("fmi3GetFloat64")?;
-        // SAFETY: both slices have vrs.len() elements.
+        self.alive(call)?;
+        // SAFETY: both slices have vrs.len() elements of the type `f` reads and writes.
         let s = unsafe {
-            (self.functions.get_float64)(
+            f(
                 self.inst,
                 vrs.as_ptr(),
                 vrs.len(),
@@ -250,55 +263,46 @@ impl Instance3 {
                 out.len(),
             )
         };
-        self.check("fmi3GetFloat64", s)
+        self.check(call, s)
+    }
+
+    /// fmi3Set{Float64,Int32,Boolean} `f` (named `call`) of `vrs` to `values`.
+    fn set_values<T>(
+        &mut self,
+        call: &'static str,
+        f: SetFn<T>,
+        vrs: &[u32],
+        values: &[T],
+    ) -> Result<(), CallError> {
+        assert_eq!(vrs.len(), values.len());
+        self.alive(call)?;
+        // SAFETY: both slices have vrs.len() elements of the type `f` reads.
+        let s = unsafe {
+            f(
+                self.inst,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        };
+        self.check(call, s)
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), CallError> {
+        self.get_values("fmi3GetFloat64", self.functions.get_float64, vrs, out)
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), CallError> {
-        assert_eq!(vrs.len(), values.len());
-        self.alive("fmi3SetFloat64")?;
-        // SAFETY: both slices have vrs.len() elements.
-        let s = unsafe {
-            (self.functions.set_float64)(
-                self.inst,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                values.len(),
-            )
-        };
-        self.check("fmi3SetFloat64", s)
+        self.set_values("fmi3SetFloat64", self.functions.set_float64, vrs, values)
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), CallError> {
-        assert_eq!(vrs.len(), out.len());
-        self.alive("fmi3GetInt32")?;
-        // SAFETY: both slices have vrs.len() elements.
-        let s = unsafe {
-            (self.functions.get_int32)(
-                self.inst,
-                vrs.as_ptr(),
-                vrs.len(),
-                out.as_mut_ptr(),
-                out.len(),
-            )
-        };
-        self.check("fmi3GetInt32", s)
+        self.get_values("fmi3GetInt32", self.functions.get_int32, vrs, out)
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), CallError> {
-        assert_eq!(vrs.len(), values.len());
-        self.alive("fmi3SetInt32")?;
-        // SAFETY: both slices have vrs.len() elements.
-        let s = unsafe {
-            (self.functions.set_int32)(
-                self.inst,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                values.len(),
-            )
-        };
-        self.check("fmi3SetInt32", s)
+        self.set_values("fmi3SetInt32", self.functions.set_int32, vrs, values)
     }
 
     /// fmi3GetBoolean; the FMU's C bools are read as bytes (any non-zero byte is true).
@@ -325,20 +329,9 @@ impl Instance3 {
         Ok(())
     }
 
+    /// fmi3SetBoolean (Rust bool is C bool).
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), CallError> {
-        assert_eq!(vrs.len(), values.len());
-        self.alive("fmi3SetBoolean")?;
-        // SAFETY: both slices have vrs.len() elements; Rust bool is C bool.
-        let s = unsafe {
-            (self.functions.set_boolean)(
-                self.inst,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                values.len(),
-            )
-        };
-        self.check("fmi3SetBoolean", s)
+        self.set_values("fmi3SetBoolean", self.functions.set_boolean, vrs, values)
     }
 
     /// fmi3GetString; the FMU's strings are copied before the next call can invalidate them.
