@@ -12,14 +12,24 @@
 //! same poses, so a pipelined run's readings are those of the inline run one step later, bit
 //! for bit. A camera error of step n surfaces as the error of step n + 1.
 //!
+//! The hand-offs spin: the render thread waits for its next job, and the plant for the reading
+//! in flight, by polling the channel for up to [`HANDOFF_SPIN`] before blocking on it, and
+//! between polls it yields its CPU (`sched_yield`), so that a waiter never holds the core of the
+//! thread it waits for when the two share one. A thread blocked on a channel is woken by the
+//! kernel when the other sends, which on a virtual machine whose idle vCPU was halted, or on a
+//! kernel without preemption, can take longer than a period; a thread still polling is not
+//! woken at all. The cost is the render thread's core, held while a paced run waits between
+//! steps (at a real-time factor of at least `period / HANDOFF_SPIN`).
+//!
 //! FMU state: the camera's memory after the frames in flight and the reading in flight are part
 //! of it ([`CameraPipeline::memory`] waits for the render thread); a restored state outputs
 //! that reading at the next step and tracks on from that memory, as the uninterrupted run
 //! would.
 
-use std::sync::mpsc::{channel, Receiver, Sender};
+use std::sync::mpsc::{channel, Receiver, RecvError, Sender, TryRecvError};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 use marths_camera::PixelRect;
 
@@ -30,6 +40,23 @@ use crate::virtual_bay::BodyPose;
 type Job = Vec<Vec<BodyPose>>;
 
 type Reply = Result<CameraReading, String>;
+
+/// How long a hand-off polls before it blocks (module doc): two periods at 1024 Hz.
+pub const HANDOFF_SPIN: Duration = Duration::from_micros(2000);
+
+/// The next message of `rx`: polled (yielding between polls) for up to `spin`, then waited for
+/// (module doc).
+fn recv_spinning<T>(rx: &Receiver<T>, spin: Duration) -> Result<T, RecvError> {
+    let start = Instant::now();
+    loop {
+        match rx.try_recv() {
+            Ok(v) => return Ok(v),
+            Err(TryRecvError::Disconnected) => return Err(RecvError),
+            Err(TryRecvError::Empty) if start.elapsed() >= spin => return rx.recv(),
+            Err(TryRecvError::Empty) => std::thread::yield_now(),
+        }
+    }
+}
 
 /// The render thread and what is in flight.
 struct Worker {
@@ -62,9 +89,11 @@ impl Worker {
             return None;
         }
         self.in_flight = false;
-        Some(self.replies.recv().unwrap_or_else(|_| {
-            Err("virtual camera: the render thread has stopped (internal error)".into())
-        }))
+        Some(
+            recv_spinning(&self.replies, HANDOFF_SPIN).unwrap_or_else(|_| {
+                Err("virtual camera: the render thread has stopped (internal error)".into())
+            }),
+        )
     }
 }
 
@@ -135,7 +164,7 @@ impl CameraPipeline {
             let handle = std::thread::Builder::new()
                 .name("plant-camera".into())
                 .spawn(move || {
-                    while let Ok(job) = inbox.recv() {
+                    while let Ok(job) = recv_spinning(&inbox, HANDOFF_SPIN) {
                         if outbox.send(serve(&served, job)).is_err() {
                             break;
                         }
@@ -248,6 +277,30 @@ impl CameraPipeline {
                 let mut link = w.link.lock().unwrap_or_else(|e| e.into_inner());
                 link.set_memory(memory)
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_spinning_receive_gets_every_message_in_order_and_sees_a_closed_channel() {
+        for spin in [Duration::ZERO, Duration::from_millis(1), HANDOFF_SPIN] {
+            let (tx, rx) = channel();
+            tx.send(1).unwrap();
+            assert_eq!(recv_spinning(&rx, spin), Ok(1));
+            // sent after the spin has begun (or after it ended: then the blocking receive)
+            let late = std::thread::spawn(move || {
+                std::thread::sleep(Duration::from_millis(3));
+                tx.send(2).unwrap();
+                tx.send(3).unwrap();
+            });
+            assert_eq!(recv_spinning(&rx, spin), Ok(2));
+            assert_eq!(recv_spinning(&rx, spin), Ok(3));
+            late.join().unwrap();
+            assert_eq!(recv_spinning(&rx, spin), Err(RecvError));
         }
     }
 }
