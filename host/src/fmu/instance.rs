@@ -14,6 +14,10 @@ use super::ffi::{self, CallbackFunctions, Component};
 use super::logger::{self, LogRecord, LogSink};
 use super::Fmu;
 
+/// The C signatures of the fmi2Get* and fmi2Set* functions of element type `T`.
+type GetFn<T> = unsafe extern "C" fn(Component, *const u32, usize, *mut T) -> ffi::Status;
+type SetFn<T> = unsafe extern "C" fn(Component, *const u32, usize, *const T) -> ffi::Status;
+
 /// A failed FMI call (FMI 2.0 or 3.0: the status names follow the call's prefix).
 #[derive(Clone, Debug)]
 pub struct CallError {
@@ -301,49 +305,54 @@ impl Instance {
         self.check("fmi2Terminate", s)
     }
 
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), CallError> {
+    /// fmi2Get{Real,Integer,Boolean} `f` (named `call`) of `vrs` into `out`.
+    fn get_values<T>(
+        &mut self,
+        call: &'static str,
+        f: GetFn<T>,
+        vrs: &[u32],
+        out: &mut [T],
+    ) -> Result<(), CallError> {
         assert_eq!(vrs.len(), out.len());
-        self.alive("fmi2GetReal")?;
-        // SAFETY: both slices have vrs.len() elements.
-        let s = unsafe {
-            (self.functions.get_real)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
-        };
-        self.check("fmi2GetReal", s)
+        self.alive(call)?;
+        // SAFETY: both slices have vrs.len() elements of the type `f` writes.
+        let s = unsafe { f(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        self.check(call, s)
+    }
+
+    /// fmi2Set{Real,Integer,Boolean} `f` (named `call`) of `vrs` to `values`.
+    fn set_values<T>(
+        &mut self,
+        call: &'static str,
+        f: SetFn<T>,
+        vrs: &[u32],
+        values: &[T],
+    ) -> Result<(), CallError> {
+        assert_eq!(vrs.len(), values.len());
+        self.alive(call)?;
+        // SAFETY: both slices have vrs.len() elements of the type `f` reads.
+        let s = unsafe { f(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        self.check(call, s)
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), CallError> {
+        self.get_values("fmi2GetReal", self.functions.get_real, vrs, out)
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), CallError> {
-        assert_eq!(vrs.len(), values.len());
-        self.alive("fmi2SetReal")?;
-        // SAFETY: both slices have vrs.len() elements.
-        let s = unsafe {
-            (self.functions.set_real)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.check("fmi2SetReal", s)
+        self.set_values("fmi2SetReal", self.functions.set_real, vrs, values)
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), CallError> {
-        assert_eq!(vrs.len(), out.len());
-        self.alive("fmi2GetInteger")?;
-        // SAFETY: both slices have vrs.len() elements.
-        let s = unsafe {
-            (self.functions.get_integer)(self.comp, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
-        };
-        self.check("fmi2GetInteger", s)
+        self.get_values("fmi2GetInteger", self.functions.get_integer, vrs, out)
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), CallError> {
-        assert_eq!(vrs.len(), values.len());
-        self.alive("fmi2SetInteger")?;
-        // SAFETY: both slices have vrs.len() elements.
-        let s = unsafe {
-            (self.functions.set_integer)(self.comp, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.check("fmi2SetInteger", s)
+        self.set_values("fmi2SetInteger", self.functions.set_integer, vrs, values)
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Result<(), CallError> {
         assert_eq!(vrs.len(), out.len());
-        self.alive("fmi2GetBoolean")?;
         let mut small = [ffi::FMI2_FALSE; 16];
         let mut big = Vec::new();
         let raw: &mut [ffi::Boolean] = if vrs.len() <= 16 {
@@ -352,11 +361,7 @@ impl Instance {
             big.resize(vrs.len(), ffi::FMI2_FALSE);
             &mut big
         };
-        // SAFETY: both buffers have vrs.len() elements.
-        let s = unsafe {
-            (self.functions.get_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
-        };
-        self.check("fmi2GetBoolean", s)?;
+        self.get_values("fmi2GetBoolean", self.functions.get_boolean, vrs, raw)?;
         for (o, r) in out.iter_mut().zip(raw.iter()) {
             *o = *r != ffi::FMI2_FALSE;
         }
@@ -365,7 +370,6 @@ impl Instance {
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), CallError> {
         assert_eq!(vrs.len(), values.len());
-        self.alive("fmi2SetBoolean")?;
         let mut small = [ffi::FMI2_FALSE; 16];
         let big: Vec<ffi::Boolean>;
         let raw: &[ffi::Boolean] = if values.len() <= 16 {
@@ -380,11 +384,7 @@ impl Instance {
                 .collect();
             &big
         };
-        // SAFETY: both buffers have vrs.len() elements.
-        let s = unsafe {
-            (self.functions.set_boolean)(self.comp, vrs.as_ptr(), vrs.len(), raw.as_ptr())
-        };
-        self.check("fmi2SetBoolean", s)
+        self.set_values("fmi2SetBoolean", self.functions.set_boolean, vrs, raw)
     }
 
     /// fmi2GetString; the FMU's strings are copied before the next call can invalidate them.
