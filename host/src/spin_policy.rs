@@ -24,8 +24,8 @@ pub struct RtThrottle {
 }
 
 impl RtThrottle {
-    /// The limit in force, None when there is none (`sched_rt_runtime_us = -1`, or at least
-    /// the period) or it cannot be read (not Linux).
+    /// The kernel's setting, None when it cannot be read (not Linux); whether it limits is
+    /// [`RtThrottle::limits`].
     pub fn current() -> Option<RtThrottle> {
         let read = |name: &str| -> Option<i64> {
             std::fs::read_to_string(format!("/proc/sys/kernel/{name}"))
@@ -34,11 +34,10 @@ impl RtThrottle {
                 .parse()
                 .ok()
         };
-        let t = RtThrottle {
+        Some(RtThrottle {
             runtime_us: read("sched_rt_runtime_us")?,
             period_us: read("sched_rt_period_us")?,
-        };
-        t.limits().then_some(t)
+        })
     }
 
     /// Whether a FIFO thread that never sleeps would be stopped.
@@ -49,7 +48,7 @@ impl RtThrottle {
 
 /// The spin of a run [ns] and the note when the asked one is not used (module doc): `asked`
 /// from `--spin-us` (None: the whole wait), the wall period [ns], whether SCHED_FIFO is in
-/// force and the kernel's RT limit. The whole wait is the period rounded up (no wait is
+/// force and the kernel's RT setting (None: unknown). The whole wait is the period rounded up (no wait is
 /// longer).
 pub fn spin_ns(
     asked: Option<u64>,
