@@ -17,16 +17,18 @@ from libcosimpy.CosimObserver import CosimObserver
 NS = 1_000_000_000
 
 
-def run_ssp(ssd, step_ns, stop_s, strings=None, out_csv=None):
-    """Run `ssd` for floor(stop_s / step) steps of `step_ns`; `strings` maps
-    (instance, variable) to a String start value set before the start (over the .ssd's own
-    binding). Returns (columns, rows) and writes `out_csv` when given."""
+def run_ssp(ssd, step_ns, stop_s, initial=None, out_csv=None):
+    """Run `ssd` for floor(stop_s / step) steps of `step_ns`; `initial` maps
+    (instance, variable) to a start value set before the start (over the .ssd's own binding):
+    a str sets a String, a bool a Boolean. Returns (columns, rows) and writes `out_csv` when
+    given."""
     log_output_level(CosimLogLevel.WARNING)
     ex = CosimExecution.from_ssp_file(str(ssd), step_size=step_ns)
     slaves = {s.name.decode(): s.index for s in ex.slave_infos()}
-    for (inst, var), value in (strings or {}).items():
+    setters = {str: ex.string_initial_value, bool: ex.boolean_initial_value}
+    for (inst, var), value in (initial or {}).items():
         vr = next(v.reference for v in ex.slave_variables(slaves[inst]) if v.name.decode() == var)
-        assert ex.string_initial_value(slaves[inst], vr, value), f"{inst}.{var} = {value}"
+        assert setters[type(value)](slaves[inst], vr, value), f"{inst}.{var} = {value}"
     obs = CosimObserver.create_last_value()
     ex.add_observer(obs)
     outputs = []

@@ -1,7 +1,8 @@
 """Any host, any communication step: the FMUs under fmpy at a 1 ms step, at a stop time off the
 1/1024 s grid and with an irregular sequence of steps; the state-space plant against scipy's
 exact zero-order hold of the identified plant for each step; `marths run --step` and the fmpy
-master at the same step; the camera at 240 Hz under a 1 ms host step.
+master at the same step; the camera at 240 Hz under a 1 ms host step; the pipelined camera
+(`camera_pipeline`) through fmpy's FMU2Slave at a 1 ms step: the inline readings one step later.
 
 Sampled-data rule under test (marths_core::sample_clock): a step (t, t + h] executes every
 sample instant k / fs in it; outputs of discrete parts hold between instants; the continuous
@@ -204,6 +205,31 @@ def test_camera_at_240_hz_under_a_1ms_host_step(marths, tmp_path):
     assert tr["disp_nrmse_pct"] <= 0.2 * scale and tr["rot_nrmse_pct"] <= 0.2 * scale
     assert 0 <= tr["delay_samples"] <= 1000.0 / 240.0
     assert max(rep["trials"][0]["J2"]) <= 5.0
+
+
+@pytest.mark.parametrize("rate", [1024.0, 240.0])
+def test_the_pipelined_camera_at_1ms_is_the_inline_camera_one_step_later(tmp_path, rate):
+    """fmpy's FMU2Slave steps two plants (virtual, camera on, a 2 Hz 10 mm sine command) at
+    1 ms, so a step holds 0, 1 or 2 frames: the pipelined plant's readings after step k + 1 are
+    the inline plant's after step k, bit for bit (fmus/plant/src/camera_pipeline.rs)."""
+    h, n = 0.001, 500
+    runs = {}
+    for pipe in (False, True):
+        (tmp_path / str(pipe)).mkdir()
+        f, vr, d = slave("plant", tmp_path / str(pipe), mode="virtual", camera=True, noise=False,
+                         camera_rate=rate, camera_pipeline=pipe)
+        rows = []
+        for k in range(n):
+            u = 10.0 * np.sin(2 * np.pi * 2.0 * k * h)
+            f.setReal([vr["u1"], vr["u2"]], [u, u])
+            f.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+            rows.append([*f.getReal([vr["x_camera"], vr["theta_camera"]]), f.getInteger([vr["frame"]])[0]])
+        close(f, d)
+        runs[pipe] = np.array(rows)
+    inline, piped = runs[False], runs[True]
+    assert inline[-1, 2] == np.floor(rate * n * h + 1e-6), "every frame due was taken"
+    assert np.ptp(inline[:, 0]) > 1e-3, "the camera must see the motion"
+    assert np.array_equal(piped[1:], inline[:-1])
 
 
 def test_the_virtual_plant_is_quiet_on_a_headless_machine(marths, tmp_path):

@@ -5,10 +5,15 @@ integer-nanosecond fixed step (1/1024 s -> 976562 ns) over the whole El Centro x
 
 libcosim's fixed-step master is Jacobi-type, so the seed PI is compared with
 `marths run --jacobi`; the improved controller must meet its tracking goals there too.
+
+The virtual camera system (systems/vmarths_virtual_camera.ssd) at a 1 ms step through 1 s of
+motion: with `plant.camera_pipeline` on, the camera readings are those of the inline camera
+one step later, bit for bit, and the bay's motion is unchanged.
 """
 import json
 import subprocess
 
+import numpy as np
 import pytest
 
 from conftest import ROOT
@@ -28,7 +33,7 @@ def indices(marths, csv):
 @pytest.fixture(scope="module")
 def improved(marths, tmp_path_factory):
     csv = tmp_path_factory.mktemp("libcosim") / "improved" / "results.csv"
-    _, rows = run_ssp(SSD, STEP_NS, RECORD_S, strings={("controller", "mode"): "improved"}, out_csv=str(csv))
+    _, rows = run_ssp(SSD, STEP_NS, RECORD_S, initial={("controller", "mode"): "improved"}, out_csv=str(csv))
     assert len(rows) == RECORD_S * 1e9 // STEP_NS
     return indices(marths, csv)
 
@@ -60,3 +65,20 @@ def test_a_packed_ssp_archive_runs_in_libcosim_as_the_ssd(marths, tmp_path):
     _, a = run_ssp(ssp, STEP_NS, 0.2)
     _, b = run_ssp(SSD, STEP_NS, 0.2)
     assert len(a) == 204 and a == b
+
+
+def test_the_pipelined_camera_in_libcosim_at_1ms_is_the_inline_camera_one_step_later():
+    ssd = ROOT / "systems" / "vmarths_virtual_camera.ssd"
+    runs = {}
+    for pipe in (False, True):
+        columns, rows = run_ssp(ssd, 1_000_000, 6.0, initial={("plant", "camera_pipeline"): pipe})
+        runs[pipe] = np.array(rows)
+    col = {name: j for j, name in enumerate(columns)}
+    inline, piped = runs[False], runs[True]
+    assert len(inline) == 6000
+    for name in ("plant.x_camera", "plant.theta_camera"):
+        j = col[name]
+        assert np.ptp(inline[:, j]) > 1e-4, f"{name}: the camera must see El Centro's motion (from 4.98 s)"
+        assert np.array_equal(piped[1:, j], inline[:-1, j]), name
+    j = col["plant.x_node"]
+    assert np.array_equal(piped[:, j], inline[:, j]), "the camera's timing must not move the bay"
