@@ -46,6 +46,33 @@ impl Recording {
         let n = self.columns.len();
         Some(self.data.iter().skip(j).step_by(n).copied().collect())
     }
+    /// Replace column `name` with `values` (one per row), or append it when there is none;
+    /// an error when `values` has not one value per row.
+    pub fn set_column(&mut self, name: &str, values: &[f64]) -> Result<(), String> {
+        let rows = self.rows();
+        if values.len() != rows {
+            return Err(format!(
+                "column {name}: {} values for {rows} rows",
+                values.len()
+            ));
+        }
+        if let Some(j) = self.columns.iter().position(|c| c == name) {
+            let n = self.columns.len();
+            for (k, v) in values.iter().enumerate() {
+                self.data[k * n + j] = *v;
+            }
+            return Ok(());
+        }
+        let n = self.columns.len();
+        let mut data = Vec::with_capacity(rows * (n + 1));
+        for (k, v) in values.iter().enumerate() {
+            data.extend_from_slice(&self.data[k * n..(k + 1) * n]);
+            data.push(*v);
+        }
+        self.columns.push(name.to_string());
+        self.data = data;
+        Ok(())
+    }
     /// Read a results CSV written by [`Recording::write_csv`] (or any CSV with a header line
     /// and numeric rows); errors name the line.
     pub fn read_csv(path: &std::path::Path) -> Result<Recording, String> {

@@ -137,6 +137,8 @@ pub fn simulate(path: &Path, options: &SimulateOptions) -> Result<Outcome, Strin
         echo_log: options.echo_log,
         progress: None,
         limits: &options.limits,
+        step_timeout: None,
+        on_hang: None,
     };
     cosim::run(&sys, &cfg)
 }

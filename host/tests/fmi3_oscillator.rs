@@ -81,6 +81,8 @@ fn config(stop: f64, h: f64, naming: Naming) -> cosim::Config<'static> {
         echo_log: false,
         progress: None,
         limits: &[],
+        step_timeout: None,
+        on_hang: None,
     }
 }
 

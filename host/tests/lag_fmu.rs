@@ -141,6 +141,8 @@ fn simulate_a_single_fmu_with_a_set_and_record_every_output() {
         echo_log: false,
         progress: None,
         limits: &[],
+        step_timeout: None,
+        on_hang: None,
     };
     let out = cosim::run(&sys, &cfg).unwrap();
     assert!(out.error.is_none());

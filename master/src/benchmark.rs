@@ -23,7 +23,10 @@ use marths_host::deadline_report::DeadlineReport;
 use marths_host::fmu::Value;
 use marths_host::{ssp, Realtime, Recording, System};
 
+use crate::component_swap::{self, Swap};
+use crate::controller_interface::Aliases;
 use crate::frequency_response;
+use crate::index_sources::{Signals, Sources};
 use crate::indices;
 use crate::plots::Figure;
 use crate::run_options::RunOptions;
@@ -35,8 +38,16 @@ fn set(sys: &mut System, inst: &str, var: &str, value: &str) -> Result<(), Strin
     sys.set_text(&format!("{inst}.{var}={value}"))
 }
 
-/// Load the system and apply the options (see the module doc).
-pub fn prepare(options: &RunOptions) -> Result<System, String> {
+/// A system ready for its trials, with what the component swaps changed.
+pub struct Prepared {
+    pub sys: System,
+    pub swaps: Vec<Swap>,
+    /// The controller's aliases (interface name -> FMU variable).
+    pub controller_aliases: Aliases,
+}
+
+/// Load the system, swap its components, and apply the options (see the module doc).
+pub fn prepare(options: &RunOptions) -> Result<Prepared, String> {
     let file = systems::file(options);
     if !file.exists() {
         return Err(format!(
@@ -44,11 +55,26 @@ pub fn prepare(options: &RunOptions) -> Result<System, String> {
             file.display()
         ));
     }
-    let mut sys = System::load(ssp::read(&file)?)?;
+    let mut desc = ssp::read(&file)?;
+    let aliases = component_swap::parse_maps(&options.maps)?;
+    let none = Aliases::new();
+    let mut swaps = Vec::new();
+    for (inst, fmu) in options.swaps()? {
+        let a = aliases.get(&inst).unwrap_or(&none);
+        swaps.push(component_swap::swap(&mut desc, &inst, &fmu, a)?);
+    }
+    component_swap::apply_aliases(&mut desc, &aliases)?;
+    let mut sys = System::load(desc)?;
     if let Some(p) = options.plant {
         set(&mut sys, instance::PLANT, parameter::MODE, p.name())?;
     }
     if let Some(f) = options.feedback {
+        if !sys.has(instance::CONTROLLER, parameter::FEEDBACK) {
+            return Err(format!(
+                "--feedback sets controller.{}, which the controller FMU does not have; a controller of your own takes its feedback from the inputs it declares (x_camera, theta_camera): leave --feedback out",
+                parameter::FEEDBACK
+            ));
+        }
         set(
             &mut sys,
             instance::CONTROLLER,
@@ -84,7 +110,14 @@ pub fn prepare(options: &RunOptions) -> Result<System, String> {
     {
         return Err("camera feedback needs the virtual plant (the state-space plant has no camera): add --plant virtual".into());
     }
-    Ok(sys)
+    Ok(Prepared {
+        sys,
+        swaps,
+        controller_aliases: aliases
+            .get(instance::CONTROLLER)
+            .cloned()
+            .unwrap_or_default(),
+    })
 }
 
 /// Simulated time of a run: --duration, the record's length, or the system's stopTime.
@@ -111,13 +144,6 @@ pub fn duration(options: &RunOptions, sys: &System) -> Result<f64, String> {
 pub struct RunResult {
     pub report: Report,
     pub nominal: Recording,
-}
-
-/// Whether a recording has every column J1..J10 read.
-fn is_benchmark(rec: &Recording) -> bool {
-    col::INDICES
-        .iter()
-        .all(|cols| cols.iter().all(|c| rec.columns.iter().any(|x| x == c)))
 }
 
 /// Run all trials and write the outputs. An error after some results exist still writes
@@ -147,6 +173,7 @@ struct Setup {
     h: f64,
     steps: u64,
     realtime: Option<Realtime>,
+    step_timeout: Option<std::time::Duration>,
 }
 
 impl Setup {
@@ -169,6 +196,7 @@ impl Setup {
             );
         let h = options.step_size()?;
         let realtime = options.realtime()?;
+        let step_timeout = options.step_timeout()?;
         Ok(Setup {
             plant,
             trials,
@@ -177,6 +205,7 @@ impl Setup {
             h,
             steps: cosim::step_count(0.0, stop, h),
             realtime,
+            step_timeout,
         })
     }
 
@@ -216,6 +245,17 @@ fn run_trial(
         ))
     };
     let start = sys.start_time.unwrap_or(0.0);
+    // a hung FMU call ends the process (marths_host::cosim::watchdog): keep what it left
+    let on_hang = |h: cosim::Hang| {
+        let message = format!("trial {k}: {}", h.message);
+        bar.finish_and_clear();
+        let kept = save_trial(options, k, &h.recording).err();
+        let _ = std::fs::write(options.out.join("error.txt"), format!("{message}\n"));
+        eprintln!("error: {message}");
+        if let Some(e) = kept {
+            eprintln!("error: {e}");
+        }
+    };
     let cfg = cosim::Config {
         start,
         stop: start + setup.stop,
@@ -229,6 +269,8 @@ fn run_trial(
         echo_log: !options.quiet,
         progress: Some(&progress),
         limits: &options.limits,
+        step_timeout: setup.step_timeout,
+        on_hang: Some(&on_hang),
     };
     let outcome = cosim::run_recycling(sys, &cfg, spare).map_err(|e| format!("trial {k}: {e}"));
     if let (Some(p), Some(s)) = (setup.plant, saved) {
@@ -252,7 +294,17 @@ fn save_trial(options: &RunOptions, k: u32, rec: &Recording) -> Result<(), Strin
 }
 
 fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
-    let mut sys = prepare(options)?;
+    let Prepared {
+        mut sys,
+        swaps,
+        controller_aliases,
+    } = prepare(options)?;
+    if !options.quiet {
+        for n in swaps.iter().flat_map(|s| &s.notes) {
+            eprintln!("note: {n}");
+        }
+    }
+    let sources = Sources::of(&sys, options.jacobi, &controller_aliases);
     let setup = Setup::of(options, &sys)?;
     let (trials, fs) = (setup.trials, setup.fs());
     let bar = crate::progress::bar(
@@ -268,6 +320,7 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
     let mut simulated = 0.0;
     let mut stepping = 0.0;
     let mut spare = Vec::new();
+    let mut page_view = None;
     for k in 0..trials {
         let outcome = run_trial(
             &mut sys,
@@ -297,8 +350,12 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
             }
             return Err(format!("trial {k}: {e}"));
         }
-        if is_benchmark(&rec) {
-            per_trial.push(evaluate(k, &rec, fs)?);
+        if sources.is_benchmark(&rec) {
+            let signals = Signals::of(&rec, &sources).map_err(|e| format!("trial {k}: {e}"))?;
+            per_trial.push(evaluate(k, &signals, fs)?);
+            if k == 0 {
+                page_view = Some(signals.page_view(&rec)?);
+            }
             if k == 0 && setup.camera {
                 tracker = Some(tracker_indices(&sys, &rec, fs)?);
             }
@@ -311,9 +368,13 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
     }
     bar.finish_and_clear();
     let wall_s = begin.elapsed().as_secs_f64();
-    let report = Report::of(per_trial, tracker, wall_s, simulated / stepping, pacing);
+    let mut report = Report::of(per_trial, tracker, wall_s, simulated / stepping, pacing);
+    report.components = crate::report::Component::of(&sys);
+    if !report.trials.is_empty() {
+        report.index_sources = sources.describe();
+    }
     report.write(&options.out)?;
-    write_pages(options, &sys, &report, &nominal, fs)?;
+    write_pages(options, &report, page_view.as_ref().unwrap_or(&nominal), fs)?;
     Ok(RunResult { report, nominal })
 }
 
@@ -341,11 +402,11 @@ fn tracker_indices(sys: &System, rec: &Recording, fs: f64) -> Result<indices::Tr
 }
 
 /// J1..J10 and the frequency-domain indicator of trial `k`.
-fn evaluate(k: u32, rec: &Recording, fs: f64) -> Result<TrialIndices, String> {
+fn evaluate(k: u32, signals: &Signals, fs: f64) -> Result<TrialIndices, String> {
     Ok(TrialIndices {
         trial: k,
-        indices: indices::evaluate(rec, fs)?,
-        frequency: frequency_response::evaluate(rec, fs)?,
+        indices: indices::evaluate(signals, fs),
+        frequency: frequency_response::evaluate(signals, fs)?,
     })
 }
 
@@ -353,7 +414,6 @@ fn evaluate(k: u32, rec: &Recording, fs: f64) -> Result<TrialIndices, String> {
 /// report.html.
 fn write_pages(
     options: &RunOptions,
-    sys: &System,
     report: &Report,
     nominal: &Recording,
     fs: f64,
@@ -375,7 +435,7 @@ fn write_pages(
             options.invocation.clone()
         },
         system_file: systems::file(options).display().to_string(),
-        components: crate::report::Component::of(sys),
+        components: report.components.clone(),
         fs,
     };
     crate::report::write(&out.join("report.html"), &context)

@@ -250,19 +250,16 @@ impl Indicator {
 }
 
 /// The indicator of each actuator ([actuator 1, actuator 2]: target vs measured stroke, the
-/// columns of J1) of a run sampled at `fs`.
-pub fn evaluate(rec: &marths_host::Recording, fs: f64) -> Result<Vec<Indicator>, String> {
-    use crate::vmarths::col::{MEAS, TARGET};
-    TARGET
+/// signals of J1, crate::index_sources) of a run sampled at `fs`.
+pub fn evaluate(s: &crate::index_sources::Signals, fs: f64) -> Result<Vec<Indicator>, String> {
+    use crate::vmarths::col::MEAS;
+    s.target
         .iter()
+        .zip(&s.meas)
         .zip(MEAS)
-        .map(|(t, m)| {
-            let get = |c: &str| {
-                rec.column(c)
-                    .ok_or_else(|| format!("results have no column {c}"))
-            };
-            let r = estimate(&get(t)?, &get(m)?, fs)
-                .map_err(|e| format!("frequency response of {m} over {t}: {e}"))?;
+        .map(|((t, m), name)| {
+            let r = estimate(t, m, fs)
+                .map_err(|e| format!("frequency response of {name} over its target: {e}"))?;
             Ok(r.map_or_else(Indicator::none, |r| r.indicator()))
         })
         .collect()

@@ -17,6 +17,7 @@ use serde::Serialize;
 
 use marths_host::Recording;
 
+use crate::index_sources::Signals;
 use crate::vmarths::col;
 
 pub use marths_core::criteria::*;
@@ -102,33 +103,28 @@ fn get(rec: &Recording, name: &str) -> Result<Vec<f64>, String> {
         .ok_or_else(|| format!("results have no column {name}"))
 }
 
-fn pairs(
-    rec: &Recording,
-    a: &[&str],
-    b: &[&str],
+fn pairs<const N: usize>(
+    a: &[Vec<f64>; N],
+    b: &[Vec<f64>; N],
     f: impl Fn(&[f64], &[f64]) -> f64,
-) -> Result<Vec<f64>, String> {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| Ok(f(&get(rec, x)?, &get(rec, y)?)))
-        .collect()
+) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| f(x, y)).collect()
 }
 
-/// J1..J10 from a run's results (fs = 1 / step).
-pub fn evaluate(rec: &Recording, fs: f64) -> Result<Indices, String> {
-    use col::*;
-    Ok(Indices {
-        J1: pairs(rec, &TARGET, &MEAS, |a, b| delay_ms(a, b, fs))?,
-        J2: pairs(rec, &TARGET, &MEAS, normalized_error)?,
-        J3: pairs(rec, &TARGET, &MEAS, peak_error)?,
-        J4: pairs(rec, &TARGET, &EST, |a, b| delay_ms(a, b, fs))?,
-        J5: pairs(rec, &NODE_NUM, &NODE_EST, normalized_error)?,
-        J6: pairs(rec, &NODE_NUM, &NODE_EST, peak_error)?,
-        J7: pairs(rec, &NODE_REF, &NODE_EST, normalized_error)?,
-        J8: pairs(rec, &UPPER_REF, &UPPER_NUM, normalized_error)?,
-        J9: pairs(rec, &NODE_REF, &NODE_EST, peak_error)?,
-        J10: pairs(rec, &UPPER_REF, &UPPER_NUM, peak_error)?,
-    })
+/// J1..J10 of a run's signals (crate::index_sources: where each comes from), fs = 1 / step.
+pub fn evaluate(s: &Signals, fs: f64) -> Indices {
+    Indices {
+        J1: pairs(&s.target, &s.meas, |a, b| delay_ms(a, b, fs)),
+        J2: pairs(&s.target, &s.meas, normalized_error),
+        J3: pairs(&s.target, &s.meas, peak_error),
+        J4: pairs(&s.target, &s.stroke_est, |a, b| delay_ms(a, b, fs)),
+        J5: pairs(&s.node_num, &s.node_est, normalized_error),
+        J6: pairs(&s.node_num, &s.node_est, peak_error),
+        J7: pairs(&s.node_ref, &s.node_est, normalized_error),
+        J8: pairs(&s.upper_ref, &s.upper_num, normalized_error),
+        J9: pairs(&s.node_ref, &s.node_est, peak_error),
+        J10: pairs(&s.upper_ref, &s.upper_num, peak_error),
+    }
 }
 
 /// The camera tracker's accuracy against the true node motion.

@@ -7,9 +7,12 @@
 pub mod batch;
 pub mod benchmark;
 pub mod calibrate;
+pub mod component_swap;
+pub mod controller_interface;
 pub mod frequency_response;
 pub mod ground_motion;
 pub mod html;
+pub mod index_sources;
 pub mod indices;
 pub mod machine;
 pub mod plots;

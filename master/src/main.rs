@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-use cli::{Cli, Command, SimulateArgs};
+use cli::{Cli, Command, Role, SimulateArgs};
 use marths::{batch, benchmark, plots, table};
 use marths_host::{Recording, System};
 
@@ -117,7 +117,33 @@ fn main() -> ExitCode {
             }
         }),
         Command::Simulate(args) => simulate(&args),
-        Command::Check { fmu, fault } => check(&fmu, fault.as_deref()),
+        Command::Check {
+            fmu,
+            fault,
+            role: Some(Role::Controller),
+            maps,
+        } => {
+            if fault.is_some() {
+                Err("--fault applies to the misuse check; leave out --as (or --fault)".into())
+            } else {
+                marths::controller_interface::check_file(&fmu, &maps).and_then(|r| {
+                    say(&r.text());
+                    match r.errors().count() {
+                        0 => Ok(()),
+                        n => Err(format!("{n} interface error(s), listed above")),
+                    }
+                })
+            }
+        }
+        Command::Check {
+            fmu, fault, maps, ..
+        } => {
+            if maps.is_empty() {
+                check(&fmu, fault.as_deref())
+            } else {
+                Err("--map applies to the interface check: add --as controller".into())
+            }
+        }
         Command::Calibrate { width, height, out } => {
             marths::calibrate::run(width, height, &out).map(|text| say(&text))
         }
@@ -155,7 +181,9 @@ fn main() -> ExitCode {
         })(),
         Command::Indices { csv, fs } => (|| {
             let rec = Recording::read_csv(&csv)?;
-            let j = marths::indices::evaluate(&rec, fs)?;
+            let sources = marths::index_sources::Sources::of_columns(&rec);
+            let signals = marths::index_sources::Signals::of(&rec, &sources)?;
+            let j = marths::indices::evaluate(&signals, fs);
             use marths::vmarths::col;
             let signal = |cols: &[&str; 2]| {
                 rec.column(cols[0])
@@ -168,7 +196,7 @@ fn main() -> ExitCode {
             } else {
                 None
             };
-            let frequency = marths::frequency_response::evaluate(&rec, fs)?;
+            let frequency = marths::frequency_response::evaluate(&signals, fs)?;
             let json =
                 serde_json::json!({ "indices": j, "frequency": frequency, "tracker": tracker });
             say(&(serde_json::to_string_pretty(&json).map_err(|e| e.to_string())? + "\n"));

@@ -15,14 +15,18 @@ use crate::table::ROWS;
 use marths_host::System;
 
 /// One FMU instance of the run.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Component {
     pub name: String,
     pub model: String,
+    pub fmi_version: String,
+    /// FMI 2.0 guid, FMI 3.0 instantiationToken.
     pub guid: String,
     pub version: Option<String>,
     pub generation_tool: Option<String>,
     pub source: String,
+    /// SHA-256 of the .fmu file (None for an unpacked directory).
+    pub sha256: Option<String>,
 }
 
 impl Component {
@@ -33,13 +37,24 @@ impl Component {
             .map(|c| Component {
                 name: c.name.clone(),
                 model: c.fmu.info.model_name.clone(),
+                fmi_version: c.fmu.info.fmi_version.clone(),
                 guid: c.fmu.info.token.clone(),
                 version: c.fmu.info.version.clone(),
                 generation_tool: c.fmu.info.generation_tool.clone(),
                 source: c.fmu.source.display().to_string(),
+                sha256: sha256(&c.fmu.source),
             })
             .collect()
     }
+}
+
+/// The SHA-256 of a file as hexadecimal digits; None for a directory or an unreadable file.
+pub fn sha256(path: &std::path::Path) -> Option<String> {
+    use sha2::Digest;
+    let mut f = std::fs::File::open(path).ok().filter(|_| path.is_file())?;
+    let mut h = sha2::Sha256::new();
+    std::io::copy(&mut f, &mut h).ok()?;
+    Some(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }
 
 /// Everything the page shows.
@@ -308,10 +323,12 @@ fn provenance_section(c: &Context) -> String {
     let header = [
         "instance",
         "model",
-        "GUID",
+        "FMI",
+        "GUID / token",
         "version",
         "generation tool",
         "file",
+        "SHA-256",
     ]
     .map(String::from);
     let rows: Vec<Vec<String>> = c
@@ -321,10 +338,12 @@ fn provenance_section(c: &Context) -> String {
             vec![
                 x.name.clone(),
                 x.model.clone(),
+                x.fmi_version.clone(),
                 x.guid.clone(),
                 x.version.clone().unwrap_or_else(|| "-".into()),
                 x.generation_tool.clone().unwrap_or_else(|| "-".into()),
                 x.source.clone(),
+                x.sha256.clone().unwrap_or_else(|| "-".into()),
             ]
         })
         .collect();
@@ -332,8 +351,14 @@ fn provenance_section(c: &Context) -> String {
         .into_iter()
         .map(|(k, v)| vec![k.to_string(), v])
         .collect();
+    let sources: String = c
+        .report
+        .index_sources
+        .iter()
+        .map(|l| format!("<li>{}</li>", escape(l)))
+        .collect();
     format!(
-        "<h2>Run</h2>\n<pre id=\"command\">{}</pre>\n<p>System {}, sampled at {} Hz.</p>\n<h3>FMUs</h3>\n{}<h3>Machine</h3>\n{}",
+        "<h2>Run</h2>\n<pre id=\"command\">{}</pre>\n<p>System {}, sampled at {} Hz.</p>\n<h3>FMUs</h3>\n{}<h3>What the indices read</h3>\n<ul id=\"index-sources\">{sources}</ul>\n<h3>Machine</h3>\n{}",
         escape(&command_text(&c.command)),
         escape(&c.system_file),
         c.fs,
@@ -395,6 +420,8 @@ mod tests {
             wall_s: 1.0,
             realtime_factor: 10.0,
             deadlines: vec![],
+            components: vec![],
+            index_sources: vec![],
         }
     }
 

@@ -65,6 +65,15 @@ impl Feedback {
 pub struct RunOptions {
     /// SSP system (.ssd or .ssp); None: the shipped system for `plant`.
     pub system: Option<PathBuf>,
+    /// A controller FMU in the system's `controller` slot (the same as `uses`
+    /// `controller=FILE`), checked against docs/CONTROLLER_INTERFACE.md.
+    pub controller: Option<PathBuf>,
+    /// Components swapped for other FMUs: `INSTANCE=FILE` (crate::component_swap).
+    pub uses: Vec<String>,
+    /// Aliases: `INSTANCE.NAME=VARIABLE` or the path of a TOML mapping file.
+    pub maps: Vec<String>,
+    /// Longest wall time one FMU call may take [s]; None: no limit.
+    pub step_timeout: Option<f64>,
     pub plant: Option<PlantMode>,
     pub feedback: Option<Feedback>,
     /// Ground motion: elcentro, kobe, morgan or a file path.
@@ -105,6 +114,10 @@ impl Default for RunOptions {
     fn default() -> RunOptions {
         RunOptions {
             system: None,
+            controller: None,
+            uses: Vec::new(),
+            maps: Vec::new(),
+            step_timeout: None,
             plant: None,
             feedback: None,
             record: None,
@@ -132,6 +145,34 @@ impl Default for RunOptions {
 }
 
 impl RunOptions {
+    /// The components to swap: `controller` first, then `uses`, each checked for form.
+    pub fn swaps(&self) -> Result<Vec<(String, PathBuf)>, String> {
+        let mut all = Vec::new();
+        if let Some(c) = &self.controller {
+            all.push((crate::vmarths::instance::CONTROLLER.to_string(), c.clone()));
+        }
+        for (inst, file) in crate::component_swap::parse_uses(&self.uses)? {
+            if all.iter().any(|(i, _)| *i == inst) {
+                return Err(format!(
+                    "{inst} is swapped twice (--controller and --use {inst}=..., or two --use); give one FMU per instance"
+                ));
+            }
+            all.push((inst, file));
+        }
+        Ok(all)
+    }
+
+    /// The per-call timeout of `--step-timeout`, checked.
+    pub fn step_timeout(&self) -> Result<Option<std::time::Duration>, String> {
+        match self.step_timeout {
+            None => Ok(None),
+            Some(t) if t.is_finite() && t > 0.0 => Ok(Some(std::time::Duration::from_secs_f64(t))),
+            Some(t) => Err(format!(
+                "--step-timeout {t}: must be a positive number of seconds (e.g. 10)"
+            )),
+        }
+    }
+
     /// The communication step of `--step`, checked.
     pub fn step_size(&self) -> Result<f64, String> {
         let h = self.step.unwrap_or(STEP);

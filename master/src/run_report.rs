@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use crate::frequency_response::Indicator;
 use crate::indices::{Indices, Tracker};
+use crate::report::Component;
 
 /// One trial's indices as indices.json lists them.
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
@@ -36,6 +37,12 @@ pub struct Report {
     /// The deadline report of each trial of a --realtime run (marths_host::deadline_report).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub deadlines: Vec<DeadlineReport>,
+    /// The FMU of every instance: model, FMI version, GUID or token, file and its SHA-256.
+    #[serde(default)]
+    pub components: Vec<Component>,
+    /// Which signal each index read (crate::index_sources).
+    #[serde(default)]
+    pub index_sources: Vec<String>,
 }
 
 impl Report {
@@ -64,6 +71,8 @@ impl Report {
             wall_s,
             realtime_factor,
             deadlines,
+            components: Vec::new(),
+            index_sources: Vec::new(),
         }
     }
 

@@ -82,9 +82,4 @@ pub mod col {
     pub const CAMERA: [&str; 2] = ["plant.x_camera", "plant.theta_camera"];
     /// The tracked node motion of a separate tracker FMU (instance [`super::instance::TRACKER`]).
     pub const TRACKER_CAMERA: [&str; 2] = ["tracker.x_camera", "tracker.theta_camera"];
-
-    /// Every column J1..J10 read.
-    pub const INDICES: [&[&str]; 8] = [
-        &TARGET, &MEAS, &EST, &NODE_EST, &NODE_NUM, &NODE_REF, &UPPER_NUM, &UPPER_REF,
-    ];
 }

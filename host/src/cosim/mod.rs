@@ -28,9 +28,11 @@
 //! those of an unpaced run.
 
 mod paced;
+pub mod watchdog;
 mod wiring;
 
-use std::time::Instant;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 use crate::deadline_report::DeadlineReport;
 use crate::divergence;
@@ -42,6 +44,8 @@ use crate::realtime_rights;
 pub use crate::recording::Recording;
 use crate::system::System;
 use paced::Paced;
+use watchdog::{Call, Shared};
+pub use watchdog::{Hang, EXIT_HUNG};
 use wiring::{read_outputs, record, set_inputs, wire, InputValues, Io, Scratch};
 
 /// How results columns are named.
@@ -68,6 +72,11 @@ pub struct Config<'a> {
     pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
     /// Interlock limits set by the user, on top of the ranges the FMUs declare.
     pub limits: &'a [Limit],
+    /// The longest wall time one FMU call may take; past it the run is hung and the process
+    /// ends after [`Config::on_hang`] (watchdog.rs). None: no limit.
+    pub step_timeout: Option<Duration>,
+    /// Called with the message and the rows so far when a call hangs.
+    pub on_hang: Option<&'a (dyn Fn(Hang) + Sync)>,
 }
 
 /// How a paced run is paced (crate::pacing).
@@ -128,22 +137,50 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
         .as_ref()
         .map(|p| Paced::acquire(p, cfg.step))
         .transpose()?;
-    let mut coupled = Coupled {
-        sys,
-        inst: instantiate(sys, cfg)?,
-        io,
-        ranges,
-        scratch: Scratch::default(),
-    };
-    coupled.initialize(cfg.start)?;
-    let steps = step_count(cfg.start, cfg.stop, cfg.step);
-    let mut rec = Recording::reusing(buffer, columns, steps as usize + 1);
-    record(&mut rec, cfg.start, &coupled.io);
-    if let Some(p) = paced.as_mut() {
-        p.start(cfg.start, cfg.step, steps);
+    let shared = Shared::new();
+    let rec = Mutex::new(Recording::reusing(
+        buffer,
+        columns,
+        step_count(cfg.start, cfg.stop, cfg.step) as usize + 1,
+    ));
+    let site_of = |i: usize, t: f64| site(sys, i, &format!("t = {t} s"));
+    let (begin, done, mut error, coupled_error) = std::thread::scope(|scope| {
+        let watcher = cfg.step_timeout.map(|timeout| {
+            let (shared, rec, site_of) = (&shared, &rec, &site_of);
+            scope.spawn(move || watchdog::watch(shared, timeout, rec, site_of, cfg.on_hang))
+        });
+        let result = (|| {
+            let mut coupled = Coupled {
+                sys,
+                inst: instantiate(sys, cfg)?,
+                io,
+                ranges,
+                scratch: Scratch::default(),
+                watch: cfg.step_timeout.map(|_| &shared),
+            };
+            coupled.initialize(cfg.start)?;
+            let steps = step_count(cfg.start, cfg.stop, cfg.step);
+            record(&mut lock(&rec), cfg.start, &coupled.io);
+            if let Some(p) = paced.as_mut() {
+                p.start(cfg.start, cfg.step, steps);
+            }
+            let begin = Instant::now();
+            let (done, error) = step_loop(&mut coupled, cfg, &rec, steps, &mut paced);
+            Ok::<_, String>((begin, done, error))
+        })();
+        shared.finish();
+        if let Some(w) = watcher {
+            w.thread().unpark();
+        }
+        match result {
+            Ok((b, d, e)) => (b, d, e, None),
+            Err(e) => (Instant::now(), 0, None, Some(e)),
+        }
+    });
+    if let Some(e) = coupled_error {
+        return Err(e);
     }
-    let begin = Instant::now();
-    let (done, mut error) = step_loop(&mut coupled, cfg, &mut rec, steps, &mut paced);
+    let rec = rec.into_inner().unwrap_or_else(|p| p.into_inner());
     let wall_s = begin.elapsed().as_secs_f64();
     let pacing = paced.and_then(|p| p.report(cfg.step));
     if let Some(e) = error.as_mut() {
@@ -202,9 +239,23 @@ struct Coupled<'a> {
     io: Vec<Io>,
     ranges: Ranges,
     scratch: Scratch,
+    /// The watchdog's beats, when the run has a step timeout.
+    watch: Option<&'a Shared>,
+}
+
+/// The recording, whether or not a watchdog thread panicked while holding it.
+fn lock(rec: &Mutex<Recording>) -> std::sync::MutexGuard<'_, Recording> {
+    rec.lock().unwrap_or_else(|p| p.into_inner())
 }
 
 impl Coupled<'_> {
+    /// Tell the watchdog that `call` of instance `i` starts at `t`.
+    fn beat(&self, i: usize, call: Call, t: f64) {
+        if let Some(w) = self.watch {
+            w.beat(i, call, t);
+        }
+    }
+
     /// Enter initialization mode on every instance in execution order; in a system with FMI
     /// 3.0 instances then, in that order, set each FMI 3.0 instance's inputs from the
     /// instances before it and read every instance's outputs, so an upstream output reaches a
@@ -215,6 +266,7 @@ impl Coupled<'_> {
     fn initialize(&mut self, t0: f64) -> Result<(), String> {
         let at = format!("initialization (t = {t0} s)");
         for &i in &self.sys.order {
+            self.beat(i, Call::Initialize, t0);
             self.inst[i]
                 .enter_initialization_mode()
                 .map_err(|e| self.call_error(i, e, &at))?;
@@ -223,6 +275,7 @@ impl Coupled<'_> {
             self.settle_initial_values(&at)?;
         }
         for &i in &self.sys.order {
+            self.beat(i, Call::Initialize, t0);
             self.inst[i]
                 .exit_initialization_mode()
                 .map_err(|e| self.call_error(i, e, &at))?;
@@ -283,9 +336,14 @@ impl Coupled<'_> {
     /// outputs, step it, read and check its outputs.
     fn gauss_seidel(&mut self, t: f64, h: f64, at: &dyn Fn() -> String) -> Result<(), String> {
         for &i in &self.sys.order {
+            self.beat(i, Call::SetInputs, t);
             set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch, None)
-                .and_then(|_| self.inst[i].do_step(t, h))
+                .and_then(|_| {
+                    self.beat(i, Call::DoStep, t);
+                    self.inst[i].do_step(t, h)
+                })
                 .map_err(|e| self.call_error(i, e, &at()))?;
+            self.beat(i, Call::GetOutputs, t);
             self.read(i, at)?;
         }
         Ok(())
@@ -295,15 +353,18 @@ impl Coupled<'_> {
     /// and check all.
     fn jacobi(&mut self, t: f64, h: f64, at: &dyn Fn() -> String) -> Result<(), String> {
         for &i in &self.sys.order {
+            self.beat(i, Call::SetInputs, t);
             set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch, None)
                 .map_err(|e| self.call_error(i, e, &at()))?;
         }
         for &i in &self.sys.order {
+            self.beat(i, Call::DoStep, t);
             self.inst[i]
                 .do_step(t, h)
                 .map_err(|e| self.call_error(i, e, &at()))?;
         }
         for &i in &self.sys.order {
+            self.beat(i, Call::GetOutputs, t);
             self.read(i, at)?;
         }
         Ok(())
@@ -329,7 +390,7 @@ impl Coupled<'_> {
 fn step_loop(
     c: &mut Coupled,
     cfg: &Config,
-    rec: &mut Recording,
+    rec: &Mutex<Recording>,
     steps: u64,
     paced: &mut Option<Paced>,
 ) -> (u64, Option<String>) {
@@ -345,7 +406,7 @@ fn step_loop(
             return (k, Some(e));
         }
         let done = k + 1;
-        record(rec, cfg.start + done as f64 * cfg.step, &c.io);
+        record(&mut lock(rec), cfg.start + done as f64 * cfg.step, &c.io);
         if let Some(p) = cfg.progress {
             p(done);
         }

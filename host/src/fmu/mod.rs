@@ -15,12 +15,14 @@
 pub mod any_instance;
 pub mod archive;
 mod c_strings;
+pub mod description;
 pub mod ffi;
 pub mod fmi3_ffi;
 pub mod instance;
 pub mod instance3;
 pub mod logger;
 pub mod misuse;
+pub mod python_runtime;
 pub mod variable;
 
 use std::collections::HashMap;
@@ -31,6 +33,7 @@ use libloading::Library;
 use model_description::{fmi3, platform, Causality, ModelDescription};
 
 pub use any_instance::AnyInstance;
+pub use description::{describe, Description};
 pub use instance::Instance;
 pub use instance3::Instance3;
 pub use model_description::{Value, VarType};
@@ -75,6 +78,9 @@ pub struct Fmu {
     /// The variables in ModelVariables order, whatever the FMI version.
     pub variables: Vec<Variable>,
     pub api: Api,
+    /// What the FMU runs on besides its binary (a PythonFMU FMU: the interpreter), for
+    /// messages and reports.
+    pub runtime: Option<String>,
     by_name: HashMap<String, usize>,
     // Field order is drop order: close the library before removing its directory.
     _library: Library,
@@ -85,21 +91,11 @@ impl Fmu {
     /// Load an FMU from a `.fmu` archive, or from a directory that holds an unpacked one.
     pub fn load(path: &Path) -> Result<Fmu, String> {
         let what = path.display().to_string();
-        if !path.exists() {
-            return Err(format!("FMU {what} does not exist; check the path (build the suite's FMUs with scripts/build-fmus)"));
-        }
-        let unpacked = if path.is_dir() {
-            Unpacked::Dir(path.to_path_buf())
-        } else {
-            Unpacked::Temp(archive::extract(path, archive::Limits::default())?)
-        };
+        let (unpacked, xml, version) = open(path)?;
         let root = unpacked.path();
-        let md_path = root.join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&md_path).map_err(|e| {
-            format!("FMU {what} has no readable modelDescription.xml ({e}); it is not an FMU or it is corrupt")
-        })?;
-        let version =
-            model_description::fmi_version(&xml).map_err(|e| format!("FMU {what}: {e}"))?;
+        let runtime = python_runtime::is_python_fmu(root)
+            .then(|| python_runtime::ensure(&what, version.starts_with("3.")))
+            .transpose()?;
         let loaded = if version.starts_with("3.") {
             load3(root, &xml, &what)?
         } else {
@@ -118,6 +114,7 @@ impl Fmu {
             variables: loaded.variables,
             api: loaded.api,
             by_name,
+            runtime,
             _library: loaded.library,
             unpacked,
         })
@@ -228,6 +225,26 @@ impl Fmu {
     }
 }
 
+/// Unpack `path` (or take the directory it names) and read its `modelDescription.xml` and
+/// `fmiVersion`; the errors say why the file is not a readable FMU.
+fn open(path: &Path) -> Result<(Unpacked, String, String), String> {
+    let what = path.display().to_string();
+    if !path.exists() {
+        return Err(format!("FMU {what} does not exist; check the path (build the suite's FMUs with scripts/build-fmus)"));
+    }
+    let unpacked = if path.is_dir() {
+        Unpacked::Dir(path.to_path_buf())
+    } else {
+        Unpacked::Temp(archive::extract(path, archive::Limits::default())?)
+    };
+    let md_path = unpacked.path().join("modelDescription.xml");
+    let xml = std::fs::read_to_string(&md_path).map_err(|e| {
+        format!("FMU {what} has no readable modelDescription.xml ({e}); it is not an FMU or it is corrupt")
+    })?;
+    let version = model_description::fmi_version(&xml).map_err(|e| format!("FMU {what}: {e}"))?;
+    Ok((unpacked, xml, version))
+}
+
 /// What [`Fmu::load`] reads from an unpacked FMU of one version.
 struct Loaded {
     model_identifier: String,
@@ -323,6 +340,20 @@ fn load3(root: &Path, xml: &str, what: &str) -> Result<Loaded, String> {
     })
 }
 
+/// The folders of an unpacked FMU's `binaries/` (its platforms), sorted.
+pub(crate) fn binary_folders(root: &Path) -> Vec<String> {
+    let mut have: Vec<String> = std::fs::read_dir(root.join("binaries"))
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .filter(|e| e.path().is_dir())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    have.sort();
+    have
+}
+
 /// `file:///...` URI of a path, percent-encoding everything but unreserved characters and `/`.
 pub fn file_uri(path: &Path) -> String {
     let abs = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
@@ -379,15 +410,7 @@ pub fn library_for_host(
             _ => {}
         }
     }
-    let mut have: Vec<String> = std::fs::read_dir(root.join("binaries"))
-        .map(|d| {
-            d.filter_map(|e| e.ok())
-                .filter(|e| e.path().is_dir())
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .collect()
-        })
-        .unwrap_or_default();
-    have.sort();
+    let have = binary_folders(root);
     let folder = own.folder;
     Err(if have.iter().any(|f| f == folder) {
         format!("FMU {what} has no binaries/{folder}/{model_identifier}.{}; the archive is incomplete: rebuild it", own.ext)

@@ -16,7 +16,8 @@
 //! record = "morgan"
 //! scale = 0.4
 //! ```
-//! Run options: system, plant, feedback, record, scale, trials, seed, duration, and the
+//! Run options: system, controller (an FMU for the controller slot), step_timeout, plant,
+//! feedback, record, scale, trials, seed, duration, and the
 //! booleans jacobi, no_plots, save_trials; they deserialize into crate::run_options::RunOptions
 //! (a key of a run replaces the same key of [base]). An `INSTANCE.VARIABLE` key is a `--set`.
 //! Runs are named run_000, run_001, ... in grid order, then list order; each writes
@@ -64,8 +65,10 @@ pub struct Plan {
 
 const FLAGS: [&str; 3] = ["jacobi", "no_plots", "save_trials"];
 
-const OPTIONS: [&str; 11] = [
+const OPTIONS: [&str; 13] = [
     "system",
+    "controller",
+    "step_timeout",
     "plant",
     "feedback",
     "record",
@@ -100,7 +103,7 @@ fn args_of(pairs: &[(String, String)]) -> Result<Vec<String>, String> {
                 _ => return Err(format!("sweep key {k:?} must be true or false, not {v:?}")),
             }
         } else if OPTIONS.contains(&k.as_str()) {
-            args.push(format!("--{k}"));
+            args.push(format!("--{}", k.replace('_', "-")));
             args.push(v.clone());
         } else if k.contains('.') {
             args.push("--set".to_string());

@@ -35,12 +35,22 @@ pub enum Command {
         /// The .ssd or .ssp file.
         file: PathBuf,
     },
-    /// Check how an FMI 2.0 CS FMU answers misuse: every state-dependent call in every
-    /// reachable state against the FMI 2.0 state table, and bad arguments (exit status 1 when
-    /// any case is not handled as the standard says).
+    /// Check an FMU. With `--as controller`: its variables against the controller interface
+    /// (docs/CONTROLLER_INTERFACE.md), one line per variable: matched, missing or wrong
+    /// (name, causality, type, unit, variability), for any FMI 2.0 or 3.0 FMU, without loading
+    /// its binary. Without `--as`: how an FMI 2.0 CS FMU answers misuse: every state-dependent
+    /// call in every reachable state against the FMI 2.0 state table, and bad arguments.
+    /// Exit status 1 when anything does not fit.
     Check {
         /// The .fmu file (or an unpacked FMU directory).
         fmu: PathBuf,
+        /// Check the FMU against the interface of this role.
+        #[arg(long = "as", value_enum, value_name = "ROLE")]
+        role: Option<Role>,
+        /// With --as: an alias, INTERFACE_NAME=VARIABLE or controller.NAME=VARIABLE
+        /// (repeatable), or a TOML mapping file ([controller] u1 = "u[1]").
+        #[arg(long = "map", value_name = "NAME=VARIABLE|FILE")]
+        maps: Vec<String>,
         /// A Real setting that makes fmi2DoStep fail (VARIABLE=VALUE), to check the error
         /// state too (the test FMU oscillator: fail_at=0).
         #[arg(long, value_name = "VARIABLE=VALUE")]
@@ -95,6 +105,13 @@ pub enum Command {
         #[arg(long)]
         summarize: bool,
     },
+}
+
+/// The roles `marths check --as` knows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Role {
+    /// docs/CONTROLLER_INTERFACE.md.
+    Controller,
 }
 
 /// The arguments of `marths simulate`.

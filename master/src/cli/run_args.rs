@@ -43,6 +43,22 @@ pub struct RunArgs {
     /// SSP system (.ssd or .ssp); default: the shipped system for --plant.
     #[arg(long)]
     pub system: Option<PathBuf>,
+    /// Your controller FMU (FMI 2.0 or 3.0 CS) in the system's `controller` slot, checked
+    /// against docs/CONTROLLER_INTERFACE.md (the same as --use controller=FILE).
+    #[arg(long, value_name = "FILE.fmu")]
+    pub controller: Option<PathBuf>,
+    /// Put another FMU into a component of the system: INSTANCE=FILE.fmu (repeatable; e.g.
+    /// tracker=my_tracker.fmu). The system's bindings the FMU lacks are left out.
+    #[arg(long = "use", value_name = "INSTANCE=FILE.fmu")]
+    pub uses: Vec<String>,
+    /// An alias: INSTANCE.NAME=VARIABLE (the interface's NAME is the FMU's VARIABLE, e.g.
+    /// controller.u1=u[1]), or a TOML mapping file ([controller] u1 = "u[1]"); repeatable.
+    #[arg(long = "map", value_name = "INSTANCE.NAME=VARIABLE|FILE")]
+    pub maps: Vec<String>,
+    /// End the run when one FMU call takes longer than this [s] (a hung FMU); the message
+    /// names the instance, the call and the simulated time, and the rows so far are written.
+    #[arg(long, allow_negative_numbers = true, value_name = "SECONDS")]
+    pub step_timeout: Option<f64>,
     /// Plant model (also picks the default system).
     #[arg(long, value_enum)]
     pub plant: Option<Plant>,
@@ -124,6 +140,10 @@ impl RunArgs {
     pub fn options(&self) -> Result<RunOptions, String> {
         Ok(RunOptions {
             system: self.system.clone(),
+            controller: self.controller.clone(),
+            uses: self.uses.clone(),
+            maps: self.maps.clone(),
+            step_timeout: self.step_timeout,
             plant: self.plant.map(|p| match p {
                 Plant::StateSpace => PlantMode::StateSpace,
                 Plant::Virtual => PlantMode::Virtual,
