@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, fmu_path
+from coupler_oracle import frame_of_strokes as inverse, strokes_of_frame as transform
 
 DURATION = "8"  # s: El Centro is still until about 5 s; 8 s gives the indices 3 s of motion
 
@@ -126,21 +127,6 @@ def test_aliases_map_other_names(marths, faulty, tmp_path):
     assert r.returncode == 0, r.stderr
     cols = read_csv(out / "results.csv").dtype.names
     assert "controller.u[1]" in cols and "controller.u1" not in cols
-
-
-def transform(x, theta):
-    """The exact frame -> actuator transform (docs/transform.md), strokes in mm."""
-    xv, yv = 0.2667, np.array([-0.127, 0.127])
-    dv, alpha = np.hypot(xv, yv[1]), np.arctan2(yv, xv)
-    return [(x + dv * (np.cos(theta + a) - np.cos(a))) * 1e3 for a in alpha]
-
-
-def inverse(s1, s2):
-    """The exact actuator -> frame transform of strokes in mm."""
-    xv, yv = 0.2667, np.array([-0.127, 0.127])
-    dv, alpha = np.hypot(xv, yv[1]), np.arctan2(yv, xv)
-    theta = np.arcsin((s1 - s2) * 1e-3 / (2 * dv * np.sin(alpha[1])))
-    return s1 * 1e-3 - dv * (np.cos(alpha[0] + theta) - np.cos(alpha[0])), theta
 
 
 def nstd(a, b):

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import scipy.signal as ss
 from conftest import marths_bin
+from coupler_oracle import frame_of_strokes
 
 FS = 1024.0
 N = 40 * 1024
@@ -75,6 +76,8 @@ def test_frequency_indicator_matches_scipy_and_the_known_plant(tmp_path):
                               "structure.x13", "structure.theta3", "reference.x26", "reference.theta22",
                               "reference.x13", "reference.theta3")):
         cols[name] = burst(1 + 0.2 * k)
+    # the targets are the master's transform of the node target (docs/CONTROLLER_INTERFACE.md)
+    cols["structure.x27"], cols["structure.theta21"] = frame_of_strokes(x1, x2)
     path = tmp_path / "results.csv"
     write_csv(path, cols)
     r = subprocess.run([marths_bin(), "indices", str(path)], capture_output=True, text=True)

@@ -9,6 +9,7 @@ import subprocess
 import numpy as np
 import pytest
 from conftest import marths_bin
+from coupler_oracle import frame_of_strokes
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 FS = 1024.0
@@ -49,6 +50,9 @@ def test_indices_match_numpy_and_hand_values(tmp_path):
         for k, name in enumerate(("x27", "theta21", "x26", "theta22", "x13", "theta3")):
             cols[f"{inst}.{name}"] = burst(1.0 + 0.3 * k, amp=1e-3 * (k + 1)) * (1.0 if inst == "reference" else 0.93) \
                 + 1e-6 * rng.standard_normal(N)
+    # the targets of J1..J4 are the master's exact transform of the node target the controller
+    # got (docs/CONTROLLER_INTERFACE.md): the node motion whose transform is `tgt`
+    cols["structure.x27"], cols["structure.theta21"] = frame_of_strokes(*tgt)
     cols["controller.x_est"] = cols["structure.x27"] * 1.05 + 1e-5 * rng.standard_normal(N)
     cols["controller.theta_est"] = cols["structure.theta21"] * 0.97 + 1e-5 * rng.standard_normal(N)
     cols["plant.x_node"] = burst(1.0, amp=2e-3)
@@ -106,7 +110,7 @@ def test_missing_columns_are_named(tmp_path):
     p = tmp_path / "r.csv"
     p.write_text("time,plant.stroke1_meas\n0,1\n")
     r = subprocess.run([marths_bin(), "indices", str(p)], capture_output=True, text=True)
-    assert r.returncode == 1 and "no column controller.stroke1_target" in r.stderr
+    assert r.returncode == 1 and "no column structure.x27" in r.stderr
     p.write_text("time,a\n0,x\n")
     r = subprocess.run([marths_bin(), "indices", str(p)], capture_output=True, text=True)
     assert r.returncode == 1 and 'line 2: "x" is not a number' in r.stderr
