@@ -48,7 +48,7 @@ pub struct Prepared {
 
 /// Load the system, swap its components, and apply the options (see the module doc).
 pub fn prepare(options: &RunOptions) -> Result<Prepared, String> {
-    let file = systems::file(options);
+    let file = systems::file(options)?;
     if !file.exists() {
         return Err(format!(
             "system file {} does not exist; give --system FILE or run from the checkout (MARTHS_SYSTEMS_DIR names the folder of the shipped systems)",
@@ -182,10 +182,10 @@ impl Setup {
         let plant = sys.component(instance::PLANT).ok();
         let has_trial =
             plant.is_some_and(|p| sys.components[p].fmu.index_of(parameter::TRIAL).is_some());
-        let trials = options
-            .trials
-            .unwrap_or(if has_trial { 4 } else { 1 })
-            .max(1);
+        let trials = options.trials.unwrap_or(if has_trial { 4 } else { 1 });
+        if trials == 0 {
+            return Err("--trials 0: a run has at least one trial (trial 0 is the nominal plant; 4 = nominal + 3 uncertain)".into());
+        }
         if trials > 1 && !has_trial {
             return Err("--trials > 1 needs an instance `plant` with an Integer parameter `trial`; use --trials 1 for this system".into());
         }
@@ -434,7 +434,7 @@ fn write_pages(
         } else {
             options.invocation.clone()
         },
-        system_file: systems::file(options).display().to_string(),
+        system_file: systems::file(options)?.display().to_string(),
         components: report.components.clone(),
         fs,
     };

@@ -88,7 +88,8 @@ fn simulate(args: &SimulateArgs) -> Result<(), String> {
         .unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", outcome.system)));
     outcome.recording.write_csv(&path)?;
     if let Some(d) = &args.plots {
-        plots::write_all(&outcome.recording, d, 1.0 / outcome.step)?;
+        let figures = plots::write_columns(&outcome.recording, d)?;
+        eprintln!("{} plots written to {}", figures.len(), d.display());
     }
     match outcome.error {
         Some(e) => Err(format!("{e}\nresults so far in {}", path.display())),
@@ -221,8 +222,11 @@ fn main() -> ExitCode {
                 return Ok(());
             }
             let begin = std::time::Instant::now();
-            let summary = if summarize {
-                batch::summarize(&p)?
+            let done = if summarize {
+                batch::Executed {
+                    summary: batch::summarize(&p)?,
+                    failed: Vec::new(),
+                }
             } else {
                 batch::execute(&p, true)?
             };
@@ -231,9 +235,9 @@ fn main() -> ExitCode {
                 p.runs.len(),
                 p.workers,
                 begin.elapsed().as_secs_f64(),
-                summary.display()
+                done.summary.display()
             ));
-            Ok(())
+            done.failures(p.runs.len()).map_or(Ok(()), Err)
         })(),
     };
     match result {

@@ -31,7 +31,6 @@
 mod summary;
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::Serialize;
 
@@ -309,8 +308,35 @@ pub fn run_options(plan: &Plan, run: &PlannedRun) -> RunOptions {
     }
 }
 
+/// What a batch left: its summary and the runs that failed (name, reason).
+pub struct Executed {
+    pub summary: PathBuf,
+    pub failed: Vec<(String, String)>,
+}
+
+impl Executed {
+    /// The line that says how many runs failed, with the first reasons; None when none did.
+    pub fn failures(&self, total: usize) -> Option<String> {
+        if self.failed.is_empty() {
+            return None;
+        }
+        let mut failed = self.failed.clone();
+        failed.sort();
+        let first: Vec<String> = failed
+            .iter()
+            .take(3)
+            .map(|(n, e)| format!("  {n}: {}", e.lines().next().unwrap_or_default()))
+            .collect();
+        Some(format!(
+            "{} of {total} runs failed (each run's error.txt and summary.csv have the reasons); first:\n{}",
+            failed.len(),
+            first.join("\n")
+        ))
+    }
+}
+
 /// Run every planned run on `plan.workers` threads, then write the summary.
-pub fn execute(plan: &Plan, progress: bool) -> Result<PathBuf, String> {
+pub fn execute(plan: &Plan, progress: bool) -> Result<Executed, String> {
     std::fs::create_dir_all(&plan.out)
         .map_err(|e| format!("cannot create {}: {e}", plan.out.display()))?;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -322,24 +348,28 @@ pub fn execute(plan: &Plan, progress: bool) -> Result<PathBuf, String> {
         "runs [{bar:40}] {pos}/{len} {elapsed}/{duration} {msg}",
         progress,
     );
-    let failed = AtomicUsize::new(0);
+    let failed = std::sync::Mutex::new(Vec::new());
     pool.scope(|s| {
         for r in &plan.runs {
             let (bar, failed) = (&bar, &failed);
             s.spawn(move |_| {
                 if let Err(e) = benchmark::run(&run_options(plan, r)) {
-                    failed.fetch_add(1, Ordering::Relaxed);
                     let _ = std::fs::create_dir_all(plan.out.join(&r.name));
                     let _ =
                         std::fs::write(plan.out.join(&r.name).join("error.txt"), format!("{e}\n"));
-                    bar.set_message(format!("{} failed", failed.load(Ordering::Relaxed)));
+                    let mut f = failed.lock().unwrap_or_else(|p| p.into_inner());
+                    f.push((r.name.clone(), e));
+                    bar.set_message(format!("{} failed", f.len()));
                 }
                 bar.inc(1);
             });
         }
     });
     bar.finish_and_clear();
-    summarize(plan)
+    Ok(Executed {
+        summary: summarize(plan)?,
+        failed: failed.into_inner().unwrap_or_else(|p| p.into_inner()),
+    })
 }
 
 #[cfg(test)]

@@ -69,14 +69,14 @@ pub struct RunArgs {
     #[arg(long)]
     pub record: Option<String>,
     /// Ground-motion scale factor.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub scale: Option<f64>,
     /// Number of trials: trial 0 is the nominal plant, 1.. uncertain plants [default: 4, or 1
     /// for a system without a plant.trial parameter].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub trials: Option<u32>,
     /// Seed of the plant's random draws (noise, uncertain parameters).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<i32>,
     /// Safety interlock on a Real output, on top of the ranges the FMUs declare: the run
     /// stops when it leaves the range (INSTANCE.OUTPUT=MAX for |x| <= MAX, or =MIN:MAX),
@@ -84,12 +84,12 @@ pub struct RunArgs {
     #[arg(long = "limit", value_name = "INSTANCE.OUTPUT=[MIN:]MAX")]
     pub limits: Vec<String>,
     /// Simulated time [s]; default: the whole record.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Communication step [s] (the FMUs keep their own sample clocks: the controller and the
     /// sensors at 1024 Hz, the camera at its rate); the indices are evaluated at 1/step
     /// [default: 1/1024 = 0.0009765625].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub step: Option<f64>,
     /// Pace the steps to the wall clock with absolute deadlines (1/1024 s of wall time per
     /// step at --rtf 1) and report them: indices.json `deadlines`, plots/step_times.png.

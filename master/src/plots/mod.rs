@@ -113,6 +113,51 @@ fn pct(v: f64) -> String {
     }
 }
 
+/// One PNG per recorded column of any FMU or system (`marths simulate --plots`): the column
+/// against time, named `<column>.png`. An error when no column has a non-zero value (nothing
+/// to plot), so that an empty folder never passes for plots.
+pub fn write_columns(rec: &Recording, dir: &Path) -> Result<Vec<Figure>, String> {
+    font()?;
+    let time = rec.column("time").ok_or("results have no time column")?;
+    let names: Vec<&String> = rec
+        .columns
+        .iter()
+        .filter(|c| c.as_str() != "time")
+        .collect();
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let mut out = Vec::new();
+    for name in names {
+        let Some(line) = scaled(rec, name, name, 1.0) else {
+            continue;
+        };
+        let file: String = name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '.' || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let path = dir.join(format!("{file}.png"));
+        if time_panel::draw(&time, &[line], &path, name, name)? {
+            out.push(Figure {
+                path,
+                kind: Kind::Node,
+                title: name.clone(),
+            });
+        }
+    }
+    if out.is_empty() {
+        return Err(format!(
+            "nothing to plot into {}: every recorded output is zero over the run",
+            dir.display()
+        ));
+    }
+    Ok(out)
+}
+
 /// Write the plots of a run sampled at `fs` into `dir`; returns the figures written.
 pub fn write_all(rec: &Recording, dir: &Path, fs: f64) -> Result<Vec<Figure>, String> {
     font()?;
