@@ -303,6 +303,13 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
         for n in swaps.iter().flat_map(|s| &s.notes) {
             eprintln!("note: {n}");
         }
+        for c in sys.components.iter().filter(|c| c.fmu.runtime.is_some()) {
+            eprintln!(
+                "note: {}: {}",
+                c.name,
+                c.fmu.runtime.as_deref().unwrap_or_default()
+            );
+        }
     }
     let sources = Sources::of(&sys, options.jacobi, &controller_aliases);
     let setup = Setup::of(options, &sys)?;
@@ -372,6 +379,11 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
     report.components = crate::report::Component::of(&sys);
     if !report.trials.is_empty() {
         report.index_sources = sources.describe();
+        let record = match sys.value_of(instance::STRUCTURE, parameter::RECORD) {
+            Some(Value::String(r)) => Some(r),
+            _ => None,
+        };
+        report.flags = crate::index_validity::flags(&report.mean, setup.stop, record.as_deref());
     }
     report.write(&options.out)?;
     write_pages(options, &report, page_view.as_ref().unwrap_or(&nominal), fs)?;

@@ -13,6 +13,7 @@ pub mod frequency_response;
 pub mod ground_motion;
 pub mod html;
 pub mod index_sources;
+pub mod index_validity;
 pub mod indices;
 pub mod machine;
 pub mod plots;

@@ -27,6 +27,9 @@ pub struct Component {
     pub source: String,
     /// SHA-256 of the .fmu file (None for an unpacked directory).
     pub sha256: Option<String>,
+    /// What it runs on besides its binary (a Python FMU: the interpreter).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub runtime: Option<String>,
 }
 
 impl Component {
@@ -43,6 +46,7 @@ impl Component {
                 generation_tool: c.fmu.info.generation_tool.clone(),
                 source: c.fmu.source.display().to_string(),
                 sha256: sha256(&c.fmu.source),
+                runtime: c.fmu.runtime.clone(),
             })
             .collect()
     }
@@ -374,6 +378,16 @@ pub fn html(c: &Context) -> Result<String, String> {
     if r.trials.is_empty() {
         body += "<p>No J1..J10: the system lacks the benchmark's instances/columns (structure, controller, plant, reference).</p>\n";
     } else {
+        if !r.flags.is_empty() {
+            let items: String = r
+                .flags
+                .iter()
+                .map(|(what, why)| format!("<li><b>{}</b>: {}</li>", escape(what), escape(why)))
+                .collect();
+            body += &format!(
+                "<div id=\"flags\" class=\"warning\"><p>These indices mean little for this run:</p><ul>{items}</ul></div>\n"
+            );
+        }
         body += &indices_section(r);
         body += &frequency_section(r);
         body += &tracker_section(r);
@@ -422,6 +436,7 @@ mod tests {
             deadlines: vec![],
             components: vec![],
             index_sources: vec![],
+            flags: Default::default(),
         }
     }
 

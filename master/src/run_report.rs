@@ -43,6 +43,10 @@ pub struct Report {
     /// Which signal each index read (crate::index_sources).
     #[serde(default)]
     pub index_sources: Vec<String>,
+    /// The indices whose values mean little, with the reason (crate::index_validity): index
+    /// name (`J2`) or entry (`J7_x27`) -> reason.
+    #[serde(default)]
+    pub flags: std::collections::BTreeMap<String, String>,
 }
 
 impl Report {
@@ -73,6 +77,7 @@ impl Report {
             deadlines,
             components: Vec::new(),
             index_sources: Vec::new(),
+            flags: Default::default(),
         }
     }
 

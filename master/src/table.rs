@@ -79,5 +79,8 @@ pub fn table(report: &Report) -> String {
         "wall {:.2} s, {:.1}x real time\n",
         report.wall_s, report.realtime_factor
     );
+    for (what, why) in &report.flags {
+        s += &format!("warning: {what}: {why}\n");
+    }
     s
 }
