@@ -203,6 +203,18 @@ fn main() -> ExitCode {
             say(&(serde_json::to_string_pretty(&json).map_err(|e| e.to_string())? + "\n"));
             Ok(())
         })(),
+        Command::Leaderboard {
+            board,
+            workers,
+            out,
+        } => {
+            let options = marths::leaderboard::Options {
+                workers,
+                out,
+                ..Default::default()
+            };
+            marths::leaderboard::run(&board, &options).map(|text| say(&text))
+        }
         Command::Batch {
             sweep,
             workers,

@@ -85,7 +85,12 @@ pub fn summarize(plan: &Plan) -> Result<PathBuf, String> {
     }
     let mut text = header.join(",") + "\n";
     for r in &rows {
-        text += &(r.iter().map(|c| csv_field(c)).collect::<Vec<_>>().join(",") + "\n");
+        text += &(r
+            .iter()
+            .map(|c| crate::csv_field::field(c))
+            .collect::<Vec<_>>()
+            .join(",")
+            + "\n");
     }
     let path = plan.out.join("summary.csv");
     std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
@@ -110,12 +115,4 @@ fn param(r: &PlannedRun, k: &str) -> String {
         .find(|(x, _)| x == k)
         .map(|(_, v)| v.clone())
         .unwrap_or_default()
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\"").replace('\n', " "))
-    } else {
-        s.to_string()
-    }
 }

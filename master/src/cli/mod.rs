@@ -105,6 +105,19 @@ pub enum Command {
         #[arg(long)]
         summarize: bool,
     },
+    /// Rank controllers: run every entry of a board file on every record (one `marths run`
+    /// each, in parallel child processes with a timeout) and write leaderboard.csv, .json and
+    /// .html (format: master/README.md, Commands).
+    Leaderboard {
+        /// The board file (TOML).
+        board: PathBuf,
+        /// Parallel runs (overrides `workers` of the file).
+        #[arg(long)]
+        workers: Option<usize>,
+        /// Result root (overrides `out` of the file).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 /// The roles `marths check --as` knows.
