@@ -79,8 +79,22 @@ pub fn table(report: &Report) -> String {
         "wall {:.2} s, {:.1}x real time\n",
         report.wall_s, report.realtime_factor
     );
-    for (what, why) in &report.flags {
-        s += &format!("warning: {what}: {why}\n");
+    // one line per reason, naming every index it applies to
+    let mut reasons: Vec<(&str, Vec<&str>)> = Vec::new();
+    let mut flags: Vec<(&String, &String)> = report.flags.iter().collect();
+    // J1 .. J10 in index order, not text order
+    flags.sort_by_key(|(what, _)| {
+        let digits: String = what[1..].chars().take_while(char::is_ascii_digit).collect();
+        (digits.parse::<u32>().unwrap_or(u32::MAX), what.to_string())
+    });
+    for (what, why) in flags {
+        match reasons.iter_mut().find(|(r, _)| r == why) {
+            Some((_, names)) => names.push(what),
+            None => reasons.push((why, vec![what])),
+        }
+    }
+    for (why, names) in reasons {
+        s += &format!("warning: {}: {why}\n", names.join(", "));
     }
     s
 }

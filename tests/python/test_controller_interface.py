@@ -227,3 +227,14 @@ def test_bad_swaps_are_refused_with_the_remedy(marths, faulty, tmp_path):
     ]:
         r = run([marths, "run", *args, "--trials", "1", "--duration", "1", "--quiet", "--out", str(tmp_path / "o")])
         assert r.returncode == 1 and want in r.stderr, (args, r.stderr)
+
+
+def test_a_sweep_swaps_the_controller_too(marths, faulty, tmp_path):
+    sweep = tmp_path / "s.toml"
+    sweep.write_text(f'workers = 2\n[base]\ncontroller = "{faulty}"\ntrials = 1\nduration = {DURATION}\n'
+                     'no_plots = true\n[grid]\n"controller.fault_time" = [0.5, 1.0]\n')
+    r = run([marths, "batch", str(sweep), "--out", str(tmp_path / "out")])
+    assert r.returncode == 0, r.stderr
+    for k in range(2):
+        rep = json.loads((tmp_path / "out" / f"run_{k:03d}" / "indices.json").read_text())
+        assert {c["name"]: c for c in rep["components"]}["controller"]["model"] == "faulty"

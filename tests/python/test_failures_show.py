@@ -60,3 +60,21 @@ def test_a_copied_binary_does_not_fall_back_to_the_build_tree(marths, tmp_path):
     r = run([str(exe), "run", "--duration", "1", "--trials", "1", "--no-plots", "--quiet", "--out",
              str(tmp_path / "o")], cwd=tmp_path, env=env)
     assert r.returncode == 0, r.stderr
+
+
+def test_a_window_without_motion_flags_its_indices(marths, tmp_path):
+    import json
+    out = tmp_path / "short"
+    r = run([marths, "run", "--trials", "1", "--duration", "4", "--out", str(out)])
+    assert r.returncode == 0, r.stderr
+    want = "the run ends at 4 s, before elcentro's motion starts"
+    assert f"warning: J1, J2, J3, J4, J5, J6, J7, J8, J9, J10: {want}" in r.stdout, r.stdout
+    flags = json.loads((out / "indices.json").read_text())["flags"]
+    assert sorted(flags) == sorted(f"J{i}" for i in range(1, 11)) and want in flags["J2"]
+    import html
+    page = (out / "report.html").read_text()
+    assert 'id="flags"' in page and want in html.unescape(page)
+    # 12 s hold 6.6 s of motion: nothing is flagged
+    r = run([marths, "run", "--trials", "1", "--duration", "12", "--no-plots", "--out", str(tmp_path / "long")])
+    assert r.returncode == 0 and "warning" not in r.stdout, r.stdout
+    assert json.loads((tmp_path / "long" / "indices.json").read_text())["flags"] == {}
