@@ -165,7 +165,7 @@ fn body(lb: &Leaderboard) -> Result<String, String> {
     let opt = |x: Option<f64>| x.map_or("default".to_string(), |v| v.to_string());
     let records: Vec<&str> = b.records.iter().map(|r| r.name.as_str()).collect();
     Ok(format!(
-        "<p>{} entries on {} records ({}); scale {}, trials {}, duration {} s, timeout {} s per run. \
+        "<p>{} entries on {} records ({}); scale {}, trials {}, duration {}, timeout {} s per run. \
          Indices are over every trial of every record of an entry; ranks: 1 = best (delays J1, J4 by \
          mean |value|, errors by their mean); the overall rank is by the mean J2 over both actuators. \
          * marks an entry with a failed run or no value: it ranks after the complete ones. Click a \
@@ -176,7 +176,8 @@ fn body(lb: &Leaderboard) -> Result<String, String> {
         escape(&records.join(", ")),
         opt(b.scale),
         b.trials.map_or("default".to_string(), |t| t.to_string()),
-        opt(b.duration),
+        b.duration
+            .map_or("the whole record".to_string(), |d| format!("{d} s")),
         b.timeout,
         ranking(lb),
         failures(lb),
