@@ -238,3 +238,19 @@ def test_a_sweep_swaps_the_controller_too(marths, faulty, tmp_path):
     for k in range(2):
         rep = json.loads((tmp_path / "out" / f"run_{k:03d}" / "indices.json").read_text())
         assert {c["name"]: c for c in rep["components"]}["controller"]["model"] == "faulty"
+
+
+def test_use_swaps_any_component_here_the_tracker_of_the_camera_system(marths, tmp_path):
+    # the same tracker FMU swapped in through --use gives the same rows as the system's own
+    ssd = os.path.join(ROOT, "systems", "vmarths_virtual_camera_fmi3.ssd")
+    tracker = os.path.join(ROOT, "target", "fmu3", "tracker.fmu")
+    outs = []
+    for extra in ([], ["--use", f"tracker={tracker}"]):
+        out = tmp_path / f"run{len(outs)}"
+        r = run([marths, "run", "--system", ssd, *extra, "--trials", "1", "--duration", "0.3", "--no-plots",
+                 "--quiet", "--out", str(out)])
+        assert r.returncode == 0, r.stderr
+        outs.append(out)
+    assert (outs[0] / "results.csv").read_bytes() == (outs[1] / "results.csv").read_bytes()
+    rep = json.loads((outs[1] / "indices.json").read_text())
+    assert {c["name"]: c for c in rep["components"]}["tracker"]["source"] == tracker

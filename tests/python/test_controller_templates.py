@@ -76,9 +76,9 @@ def fmus(tmp_path_factory):
     return {t: build(t, tmp_path_factory.mktemp(t)) for t in ("python_pi", "python_p_fmi3", "c_p_ff")}
 
 
-def master(args, out):
+def master(args, out, trials=1):
     """scripts/fmpy_master.py with `args` -> (indices.json, results.csv as a structured array)."""
-    assert fmpy_master.main([*args, "--trials", "1", "--out", str(out), "--quiet"]) == 0, \
+    assert fmpy_master.main([*args, "--trials", str(trials), "--out", str(out), "--quiet"]) == 0, \
         open(out / "error.txt").read() if (out / "error.txt").exists() else ""
     return json.load(open(out / "indices.json")), np.genfromtxt(out / "results.csv", delimiter=",", names=True,
                                                                  deletechars="")
@@ -86,8 +86,9 @@ def master(args, out):
 
 @pytest.fixture(scope="module")
 def builtin_elcentro(tmp_path_factory):
-    """The default loop (the built-in controller, seed-pi) over the whole El Centro x0.8 record."""
-    return master([], tmp_path_factory.mktemp("builtin"))
+    """The default loop (the built-in controller, seed-pi) over the whole El Centro x0.8 record,
+    every trial (1 nominal + 3 uncertain)."""
+    return master([], tmp_path_factory.mktemp("builtin"), trials=4)
 
 
 # ---------------------------------------------------------------- FMU drivers
@@ -196,17 +197,19 @@ def test_python_pi_keeps_the_sample_clock_of_the_builtin_at_any_step(fmus, slave
 
 def test_python_pi_through_fmpy_master_gives_the_builtin_indices(fmus, builtin_elcentro, tmp_path):
     want, _ = builtin_elcentro
-    got, rows = master(["--controller", fmus["python_pi"]], tmp_path / "pi")
+    got, rows = master(["--controller", fmus["python_pi"]], tmp_path / "pi", trials=4)
     assert len(rows) == len(builtin_elcentro[1]) > 40 * 1024, "not the whole record"
-    a, b = want["trials"][0], got["trials"][0]
+    assert len(got["trials"]) == len(want["trials"]) == 4
     worst = 0.0
-    print("\nEl Centro x0.8, fmpy_master: built-in seed-pi vs python_pi")
-    for j in JS:
-        x, y = np.array(a[j], float), np.array(b[j], float)
-        rel = np.abs(y - x) / np.abs(x)
-        worst = max(worst, rel.max())
-        print(f"  {j}: {a[j]} vs {b[j]} (max rel. {rel.max():.1e})")
-        np.testing.assert_allclose(y, x, rtol=1e-6, atol=0, err_msg=j)
+    print("\nEl Centro x0.8, fmpy_master, 4 trials: built-in seed-pi vs python_pi")
+    for a, b in zip(want["trials"], got["trials"]):
+        for j in JS:
+            x, y = np.array(a[j], float), np.array(b[j], float)
+            rel = np.abs(y - x) / np.abs(x)
+            worst = max(worst, rel.max())
+            if a["trial"] == 0:
+                print(f"  {j}: {a[j]} vs {b[j]} (max rel. {rel.max():.1e})")
+            np.testing.assert_allclose(y, x, rtol=1e-6, atol=0, err_msg=f"trial {a['trial']} {j}")
     print(f"  worst relative difference {worst:.2e}")
     assert got["index_sources"] == want["index_sources"]
 
