@@ -17,6 +17,7 @@ pub mod monotonic_clock;
 pub mod pacing;
 pub mod realtime_rights;
 pub mod recording;
+pub mod recording_columns;
 pub mod simulate;
 pub mod spin_policy;
 pub mod ssp;

@@ -249,7 +249,7 @@ fn run_trial(
     let on_hang = |h: cosim::Hang| {
         let message = format!("trial {k}: {}", h.message);
         bar.finish_and_clear();
-        let kept = save_trial(options, k, &h.recording).err();
+        let kept = save_trial(options, sys, k, &h.recording).err();
         let _ = std::fs::write(options.out.join("error.txt"), format!("{message}\n"));
         eprintln!("error: {message}");
         if let Some(e) = kept {
@@ -280,15 +280,18 @@ fn run_trial(
 }
 
 /// Write results.csv of the nominal trial, results_trial<k>.csv of the others with
-/// `--save-trials`.
-fn save_trial(options: &RunOptions, k: u32, rec: &Recording) -> Result<(), String> {
+/// `--save-trials`, each with its sidecar (results.json: the unit and description of every
+/// column, marths_host::recording_columns).
+fn save_trial(options: &RunOptions, sys: &System, k: u32, rec: &Recording) -> Result<(), String> {
     if k == 0 || options.save_trials {
         let name = if k == 0 {
             "results.csv".to_string()
         } else {
             format!("results_trial{k}.csv")
         };
-        rec.write_csv(&options.out.join(name))?;
+        let path = options.out.join(name);
+        rec.write_csv(&path)?;
+        marths_host::recording_columns::write_sidecar(sys, rec, &path)?;
     }
     Ok(())
 }
@@ -340,7 +343,7 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
         simulated += outcome.steps as f64 * setup.h;
         stepping += outcome.wall_s;
         let rec = outcome.recording;
-        save_trial(options, k, &rec)?;
+        save_trial(options, &sys, k, &rec)?;
         if let Some(mut p) = outcome.pacing {
             p.trial = k;
             if k == 0 && !options.quiet {
@@ -377,6 +380,17 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
     let wall_s = begin.elapsed().as_secs_f64();
     let mut report = Report::of(per_trial, tracker, wall_s, simulated / stepping, pacing);
     report.components = crate::report::Component::of(&sys);
+    report.settings = crate::run_settings::Settings::of(
+        &sys,
+        crate::run_settings::Run {
+            system: systems::file(options)?.display().to_string(),
+            step_s: setup.h,
+            duration_s: setup.stop,
+            trials,
+            jacobi: options.jacobi,
+            realtime: setup.realtime.is_some(),
+        },
+    );
     if !report.trials.is_empty() {
         report.index_sources = sources.describe();
         let record = match sys.value_of(instance::STRUCTURE, parameter::RECORD) {

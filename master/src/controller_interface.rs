@@ -488,6 +488,7 @@ mod tests {
             },
             start: None,
             unit: unit.map(String::from),
+            description: None,
             min: None,
             max: None,
             depends_on_input: false,

@@ -26,13 +26,9 @@ pub const MIN_MOTION_S: f64 = 3.0;
 /// The time [s] at which `record`'s motion starts (module doc), None if it cannot be read.
 pub fn lead_in(record: &str) -> Option<f64> {
     let dir = BenchmarkDir::locate(None).ok();
-    let g = GroundMotion::load(record, dir.as_ref()).ok()?;
-    let peak = g.peak();
-    let n = g.len();
-    let dt = g.end_time() / (n.max(2) - 1) as f64;
-    (0..n)
-        .map(|k| k as f64 * dt)
-        .find(|&t| g.at(t).abs() >= LEAD_IN_FRACTION * peak)
+    GroundMotion::load(record, dir.as_ref())
+        .ok()?
+        .first_reaching(LEAD_IN_FRACTION)
 }
 
 /// The flags of a run of `stop` seconds of `record` whose indices are `mean` (module doc):

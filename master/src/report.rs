@@ -87,6 +87,33 @@ fn command_text(args: &[String]) -> String {
         .join(" ")
 }
 
+/// The run's resolved settings, first on the page.
+fn settings_section(r: &Report) -> String {
+    let rows: Vec<Vec<String>> = r
+        .settings
+        .rows()
+        .into_iter()
+        .map(|(k, v)| vec![k.to_string(), v])
+        .collect();
+    let controller = r
+        .components
+        .iter()
+        .find(|c| c.name == crate::vmarths::instance::CONTROLLER);
+    let fmu = controller.map_or(String::new(), |c| {
+        format!(
+            "<p id=\"controller\">Controller: {} ({}, FMI {}, GUID {}).</p>\n",
+            escape(&c.source),
+            escape(&c.model),
+            escape(&c.fmi_version),
+            escape(&c.guid)
+        )
+    });
+    format!(
+        "<h2>Settings</h2>\n{}{fmu}",
+        html::table(&["setting".into(), "value".into()], &rows, false)
+    )
+}
+
 fn indices_section(r: &Report) -> String {
     let mut header = vec!["index".to_string()];
     header.extend(r.trials.iter().map(|t| format!("trial {}", t.trial)));
@@ -374,7 +401,7 @@ fn provenance_section(c: &Context) -> String {
 /// The page.
 pub fn html(c: &Context) -> Result<String, String> {
     let r = c.report;
-    let mut body = String::new();
+    let mut body = settings_section(r);
     if r.trials.is_empty() {
         body += "<p>No J1..J10: the system lacks the benchmark's instances/columns (structure, controller, plant, reference).</p>\n";
     } else {
@@ -424,6 +451,7 @@ mod tests {
             ..Indicator::none()
         };
         Report {
+            settings: Default::default(),
             trials: vec![TrialIndices {
                 trial: 0,
                 indices: ind.clone(),

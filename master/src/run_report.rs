@@ -11,6 +11,7 @@ use serde::Serialize;
 use crate::frequency_response::Indicator;
 use crate::indices::{Indices, Tracker};
 use crate::report::Component;
+use crate::run_settings::Settings;
 
 /// One trial's indices as indices.json lists them.
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
@@ -27,6 +28,10 @@ pub struct TrialIndices {
 /// indices.json.
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Report {
+    /// The run's resolved settings (crate::run_settings), first so that the file says how it
+    /// was made before what came out.
+    #[serde(default)]
+    pub settings: Settings,
     pub trials: Vec<TrialIndices>,
     pub mean: Indices,
     pub tracker: Option<Tracker>,
@@ -69,6 +74,7 @@ impl Report {
             Indices::mean(&uncertain)
         };
         Report {
+            settings: Settings::default(),
             trials,
             mean,
             tracker,

@@ -15,7 +15,7 @@ pub struct Sweep<'a> {
     pub rows: Vec<Vec<String>>,
     /// Each swept key with its value in every run (empty where a run does not set it).
     pub keys: Vec<(String, Vec<String>)>,
-    /// Each mean index column (J1_1 ..) with its value in every run (NaN for a failed run).
+    /// Each mean index column (J1_act1 ..) with its value in every run (NaN for a failed run).
     pub indices: Vec<(String, Vec<f64>)>,
 }
 

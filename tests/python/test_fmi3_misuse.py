@@ -13,6 +13,7 @@ FMU in Terminated, so the error state allows what Terminated allows.
 """
 import ctypes
 import os
+import re
 import xml.etree.ElementTree as ET
 from ctypes import byref, c_bool, c_char_p, c_double, c_int32, c_size_t, c_uint8, c_uint32, c_void_p
 
@@ -181,6 +182,21 @@ def test_the_library_exports_every_fmi3_function():
         assert hasattr(fmu.lib, "fmi2Instantiate") and hasattr(fmu.lib, "fmi2DoStep")
 
 
+def no_variable_for(fmu):
+    """The calls of ALLOWED that make_call cannot make on this FMU, from the variables its
+    modelDescription.xml declares: a getter of a type it has no variable of, fmi3SetFloat64
+    where it has no Float64 input. Such a call x state pair has no result: there is no value
+    reference to pass it, so it is skipped in every state (today the structure has no Int32,
+    Boolean or Binary, the controller no Int32 or Binary, the tracker no Boolean and no Float64
+    input: 3 x 4 + 2 x 4 + 2 x 4 = 28 pairs of the sweep)."""
+    declared = [(v.tag, v.get("causality", "local")) for v in fmu.root.find("ModelVariables")]
+    tags = {t for t, _ in declared}
+    out = {f"fmi3Get{t}" for t in ("Float64", "Int32", "Boolean", "String", "Binary") if t not in tags}
+    if ("Float64", "input") not in declared:
+        out.add("fmi3SetFloat64")
+    return out
+
+
 SWEEP = [(n, s) for n in ALL_FMUS3 for s in (I, INIT, STEP, TERM)] + [
     ("oscillator", s) for s in (ERR, FATAL_STATE)]
 
@@ -192,11 +208,13 @@ def test_every_call_forbidden_in_a_state_is_refused(name, state):
     assert not f["hasEventMode"] and not f["providesIntermediateUpdate"]
     assert f["canGetAndSetFMUState"] and f["canSerializeFMUState"]
     calls = list(ALLOWED) + list(UNSUPPORTED)
+    skipped = []
     for fn in calls:
         inst = into_state(fmu, state)
         n = len(inst.messages)
         r = make_call(inst, fn)
         if r is None:
+            skipped.append(fn)
             inst.free()
             continue
         new = [m[2] for m in inst.messages[n:]]
@@ -221,6 +239,9 @@ def test_every_call_forbidden_in_a_state_is_refused(name, state):
         # the instance is still usable: reset (allowed in every state) and simulate
         assert inst.call("fmi3Reset") == OK, inst.messages
         inst.free()
+    # only the calls this FMU has no variable for went unmade (see no_variable_for)
+    want = sorted(no_variable_for(fmu) & set(calls))
+    assert sorted(skipped) == want, f"{len(skipped)} calls skipped, {len(want)} expected"
     inst = fmu.instantiate("after the sweep")
     inst.init()
     for k in range(3):
@@ -242,8 +263,28 @@ def state_as_instance(fmu, inst):
     return r
 
 
+def state_of(inst):
+    """The instance's state as its state machine has it, without changing it:
+    fmi3EnterInitializationMode is allowed in Instantiated only, and refused in every other
+    state with a message that names the state (a refusal leaves the state as it is)."""
+    n = len(inst.messages)
+    r = inst.enter_init(0.0)
+    if r == OK:
+        return I
+    if r == FATAL:
+        return FATAL_STATE
+    said = re.findall(r"fmi3EnterInitializationMode is not allowed in state ([A-Za-z ]+?) \(",
+                      " ".join(m[2] for m in inst.messages[n:] if m[0] == ERROR))
+    return said[0] if r == ERROR and len(said) == 1 else None
+
+
+# what a host that passes a pointer that is no instance of this FMU reads on stderr (there is no
+# instance, so no logger to log to)
+NO_INSTANCE = "the component pointer is NULL, freed or not an instance of this FMU"
+
+
 @pytest.mark.parametrize("name", ALL_FMUS3)
-def test_bad_arguments_are_refused_and_the_instance_stays_usable(name):
+def test_bad_arguments_are_refused_and_the_instance_stays_usable(name, capfd):
     fmu = Fmu3(fmu3_path(name))
     # instantiation: a wrong token, eventModeUsed, intermediate variables; NULL, not a crash
     bad = fmu.instantiate("bad token", token="{00000000-0000-0000-0000-000000000000}")
@@ -261,32 +302,54 @@ def test_bad_arguments_are_refused_and_the_instance_stays_usable(name):
     inst = into_state(fmu, STEP)
     out = fmu.first("Float64", "output")
     inp = fmu.first("Float64", "input")
+    name_of = {vr: k for k, (vr, *_) in fmu.vars.items()}
     one = lambda vr: (c_uint32 * 1)(vr)  # noqa: E731
+    step_size = "must be positive, finite, at most 3600 s"
+    scalar = "every variable of this FMU is a scalar, so they must be equal"
+    # (what, the function that refuses, what its error message says, the call); the message
+    # starts with the function's name
     cases = [
-        ("unknown vr get", lambda: inst.call("fmi3GetFloat64", one(99999), c_size_t(1), (c_double * 1)(), c_size_t(1))),
-        ("unknown vr set", lambda: inst.call("fmi3SetFloat64", one(99999), c_size_t(1), (c_double * 1)(0.0), c_size_t(1))),
-        ("wrong type", lambda: inst.call("fmi3GetInt32", one(out), c_size_t(1), (c_int32 * 1)(), c_size_t(1))),
-        ("a type the FMU has none of", lambda: inst.call("fmi3GetInt64", one(out), c_size_t(1), (ctypes.c_int64 * 1)(), c_size_t(1))),
-        ("nValues differs from nValueReferences", lambda: inst.call("fmi3GetFloat64", one(out), c_size_t(1), (c_double * 2)(), c_size_t(2))),
-        ("NULL vr", lambda: inst.call("fmi3GetFloat64", None, c_size_t(1), (c_double * 1)(), c_size_t(1))),
-        ("NULL value", lambda: inst.call("fmi3GetFloat64", one(out), c_size_t(1), None, c_size_t(1))),
-        ("set output", lambda: inst.call("fmi3SetFloat64", one(out), c_size_t(1), (c_double * 1)(1.0), c_size_t(1))),
-        ("zero step", lambda: inst.step(0.0, 0.0)[0]),
-        ("negative step", lambda: inst.step(0.0, -H)[0]),
-        ("enormous step", lambda: inst.step(0.0, 1e300)[0]),
-        ("NaN step", lambda: inst.step(0.0, float("nan"))[0]),
-        ("step not at the last point", lambda: inst.step(1.0, H)[0]),
-        ("NULL lastSuccessfulTime", lambda: fmu.lib.fmi3DoStep(inst.c, 0.0, H, True, byref(c_bool()), byref(c_bool()), byref(c_bool()), None)),
-        ("NULL FMU state", lambda: inst.call("fmi3GetFMUState", None)),
-        ("bad serialized state", lambda: inst.call("fmi3DeserializeFMUState", (c_uint8 * 4)(*b"junk"), c_size_t(4), byref(c_void_p()))),
-        ("the instance passed as an FMU state", lambda: inst.call("fmi3SetFMUState", c_void_p(inst.c))),
-        ("an FMU state passed as the instance", lambda: state_as_instance(fmu, inst)),
-        ("NULL instance", lambda: fmu.lib.fmi3EnterInitializationMode(None, False, 0.0, 0.0, False, 0.0)),
-        ("an FMI 3.0 instance to an FMI 2.0 function", lambda: fmu.lib.fmi2Terminate(c_void_p(inst.c))),
+        ("unknown vr get", "fmi3GetFloat64", "unknown value reference 99999",
+         lambda: inst.call("fmi3GetFloat64", one(99999), c_size_t(1), (c_double * 1)(), c_size_t(1))),
+        ("unknown vr set", "fmi3SetFloat64", "unknown value reference 99999",
+         lambda: inst.call("fmi3SetFloat64", one(99999), c_size_t(1), (c_double * 1)(0.0), c_size_t(1))),
+        ("wrong type", "fmi3GetInt32", f'value reference {out} ("{name_of[out]}") is Real, not Integer',
+         lambda: inst.call("fmi3GetInt32", one(out), c_size_t(1), (c_int32 * 1)(), c_size_t(1))),
+        ("a type the FMU has none of", "fmi3GetInt64", "this FMU has no Int64 variables",
+         lambda: inst.call("fmi3GetInt64", one(out), c_size_t(1), (ctypes.c_int64 * 1)(), c_size_t(1))),
+        ("nValues differs from nValueReferences", "fmi3GetFloat64", f"nValues = 2 but nValueReferences = 1; {scalar}",
+         lambda: inst.call("fmi3GetFloat64", one(out), c_size_t(1), (c_double * 2)(), c_size_t(2))),
+        ("NULL vr", "fmi3GetFloat64", "vr or value is NULL",
+         lambda: inst.call("fmi3GetFloat64", None, c_size_t(1), (c_double * 1)(), c_size_t(1))),
+        ("NULL value", "fmi3GetFloat64", "vr or value is NULL",
+         lambda: inst.call("fmi3GetFloat64", one(out), c_size_t(1), None, c_size_t(1))),
+        # this one names the state too
+        ("set output", "fmi3SetFloat64", f'cannot set "{name_of[out]}" (value reference {out}) in state {STEP}: it is an output',
+         lambda: inst.call("fmi3SetFloat64", one(out), c_size_t(1), (c_double * 1)(1.0), c_size_t(1))),
+        ("zero step", "fmi3DoStep", f"communicationStepSize 0 {step_size}", lambda: inst.step(0.0, 0.0)[0]),
+        ("negative step", "fmi3DoStep", f"communicationStepSize {-H} {step_size}", lambda: inst.step(0.0, -H)[0]),
+        ("enormous step", "fmi3DoStep", step_size, lambda: inst.step(0.0, 1e300)[0]),
+        ("NaN step", "fmi3DoStep", f"communicationStepSize NaN {step_size}", lambda: inst.step(0.0, float("nan"))[0]),
+        ("step not at the last point", "fmi3DoStep", "currentCommunicationPoint 1 is not the last communication point 0",
+         lambda: inst.step(1.0, H)[0]),
+        ("NULL lastSuccessfulTime", "fmi3DoStep", "lastSuccessfulTime must not be NULL",
+         lambda: fmu.lib.fmi3DoStep(inst.c, 0.0, H, True, byref(c_bool()), byref(c_bool()), byref(c_bool()), None)),
+        ("NULL FMU state", "fmi3GetFMUState", "FMUstate is NULL", lambda: inst.call("fmi3GetFMUState", None)),
+        ("bad serialized state", "fmi3DeserializeFMUState", "the bytes are not a serialized marths FMU state",
+         lambda: inst.call("fmi3DeserializeFMUState", (c_uint8 * 4)(*b"junk"), c_size_t(4), byref(c_void_p()))),
+        ("the instance passed as an FMU state", "fmi3SetFMUState", "the FMU state is NULL, freed or not made by this FMU",
+         lambda: inst.call("fmi3SetFMUState", c_void_p(inst.c))),
+        ("an FMU state passed as the instance", "fmi3DoStep", NO_INSTANCE, lambda: state_as_instance(fmu, inst)),
+        ("NULL instance", "fmi3EnterInitializationMode", NO_INSTANCE,
+         lambda: fmu.lib.fmi3EnterInitializationMode(None, False, 0.0, 0.0, False, 0.0)),
+        ("an FMI 3.0 instance to an FMI 2.0 function", "fmi2Terminate",
+         "this instance was made by fmi3Instantiate*; drive it with the FMI 3.0 functions",
+         lambda: fmu.lib.fmi2Terminate(c_void_p(inst.c))),
     ]
     if inp is not None:
-        for v in (float("nan"), float("inf")):
-            cases.append((f"input {v}", lambda v=v: inst.call("fmi3SetFloat64", one(inp), c_size_t(1), (c_double * 1)(v), c_size_t(1))))
+        for v, text in ((float("nan"), "NaN"), (float("inf"), "inf")):
+            cases.append((f"input {v}", "fmi3SetFloat64", f'{text} for "{name_of[inp]}" rejected: values must be finite',
+                          lambda v=v: inst.call("fmi3SetFloat64", one(inp), c_size_t(1), (c_double * 1)(v), c_size_t(1))))
     blob = fmu.first("Binary", "input")
     if blob is not None:
         declared = next(v for v in fmu.root.find("ModelVariables")
@@ -296,20 +359,34 @@ def test_bad_arguments_are_refused_and_the_instance_stays_usable(name):
         max_size = int(declared) if declared is not None else None
         big = (c_uint8 * ((max_size or 16) + 1))()
         if max_size is not None:
-            cases.append(("Binary longer than maxSize", lambda: binary_call(inst, "fmi3SetBinary", blob, (c_size_t * 1)(max_size + 1), (c_void_p * 1)(ctypes.addressof(big)))))
+            cases.append(("Binary longer than maxSize", "fmi3SetBinary",
+                          f'{max_size + 1} bytes for "{name_of[blob]}" (value reference {blob}) exceed its maxSize of {max_size}',
+                          lambda: binary_call(inst, "fmi3SetBinary", blob, (c_size_t * 1)(max_size + 1), (c_void_p * 1)(ctypes.addressof(big)))))
         cases += [
-            ("Binary NULL bytes with a size", lambda: binary_call(inst, "fmi3SetBinary", blob, (c_size_t * 1)(3), (c_void_p * 1)(None))),
-            ("Binary NULL sizes", lambda: binary_call(inst, "fmi3SetBinary", blob, None, (c_void_p * 1)(ctypes.addressof(big)))),
-            ("Binary to a Float64", lambda: binary_call(inst, "fmi3SetBinary", out, (c_size_t * 1)(1), (c_void_p * 1)(ctypes.addressof(big)))),
-            ("Binary get with nValues 2", lambda: binary_call(inst, "fmi3GetBinary", blob, (c_size_t * 2)(), (c_void_p * 2)(), 2)),
-            ("Float64 get of a Binary", lambda: inst.call("fmi3GetFloat64", one(blob), c_size_t(1), (c_double * 1)(), c_size_t(1))),
+            ("Binary NULL bytes with a size", "fmi3SetBinary", "value 0 is NULL",
+             lambda: binary_call(inst, "fmi3SetBinary", blob, (c_size_t * 1)(3), (c_void_p * 1)(None))),
+            ("Binary NULL sizes", "fmi3SetBinary", "valueSizes is NULL",
+             lambda: binary_call(inst, "fmi3SetBinary", blob, None, (c_void_p * 1)(ctypes.addressof(big)))),
+            ("Binary to a Float64", "fmi3SetBinary", f'value reference {out} ("{name_of[out]}") is Real, not Binary',
+             lambda: binary_call(inst, "fmi3SetBinary", out, (c_size_t * 1)(1), (c_void_p * 1)(ctypes.addressof(big)))),
+            ("Binary get with nValues 2", "fmi3GetBinary", f"nValues = 2 but nValueReferences = 1; {scalar}",
+             lambda: binary_call(inst, "fmi3GetBinary", blob, (c_size_t * 2)(), (c_void_p * 2)(), 2)),
+            ("Float64 get of a Binary", "fmi3GetFloat64", f'value reference {blob} ("{name_of[blob]}") is Binary, not Real',
+             lambda: inst.call("fmi3GetFloat64", one(blob), c_size_t(1), (c_double * 1)(), c_size_t(1))),
         ]
-    for what, f in cases:
+    for what, fn, says, f in cases:
         n = len(inst.messages)
+        capfd.readouterr()
         r = f()
-        # a call without a valid instance has no instance logger to log to (it writes stderr)
-        logged = len(inst.messages) > n or what in ("NULL instance", "an FMU state passed as the instance")
-        assert r in (ERROR, FATAL) and logged, (what, r, inst.messages[n:])
+        if says == NO_INSTANCE:
+            # without a valid instance there is no instance logger: the layer writes stderr
+            told = [line for line in capfd.readouterr().err.splitlines() if line.startswith(fn + ": ")]
+        else:
+            told = [m[2] for m in inst.messages[n:] if m[0] == ERROR and m[2].startswith(fn + ": ")]
+        # a refused argument changes nothing: still Step Mode (FMI 3.0 allows reset or free
+        # after fmi3Error; this layer keeps the instance usable)
+        state = state_of(inst)
+        assert r == ERROR and any(says in m for m in told) and state == STEP, (what, r, state, told, inst.messages[n:])
     assert inst.step(0.0, H)[0] == OK, inst.messages
     c = inst.c
     inst.free()

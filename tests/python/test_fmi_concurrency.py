@@ -2,6 +2,7 @@
 FMU created, stepped from several threads and freed, with results equal to each instance run
 alone; two runs with the same parameters give bit-identical outputs."""
 import threading
+import traceback
 from ctypes import c_double, c_uint
 
 import pytest
@@ -45,17 +46,26 @@ def test_32_instances_from_4_threads_match_each_alone(name):
         assert i.c, i.messages
         i.init()
     results = [None] * N_INSTANCES
+    # an assertion or exception in a worker thread only reaches pytest as a warning: each worker
+    # records its instances' failures here, and the test body asserts them
+    failures = {}
 
     def worker(w):
         for k in range(w, N_INSTANCES, N_THREADS):
-            results[k] = run(fmu, insts[k], k, N_STEPS)
+            try:
+                results[k] = run(fmu, insts[k], k, N_STEPS)
+            except BaseException as e:  # noqa: BLE001 - reported below, in the test's thread
+                failures[k] = "".join(traceback.format_exception(e))
 
     threads = [threading.Thread(target=worker, args=(w,)) for w in range(N_THREADS)]
     [t.start() for t in threads]
     [t.join() for t in threads]
     for i in insts:
         i.free()
-    for k in (0, 7, N_INSTANCES - 1):  # a few re-run alone, sequentially
+    assert not failures, "instances that failed in their threads:\n" + "\n".join(
+        f"instance {k}: {tb}" for k, tb in sorted(failures.items()))
+    assert [k for k, r in enumerate(results) if r is None or len(r) != N_STEPS] == []
+    for k in range(N_INSTANCES):  # every instance re-run alone, sequentially
         alone = fmu.instantiate("alone")
         alone.init()
         assert run(fmu, alone, k, N_STEPS) == results[k], f"instance {k} differs when run alone"

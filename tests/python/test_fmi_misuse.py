@@ -8,6 +8,8 @@ instance must stay usable: after the whole sweep it is reset and simulated norma
 """
 import json
 import os
+import re
+import uuid
 import xml.etree.ElementTree as ET
 from ctypes import byref, c_char, c_char_p, c_double, c_int, c_size_t, c_uint, c_void_p
 
@@ -45,7 +47,10 @@ ALLOWED = {
     "fmi2GetRealStatus": {DONE, FAILED, TERM},
 }
 
-REPORT = {"cases": 0, "handled": 0, "failures": []}
+# this process's figures; under pytest-xdist every worker has its own (its part of the cases) in
+# its own file, which scripts/reliability-report adds up over the workers of the latest run
+REPORT = {"run": os.environ.get("PYTEST_XDIST_TESTRUNUID") or uuid.uuid4().hex,
+          "cases": 0, "handled": 0, "failures": []}
 
 
 def record(ok, what):
@@ -62,7 +67,8 @@ def write_report():
     yield
     out = ROOT / "target" / "reliability"
     out.mkdir(parents=True, exist_ok=True)
-    (out / "fmi_misuse.json").write_text(json.dumps(REPORT, indent=1))
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "main")
+    (out / f"fmi_misuse.{worker}.json").write_text(json.dumps(REPORT, indent=1))
 
 
 def into_state(fmu, state):
@@ -173,6 +179,19 @@ def make_call(inst, fn):
     raise AssertionError(fn)
 
 
+def no_variable_for(fmu):
+    """The calls of ALLOWED that make_call cannot make on this FMU, from its modelDescription.xml:
+    a getter of a type the FMU declares no variable of, fmi2SetReal where it has no Real input.
+    Such a call x state pair has no result: there is no value reference to pass it, so it is
+    skipped in every state (the structure has no Integer and no Boolean variable, the controller
+    no Integer one: 2 x 4 + 1 x 4 = 12 pairs of the sweep today)."""
+    tags = {t for (_, t, _) in fmu.vars.values()}
+    out = {f"fmi2Get{t}" for t in ("Integer", "Boolean", "String") if t not in tags}
+    if not any(t == "Real" and c == "input" for (_, t, c) in fmu.vars.values()):
+        out.add("fmi2SetReal")
+    return out
+
+
 # the error, fatal and stepFailed states are reached through the oscillator's test faults in
 # fmi2DoStep (fail_at, fatal_at, discard_at); the layer that answers is the same in every FMU.
 # stepCanceled is unreachable: no FMU returns fmi2Pending (the fmi2 crate's state-machine test
@@ -183,11 +202,13 @@ SWEEP = [(n, s) for n in ALL for s in (I, INIT, DONE, TERM)] + [("oscillator", s
 @pytest.mark.parametrize("name,state", SWEEP)
 def test_every_call_forbidden_in_a_state_is_refused(name, state):
     fmu = Fmu(fmu_path(name))
+    skipped = []
     for fn, allowed in ALLOWED.items():
         inst = into_state(fmu, state)
         n = len(inst.messages)
         r = make_call(inst, fn)
         if r is None:
+            skipped.append(fn)
             inst.free()
             continue
         if state == FATAL_STATE:
@@ -215,6 +236,9 @@ def test_every_call_forbidden_in_a_state_is_refused(name, state):
         # the instance is still freeable and, after a reset, usable
         assert inst.call("fmi2Reset") == OK, inst.messages
         inst.free()
+    # only the calls this FMU has no variable for went unmade (see no_variable_for)
+    want = sorted(no_variable_for(fmu) & set(ALLOWED))
+    assert sorted(skipped) == want, f"{len(skipped)} calls skipped, {len(want)} expected"
 
 
 def state_as_instance(fmu, inst):
@@ -226,45 +250,100 @@ def state_as_instance(fmu, inst):
     return r
 
 
+def state_of(inst):
+    """The instance's state as its state machine has it, without changing it:
+    fmi2EnterInitializationMode is allowed in instantiated only, and refused in every other
+    state with a message that names the state (a refusal leaves the state as it is)."""
+    n = len(inst.messages)
+    r = inst.call("fmi2EnterInitializationMode")
+    if r == OK:
+        return I
+    if r == FATAL:
+        return FATAL_STATE
+    said = re.findall(r"fmi2EnterInitializationMode is not allowed in state (\w+)",
+                      " ".join(m[2] for m in inst.messages[n:] if m[0] == ERROR))
+    return said[0] if r == ERROR and len(said) == 1 else None
+
+
+def last_time(inst):
+    """fmi2GetRealStatus(fmi2LastSuccessfulTime)."""
+    when = c_double()
+    assert inst.call("fmi2GetRealStatus", 2, byref(when)) == OK, inst.messages
+    return when.value
+
+
+# what a host that passes a pointer that is no instance of this FMU reads on stderr (there is no
+# instance, so no logger to log to)
+NO_INSTANCE = "the component pointer is NULL, freed or not an instance of this FMU"
+
+
 @pytest.mark.parametrize("name", ALL)
-def test_bad_arguments_are_refused_and_the_instance_stays_usable(name):
+def test_bad_arguments_are_refused_and_the_instance_stays_usable(name, capfd):
     fmu = Fmu(fmu_path(name))
     inst = into_state(fmu, DONE)
     real_out = first_of(fmu, "Real", "output")
     real_in = first_of(fmu, "Real", "input")
+    name_of = {vr: k for k, (vr, t, c) in fmu.vars.items() if t == "Real"}
+    out_name = name_of[real_out]
+    step_size = "must be positive, finite, at most 3600 s"
+    # (what, the function that refuses, what its error message says, the call); the message
+    # starts with the function's name
     cases = [
-        ("unknown vr get", lambda: inst.call("fmi2GetReal", (c_uint * 1)(99999), 1, (c_double * 1)())),
-        ("unknown vr set", lambda: inst.call("fmi2SetReal", (c_uint * 1)(99999), 1, (c_double * 1)(0.0))),
-        ("wrong type", lambda: inst.call("fmi2GetInteger", (c_uint * 1)(real_out), 1, (c_int * 1)())),
-        ("NULL vr", lambda: inst.call("fmi2GetReal", None, 1, (c_double * 1)())),
-        ("NULL value", lambda: inst.call("fmi2GetReal", (c_uint * 1)(real_out), 1, None)),
-        ("set output", lambda: inst.call("fmi2SetReal", (c_uint * 1)(real_out), 1, (c_double * 1)(1.0))),
-        ("zero step", lambda: inst.step(0.0, 0.0)),
-        ("negative step", lambda: inst.step(0.0, -H)),
-        ("enormous step", lambda: inst.step(0.0, 1e300)),
-        ("NaN step", lambda: inst.step(0.0, float("nan"))),
-        ("step not at the last point", lambda: inst.step(1.0, H)),
-        ("NULL FMU state", lambda: inst.call("fmi2GetFMUstate", None)),
-        ("bad serialized state", lambda: inst.call("fmi2DeSerializeFMUstate", (c_char * 4)(*b"junk"), 4, byref(c_void_p()))),
-        ("NULL setup experiment component", lambda: fmu.lib.fmi2SetupExperiment(None, 0, 0.0, 0.0, 0, 0.0)),
-        ("the instance passed as an FMU state", lambda: inst.call("fmi2SetFMUstate", c_void_p(inst.c))),
-        ("an FMU state passed as the instance", lambda: state_as_instance(fmu, inst)),
+        ("unknown vr get", "fmi2GetReal", "unknown value reference 99999",
+         lambda: inst.call("fmi2GetReal", (c_uint * 1)(99999), 1, (c_double * 1)())),
+        ("unknown vr set", "fmi2SetReal", "unknown value reference 99999",
+         lambda: inst.call("fmi2SetReal", (c_uint * 1)(99999), 1, (c_double * 1)(0.0))),
+        ("wrong type", "fmi2GetInteger", f'value reference {real_out} ("{out_name}") is Real, not Integer',
+         lambda: inst.call("fmi2GetInteger", (c_uint * 1)(real_out), 1, (c_int * 1)())),
+        ("NULL vr", "fmi2GetReal", "vr or value is NULL",
+         lambda: inst.call("fmi2GetReal", None, 1, (c_double * 1)())),
+        ("NULL value", "fmi2GetReal", "vr or value is NULL",
+         lambda: inst.call("fmi2GetReal", (c_uint * 1)(real_out), 1, None)),
+        # this one names the state too
+        ("set output", "fmi2SetReal", f'cannot set "{out_name}" (value reference {real_out}) in state {DONE}: it is an output',
+         lambda: inst.call("fmi2SetReal", (c_uint * 1)(real_out), 1, (c_double * 1)(1.0))),
+        ("zero step", "fmi2DoStep", f"communicationStepSize 0 {step_size}", lambda: inst.step(0.0, 0.0)),
+        ("negative step", "fmi2DoStep", f"communicationStepSize {-H} {step_size}", lambda: inst.step(0.0, -H)),
+        ("enormous step", "fmi2DoStep", step_size, lambda: inst.step(0.0, 1e300)),
+        ("NaN step", "fmi2DoStep", f"communicationStepSize NaN {step_size}", lambda: inst.step(0.0, float("nan"))),
+        ("step not at the last point", "fmi2DoStep", "currentCommunicationPoint 1 is not the last communication point 0",
+         lambda: inst.step(1.0, H)),
+        ("NULL FMU state", "fmi2GetFMUstate", "FMUstate is NULL", lambda: inst.call("fmi2GetFMUstate", None)),
+        ("bad serialized state", "fmi2DeSerializeFMUstate", "the bytes are not a serialized marths FMU state",
+         lambda: inst.call("fmi2DeSerializeFMUstate", (c_char * 4)(*b"junk"), 4, byref(c_void_p()))),
+        ("NULL setup experiment component", "fmi2SetupExperiment", NO_INSTANCE,
+         lambda: fmu.lib.fmi2SetupExperiment(None, 0, 0.0, 0.0, 0, 0.0)),
+        ("the instance passed as an FMU state", "fmi2SetFMUstate", "the FMU state is NULL, freed or not made by this FMU",
+         lambda: inst.call("fmi2SetFMUstate", c_void_p(inst.c))),
+        ("an FMU state passed as the instance", "fmi2DoStep", NO_INSTANCE, lambda: state_as_instance(fmu, inst)),
     ]
     if real_in is not None:
-        for bad in (float("nan"), float("inf"), float("-inf")):
-            cases.append((f"input {bad}", lambda b=bad: inst.call("fmi2SetReal", (c_uint * 1)(real_in), 1, (c_double * 1)(b))))
-    for what, f in cases:
+        for bad, text in ((float("nan"), "NaN"), (float("inf"), "inf"), (float("-inf"), "-inf")):
+            cases.append((f"input {bad}", "fmi2SetReal", f'{text} for "{name_of[real_in]}" rejected: values must be finite',
+                          lambda b=bad: inst.call("fmi2SetReal", (c_uint * 1)(real_in), 1, (c_double * 1)(b))))
+    for what, fn, says, f in cases:
         n = len(inst.messages)
+        capfd.readouterr()
         r = f()
-        # a call without a valid instance has no instance logger to log to (it writes stderr)
-        logged = len(inst.messages) > n or "NULL setup" in what or "as the instance" in what
-        assert record(r in (ERROR, FATAL) and logged, f"{name}: {what} -> {r}"), (what, r, inst.messages[n:])
+        if says == NO_INSTANCE:
+            # without a valid instance there is no instance logger: the layer writes stderr
+            told = [line for line in capfd.readouterr().err.splitlines() if line.startswith(fn + ": ")]
+        else:
+            told = [m[2] for m in inst.messages[n:] if m[0] == ERROR and m[2].startswith(fn + ": ")]
+        # a refused argument changes nothing: still stepComplete at the same time (FMI 2.0
+        # allows reset or free after fmi2Error; this layer keeps the instance usable)
+        state = state_of(inst)
+        ok = r == ERROR and any(says in m for m in told) and state == DONE and last_time(inst) == 0.0
+        assert record(ok, f"{name}: {what} -> {r}"), (what, r, state, told, inst.messages[n:])
     assert inst.step(0.0, H) == OK, inst.messages
     # double free is harmless
     c = inst.c
     inst.free()
     fmu.lib.fmi2FreeInstance(c_void_p(c))
-    assert record(fmu.lib.fmi2DoStep(c_void_p(c), H, H, 1) == ERROR, f"{name}: step after free")
+    capfd.readouterr()
+    refused = fmu.lib.fmi2DoStep(c_void_p(c), H, H, 1) == ERROR
+    told = capfd.readouterr().err
+    assert record(refused and f"fmi2DoStep: {NO_INSTANCE}" in told, f"{name}: step after free"), told
 
 
 def test_a_state_of_one_fmu_is_refused_by_another():

@@ -6,6 +6,7 @@ import json
 import os
 import stat
 import subprocess
+import uuid
 import zipfile
 
 import pytest
@@ -13,7 +14,10 @@ import pytest
 from conftest import ROOT, fmu_path
 
 MARTHS = os.environ.get("MARTHS_BIN", str(ROOT / "target" / "release" / "marths"))
-REPORT = {"cases": 0, "handled": 0, "failures": []}
+# this process's figures; under pytest-xdist every worker has its own (its part of the cases) in
+# its own file, which scripts/reliability-report adds up over the workers of the latest run
+REPORT = {"run": os.environ.get("PYTEST_XDIST_TESTRUNUID") or uuid.uuid4().hex,
+          "cases": 0, "handled": 0, "failures": []}
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -21,7 +25,8 @@ def write_report():
     yield
     out = ROOT / "target" / "reliability"
     out.mkdir(parents=True, exist_ok=True)
-    (out / "hostile_archives.json").write_text(json.dumps(REPORT, indent=1))
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "main")
+    (out / f"hostile_archives.{worker}.json").write_text(json.dumps(REPORT, indent=1))
 
 
 def good_entries():
@@ -113,7 +118,7 @@ def case_not_a_zip(p, tmp):
 CASES = {
     "entry escaping with ../": (case_escape, "leaves the archive"),
     "absolute entry path": (case_absolute, "absolute"),
-    "symlink entry": (case_symlink, "link"),
+    "symlink entry": (case_symlink, 'entry "resources/link" is a symbolic link; refusing to unpack it'),
     "zip bomb (5 GiB of zeros)": (case_bomb, "zip bomb"),
     "truncated archive": (case_truncated, "is not a valid zip archive"),
     "missing modelDescription.xml": (case_no_model_description, "modelDescription.xml"),

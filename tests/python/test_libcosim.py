@@ -53,9 +53,12 @@ def test_seed_pi_in_libcosim_is_marths_jacobi(marths, tmp_path):
     ref = json.load(open(tmp_path / "m" / "indices.json"))["trials"][0]
     print(f"seed PI: libcosim J2 = {lc['J2']}, marths --jacobi J2 = {ref['J2']}; "
           f"J1 {lc['J1']} vs {ref['J1']} ms")
-    for a, b in zip(lc["J2"], ref["J2"]):
+    # one entry per actuator in both (zip would stop at the shorter list)
+    for j in ("J1", "J2"):
+        assert len(lc[j]) == len(ref[j]) == 2, (j, lc[j], ref[j])
+    for a, b in zip(lc["J2"], ref["J2"], strict=True):
         assert abs(a - b) <= 1.0
-    for a, b in zip(lc["J1"], ref["J1"]):
+    for a, b in zip(lc["J1"], ref["J1"], strict=True):
         assert abs(a - b) <= 1.0
 
 

@@ -34,7 +34,8 @@ def test_batch_of_8_runs_one_row_each_and_a_failure_reported(marths, lag, tmp_pa
     s = sweep_file(tmp_path / "s.toml", out, lag / "lag_loop.ssd", '"a.tau" = [0.1, 0.2]\n"c.k" = [1.0, 2.0, 3.0, 4.0]',
                    2.0, '[[runs]]\n"a.fail_time" = 0.5\n')
     r = subprocess.run([marths, "batch", str(s)], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+    # a batch with a failed run says so and exits 1, after writing the whole summary
+    assert r.returncode == 1 and "1 of 9 runs failed" in r.stderr and "run_008: trial 0: FMU a" in r.stderr, r.stderr
     table = rows(out / "summary.csv")
     assert [t["run"] for t in table] == [f"run_{i:03d}" for i in range(9)]
     assert [(t["a.tau"], t["c.k"]) for t in table[:3]] == [("0.1", "1"), ("0.1", "2"), ("0.1", "3")]
@@ -75,10 +76,16 @@ def test_dask_4_run_sweep_equals_the_batch_summary(marths, lag, tmp_path):
     assert all(t["status"] == "ok" for t in table)
 
 
+# the entries of each index, as the summary names its columns (J2_act1, J5_x27, J8_theta22, ...)
+ENTRIES = {**{k: ["act1", "act2"] for k in (1, 2, 3, 4)}, **{k: ["x27", "theta21"] for k in (5, 6, 7, 9)},
+           **{k: ["x26", "theta22", "x13", "theta3"] for k in (8, 10)}}
+
+
 def j_columns(indices_json):
-    """The summary's J columns (J<k>_<j>) of one run's indices.json: its trial mean."""
+    """The summary's J columns (J<k>_<entry>) of one run's indices.json: its trial mean."""
     mean = json.load(open(indices_json))["mean"]
-    return {f"J{k}_{j + 1}": math.nan if v is None else v for k in range(1, 11) for j, v in enumerate(mean[f"J{k}"])}
+    return {f"J{k}_{ENTRIES[k][j]}": math.nan if v is None else v for k in range(1, 11)
+            for j, v in enumerate(mean[f"J{k}"])}
 
 
 @pytest.mark.usefixtures("suite_fmus")
@@ -96,7 +103,11 @@ def test_dask_sweep_of_the_benchmark_with_fmpy_tasks_equals_the_batch(marths, tm
                        env=dict(os.environ, MARTHS_BIN=marths), timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
     tf = rows(tmp_path / "fmpy" / "summary.csv")
-    for x, y in zip(table, tf):
+    # one row per run, the same runs in the same order (zip would stop at the shorter table)
+    assert [y["run"] for y in tf] == [x["run"] for x in table] and len(tf) == 4, tf
+    assert all(y["status"] == "ok" for y in tf), tf
+    for x, y in zip(table, tf, strict=True):
+        assert [k for k in x if k.startswith("J")] == [k for k in y if k.startswith("J")], (x.keys(), y.keys())
         for k in x:
             if k.startswith("J"):
                 assert float(x[k]) == pytest.approx(float(y[k]), rel=1e-9, abs=1e-12), (x["run"], k)
@@ -118,4 +129,4 @@ def test_dask_sweep_of_the_benchmark_with_fmpy_tasks_equals_the_batch(marths, tm
         for k in want:
             assert got[k] == want[k] or (math.isnan(got[k]) and math.isnan(want[k])), (k, got[k], want[k])
     # and the parameters reached the runs: another gain, another J2
-    assert table[0]["J2_1"] != table[1]["J2_1"], (table[0], table[1])
+    assert table[0]["J2_act1"] != table[1]["J2_act1"], (table[0], table[1])

@@ -53,8 +53,12 @@ def test_report_renders_with_every_table_row_and_plot(run_dir, tmp_path):
                           " return h.textContent; }), images: " + browser.IMAGES + ","
                           " beside: (document.getElementById('delay-beside-j1') || {}).textContent}", tmp_path)
     assert got["title"] == "marths run report"
-    assert got["tables"][0] == INDEX_ROWS
-    assert got["tables"][1] == 2 * 2  # frequency table: 2 trials x 2 actuators
+    rep = json.load(open(run_dir / "indices.json"))
+    # the settings first: one row per resolved setting the run has
+    assert got["headings"][0] == "Settings"
+    assert got["tables"][0] == sum(v is not None for v in rep["settings"].values()), rep["settings"]
+    assert got["tables"][1] == INDEX_ROWS
+    assert got["tables"][2] == 2 * 2  # frequency table: 2 trials x 2 actuators
     for h in ("Actuator tracking", "Tracking and node errors", "Frequency response (measured / target stroke)",
               "Node response"):
         assert h in got["headings"], got["headings"]

@@ -8,6 +8,7 @@ distortion and fx = fy = f the node's displacement is distance * t_x / f and its
 (image y points down); the lever is zero. The camera loop with it in place of marths' tracker
 is in test_fmi3_camera_loop.py.
 """
+import re
 import struct
 import subprocess
 
@@ -18,6 +19,7 @@ from conftest import ROOT
 
 cv2 = pytest.importorskip("cv2")
 fmpy = pytest.importorskip("fmpy")
+from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi3 import FMU3Slave  # noqa: E402
 
 W, H = 320, 240
@@ -53,12 +55,18 @@ def moved(tex, phi, t):
     return np.clip(np.rint(img), 0, 255).astype(np.uint8)
 
 
-def open_tracker(path):
+def open_tracker(path, messages=None):
+    """An instance of the tracker with its intrinsics set; its log messages (status, text) go
+    to `messages` if given (else fmpy prints them)."""
     md = fmpy.read_model_description(path, validate=True)
     vr = {v.name: v.valueReference for v in md.modelVariables}
     fmu = FMU3Slave(guid=md.guid, unzipDirectory=fmpy.extract(path),
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="opencv")
-    fmu.instantiate()
+    if messages is None:
+        fmu.instantiate()
+    else:
+        fmu.instantiate(logMessage=lambda env, status, category, message: messages.append(
+            (status, message.decode())))
     fmu.setFloat64([vr["fx"], vr["fy"], vr["k1"], vr["k2"]], [F, F, 0.0, 0.0])
     return fmu, vr
 
@@ -93,10 +101,15 @@ def test_it_measures_known_motion(opencv_fmu):
 
 
 def test_it_refuses_a_frame_before_the_reference(opencv_fmu):
-    fmu, vr = open_tracker(opencv_fmu)
+    messages = []
+    fmu, vr = open_tracker(opencv_fmu, messages)
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
     fmu.setBinary([vr["image"]], [frame_bytes(3, moved(texture(), 0.0, np.zeros(2)))])
-    with pytest.raises(Exception, match="fmi3Error|3"):
+    assert messages == []
+    # fmi3Error from fmi3DoStep (fmpy raises it), with the tracker's reason logged
+    with pytest.raises(FMICallException, match=re.escape("fmi3DoStep failed with status 3 (error).")):
         fmu.doStep(0.0, 1 / 1024)
+    assert messages == [(3, "frame 3 arrived before the reference frame 0: the host must pass the plant's "
+                            "image at initialization")], messages
     fmu.freeInstance()

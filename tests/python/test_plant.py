@@ -5,9 +5,11 @@ each entry of control_plant/identified_plant_zpk.json at 1/1024 s; a co-simulati
 t to t + h with the command held reports the stroke at t + h, i.e. sample k + 1 of dlsim.
 """
 import json
+import re
 
 import numpy as np
 import pytest
+from fmpy.fmi1 import FMICallException
 from scipy import signal
 
 from conftest import BENCH
@@ -153,14 +155,22 @@ def test_node_motion_and_forces_are_consistent(make):
     assert abs(m29) < 1e-6 * abs(m21), "static M29 vanishes"
 
 
-def test_bad_commands_are_rejected_and_the_plant_keeps_its_state(make):
+def test_bad_commands_are_rejected_and_the_plant_keeps_its_state(make, capsys):
     p = make(noise=False)
     u = np.tile([5.0, 5.0], (10, 1))
     p.run(u)
-    for bad in (60.0, -50.5, float("nan")):
-        with pytest.raises(Exception):  # fmi2Error with a message naming u1 (logged)
+    u1 = next(v for v in p.md.modelVariables if v.name == "u1")
+    lo, hi = float(u1.min), float(u1.max)  # the declared stroke command range [mm]
+    outside = lambda v: f'fmi2SetReal: {v:g} for "u1" is outside [{lo:g}, {hi:g}]'  # noqa: E731
+    for bad, why in ((60.0, outside(60.0)), (-50.5, outside(-50.5)),
+                     (float("nan"), 'fmi2SetReal: NaN for "u1" rejected: values must be finite numbers')):
+        assert not lo <= bad <= hi
+        capsys.readouterr()
+        # fmi2Error from fmi2SetReal (fmpy raises it), with a message naming u1 and the reason
+        # (fmpy's logger prints the FMU's messages)
+        with pytest.raises(FMICallException, match=re.escape("fmi2SetReal failed with status 3 (error).")):
             p.fmu.setReal([p.vr["u1"]], [bad])
-            p.fmu.doStep(currentCommunicationPoint=p.k * H, communicationStepSize=H)
+        assert f"[ERROR] {why}" in capsys.readouterr().out.splitlines(), why
     # the plant goes on from where it was, with the last accepted command
     rest = p.run(u)
     ref = make(noise=False).run(np.vstack([u, u]))

@@ -180,6 +180,21 @@ impl GroundMotion {
         self.accel.iter().fold(0.0, |m, a| m.max(a.abs()))
     }
 
+    /// The time [s] of the first sample whose |a| reaches `fraction` of the peak (where the
+    /// record's motion starts), on the record's own sample times; None for an all-zero record.
+    pub fn first_reaching(&self, fraction: f64) -> Option<f64> {
+        let peak = self.peak();
+        (peak > 0.0)
+            .then(|| {
+                self.time
+                    .iter()
+                    .zip(&self.accel)
+                    .find(|(_, a)| a.abs() >= fraction * peak)
+                    .map(|(t, _)| *t)
+            })
+            .flatten()
+    }
+
     /// Number of samples of the original record.
     pub fn len(&self) -> usize {
         self.time.len()
@@ -324,6 +339,20 @@ fn parse_at2_counts(line: &str) -> Option<(usize, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_motion_starts_at_the_first_sample_reaching_the_fraction_on_uneven_times() {
+        // uneven spacing: the fourth sample (t = 0.75 s) is the first at 5 % of the 2.0 peak
+        let g = GroundMotion::new(
+            "uneven",
+            vec![0.0, 0.5, 0.6, 0.75, 2.0, 2.1],
+            vec![0.0, 0.01, -0.05, 0.1, -2.0, 0.0],
+        )
+        .unwrap();
+        assert_eq!(g.first_reaching(0.05), Some(0.75));
+        let still = GroundMotion::new("still", vec![0.0, 1.0], vec![0.0, 0.0]).unwrap();
+        assert_eq!(still.first_reaching(0.05), None);
+    }
 
     fn dir() -> BenchmarkDir {
         BenchmarkDir::locate(None).unwrap()

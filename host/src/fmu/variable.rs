@@ -26,6 +26,8 @@ pub struct Variable {
     /// The start value as text (Binary: hexadecimal digits), if any.
     pub start: Option<String>,
     pub unit: Option<String>,
+    /// The description attribute, if any.
+    pub description: Option<String>,
     /// The declared range of a Real variable.
     pub min: Option<f64>,
     pub max: Option<f64>,
@@ -65,6 +67,7 @@ impl Variable {
             variability: v.variability(),
             start: v.start(),
             unit,
+            description: v.description.clone(),
             min,
             max,
             depends_on_input: false,
@@ -154,6 +157,7 @@ pub fn fmi3_view(md: &fmi3::ModelDescription) -> (Info, Vec<Variable>) {
                 variability: v.variability(),
                 start: v.start_text().map(str::to_string),
                 unit: a.unit.clone().filter(|_| real),
+                description: a.description.clone(),
                 min: number(&a.min).filter(|_| real),
                 max: number(&a.max).filter(|_| real),
                 depends_on_input: on_input(a.value_reference),

@@ -22,7 +22,7 @@
 //! (a key of a run replaces the same key of [base]). An `INSTANCE.VARIABLE` key is a `--set`.
 //! Runs are named run_000, run_001, ... in grid order, then list order; each writes
 //! OUT/run_NNN/ like `marths run --out`. summary.csv: run, the swept keys, status
-//! (ok | failed), the mean indices J1_1 .. J10_4 (entry order as in indices.json), wall_s,
+//! (ok | failed), the mean indices J1_act1 .. J10_theta3 (crate::index_columns, entry order as in indices.json), wall_s,
 //! realtime_factor, error (summary.rs); summary.html (crate::summary_page) shows the same
 //! table and plots. `--plan` prints the runs as JSON, each with the arguments of the same
 //! `marths run` (scripts/dask_sweep.py runs them), and `--summarize` writes both summaries

@@ -1,5 +1,5 @@
 //! summary.csv and summary.html of a sweep, from its run directories: one row per run with
-//! the swept keys, the status (ok | failed), the mean indices J1_1 .. J10_4 (entry order as in
+//! the swept keys, the status (ok | failed), the mean indices J1_act1 .. J10_theta3 (crate::index_columns; entry order as in
 //! indices.json), wall_s, realtime_factor and the error (module doc of crate::batch).
 
 use std::path::PathBuf;
@@ -29,9 +29,18 @@ pub fn summarize(plan: &Plan) -> Result<PathBuf, String> {
             });
         if let Ok(rep) = &rep {
             if jcols.is_empty() {
+                let named = crate::index_columns::columns();
                 for (k, l) in rep.mean.lists().iter().enumerate() {
                     for j in 0..l.len() {
-                        jcols.push(format!("J{}_{}", k + 1, j + 1));
+                        jcols.push(
+                            named
+                                .iter()
+                                .find(|c| c.index == k && c.entry == j)
+                                .map_or_else(
+                                    || format!("J{}_{}", k + 1, j + 1),
+                                    |c| c.name.clone(),
+                                ),
+                        );
                     }
                 }
             }
