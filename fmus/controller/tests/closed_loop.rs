@@ -72,10 +72,16 @@ fn improved_mode_meets_the_tracking_acceptance_on_el_centro() {
                 "improved, uncertain trials: mean J2 {mean:?} %"
             );
         } else {
-            // the seed's PI is stable but tracks poorly (the seed study: 42.6 / 32.3 %)
+            // the seed's PI is stable but tracks poorly, as the seed study published: 42.6 /
+            // 32.3 % (master/src/seed_study.rs, on its virtual plant with camera feedback); on
+            // the identified state-space plant with actuator feedback it lands within a
+            // quarter of those figures
+            let seed = [42.6, 32.3];
             assert!(
-                mean.iter().all(|v| *v > 10.0 && *v < 100.0),
-                "seed-pi: mean J2 {mean:?} %"
+                mean.iter()
+                    .zip(seed)
+                    .all(|(m, s)| (m / s - 1.0).abs() < 0.25),
+                "seed-pi: mean J2 {mean:?} %, the seed study's {seed:?} %"
             );
         }
     }
@@ -94,12 +100,26 @@ fn both_modes_stay_stable_and_realisable_on_kobe_and_morgan_hill() {
                     j.j1[0], j.j1[1], j.j2[0], j.j2[1], r.v_peak[0], r.v_peak[1]
                 );
                 check_realisable(&format!("{record} {name} trial {trial}"), &r);
-                // bounded: the tracking error stays below the target itself
-                assert!(
-                    j.j2.iter().all(|v| v.is_finite() && *v < 100.0),
-                    "{record} {name} trial {trial}: J2 {:?}",
-                    j.j2
-                );
+                if mode == Mode::Improved {
+                    // the El Centro acceptance holds on the other records too: J2 <= 3 % with
+                    // no delay to speak of (under one sample)
+                    assert!(
+                        j.j2.iter().all(|v| *v <= 3.0) && j.j1.iter().all(|v| v.abs() < 1.0),
+                        "{record} {name} trial {trial}: J1 {:?} ms, J2 {:?} %",
+                        j.j1,
+                        j.j2
+                    );
+                } else {
+                    // stable but poor, as on El Centro, with at most the seed study's delay
+                    // (J1 up to 19.5 ms)
+                    assert!(
+                        j.j2.iter().all(|v| *v > 10.0 && *v < 100.0)
+                            && j.j1.iter().all(|v| v.abs() <= 19.5),
+                        "{record} {name} trial {trial}: J1 {:?} ms, J2 {:?} %",
+                        j.j1,
+                        j.j2
+                    );
+                }
             }
         }
     }

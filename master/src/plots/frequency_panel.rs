@@ -71,5 +71,7 @@ pub fn draw(r: &Response, path: &Path, title: &str) -> Result<(), String> {
         }
     }
     root.present().map_err(|e| err(&e))?;
+    drop(root);
+    crate::plots::palette::compact(path)?;
     Ok(())
 }

@@ -10,6 +10,7 @@
 //! Sans from the usual Debian locations (`apt-get install fonts-dejavu-core`).
 
 pub mod frequency_panel;
+pub mod palette;
 pub mod step_times;
 pub mod sweep;
 pub mod time_panel;
@@ -207,18 +208,26 @@ pub fn write_all(rec: &Recording, dir: &Path, fs: f64) -> Result<Vec<Figure>, St
         ("rotation", "theta21", "rotation [mrad]", "error [urad]"),
     ];
     for (k, (name, dof, unit, eunit)) in dofs.iter().enumerate() {
-        let lines = [
+        let lines: Vec<Line> = [
             scaled(rec, col::NODE_NUM[k], "target (numerical)", 1000.0),
             scaled(rec, col::TRUE_NODE[k], "measured (true node)", 1000.0),
             scaled(rec, col::CAMERA[k], "camera", 1000.0),
             scaled(rec, col::NODE_EST[k], "transform / estimate", 1000.0),
-        ];
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        // the title names the series this run has (no camera in a state-space run)
+        let shown: Vec<&str> = lines
+            .iter()
+            .map(|l| l.label.split(' ').next().unwrap_or_default())
+            .collect();
         put(
             Kind::Node,
             &format!("node_{name}.png"),
-            format!("Node {name} {dof}: target vs measured vs camera vs transform"),
+            format!("Node {name} {dof}: {}", shown.join(" vs ")),
             unit,
-            lines.into_iter().flatten().collect(),
+            lines,
         )?;
         let truth = rec.column(col::TRUE_NODE[k]);
         let nrmse = |c: &str| match (&truth, rec.column(c)) {

@@ -101,6 +101,8 @@ pub fn draw(
             .map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
+    drop(root);
+    crate::plots::palette::compact(path)?;
     Ok(())
 }
 

@@ -119,6 +119,8 @@ pub fn draw(
         draw_legend(&mut chart, 16).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
+    drop(root);
+    crate::plots::palette::compact(path)?;
     Ok(true)
 }
 
