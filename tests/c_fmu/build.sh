@@ -3,22 +3,4 @@
 # ships (fmpy/c-code). Usage: tests/c_fmu/build.sh OUT_DIR [PYTHON]
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-out="${1:?usage: build.sh OUT_DIR [PYTHON]}"
-py="${2:-$here/../../.venv/bin/python}"
-[ -x "$py" ] || py="$(command -v python3)"
-inc="$("$py" -c 'import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), "c-code"))')"
-[ -f "$inc/fmi2Functions.h" ] || { echo "fmi2Functions.h not found in $inc (is fmpy installed?)" >&2; exit 1; }
-mkdir -p "$out"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-mkdir -p "$work/binaries/linux64" "$work/sources"
-cc -std=c99 -O2 -Wall -Wextra -Werror -shared -fPIC -I"$inc" "$here/model.c" -o "$work/binaries/linux64/lag.so" -lm
-cp "$here/modelDescription.xml" "$work/"
-cp "$here/model.c" "$work/sources/"
-(cd "$work" && "$py" -c 'import zipfile, os, sys
-with zipfile.ZipFile(sys.argv[1], "w", zipfile.ZIP_DEFLATED) as z:
-    for root, _, files in os.walk("."):
-        for f in files:
-            p = os.path.join(root, f)
-            z.write(p, os.path.relpath(p, "."))' "$out/lag.fmu")
-echo "$out/lag.fmu"
+exec "$here/compile.sh" "$here" lag "${1:?usage: build.sh OUT_DIR [PYTHON]}" "${2:-}"

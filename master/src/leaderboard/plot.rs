@@ -95,9 +95,7 @@ pub fn draw(path: &Path, records: &[String], entries: &[Bars]) -> Result<(), Str
         }
         crate::plots::draw_legend(&mut chart, 14).map_err(|e| err(&e))?;
     }
-    root.present().map_err(|e| err(&e))?;
-    drop(root);
-    crate::plots::palette::compact(path)?;
+    crate::plots::finish(root, path)?;
     Ok(())
 }
 

@@ -70,8 +70,6 @@ pub fn draw(r: &Response, path: &Path, title: &str) -> Result<(), String> {
             draw_legend(&mut chart, 15).map_err(|e| err(&e))?;
         }
     }
-    root.present().map_err(|e| err(&e))?;
-    drop(root);
-    crate::plots::palette::compact(path)?;
+    crate::plots::finish(root, path)?;
     Ok(())
 }

@@ -87,6 +87,17 @@ pub struct Figure {
     pub title: String,
 }
 
+/// Write a drawn figure to its file, then make the file small (palette.rs).
+pub fn finish(
+    root: DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    path: &Path,
+) -> Result<(), String> {
+    root.present()
+        .map_err(|e| format!("cannot write the plot {}: {e}", path.display()))?;
+    drop(root);
+    palette::compact(path)
+}
+
 /// A column scaled to the plotted unit, None when missing or all zeros.
 fn scaled(rec: &Recording, column: &str, label: &str, scale: f64) -> Option<Line> {
     let v = rec.column(column)?;

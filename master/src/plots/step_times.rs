@@ -88,9 +88,7 @@ pub fn draw(d: &DeadlineReport, dir: &Path) -> Result<Figure, String> {
         .label(format!("period (deadline) {:.4} us", d.period_us))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
     draw_legend(&mut chart, 16).map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
-    drop(root);
-    crate::plots::palette::compact(&path)?;
+    crate::plots::finish(root, &path)?;
     Ok(Figure {
         path: path.clone(),
         kind: Kind::Timing,

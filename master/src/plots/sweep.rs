@@ -100,9 +100,7 @@ pub fn draw(
             .draw_series(pts.iter().map(|p| Circle::new(*p, 4, COLORS[2].filled())))
             .map_err(|e| err(&e))?;
     }
-    root.present().map_err(|e| err(&e))?;
-    drop(root);
-    crate::plots::palette::compact(path)?;
+    crate::plots::finish(root, path)?;
     Ok(())
 }
 

@@ -118,9 +118,7 @@ pub fn draw(
         }
         draw_legend(&mut chart, 16).map_err(|e| err(&e))?;
     }
-    root.present().map_err(|e| err(&e))?;
-    drop(root);
-    crate::plots::palette::compact(path)?;
+    crate::plots::finish(root, path)?;
     Ok(true)
 }
 
