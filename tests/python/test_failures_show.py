@@ -78,3 +78,18 @@ def test_a_window_without_motion_flags_its_indices(marths, tmp_path):
     r = run([marths, "run", "--trials", "1", "--duration", "12", "--no-plots", "--out", str(tmp_path / "long")])
     assert r.returncode == 0 and "warning" not in r.stdout, r.stdout
     assert json.loads((tmp_path / "long" / "indices.json").read_text())["flags"] == {}
+
+
+def test_bench_without_the_venv_runs_setup_and_says_so(tmp_path):
+    # a checkout where scripts/setup has not run: bench runs it (here a stand-in that fails) and
+    # says what happened, with no Python traceback
+    (tmp_path / "scripts").mkdir()
+    shutil.copy(os.path.join(ROOT, "scripts", "bench"), tmp_path / "scripts" / "bench")
+    setup = tmp_path / "scripts" / "setup"
+    setup.write_text("#!/bin/sh\necho 'setup ran' >&2\nexit 3\n")
+    setup.chmod(0o755)
+    r = run(["/usr/bin/python3", str(tmp_path / "scripts" / "bench"), "--quick"], cwd=tmp_path)
+    assert r.returncode == 1, r.stderr
+    assert "the project venv .venv is missing; running scripts/setup first" in r.stderr
+    assert "setup ran" in r.stderr and "scripts/setup failed (exit status 3)" in r.stderr
+    assert "Traceback" not in r.stderr, r.stderr
