@@ -5,6 +5,7 @@
 //! `Camera::new(params)` opens the GPU (or Mesa's software renderer) once; `render(boxes)`
 //! draws the boxes at their current poses and returns the picture, optionally saving it as PNG.
 
+use std::mem::ManuallyDrop;
 use std::path::PathBuf;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -206,9 +207,23 @@ pub fn facing_minus_z(position: Point3<f64>) -> Isometry3<f64> {
 /// A camera with its GPU state and its current picture.
 pub struct Camera {
     params: CameraParams,
-    renderer: Renderer,
+    /// Dropped with the camera unless its GL context was lost (then left undropped: see
+    /// [`Camera::render`] and `renderer/display.rs`).
+    renderer: ManuallyDrop<Renderer>,
     frame: Frame,
     counter: u64,
+}
+
+impl Drop for Camera {
+    fn drop(&mut self) {
+        // A GL device whose context went with the process's EGL display (terminated by another
+        // EGL user) panics in wgpu-hal's destructor, which aborts the process: it is left
+        // undropped, its memory with it (renderer/display.rs).
+        if !self.renderer.unusable() {
+            // SAFETY: dropped once, here, and never used again.
+            unsafe { ManuallyDrop::drop(&mut self.renderer) }
+        }
+    }
 }
 
 impl Camera {
@@ -225,7 +240,7 @@ impl Camera {
         };
         Ok(Self {
             params,
-            renderer,
+            renderer: ManuallyDrop::new(renderer),
             frame,
             counter: 0,
         })
@@ -239,6 +254,40 @@ impl Camera {
     /// Adapter in use, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Gl, Cpu)".
     pub fn adapter(&self) -> &str {
         self.renderer.adapter()
+    }
+
+    /// Run `op` on the renderer (and the picture's pixels). A GL renderer whose context went
+    /// with the process's EGL display (renderer/display.rs) is first replaced by a new one for
+    /// the same parameters and window; so is one whose context is found gone when `op` panics
+    /// (the display terminated between the check and the call, or terminated and initialised
+    /// again), and `op` runs again on the new one. Any other panic goes on unwinding.
+    fn gpu<T>(
+        &mut self,
+        op: impl Fn(&mut Renderer, &mut Vec<u8>) -> Result<T, CameraError>,
+    ) -> Result<T, CameraError> {
+        if self.renderer.lost() {
+            self.reopen()?;
+        }
+        let done = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            op(&mut self.renderer, &mut self.frame.pixels)
+        }));
+        match done {
+            Ok(done) => done,
+            Err(_) if self.renderer.unusable() => {
+                self.reopen()?;
+                op(&mut self.renderer, &mut self.frame.pixels)
+            }
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    }
+
+    /// A new renderer for the current parameters and window in place of one whose GL context
+    /// is lost; the lost one is left undropped (dropping it aborts: renderer/display.rs).
+    fn reopen(&mut self) -> Result<(), CameraError> {
+        let fresh = Renderer::new(&self.params, self.frame.rect)?;
+        let lost = std::mem::replace(&mut *self.renderer, fresh);
+        std::mem::forget(lost);
+        Ok(())
     }
 
     /// Moves the render window to full-image pixel (x, y), keeping its size: a window that
@@ -264,7 +313,10 @@ impl Camera {
                 ),
             });
         }
-        self.renderer.move_window(x, y);
+        self.gpu(|renderer, _| {
+            renderer.move_window(x, y);
+            Ok(())
+        })?;
         self.frame.rect = moved;
         self.params.window = Some(moved);
         Ok(())
@@ -291,7 +343,7 @@ impl Camera {
                 ),
             });
         }
-        self.renderer.set_window(window)?;
+        self.gpu(|renderer, _| renderer.set_window(window))?;
         self.frame.rect = window;
         self.frame
             .pixels
@@ -301,16 +353,18 @@ impl Camera {
     }
 
     /// Renders `boxes` at their poses and returns the picture (frame counter increments).
+    ///
+    /// A GL camera whose context went with the process's EGL display (another EGL user of the
+    /// process terminated it: renderer/display.rs) opens a new renderer for the same window
+    /// and draws the frame with it, the same picture; the old one is left undropped
+    /// ([`Camera::move_window`] and [`Camera::set_window`] the same).
     pub fn render(&mut self, boxes: &[SceneBox]) -> Result<&Frame, CameraError> {
         for (index, b) in boxes.iter().enumerate() {
             b.validate()
                 .map_err(|cause| CameraError::Scene { index, cause })?;
         }
-        self.renderer.render(
-            &self.params.camera_from_world,
-            boxes,
-            &mut self.frame.pixels,
-        )?;
+        let view = self.params.camera_from_world;
+        self.gpu(|renderer, pixels| renderer.render(&view, boxes, pixels))?;
         self.frame.index = self.counter;
         self.counter += 1;
         if let Some(dir) = &self.params.png_dir {

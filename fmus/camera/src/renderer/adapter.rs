@@ -80,7 +80,9 @@ fn instance(backends: wgpu::Backends) -> wgpu::Instance {
 /// terminated the display the other copy's camera still drew with (that camera then failed,
 /// and freeing it aborted in wgpu-hal: `BadDisplay` making its EGL context current). The kept
 /// instance holds a reference in this copy's count; each camera still opens its own instance
-/// (its own EGL context, so cameras on other threads do not share one).
+/// (its own EGL context, so cameras on other threads do not share one). Another EGL user that
+/// keeps none (an FMU of an earlier build, another wgpu library, the host) still terminates the
+/// display when it is done with it: display.rs.
 fn keep_display(backends: wgpu::Backends) {
     static KEPT: Mutex<Vec<(wgpu::Backends, wgpu::Instance)>> = Mutex::new(Vec::new());
     let mut kept = KEPT.lock().unwrap_or_else(|e| e.into_inner());

@@ -15,13 +15,17 @@
 //!   whole sensor or a small window around the ROI) is drawn (targets.rs).
 //! - Adapter: a real GPU when present, else Mesa's software renderers (adapter.rs), which
 //!   draw a small window on the calling thread (raster_threads.rs).
+//! - A GL device whose EGL display another user of the process terminated is replaced, not
+//!   dropped (display.rs; the camera opens a new renderer and goes on).
 //!
-//! Files: adapter.rs (adapter and device), frame_bindings.rs (lens, window and light uniforms,
+//! Files: adapter.rs (adapter and device), display.rs (a GL context lost with the process's EGL
+//! display), frame_bindings.rs (lens, window and light uniforms,
 //! speckle texture), objects.rs (per-box uniforms), meshes.rs (GPU meshes per box size),
 //! pipelines.rs (shader and pipelines), raster_threads.rs (Mesa's rasterizer threads),
 //! targets.rs (render targets and read-back), pass.rs (the draw calls of a frame).
 
 mod adapter;
+mod display;
 mod frame_bindings;
 mod meshes;
 mod objects;
@@ -117,6 +121,17 @@ impl Renderer {
     /// Adapter name, backend and device type.
     pub(crate) fn adapter(&self) -> &str {
         &self.adapter
+    }
+
+    /// Whether its GL display was terminated under it (display.rs): it cannot draw again.
+    pub(crate) fn lost(&self) -> bool {
+        display::lost(&self.device)
+    }
+
+    /// Whether its GL context cannot be made current any more (display.rs): dropping it would
+    /// abort the process. For a renderer no other thread uses.
+    pub(crate) fn unusable(&self) -> bool {
+        display::unusable(&self.device)
     }
 
     fn check_errors(&self) -> Result<(), CameraError> {
