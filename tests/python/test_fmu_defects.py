@@ -13,6 +13,17 @@ FMU3Slave) on the packaged FMUs of target/fmu and target/fmu3.
    destructor during cleanup, gles/egl.rs). Now the cameras carry on, bit for bit, and free
    cleanly. Each runs in a child process, so an abort fails the test instead of ending the
    run.
+2. FMU state: after fmi2SetFMUstate / fmi3SetFMUState (the same instance, and a fresh one
+   through the serialized bytes) a run goes on bit for bit as the run that was never saved,
+   camera off and on (inline and pipelined, the improved and the seed-lk tracker, a camera rate
+   that does not divide 1024 Hz), at the 1/1024 s step and at a 1 ms host step, the
+   state-space mode too, FMI 2.0 and 3.0; and the loop of the plant's frames through the
+   tracker FMU (FMI 3.0, tracker = external) restored on both. The servo's discretisation of
+   a hold shorter than the sample was taken from a cache filled by the first length in each
+   picosecond: a restored plant (empty cache) discretised the lengths of its own history and
+   strayed from the unsaved run by up to 4e-13 mm in the strokes and 2e-6 N in the load cells
+   (the camera readings of these runs still agreed: the poses moved by 1e-15 m, which reaches
+   a reading only where it changes the drawn picture).
 """
 import os
 import subprocess
@@ -331,3 +342,138 @@ def test_a_display_terminated_under_live_cameras_neither_fails_them_nor_aborts_t
     assert "display terminated" in r.stdout
     for k in range(n):
         np.testing.assert_array_equal(undisturbed[k], disturbed[k], err_msg=f"plant {k}")
+
+
+# ---------------------------------------------------------------------------------------------
+# 2. an FMU state restores bit for bit
+
+PLANT_OUTS = ["stroke1", "stroke2", "stroke1_meas", "stroke2_meas", "x_node", "theta_node", "F27",
+              "M21", "M29", "load1", "load2", "x_camera", "theta_camera"]
+
+
+def commands(n, h):
+    """A sway growing to 6 mm with a 3 mm differential (the coupler turns), as the El Centro
+    x0.8 loop moves the node."""
+    t = h * np.arange(n)
+    ramp = np.minimum(t / 0.2, 1.0)
+    sway, turn = 6 * ramp * np.sin(2 * np.pi * 2 * t), 3 * ramp * np.sin(2 * np.pi * 3 * t)
+    return np.column_stack([sway + turn, sway - turn])
+
+
+def plant_runs(tmp_path, fmi, h, n0, n, **params):
+    """The plant run n0 + n steps of `h` never saved, and from a state taken after n0 steps:
+    continued (`saved`), restored into the same instance (`again`) and, through the serialized
+    bytes, into a fresh one (`fresh`); each the rows of the n steps after n0 (outputs, frame)."""
+    u = commands(n0 + n, h)
+    made = []
+
+    def make():
+        s = Slave(path_of("plant", fmi), tmp_path / f"p{len(made)}", fmi)
+        s.init(**params)
+        made.append(s)
+        return s
+
+    def drive(s, k):
+        s.set(u1=u[k, 0], u2=u[k, 1])
+        s.step(k * h, h)
+        return s.reals(PLANT_OUTS) + s.ints(["frame"])
+
+    unsaved = make()
+    never = np.array([drive(unsaved, k) for k in range(n0 + n)])[n0:]
+    a = make()
+    for k in range(n0):
+        drive(a, k)
+    state = a.get_state()
+    blob = a.serialize(state)
+    saved = np.array([drive(a, k) for k in range(n0, n0 + n)])
+    a.set_state(state)
+    again = np.array([drive(a, k) for k in range(n0, n0 + n)])
+    b = make()
+    b.set_state(b.deserialize(blob))
+    fresh = np.array([drive(b, k) for k in range(n0, n0 + n)])
+    for s in made:
+        s.fmu.terminate()
+        s.free()
+    return never, saved, again, fresh
+
+
+RESTORES = {
+    "state-space, 1 ms steps": (1e-3, dict(mode="state-space")),
+    "virtual, no camera, 1 ms steps": (1e-3, dict(mode="virtual", camera=False)),
+    "camera": (H, dict(mode="virtual")),
+    "camera at 240 Hz": (H, dict(mode="virtual", camera_rate=240.0)),
+    "camera, 1 ms steps": (1e-3, dict(mode="virtual")),
+    "camera, seed-lk, 1 ms steps": (1e-3, dict(mode="virtual", tracker="seed-lk")),
+    "pipelined camera at 240 Hz, 1 ms steps": (1e-3, dict(mode="virtual", camera_rate=240.0,
+                                                           camera_pipeline=True)),
+}
+
+
+@pytest.mark.parametrize("fmi", [2, 3], ids=["fmi2", "fmi3"])
+@pytest.mark.parametrize("case", list(RESTORES))
+def test_a_restored_plant_goes_on_as_the_run_never_saved(tmp_path, fmi, case):
+    h, params = RESTORES[case]
+    never, saved, again, fresh = plant_runs(tmp_path, fmi, h, 150, 250, **params)
+    if params.get("camera", True) and params["mode"] == "virtual":
+        assert np.ptp(never[:, PLANT_OUTS.index("x_camera")]) > 1e-4, "the camera sees the motion"
+    for run, what in ((saved, "saved and continued"), (again, "restored in the same instance"),
+                      (fresh, "restored in a fresh instance")):
+        diff = np.abs(run - never).max(axis=0)
+        worst = {o: d for o, d in zip(PLANT_OUTS + ["frame"], diff) if d}
+        assert not worst, f"{what}: differs from the run never saved by {worst}"
+
+
+def test_the_tracker_fmu_loop_restores_bit_for_bit(tmp_path):
+    """FMI 3.0: the plant with tracker = external outputs each frame as the Binary image, the
+    tracker FMU tracks it and gives the next frame's window back; both saved after n0 steps
+    and restored (the same instances, and fresh ones through the bytes) go on as the loop never
+    saved."""
+    n0, n = 120, 200
+    u = commands(n0 + n, H)
+    aoi = ["aoi_x", "aoi_y", "aoi_width", "aoi_height"]
+    made = []
+
+    def make():
+        p = Slave(fmu3_path("plant"), tmp_path / f"p{len(made)}", 3, "plant")
+        t = Slave(fmu3_path("tracker"), tmp_path / f"t{len(made)}", 3, "tracker")
+        p.enter(0.0)
+        p.set(mode="virtual", tracker="external", camera_rate=240.0)
+        t.enter(0.0)
+        t.set(image=p.binary("image"))
+        p.set(**dict(zip(aoi, t.ints(aoi))))
+        p.exit()
+        t.exit()
+        made.append((p, t))
+        return p, t
+
+    def drive(pt, k):
+        p, t = pt
+        p.set(u1=u[k, 0], u2=u[k, 1])
+        p.step(k * H, H)
+        t.set(image=p.binary("image"))
+        t.step(k * H, H)
+        p.set(**dict(zip(aoi, t.ints(aoi))))
+        return t.reals(["x_camera", "theta_camera"]) + t.ints(["frame"] + aoi) + p.reals(["x_node"])
+
+    unsaved = make()
+    never = np.array([drive(unsaved, k) for k in range(n0 + n)])[n0:]
+    a = make()
+    for k in range(n0):
+        drive(a, k)
+    states = [s.get_state() for s in a]
+    blobs = [s.serialize(st) for s, st in zip(a, states)]
+    saved = np.array([drive(a, k) for k in range(n0, n0 + n)])
+    for s, st in zip(a, states):
+        s.set_state(st)
+    again = np.array([drive(a, k) for k in range(n0, n0 + n)])
+    b = make()
+    for s, blob in zip(b, blobs):
+        s.set_state(s.deserialize(blob))
+    fresh = np.array([drive(b, k) for k in range(n0, n0 + n)])
+    for pt in made:
+        for s in pt:
+            s.fmu.terminate()
+            s.free()
+    assert np.ptp(never[:, 0]) > 1e-4, "the tracker sees the motion"
+    for run, what in ((saved, "saved and continued"), (again, "restored"), (fresh, "fresh")):
+        np.testing.assert_array_equal(run, never, err_msg=what)

@@ -6,7 +6,8 @@
 //! 1. true strokes `x(t + d) = C x(t + d)`, `x(t + d) = Ad(d) x(t) + Bd(d) u`: the identified
 //!    2x2 plant (trial `n` of the uncertain plant, `marths_core::identified_plant`), exact
 //!    zero-order hold for that `d` (`marths_core::hold_simulator`; `d = Ts = 1/1024 s` is the
-//!    discrete plant at Ts);
+//!    discrete plant at Ts) in whole picoseconds ([`servo_hold`]: the discretisation of a
+//!    length is a function of the length alone, so a restored FMU state goes on bit for bit);
 //! 2. node motion as in 3 below, at every interval's end (the true outputs are continuous).
 //!
 //! At each sample instant of the sensors (1024 Hz, the DAQ of the lab), held in between:
@@ -34,6 +35,27 @@ use crate::outputs::PlantOutputs;
 
 /// Actuator stroke limit [mm]: commands beyond +/- this are rejected.
 pub const STROKE_LIMIT_MM: f64 = 50.0;
+
+/// The hold interval `hold` as the servo dynamics take it: a length of `d` seconds rounded to
+/// whole picoseconds (`Hold::Period` is kept, and a length within 1 ns of the period stays
+/// the period).
+///
+/// `marths_core::hold_simulator` discretises a length other than the period on first use and
+/// keeps the matrices under the length in whole picoseconds, so the lengths within half a
+/// picosecond of each other (the instants' differences a host step cut at the sensor and camera
+/// instants leaves, `k / fs - t`, scatter in the last bits) share the matrices of whichever
+/// came first. That cache is no part of the FMU state: a restored plant discretised the
+/// lengths of its own history and went on some 1e-13 mm away from the run that was never
+/// saved (a step of 1 ms, or a camera rate that does not divide 1024 Hz). Given the
+/// picosecond's own length, every length of an entry is the same, and the matrices are those
+/// of the length alone, the same before and after a restore. The rounding moves an interval by
+/// at most 0.5 ps (5e-10 of a sample), what the shared entry moved it by before.
+pub(crate) fn servo_hold(hold: Hold) -> Hold {
+    match hold {
+        Hold::Seconds(d) if d.is_finite() && d > 0.0 => Hold::Seconds((d * 1e12).round() / 1e12),
+        other => other,
+    }
+}
 
 /// Check a command pair: finite and within the stroke.
 pub fn check_commands(u: [f64; 2]) -> Result<(), String> {
@@ -119,7 +141,7 @@ impl StateSpacePlant {
         check_commands(u)?;
         // The transform may refuse the new strokes: keep the old state to undo the step.
         self.saved.copy_from_slice(self.sim.state().as_slice());
-        let y = self.sim.advance(&u, hold)?;
+        let y = self.sim.advance(&u, servo_hold(hold))?;
         let stroke = [y[0], y[1]];
         let node = match actuators_mm_to_frame(stroke) {
             Ok(node) => node,

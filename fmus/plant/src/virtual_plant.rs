@@ -7,7 +7,8 @@
 //! `u` [mm] held:
 //! 1. servo-hydraulic dynamics: `s_drive(t + d) = C x(t + d)`, `x(t + d) = Ad(d) x + Bd(d) u`,
 //!    the identified 2x2 plant (trial `n` of the uncertain plant, exact zero-order hold,
-//!    `marths_core::hold_simulator`), the stroke the valve and its inner loop push each rod
+//!    `marths_core::hold_simulator`, for `d` in whole picoseconds:
+//!    `crate::state_space::servo_hold`), the stroke the valve and its inner loop push each rod
 //!    towards (the state-space mode's true stroke);
 //! 2. the bay ([`crate::virtual_bay`]) advances `d` (one rapier step) with its rods driven
 //!    towards `s_drive`; the rods reach it only as far as the frame's compliance and inertia
@@ -37,7 +38,7 @@ use marths_core::noise::{stream, BandLimitedWhiteNoise};
 use serde::{Deserialize, Serialize};
 
 use crate::outputs::PlantOutputs;
-use crate::state_space::check_commands;
+use crate::state_space::{check_commands, servo_hold};
 use crate::virtual_bay::{BayParams, BodyPose, VirtualBay};
 
 /// The virtual plant: servo dynamics, the bay, the noise generator, the force-model history.
@@ -144,7 +145,7 @@ impl VirtualPlant {
             return Ok(&self.out);
         }
         self.saved.copy_from_slice(self.servo.state().as_slice());
-        let y = self.servo.advance(&u, hold)?;
+        let y = self.servo.advance(&u, servo_hold(hold))?;
         let drive = [y[0], y[1]];
         let s = match self.bay.step(drive, dt) {
             Ok(s) => s,

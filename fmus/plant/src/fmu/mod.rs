@@ -430,6 +430,61 @@ mod tests {
     }
 
     #[test]
+    fn a_restored_state_goes_on_as_the_run_never_saved_at_a_1_ms_step() {
+        // 1 ms host steps on the 1024 Hz sensor clock: hold intervals of every length below a
+        // sample, each discretised on first use (state_space::servo_hold); the restored plant
+        // (no discretisations yet) must step as the plant that was never saved, bit for bit
+        let h = 1e-3;
+        for mode in ["state-space", "virtual"] {
+            let make = || {
+                let mut vars = Values::from_spec(&Plant::spec());
+                vars.set_string(vr::MODE, mode);
+                vars.set_boolean(vr::CAMERA, false);
+                let p = Plant::new(&mut vars, None, 0.0).unwrap();
+                (p, vars)
+            };
+            let drive = |p: &mut Plant, v: &mut Values, k: usize| {
+                v.set_real(vr::U1, (k as f64 * 0.07).sin() * 8.0);
+                v.set_real(vr::U2, (k as f64 * 0.05).cos() * 4.0);
+                p.advance(v, k as f64 * h, h).unwrap();
+            };
+            let (mut never, mut vn) = make();
+            let (mut saved, mut vs) = make();
+            for k in 0..60 {
+                drive(&mut never, &mut vn, k);
+                drive(&mut saved, &mut vs, k);
+            }
+            let bytes = saved.save_state().unwrap();
+            let mut restored = Plant::restore(&bytes, None).unwrap();
+            let mut vr_ = vs.clone();
+            for k in 60..200 {
+                drive(&mut never, &mut vn, k);
+                drive(&mut restored, &mut vr_, k);
+                assert_eq!(vr_, vn, "{mode}: step {k} after the restore");
+            }
+        }
+    }
+
+    #[test]
+    fn servo_holds_are_whole_picoseconds_and_keep_the_period() {
+        use crate::state_space::servo_hold;
+        let ts = 1.0 / 1024.0;
+        assert_eq!(servo_hold(Hold::Period), Hold::Period);
+        assert_eq!(servo_hold(Hold::Seconds(0.0)), Hold::Seconds(0.0));
+        assert!(servo_hold(Hold::Seconds(ts * (1.0 + 1e-12))).is_period(ts));
+        // lengths within half a picosecond are one length, a fixed point of the rounding
+        let d = 0.000_023_437_5;
+        let Hold::Seconds(a) = servo_hold(Hold::Seconds(d)) else {
+            panic!()
+        };
+        for e in [1e-17, -1e-17, 4e-13, -4e-13] {
+            assert_eq!(servo_hold(Hold::Seconds(d + e)), Hold::Seconds(a), "{e}");
+        }
+        assert_eq!(servo_hold(Hold::Seconds(a)), Hold::Seconds(a));
+        assert!((a - d).abs() <= 0.5e-12);
+    }
+
+    #[test]
     fn saved_state_restores_bit_identically_in_a_fresh_instance() {
         let (mut a, mut va) = ready(true);
         for k in 0..50 {
