@@ -24,6 +24,11 @@ FMU3Slave) on the packaged FMUs of target/fmu and target/fmu3.
    strayed from the unsaved run by up to 4e-13 mm in the strokes and 2e-6 N in the load cells
    (the camera readings of these runs still agreed: the poses moved by 1e-15 m, which reaches
    a reading only where it changes the drawn picture).
+3. A state saved before initialization (fmi2GetFMUstate in Instantiated, which FMI 2.0's
+   state table allows, as the Reference FMUs' masks do; fmi3GetFMUState likewise), after
+   fmi2SetupExperiment and in Initialization Mode, restored into the same instance and into a
+   fresh one, gives the run of the instance that was never saved: the snapshot carries the
+   experiment's start (and stop) time, which a fresh instance took as 0.
 """
 import os
 import subprocess
@@ -477,3 +482,95 @@ def test_the_tracker_fmu_loop_restores_bit_for_bit(tmp_path):
     assert np.ptp(never[:, 0]) > 1e-4, "the tracker sees the motion"
     for run, what in ((saved, "saved and continued"), (again, "restored"), (fresh, "fresh")):
         np.testing.assert_array_equal(run, never, err_msg=what)
+
+
+# ---------------------------------------------------------------------------------------------
+# 3. a state saved before initialization
+
+T0 = 2.0 + 0.3e-3  # off the 1024 Hz grid: the plant's sample clocks count from the start time
+EARLY = {
+    "structure": {},
+    "plant": dict(noise=True, seed=11),
+    "plant, virtual": dict(mode="virtual", camera=False),
+    "plant, virtual with camera": dict(mode="virtual"),
+}
+
+
+# FMI 3.0 has no setup call: its times come with fmi3EnterInitializationMode
+WHEN = [(2, "instantiated"), (2, "instantiated, after the setup"), (2, "initialization mode"),
+        (3, "instantiated"), (3, "initialization mode")]
+
+
+@pytest.mark.parametrize("fmi,when", WHEN, ids=[f"fmi{f}, {w}" for f, w in WHEN])
+@pytest.mark.parametrize("case", list(EARLY))
+def test_a_state_saved_before_initialization_restores_the_same_run(tmp_path, fmi, when, case):
+    """fmi2GetFMUstate in Instantiated (FMI 2.0's state table allows it: the Reference FMUs'
+    MASK_fmi2GetFMUstate is MASK_fmi2FreeInstance, every state but stepInProgress and fatal),
+    after fmi2SetupExperiment (still Instantiated) with the parameters set, and in
+    Initialization Mode (fmi3GetFMUState the same, the times coming with
+    fmi3EnterInitializationMode): restored into the instance after it ran (no reset), and into
+    a fresh one through the bytes, the run from there equals the original's."""
+    name = "structure" if case == "structure" else "plant"
+    params = EARLY[case]
+    md = description(path_of(name, fmi))
+    outs = [v.name for v in md.modelVariables if v.causality == "output"
+            and v.type in ("Real", "Float64")]
+    ins = [v.name for v in md.modelVariables if v.causality == "input"
+           and v.type in ("Real", "Float64")]
+    made = []
+
+    def new():
+        made.append(Slave(path_of(name, fmi), tmp_path / f"i{len(made)}", fmi))
+        return made[-1]
+
+    def prepare(s):
+        """From instantiation to the point of the save; the rest of the initialization is
+        finish()."""
+        if when == "instantiated":
+            return
+        s.set(**params)
+        s.setup(T0)
+        if when == "initialization mode":
+            s.enter(T0)
+
+    def finish(s):
+        """The rest of the initialization after the save (or after the restore)."""
+        if when == "instantiated":
+            s.set(**params)
+            s.setup(T0)
+        if when != "initialization mode":
+            s.enter(T0)
+        s.exit()
+
+    def run(s):
+        rows = []
+        for k in range(300):
+            s.set(**{i: 0.8 * np.sin(0.05 * k + j) for j, i in enumerate(ins)})
+            s.step(T0 + k * H, H)
+            rows.append(s.reals(outs))
+        return np.array(rows)
+
+    never = new()
+    prepare(never)
+    finish(never)
+    want = run(never)
+    a = new()
+    prepare(a)
+    state = a.get_state()
+    blob = a.serialize(state)
+    finish(a)
+    first = run(a)
+    a.set_state(state)  # back to before initialization, from stepComplete
+    finish(a)
+    again = run(a)
+    b = new()
+    b.set_state(b.deserialize(blob))
+    finish(b)
+    fresh = run(b)
+    for s in made:
+        s.fmu.terminate()
+        s.free()
+    assert np.ptp(want, axis=0).max() > 0, "the outputs move"
+    for got, what in ((first, "saved"), (again, "restored into the same instance"),
+                      (fresh, "restored into a fresh instance")):
+        np.testing.assert_array_equal(got, want, err_msg=what)

@@ -23,6 +23,12 @@ pub struct Snapshot {
     pub guid: String,
     pub state: State,
     pub time: f64,
+    /// The experiment's start time and stop time (fmi2SetupExperiment, which FMI 2.0 calls in
+    /// the instantiated state, or fmi3EnterInitializationMode): a state saved before
+    /// initialization carries them to the model a restored instance builds, a fresh instance
+    /// included.
+    pub start_time: f64,
+    pub stop: Option<f64>,
     pub needs_init: bool,
     pub values: Values,
     /// The model's state; None where no model was built yet (before initialization).
@@ -419,6 +425,8 @@ impl<M: Model> Instance<M> {
             guid: self.id().to_string(),
             state: self.state,
             time: self.time,
+            start_time: self.ctx.start_time,
+            stop: self.stop,
             needs_init: self.needs_init,
             values: self.values.clone(),
             model,
@@ -442,6 +450,8 @@ impl<M: Model> Instance<M> {
         self.values = s.values.clone();
         self.state = s.state;
         self.time = s.time;
+        self.ctx.start_time = s.start_time;
+        self.stop = s.stop;
         self.needs_init = s.needs_init;
         Ok(())
     }
@@ -474,8 +484,10 @@ fn not_a_variable_of(d: &Described, vr: u32, ty: VarType, name: &str) -> String 
     }
 }
 
-/// Serialized bytes of a snapshot: a magic tag, then postcard.
-pub const STATE_MAGIC: &[u8; 8] = b"MARTHS\x02\x00";
+/// Serialized bytes of a snapshot: a magic tag, then postcard. The tag's third byte is the
+/// layout's version (3: the experiment's start and stop time are part of it), so bytes of an
+/// earlier layout are refused as not a marths FMU state rather than misread.
+pub const STATE_MAGIC: &[u8; 8] = b"MARTHS\x03\x00";
 
 /// Encode a snapshot for fmi2SerializeFMUstate.
 pub fn encode_snapshot(s: &Snapshot) -> std::result::Result<Vec<u8>, String> {

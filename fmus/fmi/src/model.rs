@@ -12,7 +12,8 @@
 //!   model, write the initial outputs. An `Err` here is the clear error at initialization.
 //! - `fmi2DoStep(t, h)` -> [`Model::do_step`]: advance from `t` to `t + h`, write outputs.
 //! - `fmi2GetFMUstate`/`fmi2SerializeFMUstate` -> [`Model::save_state`] (the layer stores the
-//!   [`Values`] itself, and that no model is built before initialization); restore ->
+//!   [`Values`] itself, the experiment's start and stop time, and that no model is built
+//!   before initialization: FMI 2.0 allows the call in the instantiated state); restore ->
 //!   [`Model::load_state`], also into a fresh instance.
 //! - `fmi2Reset` drops the model.
 
