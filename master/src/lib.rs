@@ -10,6 +10,7 @@ pub mod calibrate;
 pub mod component_swap;
 pub mod controller_interface;
 pub mod csv_field;
+pub mod fmu_info;
 pub mod frequency_response;
 pub mod ground_motion;
 pub mod html;

@@ -150,6 +150,7 @@ fn main() -> ExitCode {
         }
         Command::Pack { ssd, out } => marths_host::ssp_pack::pack(&ssd, &out)
             .map(|names| say(&format!("{}: {}\n", out.display(), names.join(", ")))),
+        Command::Info { fmu } => marths::fmu_info::text(&fmu).map(|t| say(&t)),
         Command::System { file } => (|| {
             let sys = System::load(marths_host::ssp::read(&file)?)?;
             let comps: Vec<serde_json::Value> = sys

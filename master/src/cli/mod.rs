@@ -29,6 +29,13 @@ pub enum Command {
     Run(RunArgs),
     /// Simulate one FMI 2.0 or FMI 3.0 co-simulation FMU alone and write its outputs as CSV.
     Simulate(SimulateArgs),
+    /// Print what an FMI 2.0 or 3.0 FMU declares (model, FMI version, GUID, kinds,
+    /// capabilities, platforms, default experiment, variables), as `fmpy info` does, without
+    /// loading its binary.
+    Info {
+        /// The .fmu file (or an unpacked FMU directory).
+        fmu: PathBuf,
+    },
     /// Load an SSP system (.ssd or .ssp), check it and print it as JSON: components, their
     /// parameter values, connections and the derived execution order.
     System {
