@@ -249,6 +249,15 @@ impl System {
         Value::parse(v.ty, v.start.as_deref()?).ok()
     }
 
+    /// The String value `instance.variable` will start with (see [`System::value_of`]); None
+    /// when there is no such variable or it is not a String.
+    pub fn text_of(&self, instance: &str, variable: &str) -> Option<String> {
+        match self.value_of(instance, variable)? {
+            Value::String(s) => Some(s),
+            _ => None,
+        }
+    }
+
     /// Names of the components in execution order.
     pub fn order_names(&self) -> Vec<&str> {
         self.order

@@ -101,10 +101,7 @@ pub fn prepare(options: &RunOptions) -> Result<Prepared, String> {
     for s in &options.sets {
         sys.set_text(s)?;
     }
-    let text = |i: &str, v: &str| match sys.value_of(i, v) {
-        Some(Value::String(s)) => Some(s),
-        _ => None,
-    };
+    let text = |i: &str, v: &str| sys.text_of(i, v);
     if text(instance::CONTROLLER, parameter::FEEDBACK).as_deref() == Some(feedback::CAMERA)
         && text(instance::PLANT, parameter::MODE).as_deref() == Some(mode::STATE_SPACE)
     {
@@ -393,10 +390,7 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
     );
     if !report.trials.is_empty() {
         report.index_sources = sources.describe();
-        let record = match sys.value_of(instance::STRUCTURE, parameter::RECORD) {
-            Some(Value::String(r)) => Some(r),
-            _ => None,
-        };
+        let record = sys.text_of(instance::STRUCTURE, parameter::RECORD);
         report.flags = crate::index_validity::flags(&report.mean, setup.stop, record.as_deref());
     }
     report.write(&options.out)?;
@@ -420,10 +414,7 @@ fn tracker_indices(sys: &System, rec: &Recording, fs: f64) -> Result<indices::Tr
         c.fmu.info.fmi_version,
         c.fmu.source.display()
     ));
-    tracker.calibration = match sys.value_of(instance::TRACKER, parameter::CALIBRATION) {
-        Some(Value::String(s)) => Some(s),
-        _ => None,
-    };
+    tracker.calibration = sys.text_of(instance::TRACKER, parameter::CALIBRATION);
     Ok(tracker)
 }
 

@@ -102,19 +102,9 @@ pub fn apply_aliases(desc: &mut SystemDescription, aliases: &AliasMap) -> Result
             ));
         };
         if inst == instance::CONTROLLER {
-            if let Some(k) = a
-                .keys()
-                .find(|k| !interface::CONTROLLER.iter().any(|s| s.name == k.as_str()))
+            if let Some((_, message)) = interface::unknown_aliases(interface::CONTROLLER, a).first()
             {
-                return Err(format!(
-                    "--map {inst}.{k}={}: {k} is not an interface variable; the interface names {}",
-                    a[k],
-                    interface::CONTROLLER
-                        .iter()
-                        .map(|s| s.name)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ));
+                return Err(format!("--map {inst}.*: {message}"));
             }
         }
         rename(&mut comp.connectors, a);

@@ -257,6 +257,24 @@ impl Report {
     }
 }
 
+/// The aliases whose interface name is none of `slots`, each with its message.
+pub fn unknown_aliases<'a>(slots: &[Slot], aliases: &'a Aliases) -> Vec<(&'a str, String)> {
+    aliases
+        .iter()
+        .filter(|(key, _)| !slots.iter().any(|s| s.name == key.as_str()))
+        .map(|(key, var)| {
+            let names: Vec<&str> = slots.iter().map(|s| s.name).collect();
+            (
+                key.as_str(),
+                format!(
+                    "alias {key}={var}: {key} is not an interface variable; the interface names {}",
+                    names.join(", ")
+                ),
+            )
+        })
+        .collect()
+}
+
 /// Levenshtein distance of two names (for the typo hint).
 fn edits(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
@@ -382,18 +400,12 @@ pub fn check(desc: &Description, slots: &[Slot], aliases: &Aliases) -> Report {
             ),
         });
     }
-    for key in aliases.keys() {
-        if !slots.iter().any(|s| s.name == key) {
-            findings.push(Finding {
-                slot: key.clone(),
-                status: Status::Error,
-                message: format!(
-                    "alias {key}={}: {key} is not an interface variable; the interface names {}",
-                    aliases[key],
-                    slots.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
-                ),
-            });
-        }
+    for (key, message) in unknown_aliases(slots, aliases) {
+        findings.push(Finding {
+            slot: key.to_string(),
+            status: Status::Error,
+            message,
+        });
     }
     for s in slots {
         let name = fmu_name(aliases, s.name);

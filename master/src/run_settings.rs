@@ -51,10 +51,7 @@ pub struct Run {
 impl Settings {
     /// The settings of `sys` (its bindings and `--set`s applied) run as `run`.
     pub fn of(sys: &System, run: Run) -> Settings {
-        let text = |i: &str, v: &str| match sys.value_of(i, v) {
-            Some(Value::String(s)) => Some(s),
-            _ => None,
-        };
+        let text = |i: &str, v: &str| sys.text_of(i, v);
         Settings {
             system: run.system,
             record: text(instance::STRUCTURE, parameter::RECORD),
