@@ -42,6 +42,7 @@ pub mod calibration;
 pub mod camera;
 pub mod checkerboard;
 pub mod error;
+pub mod events;
 pub mod frame;
 pub mod gray_frame;
 pub mod intrinsics;
