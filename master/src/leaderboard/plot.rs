@@ -27,75 +27,78 @@ fn colour(k: usize) -> RGBAColor {
 /// Draw the bars of `entries` over `records` into `path`.
 pub fn draw(path: &Path, records: &[String], entries: &[Bars]) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
-    let root = BitMapBackend::new(path, (1400, 560)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let root = root
-        .titled(
-            "J2 (normalised tracking error) per record",
-            ("sans-serif", 22),
-        )
-        .map_err(|e| err(&e))?;
-    let n = records.len() as f64;
-    let width = 0.8 / entries.len().max(1) as f64;
-    for (act, area) in root.split_evenly((1, 2)).iter().enumerate() {
-        let hi = entries
-            .iter()
-            .flat_map(|e| e.j2[act].iter().copied())
-            .filter(|x| x.is_finite())
-            .fold(0.0f64, f64::max);
-        let mut chart = ChartBuilder::on(area)
-            .caption(format!("actuator {}", act + 1), ("sans-serif", 18))
-            .margin(10)
-            .x_label_area_size(32)
-            .y_label_area_size(64)
-            .build_cartesian_2d(-0.5..(n - 0.5), 0.0..(hi * 1.25).max(1e-9))
+    crate::plots::draw_png(path, (1400, 560), |root| {
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let root = root
+            .titled(
+                "J2 (normalised tracking error) per record",
+                ("sans-serif", 22),
+            )
             .map_err(|e| err(&e))?;
-        let label = |x: &f64| {
-            let i = x.round();
-            match (x - i).abs() < 1e-6 && i >= 0.0 {
-                true => records.get(i as usize).cloned().unwrap_or_default(),
-                false => String::new(),
-            }
-        };
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .light_line_style(WHITE)
-            .x_labels(records.len() * 4 + 1)
-            .x_label_formatter(&label)
-            .y_desc("J2 [%]")
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(|e| err(&e))?;
-        for (k, e) in entries.iter().enumerate() {
-            let c = colour(k);
-            // (left edge, value) of each bar
-            let bars: Vec<(f64, f64)> = e.j2[act]
+        let n = records.len() as f64;
+        let width = 0.8 / entries.len().max(1) as f64;
+        for (act, area) in root.split_evenly((1, 2)).iter().enumerate() {
+            let hi = entries
                 .iter()
-                .enumerate()
-                .filter(|(_, v)| v.is_finite())
-                .map(|(r, v)| (r as f64 - 0.4 + k as f64 * width, *v))
-                .collect();
-            chart
-                .draw_series(
-                    bars.iter()
-                        .map(|&(x, v)| Rectangle::new([(x, 0.0), (x + width, v)], c.filled())),
-                )
-                .map_err(|e| err(&e))?
-                .label(e.name.as_str())
-                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], c.filled()));
-            // each bar's value above it: a small bar beside a tall one stays readable
-            let above =
-                TextStyle::from(("sans-serif", 12)).pos(Pos::new(HPos::Center, VPos::Bottom));
-            chart
-                .draw_series(bars.iter().map(|&(x, v)| {
-                    Text::new(format!("{v:.2}"), (x + width / 2.0, v), above.clone())
-                }))
+                .flat_map(|e| e.j2[act].iter().copied())
+                .filter(|x| x.is_finite())
+                .fold(0.0f64, f64::max);
+            let mut chart = ChartBuilder::on(area)
+                .caption(format!("actuator {}", act + 1), ("sans-serif", 18))
+                .margin(10)
+                .x_label_area_size(32)
+                .y_label_area_size(64)
+                .build_cartesian_2d(-0.5..(n - 0.5), 0.0..(hi * 1.25).max(1e-9))
                 .map_err(|e| err(&e))?;
+            let label = |x: &f64| {
+                let i = x.round();
+                match (x - i).abs() < 1e-6 && i >= 0.0 {
+                    true => records.get(i as usize).cloned().unwrap_or_default(),
+                    false => String::new(),
+                }
+            };
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .light_line_style(WHITE)
+                .x_labels(records.len() * 4 + 1)
+                .x_label_formatter(&label)
+                .y_desc("J2 [%]")
+                .label_style(("sans-serif", 14))
+                .draw()
+                .map_err(|e| err(&e))?;
+            for (k, e) in entries.iter().enumerate() {
+                let c = colour(k);
+                // (left edge, value) of each bar
+                let bars: Vec<(f64, f64)> = e.j2[act]
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, v)| v.is_finite())
+                    .map(|(r, v)| (r as f64 - 0.4 + k as f64 * width, *v))
+                    .collect();
+                chart
+                    .draw_series(
+                        bars.iter()
+                            .map(|&(x, v)| Rectangle::new([(x, 0.0), (x + width, v)], c.filled())),
+                    )
+                    .map_err(|e| err(&e))?
+                    .label(e.name.as_str())
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 5), (x + 15, y + 5)], c.filled())
+                    });
+                // each bar's value above it: a small bar beside a tall one stays readable
+                let above =
+                    TextStyle::from(("sans-serif", 12)).pos(Pos::new(HPos::Center, VPos::Bottom));
+                chart
+                    .draw_series(bars.iter().map(|&(x, v)| {
+                        Text::new(format!("{v:.2}"), (x + width / 2.0, v), above.clone())
+                    }))
+                    .map_err(|e| err(&e))?;
+            }
+            crate::plots::draw_legend(&mut chart, 14).map_err(|e| err(&e))?;
         }
-        crate::plots::draw_legend(&mut chart, 14).map_err(|e| err(&e))?;
-    }
-    crate::plots::finish(root, path)?;
+        Ok(())
+    })?;
     Ok(())
 }
 

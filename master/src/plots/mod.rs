@@ -87,15 +87,21 @@ pub struct Figure {
     pub title: String,
 }
 
-/// Write a drawn figure to its file, then make the file small (palette.rs).
-pub fn finish(
-    root: DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+/// Draw a `width` x `height` figure with `paint` into an RGB buffer and write it to `path` as
+/// a palette PNG (palette.rs), so that no image crate is needed to encode it.
+pub fn draw_png(
     path: &Path,
+    (width, height): (u32, u32),
+    paint: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<(), String>,
 ) -> Result<(), String> {
-    root.present()
-        .map_err(|e| format!("cannot write the plot {}: {e}", path.display()))?;
-    drop(root);
-    palette::compact(path)
+    let mut rgb = vec![0u8; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
+        paint(&root)?;
+        root.present()
+            .map_err(|e| format!("cannot draw the plot {}: {e}", path.display()))?;
+    }
+    palette::write(path, &rgb, width, height)
 }
 
 /// A column scaled to the plotted unit, None when missing or all zeros.

@@ -1,30 +1,21 @@
-//! Smaller plot files: a plot's PNG re-encoded with a palette, so that report.html (which
+//! Smaller plot files: a plot's pixels written as a palette PNG, so that report.html (which
 //! embeds every plot) stays small.
 //!
 //! Rule: the 256 most frequent colours of the image form the palette (a plot has a few hundred:
 //! the background, the grid, the lines, the anti-aliased edges of the text); every pixel takes
 //! its own colour when the palette has it and the nearest palette colour (squared RGB
 //! distance) otherwise, which only touches the faintest text edges. The palette PNG is written
-//! with the best deflate compression. An image that is not 8-bit RGB is left as it is.
+//! with the png crate's strongest deflate setting (`Compression::High`).
 
 use std::collections::HashMap;
 use std::fs::File;
-use std::io::{BufReader, BufWriter};
+use std::io::BufWriter;
 use std::path::Path;
 
-/// Re-encode the PNG at `path` with a palette (module doc).
-pub fn compact(path: &Path) -> Result<(), String> {
-    let err = |e: &dyn std::fmt::Display| format!("cannot re-encode {}: {e}", path.display());
-    let file = File::open(path).map_err(|e| err(&e))?;
-    let mut reader = png::Decoder::new(BufReader::new(file))
-        .read_info()
-        .map_err(|e| err(&e))?;
-    let mut rgb = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut rgb).map_err(|e| err(&e))?;
-    if info.color_type != png::ColorType::Rgb || info.bit_depth != png::BitDepth::Eight {
-        return Ok(());
-    }
-    rgb.truncate(info.buffer_size());
+/// Write the 8-bit RGB image `rgb` (`width` x `height`, row by row) to `path` as a palette PNG
+/// (module doc).
+pub fn write(path: &Path, rgb: &[u8], width: u32, height: u32) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| format!("cannot write the plot {}: {e}", path.display());
     let pixels: Vec<[u8; 3]> = rgb.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
     let mut count: HashMap<[u8; 3], usize> = HashMap::new();
     for p in &pixels {
@@ -61,11 +52,11 @@ pub fn compact(path: &Path) -> Result<(), String> {
         data.push(i);
     }
     let out = File::create(path).map_err(|e| err(&e))?;
-    let mut enc = png::Encoder::new(BufWriter::new(out), info.width, info.height);
+    let mut enc = png::Encoder::new(BufWriter::new(out), width, height);
     enc.set_color(png::ColorType::Indexed);
     enc.set_depth(png::BitDepth::Eight);
     enc.set_palette(palette.concat());
-    enc.set_compression(png::Compression::Best);
+    enc.set_compression(png::Compression::High);
     let mut w = enc.write_header().map_err(|e| err(&e))?;
     w.write_image_data(&data).map_err(|e| err(&e))
 }
@@ -89,16 +80,11 @@ mod tests {
             };
             rgb.extend_from_slice(&[c, c, 255 - c]);
         }
-        let mut enc = png::Encoder::new(File::create(&path).unwrap(), w, h);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        enc.write_header().unwrap().write_image_data(&rgb).unwrap();
-        compact(&path).unwrap();
-        let mut r = png::Decoder::new(File::open(&path).unwrap())
-            .read_info()
-            .unwrap();
+        write(&path, &rgb, w, h).unwrap();
+        let file = std::io::BufReader::new(File::open(&path).unwrap());
+        let mut r = png::Decoder::new(file).read_info().unwrap();
         let pal = r.info().palette.clone().unwrap().into_owned();
-        let mut idx = vec![0; r.output_buffer_size()];
+        let mut idx = vec![0; r.output_buffer_size().unwrap()];
         r.next_frame(&mut idx).unwrap();
         assert_eq!(r.info().color_type, png::ColorType::Indexed);
         for (k, i) in idx.iter().take((w * h) as usize).enumerate() {

@@ -46,49 +46,50 @@ pub fn draw(d: &DeadlineReport, dir: &Path) -> Result<Figure, String> {
          max {:.1} us)",
         d.trial, d.steps, d.missed, d.period_us, d.compute_us.p99, d.compute_us.max
     );
-    let root = BitMapBackend::new(&path, (1200, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let most = counts.iter().copied().max().unwrap_or(1).max(1) as f64;
-    let (x0, x1) = (edges[0], edges[edges.len() - 1]);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(&title, ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d((x0..x1).log_scale(), (0.5..most * 2.0).log_scale())
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc("compute time of a step [us]")
-        .y_desc("steps")
-        .label_style(("sans-serif", 16))
-        .draw()
-        .map_err(|e| err(&e))?;
-    let blue = RGBColor(0, 114, 178);
-    chart
-        .draw_series(
-            counts
-                .iter()
-                .enumerate()
-                .filter(|(_, &c)| c > 0)
-                .map(|(i, &c)| {
-                    Rectangle::new([(edges[i], 0.5), (edges[i + 1], c as f64)], blue.filled())
-                }),
-        )
-        .map_err(|e| err(&e))?
-        .label("steps")
-        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], blue.filled()));
-    let red = RGBColor(220, 50, 32);
-    chart
-        .draw_series(LineSeries::new(
-            [(d.period_us, 0.5), (d.period_us, most * 2.0)],
-            red.stroke_width(2),
-        ))
-        .map_err(|e| err(&e))?
-        .label(format!("period (deadline) {:.4} us", d.period_us))
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
-    draw_legend(&mut chart, 16).map_err(|e| err(&e))?;
-    crate::plots::finish(root, &path)?;
+    crate::plots::draw_png(&path, (1200, 600), |root| {
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let most = counts.iter().copied().max().unwrap_or(1).max(1) as f64;
+        let (x0, x1) = (edges[0], edges[edges.len() - 1]);
+        let mut chart = ChartBuilder::on(root)
+            .caption(&title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d((x0..x1).log_scale(), (0.5..most * 2.0).log_scale())
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("compute time of a step [us]")
+            .y_desc("steps")
+            .label_style(("sans-serif", 16))
+            .draw()
+            .map_err(|e| err(&e))?;
+        let blue = RGBColor(0, 114, 178);
+        chart
+            .draw_series(
+                counts
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &c)| c > 0)
+                    .map(|(i, &c)| {
+                        Rectangle::new([(edges[i], 0.5), (edges[i + 1], c as f64)], blue.filled())
+                    }),
+            )
+            .map_err(|e| err(&e))?
+            .label("steps")
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], blue.filled()));
+        let red = RGBColor(220, 50, 32);
+        chart
+            .draw_series(LineSeries::new(
+                [(d.period_us, 0.5), (d.period_us, most * 2.0)],
+                red.stroke_width(2),
+            ))
+            .map_err(|e| err(&e))?
+            .label(format!("period (deadline) {:.4} us", d.period_us))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
+        draw_legend(&mut chart, 16).map_err(|e| err(&e))?;
+        Ok(())
+    })?;
     Ok(Figure {
         path: path.clone(),
         kind: Kind::Timing,

@@ -46,61 +46,62 @@ pub fn draw(
 ) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
     let rows = indices.len().div_ceil(COLUMNS).max(1);
-    let root = BitMapBackend::new(path, (1500, 60 + 240 * rows as u32)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let root = root
-        .titled(&format!("mean indices against {key}"), ("sans-serif", 22))
-        .map_err(|e| err(&e))?;
-    let (x, names) = positions(values);
-    let (x0, x1) = x
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(*v), b.max(*v))
-        });
-    let xpad = ((x1 - x0) * 0.1).max(0.5);
-    for (area, (name, y)) in root.split_evenly((rows, COLUMNS)).iter().zip(indices) {
-        let pts: Vec<(f64, f64)> = x
+    crate::plots::draw_png(path, (1500, 60 + 240 * rows as u32), |root| {
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let root = root
+            .titled(&format!("mean indices against {key}"), ("sans-serif", 22))
+            .map_err(|e| err(&e))?;
+        let (x, names) = positions(values);
+        let (x0, x1) = x
             .iter()
-            .zip(y)
-            .filter(|(_, v)| v.is_finite())
-            .map(|(a, b)| (*a, *b))
-            .collect();
-        let (lo, hi) = pts
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                (a.min(p.1), b.max(p.1))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
             });
-        if !(lo.is_finite() && hi.is_finite()) {
-            continue;
-        }
-        let pad = ((hi - lo) * 0.1).max(1e-9 + hi.abs() * 0.01);
-        let mut chart = ChartBuilder::on(area)
-            .caption(name, ("sans-serif", 16))
-            .margin(6)
-            .x_label_area_size(28)
-            .y_label_area_size(60)
-            .build_cartesian_2d((x0 - xpad)..(x1 + xpad), (lo - pad)..(hi + pad))
-            .map_err(|e| err(&e))?;
-        let label = |v: &f64| match &names {
-            Some(n) if (v - v.round()).abs() < 1e-9 && *v >= 0.0 => {
-                n.get(v.round() as usize).cloned().unwrap_or_default()
+        let xpad = ((x1 - x0) * 0.1).max(0.5);
+        for (area, (name, y)) in root.split_evenly((rows, COLUMNS)).iter().zip(indices) {
+            let pts: Vec<(f64, f64)> = x
+                .iter()
+                .zip(y)
+                .filter(|(_, v)| v.is_finite())
+                .map(|(a, b)| (*a, *b))
+                .collect();
+            let (lo, hi) = pts
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p.1), b.max(p.1))
+                });
+            if !(lo.is_finite() && hi.is_finite()) {
+                continue;
             }
-            Some(_) => String::new(),
-            None => format!("{v}"),
-        };
-        chart
-            .configure_mesh()
-            .x_labels(names.as_ref().map_or(5, |n| n.len() * 4 + 1))
-            .x_label_formatter(&label)
-            .y_labels(4)
-            .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(|e| err(&e))?;
-        chart
-            .draw_series(pts.iter().map(|p| Circle::new(*p, 4, COLORS[2].filled())))
-            .map_err(|e| err(&e))?;
-    }
-    crate::plots::finish(root, path)?;
+            let pad = ((hi - lo) * 0.1).max(1e-9 + hi.abs() * 0.01);
+            let mut chart = ChartBuilder::on(area)
+                .caption(name, ("sans-serif", 16))
+                .margin(6)
+                .x_label_area_size(28)
+                .y_label_area_size(60)
+                .build_cartesian_2d((x0 - xpad)..(x1 + xpad), (lo - pad)..(hi + pad))
+                .map_err(|e| err(&e))?;
+            let label = |v: &f64| match &names {
+                Some(n) if (v - v.round()).abs() < 1e-9 && *v >= 0.0 => {
+                    n.get(v.round() as usize).cloned().unwrap_or_default()
+                }
+                Some(_) => String::new(),
+                None => format!("{v}"),
+            };
+            chart
+                .configure_mesh()
+                .x_labels(names.as_ref().map_or(5, |n| n.len() * 4 + 1))
+                .x_label_formatter(&label)
+                .y_labels(4)
+                .label_style(("sans-serif", 12))
+                .draw()
+                .map_err(|e| err(&e))?;
+            chart
+                .draw_series(pts.iter().map(|p| Circle::new(*p, 4, COLORS[2].filled())))
+                .map_err(|e| err(&e))?;
+        }
+        Ok(())
+    })?;
     Ok(())
 }
 

@@ -59,66 +59,67 @@ pub fn draw(
         return Ok(false);
     }
     let err = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
-    let root = BitMapBackend::new(path, (1200, 900)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (top, bottom) = root.split_vertically(500);
-    let (t0, t1) = (time[0], time[time.len() - 1]);
-    let zoom = zoom_window(time, lines);
-    for (area, (a, b), caption) in [
-        (&top, (t0, t1), title.to_string()),
-        (
-            &bottom,
-            zoom,
-            format!(
-                "zoom {:.2}-{:.2} s (around the largest value)",
-                zoom.0, zoom.1
+    crate::plots::draw_png(path, (1200, 900), |root| {
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let (top, bottom) = root.split_vertically(500);
+        let (t0, t1) = (time[0], time[time.len() - 1]);
+        let zoom = zoom_window(time, lines);
+        for (area, (a, b), caption) in [
+            (&top, (t0, t1), title.to_string()),
+            (
+                &bottom,
+                zoom,
+                format!(
+                    "zoom {:.2}-{:.2} s (around the largest value)",
+                    zoom.0, zoom.1
+                ),
             ),
-        ),
-    ] {
-        let idx: Vec<usize> = (0..time.len())
-            .filter(|&k| time[k] >= a && time[k] <= b)
-            .collect();
-        let (lo, hi) = lines
-            .iter()
-            .flat_map(|l| idx.iter().map(move |&k| l.values[k]))
-            .filter(|x| x.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
-                (l.min(x), h.max(x))
-            });
-        if !(lo.is_finite() && hi.is_finite()) || b <= a {
-            continue;
-        }
-        let pad = ((hi - lo) * 0.05).max(1e-12);
-        let mut chart = ChartBuilder::on(area)
-            .caption(caption, ("sans-serif", 22))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(80)
-            .build_cartesian_2d(a..b, (lo - pad)..(hi + pad))
-            .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc("time [s]")
-            .y_desc(ylabel)
-            .label_style(("sans-serif", 16))
-            .draw()
-            .map_err(|e| err(&e))?;
-        for (k, l) in lines.iter().enumerate() {
-            let c = COLORS[k % COLORS.len()];
-            chart
-                .draw_series(LineSeries::new(
-                    idx.iter().map(|&j| (time[j], l.values[j])),
-                    c.stroke_width(1),
-                ))
-                .map_err(|e| err(&e))?
-                .label(l.label.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+        ] {
+            let idx: Vec<usize> = (0..time.len())
+                .filter(|&k| time[k] >= a && time[k] <= b)
+                .collect();
+            let (lo, hi) = lines
+                .iter()
+                .flat_map(|l| idx.iter().map(move |&k| l.values[k]))
+                .filter(|x| x.is_finite())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+                    (l.min(x), h.max(x))
                 });
+            if !(lo.is_finite() && hi.is_finite()) || b <= a {
+                continue;
+            }
+            let pad = ((hi - lo) * 0.05).max(1e-12);
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, ("sans-serif", 22))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(80)
+                .build_cartesian_2d(a..b, (lo - pad)..(hi + pad))
+                .map_err(|e| err(&e))?;
+            chart
+                .configure_mesh()
+                .x_desc("time [s]")
+                .y_desc(ylabel)
+                .label_style(("sans-serif", 16))
+                .draw()
+                .map_err(|e| err(&e))?;
+            for (k, l) in lines.iter().enumerate() {
+                let c = COLORS[k % COLORS.len()];
+                chart
+                    .draw_series(LineSeries::new(
+                        idx.iter().map(|&j| (time[j], l.values[j])),
+                        c.stroke_width(1),
+                    ))
+                    .map_err(|e| err(&e))?
+                    .label(l.label.as_str())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
+            }
+            draw_legend(&mut chart, 16).map_err(|e| err(&e))?;
         }
-        draw_legend(&mut chart, 16).map_err(|e| err(&e))?;
-    }
-    crate::plots::finish(root, path)?;
+        Ok(())
+    })?;
     Ok(true)
 }
 
