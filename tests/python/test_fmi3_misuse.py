@@ -466,3 +466,166 @@ def test_a_state_of_the_fmi2_side_is_refused_by_the_fmi3_side():
     a.call("fmi2FreeFMUstate", byref(state))
     a.free()
     b.free()
+
+
+# the element types of fmi3Get<T> / fmi3Set<T> with their C types
+TYPED3 = {"Float32": ctypes.c_float, "Float64": c_double, "Int8": ctypes.c_int8, "UInt8": c_uint8,
+          "Int16": ctypes.c_int16, "UInt16": ctypes.c_uint16, "Int32": c_int32, "UInt32": c_uint32,
+          "Int64": ctypes.c_int64, "UInt64": ctypes.c_uint64, "Boolean": c_bool}
+NOT_ON_AN_INSTANCE3 = {"fmi3GetVersion", "fmi3InstantiateModelExchange", "fmi3InstantiateCoSimulation",
+                       "fmi3InstantiateScheduledExecution", "fmi3FreeInstance"}
+
+
+def every_call3(inst, state, blob):
+    """Every FMI 3.0 function that takes an instance (all of fmi3_host.FMI3_FUNCTIONS but
+    NOT_ON_AN_INSTANCE3), each with arguments of its signature (the FMI 3.0 headers): `state` a
+    valid FMU-state pointer and `blob` its serialized bytes, both of a healthy instance of the
+    same FMU. Yields (function, status, untouched): whether the outputs that the check watches
+    (sentinels) were left as they were."""
+    vrs = (c_uint32 * 1)(inst.fmu.first("Float64") or 0)
+    ins = (c_uint32 * 1)(inst.fmu.first("Float64", "input") or 0)  # a settable variable
+    n1 = c_size_t(1)
+    zeros = lambda ct=ctypes.c_uint64, n=4: (ct * n)()  # noqa: E731
+    for t, ct in TYPED3.items():
+        out = (ct * 1)(7)
+        yield f"fmi3Get{t}", inst.call(f"fmi3Get{t}", vrs, n1, out, n1), out[0] == ct(7).value
+        yield f"fmi3Set{t}", inst.call(f"fmi3Set{t}", ins, n1, (ct * 1)(0), n1), True
+    out_s = (c_char_p * 1)(b"sentinel")
+    yield "fmi3GetString", inst.call("fmi3GetString", vrs, n1, out_s, n1), out_s[0] == b"sentinel"
+    yield "fmi3SetString", inst.call("fmi3SetString", ins, n1, (c_char_p * 1)(b"x"), n1), True
+    sizes, ptrs = (c_size_t * 1)(12345), (c_void_p * 1)()
+    yield "fmi3GetBinary", inst.call("fmi3GetBinary", vrs, n1, sizes, ptrs, n1), sizes[0] == 12345 and not ptrs[0]
+    data = (c_uint8 * 1)(0)
+    yield "fmi3SetBinary", inst.call("fmi3SetBinary", ins, n1, (c_size_t * 1)(1),
+                                     (c_void_p * 1)(ctypes.addressof(data)), n1), True
+    yield "fmi3GetClock", inst.call("fmi3GetClock", vrs, n1, zeros(c_bool, 1)), True
+    yield "fmi3SetClock", inst.call("fmi3SetClock", vrs, n1, zeros(c_bool, 1)), True
+    yield "fmi3SetDebugLogging", inst.call("fmi3SetDebugLogging", c_bool(False), c_size_t(0), None), True
+    yield "fmi3EnterInitializationMode", inst.enter_init(0.0), True
+    for fn in ("fmi3ExitInitializationMode", "fmi3EnterEventMode", "fmi3Terminate", "fmi3EnterConfigurationMode",
+               "fmi3ExitConfigurationMode", "fmi3EvaluateDiscreteStates", "fmi3EnterContinuousTimeMode",
+               "fmi3EnterStepMode"):
+        yield fn, inst.call(fn), True
+    got = c_void_p(None)
+    yield "fmi3GetFMUState", inst.call("fmi3GetFMUState", byref(got)), got.value is None
+    yield "fmi3SetFMUState", inst.call("fmi3SetFMUState", state), True
+    keep = c_void_p(state.value)
+    yield "fmi3FreeFMUState", inst.call("fmi3FreeFMUState", byref(keep)), keep.value == state.value
+    size = c_size_t(12345)
+    yield "fmi3SerializedFMUStateSize", inst.call("fmi3SerializedFMUStateSize", state, byref(size)), size.value == 12345
+    buf = (c_uint8 * len(blob))()
+    yield "fmi3SerializeFMUState", inst.call("fmi3SerializeFMUState", state, buf, c_size_t(len(blob))), bytes(buf) == bytes(len(blob))
+    made = c_void_p(None)
+    yield "fmi3DeserializeFMUState", inst.call("fmi3DeserializeFMUState", (c_uint8 * len(blob)).from_buffer_copy(blob),
+                                               c_size_t(len(blob)), byref(made)), made.value is None
+    for fn in ("fmi3GetDirectionalDerivative", "fmi3GetAdjointDerivative"):
+        out = (c_double * 1)(-12345.0)
+        yield fn, inst.call(fn, vrs, n1, vrs, n1, (c_double * 1)(1.0), n1, out, n1), out[0] == -12345.0
+    out = (c_double * 1)(-12345.0)
+    yield "fmi3GetOutputDerivatives", inst.call("fmi3GetOutputDerivatives", vrs, n1, (c_int32 * 1)(1), out, n1), \
+        out[0] == -12345.0
+    flags5 = [c_bool() for _ in range(5)]
+    yield "fmi3UpdateDiscreteStates", inst.call("fmi3UpdateDiscreteStates", *[byref(x) for x in flags5],
+                                                byref(c_double())), True
+    yield "fmi3GetNumberOfVariableDependencies", inst.call("fmi3GetNumberOfVariableDependencies", c_uint32(0),
+                                                           byref(c_size_t())), True
+    yield "fmi3GetVariableDependencies", inst.call("fmi3GetVariableDependencies", c_uint32(0), zeros(c_size_t, 1),
+                                                   zeros(c_uint32, 1), zeros(c_size_t, 1), zeros(ctypes.c_int, 1), n1), True
+    yield "fmi3GetIntervalDecimal", inst.call("fmi3GetIntervalDecimal", vrs, n1, zeros(c_double, 1),
+                                              zeros(ctypes.c_int, 1)), True
+    yield "fmi3GetIntervalFraction", inst.call("fmi3GetIntervalFraction", vrs, n1, zeros(), zeros(),
+                                               zeros(ctypes.c_int, 1)), True
+    yield "fmi3GetShiftDecimal", inst.call("fmi3GetShiftDecimal", vrs, n1, zeros(c_double, 1)), True
+    yield "fmi3GetShiftFraction", inst.call("fmi3GetShiftFraction", vrs, n1, zeros(), zeros()), True
+    yield "fmi3SetIntervalDecimal", inst.call("fmi3SetIntervalDecimal", vrs, n1, zeros(c_double, 1)), True
+    yield "fmi3SetIntervalFraction", inst.call("fmi3SetIntervalFraction", vrs, n1, zeros(), zeros()), True
+    yield "fmi3SetShiftDecimal", inst.call("fmi3SetShiftDecimal", vrs, n1, zeros(c_double, 1)), True
+    yield "fmi3SetShiftFraction", inst.call("fmi3SetShiftFraction", vrs, n1, zeros(), zeros()), True
+    yield "fmi3ActivateModelPartition", inst.call("fmi3ActivateModelPartition", c_uint32(0), c_double(0.0)), True
+    yield "fmi3CompletedIntegratorStep", inst.call("fmi3CompletedIntegratorStep", c_bool(True), byref(c_bool()),
+                                                   byref(c_bool())), True
+    yield "fmi3SetTime", inst.call("fmi3SetTime", c_double(0.0)), True
+    yield "fmi3SetContinuousStates", inst.call("fmi3SetContinuousStates", zeros(c_double, 1), c_size_t(0)), True
+    for fn in ("fmi3GetContinuousStateDerivatives", "fmi3GetEventIndicators", "fmi3GetContinuousStates",
+               "fmi3GetNominalsOfContinuousStates"):
+        yield fn, inst.call(fn, zeros(c_double, 1), c_size_t(0)), True
+    for fn in ("fmi3GetNumberOfEventIndicators", "fmi3GetNumberOfContinuousStates"):
+        count = c_size_t(12345)
+        yield fn, inst.call(fn, byref(count)), count.value == 12345
+    yield "fmi3DoStep", inst.step(0.0, H)[0], True
+    yield "fmi3Reset", inst.call("fmi3Reset"), True
+
+
+def test_every_call_in_the_fatal_state_answers_fatal_and_the_instance_stays_fatal():
+    """FMI 3.0 (2.2.3, fmi3Fatal): after it only fmi3FreeInstance may be called. Every function
+    that takes an instance (70, the typed getters and setters of every element type, the state,
+    clock and model-exchange functions that the table sweep above does not make among them),
+    twice over on one fatal instance: each call answers fmi3Fatal, logs "<function>: the
+    instance is in the fatal state" as an fmi3Fatal message, writes none of its watched outputs
+    (nor frees or makes a state); after the sweep the instance is still fatal and is freed,
+    and a fresh instance of the FMU runs."""
+    fmu = Fmu3(fmu3_path("oscillator"))
+    healthy = into_state(fmu, STEP)
+    state, size = c_void_p(), c_size_t()
+    assert healthy.call("fmi3GetFMUState", byref(state)) == OK, healthy.messages
+    assert healthy.call("fmi3SerializedFMUStateSize", state, byref(size)) == OK
+    buf = (c_uint8 * size.value)()
+    assert healthy.call("fmi3SerializeFMUState", state, buf, size) == OK
+    blob = bytes(buf)
+    inst = into_state(fmu, FATAL_STATE)
+    made = []
+    for sweep in range(2):
+        calls = every_call3(inst, state, blob)
+        while True:
+            n = len(inst.messages)
+            try:
+                fn, r, untouched = next(calls)  # makes the call
+            except StopIteration:
+                break
+            new = inst.messages[n:]
+            ok = (r == FATAL and untouched and len(new) == 1 and new[0][0] == FATAL
+                  and new[0][2].startswith(f"{fn}: the instance is in the fatal state"))
+            assert ok, (sweep, fn, r, untouched, new)
+            made.append(fn)
+    want = set(FMI3_FUNCTIONS) - NOT_ON_AN_INSTANCE3
+    assert set(made) == want and len(made) == 2 * len(want) == 2 * 70, sorted(want - set(made))
+    assert state_of(inst) == FATAL_STATE
+    inst.free()
+    # the healthy instance's state was neither freed nor changed by the fatal one's calls
+    assert healthy.call("fmi3SetFMUState", state) == OK and healthy.call("fmi3FreeFMUState", byref(state)) == OK
+    assert healthy.step(0.0, H)[0] == OK, healthy.messages
+    healthy.free()
+    fresh = fmu.instantiate("after fatal")
+    fresh.init()
+    assert fresh.step(0.0, H)[0] == OK, fresh.messages
+    fresh.free()
+
+
+def test_the_error_state_answers_the_table_through_a_whole_sweep_on_one_instance():
+    """The table sweep above makes each call on a fresh instance; here every call of it in turn
+    on one instance in the error state (FMI 3.0: after fmi3Error from fmi3DoStep, which puts
+    the FMU in Terminated), twice over: each gives the table's answer (the legal ones fmi3OK,
+    the unsupported ones fmi3Error naming their capability, the others fmi3Error "not allowed
+    in state Terminated"), so no call moves the instance out of it, which the end confirms."""
+    fmu = Fmu3(fmu3_path("oscillator"))
+    inst = into_state(fmu, ERR)
+    made = 0
+    for sweep in range(2):
+        for fn in list(ALLOWED) + list(UNSUPPORTED):
+            n = len(inst.messages)
+            r = make_call(inst, fn)
+            assert r is not None, fn
+            new = [m[2] for m in inst.messages[n:] if m[0] == ERROR]
+            if fn in UNSUPPORTED:
+                ok = r == ERROR and any("is not supported" in m and UNSUPPORTED[fn] in m for m in new)
+            elif ERR not in ALLOWED[fn]:
+                want = "hasEventMode" if fn == "fmi3EnterStepMode" else f"not allowed in state {TERM}"
+                ok = r == ERROR and any(want in m for m in new)
+            else:
+                ok = r == OK
+            assert ok, (sweep, fn, r, new)
+            made += 1
+            assert state_of(inst) == TERM, (sweep, fn, "left the error state")
+    assert made == 2 * (len(ALLOWED) + len(UNSUPPORTED))
+    assert inst.call("fmi3Reset") == OK and state_of(inst) == I
+    inst.free()

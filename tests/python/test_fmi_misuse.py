@@ -16,7 +16,7 @@ from ctypes import byref, c_char, c_char_p, c_double, c_int, c_size_t, c_uint, c
 import pytest
 
 from conftest import ALL_FMUS, FMU_DIR, ROOT, fmu_path
-from fmi_host import DISCARD, ERROR, FATAL, OK, Fmu
+from fmi_host import DISCARD, ERROR, FATAL, FMI2_FUNCTIONS, OK, Fmu
 
 H = 1.0 / 1024
 ALL = ALL_FMUS
@@ -409,4 +409,139 @@ def test_a_discarded_step_leaves_the_instance_in_step_failed_at_the_last_good_ti
     assert inst.get("x") == x
     assert inst.step(2 * H, H) == ERROR and "not allowed in state stepFailed" in inst.last_message()
     assert inst.call("fmi2Terminate") == OK
+    inst.free()
+
+
+def every_call(inst, state, blob):
+    """Every FMI 2.0 function that takes an instance (all of fmi_host.FMI2_FUNCTIONS but
+    fmi2Instantiate, fmi2FreeInstance, fmi2GetVersion and fmi2GetTypesPlatform), each with good
+    arguments: `state` a valid FMU-state pointer and `blob` its serialized bytes, both of a
+    healthy instance of the same FMU. Yields (function, status, untouched) where `untouched`
+    says whether the output arguments were left as they were (sentinels)."""
+    fmu = inst.fmu
+    vr = lambda tag: (c_uint * 1)(first_of(fmu, tag) or 0)  # noqa: E731
+    sentinel = -12345.0
+    out_d = (c_double * 1)(sentinel)
+    yield "fmi2GetReal", inst.call("fmi2GetReal", vr("Real"), 1, out_d), out_d[0] == sentinel
+    for t in ("Integer", "Boolean"):
+        out_i = (c_int * 1)(-12345)
+        yield f"fmi2Get{t}", inst.call(f"fmi2Get{t}", vr(t), 1, out_i), out_i[0] == -12345
+    out_s = (c_char_p * 1)(b"sentinel")
+    yield "fmi2GetString", inst.call("fmi2GetString", vr("String"), 1, out_s), out_s[0] == b"sentinel"
+    real_in = (c_uint * 1)(first_of(fmu, "Real", "input") or first_of(fmu, "Real") or 0)
+    yield "fmi2SetReal", inst.call("fmi2SetReal", real_in, 1, (c_double * 1)(0.0)), True
+    for t in ("Integer", "Boolean"):
+        yield f"fmi2Set{t}", inst.call(f"fmi2Set{t}", vr(t), 1, (c_int * 1)(0)), True
+    yield "fmi2SetString", inst.call("fmi2SetString", vr("String"), 1, (c_char_p * 1)(b"x")), True
+    yield "fmi2SetDebugLogging", inst.call("fmi2SetDebugLogging", 0, 0, None), True
+    yield "fmi2SetupExperiment", inst.call("fmi2SetupExperiment", 0, c_double(0.0), c_double(0.0), 0,
+                                           c_double(0.0)), True
+    for fn in ("fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2CancelStep"):
+        yield fn, inst.call(fn), True
+    got = c_void_p(None)
+    yield "fmi2GetFMUstate", inst.call("fmi2GetFMUstate", byref(got)), got.value is None
+    yield "fmi2SetFMUstate", inst.call("fmi2SetFMUstate", state), True
+    keep = c_void_p(state.value)
+    yield "fmi2FreeFMUstate", inst.call("fmi2FreeFMUstate", byref(keep)), keep.value == state.value
+    size = c_size_t(12345)
+    yield "fmi2SerializedFMUstateSize", inst.call("fmi2SerializedFMUstateSize", state, byref(size)), size.value == 12345
+    buf = (c_char * len(blob))()
+    yield "fmi2SerializeFMUstate", inst.call("fmi2SerializeFMUstate", state, buf, c_size_t(len(blob))), buf.raw == bytes(len(blob))
+    made = c_void_p(None)
+    yield "fmi2DeSerializeFMUstate", inst.call("fmi2DeSerializeFMUstate", (c_char * len(blob)).from_buffer_copy(blob),
+                                               c_size_t(len(blob)), byref(made)), made.value is None
+    out_d = (c_double * 1)(sentinel)
+    yield "fmi2GetDirectionalDerivative", inst.call("fmi2GetDirectionalDerivative", vr("Real"), 1, vr("Real"), 1,
+                                                    (c_double * 1)(1.0), out_d), out_d[0] == sentinel
+    yield "fmi2SetRealInputDerivatives", inst.call("fmi2SetRealInputDerivatives", real_in, 1, (c_int * 1)(1),
+                                                   (c_double * 1)(0.0)), True
+    out_d = (c_double * 1)(sentinel)
+    yield "fmi2GetRealOutputDerivatives", inst.call("fmi2GetRealOutputDerivatives", vr("Real"), 1, (c_int * 1)(1),
+                                                    out_d), out_d[0] == sentinel
+    yield "fmi2DoStep", inst.step(0.0, H), True
+    out_i, out_d, out_s = c_int(-12345), c_double(sentinel), c_char_p(b"sentinel")
+    yield "fmi2GetStatus", inst.call("fmi2GetStatus", 0, byref(out_i)), out_i.value == -12345
+    yield "fmi2GetRealStatus", inst.call("fmi2GetRealStatus", 2, byref(out_d)), out_d.value == sentinel
+    out_i = c_int(-12345)
+    yield "fmi2GetIntegerStatus", inst.call("fmi2GetIntegerStatus", 0, byref(out_i)), out_i.value == -12345
+    out_b = c_int(-12345)
+    yield "fmi2GetBooleanStatus", inst.call("fmi2GetBooleanStatus", 4, byref(out_b)), out_b.value == -12345
+    yield "fmi2GetStringStatus", inst.call("fmi2GetStringStatus", 3, byref(out_s)), out_s.value == b"sentinel"
+    yield "fmi2Reset", inst.call("fmi2Reset"), True
+
+
+def test_every_call_in_the_fatal_state_answers_fatal_and_the_instance_stays_fatal():
+    """FMI 2.0 (2.1.3, fmi2Fatal): once an instance is fatal no function but fmi2FreeInstance may
+    be called. The whole sweep of every function that takes an instance (30, the state and
+    status functions the table sweep above does not make among them), twice over on one fatal
+    instance: each call answers fmi2Fatal, logs "<function>: the instance is in the fatal state"
+    as an fmi2Fatal message, writes none of its outputs (nor frees or makes a state); after the
+    sweep the instance is still fatal and is freed; a fresh instance of the FMU then runs."""
+    fmu = Fmu(fmu_path("oscillator"))
+    healthy = into_state(fmu, DONE)
+    assert healthy.step(0.0, H) == OK, healthy.messages
+    state, size = c_void_p(), c_size_t()
+    assert healthy.call("fmi2GetFMUstate", byref(state)) == OK, healthy.messages
+    assert healthy.call("fmi2SerializedFMUstateSize", state, byref(size)) == OK
+    buf = (c_char * size.value)()
+    assert healthy.call("fmi2SerializeFMUstate", state, buf, size) == OK
+    blob = buf.raw
+    inst = into_state(fmu, FATAL_STATE)
+    made = []
+    for sweep in range(2):
+        calls = every_call(inst, state, blob)
+        while True:
+            n = len(inst.messages)
+            try:
+                fn, r, untouched = next(calls)  # makes the call
+            except StopIteration:
+                break
+            new = inst.messages[n:]
+            ok = (r == FATAL and untouched and len(new) == 1 and new[0][0] == FATAL
+                  and new[0][2].startswith(f"{fn}: the instance is in the fatal state"))
+            assert record(ok, f"oscillator: {fn} in fatal (sequence, sweep {sweep + 1}) -> {r}"), \
+                (sweep, fn, r, untouched, inst.messages[-3:])
+            made.append(fn)
+    assert len(made) == 2 * 30 and len(set(made)) == 30, sorted(set(made))
+    assert set(made) == set(FMI2_FUNCTIONS) - {"fmi2Instantiate", "fmi2FreeInstance", "fmi2GetVersion",
+                                                "fmi2GetTypesPlatform"}
+    assert state_of(inst) == FATAL_STATE
+    inst.free()
+    # the healthy instance's state was neither freed nor changed by the fatal one's calls
+    assert healthy.call("fmi2SetFMUstate", state) == OK and healthy.call("fmi2FreeFMUstate", byref(state)) == OK
+    assert healthy.step(H, H) == OK, healthy.messages
+    healthy.free()
+    fresh = fmu.instantiate("after fatal")
+    fresh.init()
+    assert fresh.step(0.0, H) == OK, fresh.messages
+    fresh.free()
+
+
+def test_the_error_state_answers_the_table_through_a_whole_sweep_on_one_instance():
+    """The table sweep above makes each call on a fresh instance; here every call of it in turn
+    on one instance in the error state (FMI 2.0: after fmi2Error from fmi2DoStep), twice over:
+    each gives the table's answer (the legal ones fmi2OK or, where the capability flags say the
+    FMU does not provide them, fmi2Error "is not supported"; the others fmi2Error "not allowed
+    in state error"), so no call moves the instance out of error, which the end confirms."""
+    fmu = Fmu(fmu_path("oscillator"))
+    inst = into_state(fmu, ERR)
+    unsupported = declared_unsupported(fmu)
+    made = 0
+    for sweep in range(2):
+        for fn, allowed in ALLOWED.items():
+            n = len(inst.messages)
+            r = make_call(inst, fn)
+            assert r is not None, fn
+            said = [m[2] for m in inst.messages[n:] if m[0] == ERROR]
+            if ERR not in allowed:
+                ok = r == ERROR and any(f"not allowed in state {ERR}" in m for m in said)
+            elif fn in unsupported:
+                ok = r == ERROR and any("is not supported" in m for m in said)
+            else:
+                ok = r == OK
+            assert record(ok, f"oscillator: {fn} in error (sequence, sweep {sweep + 1}) -> {r}"), (sweep, fn, r, said)
+            made += 1
+            assert state_of(inst) == ERR, (sweep, fn, "left the error state")
+    assert made == 2 * len(ALLOWED)
+    assert inst.call("fmi2Reset") == OK and state_of(inst) == I
     inst.free()
