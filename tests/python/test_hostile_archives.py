@@ -64,7 +64,8 @@ def case_symlink(p, tmp):
 
 def case_bomb(p, tmp):
     # 5 GiB of zeros compress to a few MB: refused by the size limit before it is written out
-    with zipfile.ZipFile(p, "w", zipfile.ZIP_DEFLATED) as z:
+    # (deflate level 1: the archive in a third of the default level's time, as small)
+    with zipfile.ZipFile(p, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as z:
         for n, d in good_entries().items():
             z.writestr(n, d)
         with z.open("resources/bomb.bin", "w", force_zip64=True) as f:

@@ -1,6 +1,6 @@
 """The participant's leaderboard in one command: the two built-in controllers and the three
 templates of examples/controllers (Python FMI 2.0, Python FMI 3.0, C) on El Centro, Kobe and
-Morgan Hill, 4 trials each, beside a controller that crashes the process and one that hangs
+Morgan Hill, 2 trials each (the nominal plant and an uncertain one), beside a controller that crashes the process and one that hangs
 (tests/faulty_controller): the two are reported as failed with their reasons, the five others
 complete and are ranked, and the page renders in headless Chromium."""
 
@@ -37,8 +37,9 @@ def board(marths, tmp_path_factory):
     entries += [f'[[entry]]\nname = "crashes"\ncontroller = "{faulty}"\nset = ["controller.fault=1"]',
                 f'[[entry]]\nname = "hangs"\ncontroller = "{faulty}"\nset = ["controller.fault=2"]']
     path = d / "board.toml"
-    # 20 s of each record: every record's motion starts by 7 s (the indices are not flagged)
-    path.write_text('workers = 2\nrecords = ["elcentro", "kobe", "morgan"]\ntrials = 4\nduration = 20.0\n'
+    # 12 s of each record: every record's motion starts by 7 s, so each window holds more than
+    # the 3 s of motion that meaningful indices need (they are not flagged)
+    path.write_text('workers = 2\nrecords = ["elcentro", "kobe", "morgan"]\ntrials = 2\nduration = 12.0\n'
                     'timeout = 600\nstep_timeout = 5\n\n' + "\n".join(entries) + "\n")
     r = subprocess.run([marths, "leaderboard", str(path)], capture_output=True, text=True, cwd=ROOT, timeout=1200,
                        env={**os.environ, "MARTHS_PYTHON": sys.executable})
@@ -58,7 +59,7 @@ def test_five_controllers_complete_and_the_failing_two_are_reported(board):
         assert rows[name]["runs_ok"] == "0" and rows[name]["runs_failed"] == "3", rows[name]
         assert int(rows[name]["rank"]) > max(int(rows[n]["rank"]) for n in complete)
     assert rows["improved"]["rank"] == "1"
-    # the Python PI is the seed's PI: the same mean J2 over 3 records x 4 trials
+    # the Python PI is the seed's PI: the same mean J2 over 3 records x 2 trials
     for col in ("J2_act1_mean", "J2_act2_mean", "J1_act1_mean", "J8_x26_mean"):
         assert float(rows["python-pi"][col]) == pytest.approx(float(rows["seed-pi"][col]), rel=1e-6), col
     # the two P templates share their law
@@ -67,7 +68,7 @@ def test_five_controllers_complete_and_the_failing_two_are_reported(board):
     reasons = {f["entry"]: f["reason"] for f in doc["failures"]}
     assert "SIGSEGV" in reasons["crashes"], reasons
     assert "did not return within the step timeout of 5 s" in reasons["hangs"], reasons
-    print("\nleaderboard (mean J2 act1 / act2 over 3 records x 4 trials, 20 s each):")
+    print("\nleaderboard (mean J2 act1 / act2 over 3 records x 2 trials, 12 s each):")
     for name in complete:
         print(f"  {rows[name]['rank']} {name}: {float(rows[name]['J2_act1_mean']):.3f} / "
               f"{float(rows[name]['J2_act2_mean']):.3f} %")
