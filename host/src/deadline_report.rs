@@ -1,5 +1,5 @@
-//! The deadline report of a paced run (indices.json `deadlines`, one per trial; report.html;
-//! plots/step_times.png), from a crate::pacing::Pacer:
+//! The deadline report of a paced run (serde, for an application to keep with its results),
+//! from a crate::pacing::Pacer:
 //! - `compute_us`: per step, the time from its release (or its late start) to the end of its
 //!   work; `lateness_us`: per step, how long after its scheduled release r_(k+1) the next step
 //!   started (the OS's wake-up latency when on time, the overrun when missed); each as p50,
@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::pacing::{Clock, Miss, OnOverrun, Pacer};
 use crate::realtime_rights::Rights;
 
-/// p50, p99, p99.9 and max of per-step durations [us].
+/// p50, p99, p99.9 and max of per-step durations \[us\].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Percentiles {
     pub p50: f64,
@@ -27,7 +27,7 @@ pub struct Percentiles {
 }
 
 impl Percentiles {
-    /// Of `ns` [ns], in us; all zeros when empty.
+    /// Of `ns` \[ns\], in us; all zeros when empty.
     pub fn of(ns: &[u64]) -> Percentiles {
         if ns.is_empty() {
             return Percentiles::default();
@@ -52,11 +52,11 @@ impl Percentiles {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DeadlineReport {
     pub trial: u32,
-    /// The wall period h / rtf [us].
+    /// The wall period h / rtf \[us\].
     pub period_us: f64,
     pub realtime_factor_target: f64,
     pub on_overrun: OnOverrun,
-    /// The spin before each deadline [us]: at most the period, equal to it when the loop
+    /// The spin before each deadline \[us\]: at most the period, equal to it when the loop
     /// never slept.
     pub spin_us: f64,
     pub steps: u64,
@@ -70,13 +70,13 @@ pub struct DeadlineReport {
     pub realtime_factor: f64,
     pub wall_s: f64,
     pub rights: Rights,
-    /// Per-step compute times [us] (for the histogram; not written to indices.json).
+    /// Per-step compute times \[us\] (for the histogram; not written to indices.json).
     #[serde(skip)]
     pub compute_samples_us: Vec<f32>,
 }
 
 impl DeadlineReport {
-    /// The report of `pacer` after a run of step `h` [s] (trial `trial`).
+    /// The report of `pacer` after a run of step `h` \[s\] (trial `trial`).
     pub fn of<C: Clock>(
         pacer: &Pacer<C>,
         trial: u32,

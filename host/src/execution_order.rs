@@ -1,4 +1,5 @@
-//! The execution order of a system's components (crate::system) from its connections.
+//! The execution order of a system's components from its connections (a graph of
+//! [`Edge`]s; crate::system builds them from its links).
 //!
 //! Rule ([`order`]): strongly connected groups of components run in topological
 //! order of the connection graph; inside a group (a feedback loop) the order follows the
@@ -13,11 +14,27 @@
 
 use std::collections::HashMap;
 
-use crate::system::Link;
+/// A connection as the order sees it: from component `from` to component `to` (indices into
+/// the names), `direct` when its source output has direct feedthrough from an input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Edge {
+    pub from: usize,
+    pub to: usize,
+    pub direct: bool,
+}
+
+/// The components of a loop of direct-feedthrough connections, which no fixed-step order
+/// can serve; the message says how to break it.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct AlgebraicLoop {
+    pub components: Vec<String>,
+    pub message: String,
+}
 
 /// The execution order of the components `names` (see the module doc); an error names the
 /// components of an algebraic loop.
-pub fn order(names: &[&str], links: &[Link]) -> Result<Vec<usize>, String> {
+pub fn order(names: &[&str], links: &[Edge]) -> Result<Vec<usize>, AlgebraicLoop> {
     let n = names.len();
     let mut succ: Vec<Vec<usize>> = vec![Vec::new(); n];
     for l in links {
@@ -67,16 +84,19 @@ pub fn order(names: &[&str], links: &[Link]) -> Result<Vec<usize>, String> {
 fn order_group(
     members: &[usize],
     succ: &[Vec<usize>],
-    links: &[Link],
+    links: &[Edge],
     names: &[&str],
-) -> Result<Vec<usize>, String> {
+) -> Result<Vec<usize>, AlgebraicLoop> {
     if members.len() == 1 {
         let i = members[0];
         if links.iter().any(|l| l.from == i && l.to == i && l.direct) {
-            return Err(format!(
-                "algebraic loop: {} feeds its own direct-feedthrough output back to an input; the fixed-step master cannot order it (break the loop with an FMU without direct feedthrough)",
-                names[i]
-            ));
+            return Err(AlgebraicLoop {
+                components: vec![names[i].to_string()],
+                message: format!(
+                    "algebraic loop: {} feeds its own direct-feedthrough output back to an input; the fixed-step master cannot order it (break the loop with an FMU without direct feedthrough)",
+                    names[i]
+                ),
+            });
         }
         return Ok(vec![i]);
     }
@@ -107,10 +127,13 @@ fn order_group(
     while !left.is_empty() {
         let Some(pos) = left.iter().position(|m| indeg[m] == 0) else {
             let names: Vec<&str> = left.iter().map(|&i| names[i]).collect();
-            return Err(format!(
-                "algebraic loop among {}: every connection around it comes from an output with direct feedthrough (ModelStructure dependencies); the fixed-step master cannot order it (break the loop with an FMU without direct feedthrough)",
-                names.join(", ")
-            ));
+            return Err(AlgebraicLoop {
+                components: names.iter().map(|n| n.to_string()).collect(),
+                message: format!(
+                    "algebraic loop among {}: every connection around it comes from an output with direct feedthrough (ModelStructure dependencies); the fixed-step master cannot order it (break the loop with an FMU without direct feedthrough)",
+                    names.join(", ")
+                ),
+            });
         };
         let m = left.remove(pos);
         for &(a, b) in &direct {
@@ -186,18 +209,9 @@ fn tarjan(n: usize, succ: &[Vec<usize>]) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmu::VarType;
 
-    fn link(from: usize, to: usize, direct: bool) -> Link {
-        Link {
-            from,
-            from_vr: 0,
-            to,
-            to_vr: 0,
-            ty: VarType::Real,
-            direct,
-            label: format!("{from}->{to}"),
-        }
+    fn link(from: usize, to: usize, direct: bool) -> Edge {
+        Edge { from, to, direct }
     }
 
     #[test]
@@ -253,9 +267,11 @@ mod tests {
             vec![1, 0]
         );
         let e = order(&names, &[link(0, 1, true), link(1, 0, true)]).unwrap_err();
-        assert!(e.contains("algebraic loop among a, b"), "{e}");
+        assert!(e.message.contains("algebraic loop among a, b"), "{e}");
+        assert_eq!(e.components, ["a", "b"]);
         assert!(order(&["x"], &[link(0, 0, true)])
             .unwrap_err()
+            .message
             .contains("algebraic loop"));
     }
 }

@@ -7,6 +7,7 @@
 use model_description::Causality;
 use serde::{Deserialize, Serialize};
 
+use crate::error::Error;
 use crate::fmu::{Fmu, VarType};
 use crate::system::System;
 
@@ -25,15 +26,21 @@ pub struct Ranges(Vec<Vec<(f64, f64)>>);
 
 impl Ranges {
     /// The declared ranges of `outputs[i]` (value references of instance i's Real outputs),
-    /// narrowed by `limits`; an error when a limit names no instance or no Real output.
-    pub fn of(sys: &System, outputs: &[&[u32]], limits: &[Limit]) -> Result<Ranges, String> {
+    /// narrowed by `limits`; an [`Error::Limit`] when a limit names no instance or no Real
+    /// output.
+    pub fn of(sys: &System, outputs: &[&[u32]], limits: &[Limit]) -> Result<Ranges, Error> {
+        let fail = |l: &Limit, message: String| Error::Limit {
+            instance: l.instance.clone(),
+            variable: l.variable.clone(),
+            message,
+        };
         if let Some(l) = limits
             .iter()
             .find(|l| !sys.components.iter().any(|c| c.name == l.instance))
         {
-            return Err(format!(
-                "--limit {}.{}: there is no instance {:?} in the system",
-                l.instance, l.variable, l.instance
+            return Err(fail(
+                l,
+                format!("there is no instance {:?} in the system", l.instance),
             ));
         }
         let mut all = Vec::with_capacity(outputs.len());
@@ -48,10 +55,7 @@ impl Ranges {
                     .find(|v| v.name == l.variable && v.ty == VarType::Real)
                     .map(|v| v.value_reference)
                     .ok_or_else(|| {
-                        format!(
-                            "--limit {}.{}: {} has no Real output {:?}",
-                            l.instance, l.variable, c.name, l.variable
-                        )
+                        fail(l, format!("{} has no Real output {:?}", c.name, l.variable))
                     })?;
                 if let Some(j) = vrs.iter().position(|&o| o == vr) {
                     let r = &mut ranges[j];

@@ -1,4 +1,5 @@
-//! Pacing of the stepping loop to a clock with absolute deadlines (`marths run --realtime`).
+//! Pacing of the stepping loop to a clock with absolute deadlines (a run with
+//! [`crate::SimulateOptions::realtime`] or [`crate::cosim::Config::pace`]).
 //!
 //! The wall period is P = h / rtf (h the communication step, rtf the real-time factor target:
 //! 1 = wall clock, 0.5 = half speed). With r0 the clock when the loop starts, step k (0-based)
@@ -12,6 +13,8 @@
 //! Per step it keeps the compute time (release to end of the step's work) and the release
 //! lateness of the next step (the clock when it starts minus r_(k+1)); crate::deadline_report
 //! summarises them. The clock is a trait so that the rules are tested against a fake one.
+
+use crate::error::Error;
 
 /// Nanoseconds on a monotonic clock from an arbitrary origin.
 pub type Nanos = u64;
@@ -40,9 +43,9 @@ pub enum OnOverrun {
 pub struct Miss {
     /// The step (0-based) that ended late.
     pub step: u64,
-    /// The simulated time at the end of that step [s].
+    /// The simulated time at the end of that step \[s\].
     pub time_s: f64,
-    /// How long after its deadline it ended [us].
+    /// How long after its deadline it ended \[us\].
     pub late_us: f64,
 }
 
@@ -61,7 +64,7 @@ pub enum Next {
 /// The pacer of one run (module doc).
 pub struct Pacer<C: Clock> {
     clock: C,
-    /// The wall period P [ns] (fractional: the deadlines are rounded, not the period).
+    /// The wall period P \[ns\] (fractional: the deadlines are rounded, not the period).
     period: f64,
     /// The simulated start time and communication step (for the times of the misses).
     t0: f64,
@@ -70,14 +73,14 @@ pub struct Pacer<C: Clock> {
     r0: Nanos,
     /// When the current step started (its release, or later when released late).
     started: Nanos,
-    /// Per finished step: compute time and the release lateness of the step after it [ns].
+    /// Per finished step: compute time and the release lateness of the step after it \[ns\].
     pub compute: Vec<Nanos>,
     pub lateness: Vec<Nanos>,
     /// Missed deadlines: count, the first [`FIRST_MISSES`], the longest run in a row.
     pub missed: u64,
     pub first_misses: Vec<Miss>,
     pub longest_run: u64,
-    /// The largest release lateness so far [ns].
+    /// The largest release lateness so far \[ns\].
     pub worst_lateness: Nanos,
     run: u64,
     /// Clock at the last step's end or release (the wall time of the loop is this - r0).
@@ -158,31 +161,37 @@ impl<C: Clock> Pacer<C> {
         Next::Go
     }
 
-    /// Wall time from the loop's start to the last step's end or release [s].
+    /// Wall time from the loop's start to the last step's end or release \[s\].
     pub fn wall_s(&self) -> f64 {
         (self.last - self.r0) as f64 * 1e-9
     }
 
-    /// The wall period P [ns].
+    /// The wall period P \[ns\].
     pub fn period(&self) -> f64 {
         self.period
     }
 }
 
-/// The wall period h / rtf [ns], checked: `rtf` must be a positive finite number and the
-/// period between 1 ns and 1e6 s; the error names the option and the remedy.
-pub fn period_ns(h: f64, rtf: f64) -> Result<f64, String> {
+/// The wall period h / rtf \[ns\], checked: `rtf` must be a positive finite number and the
+/// period between 1 ns and 1e6 s; the error ([`Error::Options`] of `rtf`) says the remedy.
+pub fn period_ns(h: f64, rtf: f64) -> Result<f64, Error> {
     if !(rtf.is_finite() && rtf > 0.0) {
-        return Err(format!(
-            "--rtf {rtf}: the real-time factor target must be a positive number (1 = wall \
-             clock, 0.5 = half speed, 2 = twice as fast)"
+        return Err(Error::options(
+            "rtf",
+            rtf,
+            "the real-time factor target must be a positive number (1 = wall clock, 0.5 = \
+             half speed, 2 = twice as fast)",
         ));
     }
     let p = h / rtf;
     if !(p.is_finite() && (1e-9..=1e6).contains(&p)) {
-        return Err(format!(
-            "--rtf {rtf}: a step of {h} s would last {p} s of wall time; choose a target that \
-             gives a period between 1 ns and 1e6 s"
+        return Err(Error::options(
+            "rtf",
+            rtf,
+            format!(
+                "a step of {h} s would last {p} s of wall time; choose a target that gives a \
+                 period between 1 ns and 1e6 s"
+            ),
         ));
     }
     Ok(p * 1e9)
@@ -213,13 +222,13 @@ mod tests {
         }
     }
 
-    /// The period of 1/1024 s [ns] and the release r_k of step k from the fake's start.
+    /// The period of 1/1024 s \[ns\] and the release r_k of step k from the fake's start.
     const P: f64 = 976_562.5;
     fn r(k: u64) -> Nanos {
         5_000 + (k as f64 * P).round() as Nanos
     }
 
-    /// Pace steps whose work takes `work` [ns] each, the clock starting at 5 us.
+    /// Pace steps whose work takes `work` \[ns\] each, the clock starting at 5 us.
     fn run(work: &[Nanos], wake: Nanos, policy: OnOverrun) -> (Pacer<Fake>, Next) {
         let t = Rc::new(Cell::new(5_000));
         let clock = Fake { t: t.clone(), wake };
@@ -343,8 +352,12 @@ mod tests {
         assert_eq!(period_ns(1.0 / 1024.0, 0.5).unwrap(), 2.0 * P);
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             let e = period_ns(0.001, bad).unwrap_err();
-            assert!(e.contains("--rtf") && e.contains("positive"), "{e}");
+            let e = e.to_string();
+            assert!(e.starts_with("rtf = ") && e.contains("positive"), "{e}");
         }
-        assert!(period_ns(0.001, 1e12).unwrap_err().contains("period"));
+        assert!(period_ns(0.001, 1e12)
+            .unwrap_err()
+            .to_string()
+            .contains("period"));
     }
 }

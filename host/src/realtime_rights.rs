@@ -1,8 +1,8 @@
 //! What a paced run asks of the OS for its loop thread: memory locked (`mlockall`, current and
-//! future pages), the `SCHED_FIFO` policy at `--rt-priority N` and the thread pinned to
-//! `--cpu K`. A request the user has no right to is not a failure: it is left out with a
+//! future pages), the `SCHED_FIFO` policy at [`Request::priority`] and the thread pinned to
+//! [`Request::cpu`]. A request the user has no right to is not a failure: it is left out with a
 //! one-line note naming the remedy (a laptop user still runs). Out-of-range values are errors
-//! ([`check`]). The master asks for memory and priority before it instantiates the FMUs, so
+//! ([`check`]). The loop (crate::cosim) asks for memory and priority before it instantiates the FMUs, so
 //! that the threads an FMU starts then (a render thread, a software rasterizer's workers)
 //! inherit the priority, and pins the loop thread only when the loop starts ([`Granted::pin`]:
 //! those threads stay free to run on the other cores). What was changed on the calling thread
@@ -15,6 +15,8 @@
 
 use serde::Serialize;
 
+use crate::error::Error;
+
 /// The rights a paced run asks for.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Request {
@@ -24,7 +26,7 @@ pub struct Request {
     pub cpu: Option<usize>,
 }
 
-/// What was granted (indices.json's `deadlines.rights`) and the notes on what was not.
+/// What was granted (serialized into a run's deadline report) and the notes on what was not.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct Rights {
     pub memory_locked: bool,
@@ -37,28 +39,37 @@ pub struct Rights {
 }
 
 /// Where to grant the rights (the end of each note).
-pub const REMEDY: &str = "grant it with `sudo setcap cap_sys_nice,cap_ipc_lock+ep \
-                          target/release/marths` or rtprio / memlock in \
-                          /etc/security/limits.conf (README \"Running in real time\")";
+pub const REMEDY: &str = "grant it with `sudo setcap cap_sys_nice,cap_ipc_lock+ep` on the \
+                          program's executable or rtprio / memlock in \
+                          /etc/security/limits.conf";
 
 /// Check the values of a request (not the rights): the priority within SCHED_FIFO's range and
-/// the CPU one this process may run on. The error names the option and the accepted values.
-pub fn check(req: &Request) -> Result<(), String> {
+/// the CPU one this process may run on. The error ([`Error::Options`] of `priority` or `cpu`)
+/// names the accepted values.
+pub fn check(req: &Request) -> Result<(), Error> {
     if let Some(p) = req.priority {
         let (lo, hi) = priority_range();
         if p < lo || p > hi {
-            return Err(format!(
-                "--rt-priority {p}: SCHED_FIFO priorities are {lo}..={hi} on this system; pick \
-                 one in that range (higher preempts lower)"
+            return Err(Error::options(
+                "priority",
+                p,
+                format!(
+                    "SCHED_FIFO priorities are {lo}..={hi} on this system; pick one in that \
+                     range (higher preempts lower)"
+                ),
             ));
         }
     }
     if let Some(k) = req.cpu {
         let allowed = allowed_cpus();
         if !allowed.contains(&k) {
-            return Err(format!(
-                "--cpu {k}: this process may run on CPUs {}; pick one of them",
-                list(&allowed)
+            return Err(Error::options(
+                "cpu",
+                k,
+                format!(
+                    "this process may run on CPUs {}; pick one of them",
+                    list(&allowed)
+                ),
             ));
         }
     }
@@ -89,9 +100,10 @@ impl Granted {
         }
         #[cfg(not(target_os = "linux"))]
         if cpu.is_some() {
-            self.rights
-                .notes
-                .push("note: --cpu is implemented on Linux only; the loop is not pinned".into());
+            self.rights.notes.push(
+                "note: pinning to a CPU is implemented on Linux only; the loop is not pinned"
+                    .into(),
+            );
         }
     }
 }
@@ -116,7 +128,7 @@ pub fn acquire(req: &Request) -> Granted {
         if req.priority.is_some() || req.cpu.is_some() {
             rights
                 .notes
-                .push("note: --rt-priority and --cpu are implemented on Linux only; the loop runs at normal priority".into());
+                .push("note: a SCHED_FIFO priority and CPU pinning are implemented on Linux only; the loop runs at normal priority".into());
         }
         Granted { rights }
     }
@@ -295,20 +307,23 @@ mod tests {
             priority: Some(0),
             cpu: None,
         })
-        .unwrap_err();
-        assert!(e.contains("--rt-priority 0") && e.contains("..="), "{e}");
+        .unwrap_err()
+        .to_string();
+        assert!(e.starts_with("priority = 0: ") && e.contains("..="), "{e}");
         let e = check(&Request {
             priority: Some(100),
             cpu: None,
         })
-        .unwrap_err();
-        assert!(e.contains("--rt-priority 100"), "{e}");
+        .unwrap_err()
+        .to_string();
+        assert!(e.starts_with("priority = 100: "), "{e}");
         let e = check(&Request {
             priority: None,
             cpu: Some(100_000),
         })
-        .unwrap_err();
-        assert!(e.contains("--cpu 100000") && e.contains("CPUs"), "{e}");
+        .unwrap_err()
+        .to_string();
+        assert!(e.starts_with("cpu = 100000: ") && e.contains("CPUs"), "{e}");
         let first = allowed_cpus()[0];
         check(&Request {
             priority: Some(10),

@@ -2,6 +2,7 @@
 //! per communication point; written and read as CSV with the shortest round-trip text of each
 //! double (the ryu crate's layout), so a file reads back bit for bit.
 
+use crate::error::Error;
 /// Recorded results: `columns[0]` is `time`; `data` is row-major.
 #[derive(Clone, Debug, Default)]
 pub struct Recording {
@@ -48,13 +49,13 @@ impl Recording {
     }
     /// Replace column `name` with `values` (one per row), or append it when there is none;
     /// an error when `values` has not one value per row.
-    pub fn set_column(&mut self, name: &str, values: &[f64]) -> Result<(), String> {
+    pub fn set_column(&mut self, name: &str, values: &[f64]) -> Result<(), Error> {
         let rows = self.rows();
         if values.len() != rows {
-            return Err(format!(
-                "column {name}: {} values for {rows} rows",
-                values.len()
-            ));
+            return Err(Error::Recording {
+                column: name.to_string(),
+                message: format!("column {name}: {} values for {rows} rows", values.len()),
+            });
         }
         if let Some(j) = self.columns.iter().position(|c| c == name) {
             let n = self.columns.len();
@@ -73,13 +74,60 @@ impl Recording {
         self.data = data;
         Ok(())
     }
+    /// Every `k`-th row, from the first (`k` = 0 or 1: all rows).
+    pub fn every(&self, k: usize) -> Recording {
+        let n = self.columns.len().max(1);
+        Recording {
+            columns: self.columns.clone(),
+            data: self
+                .data
+                .chunks(n)
+                .step_by(k.max(1))
+                .flatten()
+                .copied()
+                .collect(),
+        }
+    }
+
+    /// `time` and the columns `names`, in that order; an error names a column that is not
+    /// here.
+    pub fn select(&self, names: &[String]) -> Result<Recording, Error> {
+        let mut at = vec![0];
+        for name in names {
+            let j =
+                self.columns
+                    .iter()
+                    .position(|c| c == name)
+                    .ok_or_else(|| Error::Recording {
+                        column: name.clone(),
+                        message: format!(
+                            "there is no column {name:?}; the columns are {}",
+                            self.columns.join(", ")
+                        ),
+                    })?;
+            at.push(j);
+        }
+        let n = self.columns.len().max(1);
+        Ok(Recording {
+            columns: at.iter().map(|&j| self.columns[j].clone()).collect(),
+            data: self
+                .data
+                .chunks(n)
+                .flat_map(|row| at.iter().map(move |&j| row[j]))
+                .collect(),
+        })
+    }
+
     /// Read a results CSV written by [`Recording::write_csv`] (or any CSV with a header line
     /// and numeric rows); errors name the line.
-    pub fn read_csv(path: &std::path::Path) -> Result<Recording, String> {
+    pub fn read_csv(path: &std::path::Path) -> Result<Recording, Error> {
         let what = path.display();
-        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {what}: {e}"))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::io(path, format!("cannot read {what}: {e}")))?;
         let mut lines = text.lines();
-        let header = lines.next().ok_or_else(|| format!("{what} is empty"))?;
+        let header = lines
+            .next()
+            .ok_or_else(|| Error::io(path, format!("{what} is empty")))?;
         let columns: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
         let mut data = Vec::new();
         for (i, line) in lines.enumerate() {
@@ -88,18 +136,22 @@ impl Recording {
             }
             let before = data.len();
             for f in line.split(',') {
-                data.push(
-                    f.trim()
-                        .parse::<f64>()
-                        .map_err(|_| format!("{what} line {}: {f:?} is not a number", i + 2))?,
-                );
+                data.push(f.trim().parse::<f64>().map_err(|_| {
+                    Error::io(
+                        path,
+                        format!("{what} line {}: {f:?} is not a number", i + 2),
+                    )
+                })?);
             }
             if data.len() - before != columns.len() {
-                return Err(format!(
-                    "{what} line {}: {} fields, the header has {}",
-                    i + 2,
-                    data.len() - before,
-                    columns.len()
+                return Err(Error::io(
+                    path,
+                    format!(
+                        "{what} line {}: {} fields, the header has {}",
+                        i + 2,
+                        data.len() - before,
+                        columns.len()
+                    ),
                 ));
             }
         }
@@ -108,13 +160,14 @@ impl Recording {
 
     /// Write CSV: a header line, then one line per row, numbers in Rust's shortest
     /// round-trip form (ryu), so that the file reads back bit for bit.
-    pub fn write_csv(&self, path: &std::path::Path) -> Result<(), String> {
+    pub fn write_csv(&self, path: &std::path::Path) -> Result<(), Error> {
         use std::io::Write;
         let f = std::fs::File::create(path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            .map_err(|e| Error::io(path, format!("cannot write {}: {e}", path.display())))?;
         let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
         let mut buf = ryu::Buffer::new();
-        let err = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
+        let err =
+            |e: std::io::Error| Error::io(path, format!("cannot write {}: {e}", path.display()));
         writeln!(w, "{}", self.columns.join(",")).map_err(err)?;
         for row in self.data.chunks(self.columns.len().max(1)) {
             for (j, x) in row.iter().enumerate() {

@@ -8,6 +8,7 @@
 
 use serde::Serialize;
 
+use crate::error::Error;
 use crate::recording::Recording;
 use crate::system::System;
 
@@ -68,7 +69,7 @@ pub fn describe(sys: &System, rec: &Recording) -> Vec<Column> {
 }
 
 /// Write the sidecar of `csv` (results.csv -> results.json, out.csv -> out.json).
-pub fn write_sidecar(sys: &System, rec: &Recording, csv: &std::path::Path) -> Result<(), String> {
+pub fn write_sidecar(sys: &System, rec: &Recording, csv: &std::path::Path) -> Result<(), Error> {
     let sidecar = Sidecar {
         csv: csv
             .file_name()
@@ -79,6 +80,7 @@ pub fn write_sidecar(sys: &System, rec: &Recording, csv: &std::path::Path) -> Re
     };
     let path = csv.with_extension("json");
     let text = serde_json::to_string_pretty(&sidecar)
-        .map_err(|e| format!("cannot encode {}: {e}", path.display()))?;
-    std::fs::write(&path, text + "\n").map_err(|e| format!("cannot write {}: {e}", path.display()))
+        .map_err(|e| Error::io(&path, format!("cannot encode {}: {e}", path.display())))?;
+    std::fs::write(&path, text + "\n")
+        .map_err(|e| Error::io(&path, format!("cannot write {}: {e}", path.display())))
 }

@@ -2,7 +2,7 @@
 //! (crate::monotonic_clock spins the last `spin` ns of each wait).
 //!
 //! The rule:
-//! - `--spin-us US` given: that spin.
+//! - A spin given ([`crate::Realtime::spin_us`], crate::cosim::Pace::spin_ns): that spin.
 //! - Left out: the whole wait (the loop never sleeps and holds its core). A sleeping thread
 //!   wakes when the kernel gets to it, and on a kernel without preemption or in a virtual
 //!   machine whose idle vCPU is halted that can be milliseconds later; a thread that never
@@ -12,7 +12,7 @@
 //!   for T - R of every T, so the loop spins [`THROTTLED_SPIN_NS`] and sleeps the rest, with a
 //!   note naming the two ways out (`sysctl kernel.sched_rt_runtime_us=-1`, or normal priority).
 
-/// The spin under SCHED_FIFO with RT throttling [ns]: longer than the wake-up latency of an
+/// The spin under SCHED_FIFO with RT throttling \[ns\]: longer than the wake-up latency of an
 /// idle, preemptible kernel, short against the period of 1/1024 s.
 pub const THROTTLED_SPIN_NS: u64 = 50_000;
 
@@ -46,8 +46,8 @@ impl RtThrottle {
     }
 }
 
-/// The spin of a run [ns] and the note when the asked one is not used (module doc): `asked`
-/// from `--spin-us` (None: the whole wait), the wall period [ns], whether SCHED_FIFO is in
+/// The spin of a run \[ns\] and the note when the asked one is not used (module doc): `asked`
+/// the spin given (None: the whole wait), the wall period \[ns\], whether SCHED_FIFO is in
 /// force and the kernel's RT setting (None: unknown). The whole wait is the period rounded up (no wait is
 /// longer).
 pub fn spin_ns(
@@ -67,7 +67,7 @@ pub fn spin_ns(
                  whole wait: at SCHED_FIFO the kernel's RT throttling (kernel.sched_rt_runtime_us \
                  = {} of kernel.sched_rt_period_us = {}) would stop a thread that never sleeps \
                  for {} ms of every {} ms; spin with `sudo sysctl kernel.sched_rt_runtime_us=-1` \
-                 (on an isolated core) or by leaving out --rt-priority",
+                 (on an isolated core) or by asking for no SCHED_FIFO priority",
                 THROTTLED_SPIN_NS / 1000,
                 t.runtime_us,
                 t.period_us,

@@ -17,6 +17,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::error::Error;
 use crate::fmu::{archive, Value, VarType};
 use crate::xml::{self, Element};
 
@@ -72,7 +73,7 @@ fn type_of(e: &Element) -> Option<VarType> {
     })
 }
 
-fn parse_value(p: &Element, file: &str) -> Result<Value, String> {
+fn parse_value(p: &Element, file: &str) -> Result<Value, Error> {
     let name = p.attr("name").unwrap_or("?");
     for c in &p.children {
         let ty = match c.name.as_str() {
@@ -82,17 +83,22 @@ fn parse_value(p: &Element, file: &str) -> Result<Value, String> {
             "String" => VarType::String,
             "Binary" => VarType::Binary,
             "Enumeration" => {
-                return Err(format!("{file}: parameter {name:?} is an ssv:Enumeration; give its integer value as ssv:Integer instead"))
+                return Err(Error::system(file, format!("{file}: parameter {name:?} is an ssv:Enumeration; give its integer value as ssv:Integer instead")))
             }
             _ => continue,
         };
-        let v = c
-            .attr("value")
-            .ok_or_else(|| format!("{file}: parameter {name:?} has no value attribute"))?;
-        return Value::parse(ty, v).map_err(|e| format!("{file}: parameter {name:?}: {e}"));
+        let v = c.attr("value").ok_or_else(|| {
+            Error::system(
+                file,
+                format!("{file}: parameter {name:?} has no value attribute"),
+            )
+        })?;
+        return Value::parse(ty, v)
+            .map_err(|e| Error::system(file, format!("{file}: parameter {name:?}: {e}")));
     }
-    Err(format!(
-        "{file}: parameter {name:?} has no ssv:Real/Integer/Boolean/String value"
+    Err(Error::system(
+        file,
+        format!("{file}: parameter {name:?} has no ssv:Real/Integer/Boolean/String value"),
     ))
 }
 
@@ -101,34 +107,39 @@ fn parameter_set(
     prefix: &str,
     file: &str,
     out: &mut Vec<(String, Value)>,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     if let Some(params) = set.child("Parameters") {
         for p in params.all("Parameter") {
-            let name = p
-                .attr("name")
-                .ok_or_else(|| format!("{file}: an ssv:Parameter has no name"))?;
+            let name = p.attr("name").ok_or_else(|| {
+                Error::system(file, format!("{file}: an ssv:Parameter has no name"))
+            })?;
             out.push((format!("{prefix}{name}"), parse_value(p, file)?));
         }
     }
     Ok(())
 }
 
-fn read_text(path: &Path) -> Result<String, String> {
-    std::fs::read_to_string(path).map_err(|e| format!("cannot read {} ({e})", path.display()))
+fn read_text(path: &Path) -> Result<String, Error> {
+    std::fs::read_to_string(path)
+        .map_err(|e| Error::io(path, format!("cannot read {} ({e})", path.display())))
 }
 
 /// Read an `.ssd` file or an `.ssp` archive.
-pub fn read(path: &Path) -> Result<SystemDescription, String> {
+pub fn read(path: &Path) -> Result<SystemDescription, Error> {
     if path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("ssp"))
     {
-        let dir = archive::extract(path, archive::Limits::default())?;
+        let dir = archive::extract(path, archive::Limits::default())
+            .map_err(|e| Error::system(path, e.message()))?;
         let ssd = dir.path().join("SystemStructure.ssd");
         if !ssd.is_file() {
-            return Err(format!(
-                "{} has no SystemStructure.ssd at its root; it is not an SSP archive",
-                path.display()
+            return Err(Error::system(
+                path,
+                format!(
+                    "{} has no SystemStructure.ssd at its root; it is not an SSP archive",
+                    path.display()
+                ),
             ));
         }
         let mut sys = read_ssd(&ssd, dir.path())?;
@@ -140,34 +151,38 @@ pub fn read(path: &Path) -> Result<SystemDescription, String> {
     read_ssd(path, &base)
 }
 
-fn read_ssd(path: &Path, base: &Path) -> Result<SystemDescription, String> {
+fn read_ssd(path: &Path, base: &Path) -> Result<SystemDescription, Error> {
     let file = path.display().to_string();
-    let root = xml::parse(&read_text(path)?).map_err(|e| format!("{file}: {e}"))?;
+    let root =
+        xml::parse(&read_text(path)?).map_err(|e| Error::system(&file, format!("{file}: {e}")))?;
     if root.name != "SystemStructureDescription" {
-        return Err(format!("{file}: root element is <{}>, not <ssd:SystemStructureDescription>; not an SSP 1.0 file", root.name));
+        return Err(Error::system(&file, format!("{file}: root element is <{}>, not <ssd:SystemStructureDescription>; not an SSP 1.0 file", root.name)));
     }
     let system = root
         .child("System")
-        .ok_or_else(|| format!("{file}: no <ssd:System>"))?;
+        .ok_or_else(|| Error::system(&file, format!("{file}: no <ssd:System>")))?;
     let mut components = Vec::new();
     if let Some(elements) = system.child("Elements") {
         for e in &elements.children {
             match e.name.as_str() {
                 "Component" => {}
-                "System" => return Err(format!("{file}: nested systems are not supported; flatten the system into one ssd:System")),
-                other => return Err(format!("{file}: element <{other}> is not supported; only ssd:Component")),
+                "System" => return Err(Error::system(&file, format!("{file}: nested systems are not supported; flatten the system into one ssd:System"))),
+                other => return Err(Error::system(&file, format!("{file}: element <{other}> is not supported; only ssd:Component"))),
             }
             let name = e
                 .attr("name")
-                .ok_or_else(|| format!("{file}: a component has no name"))?
+                .ok_or_else(|| Error::system(&file, format!("{file}: a component has no name")))?
                 .to_string();
             if let Some(t) = e.attr("type") {
                 if t != "application/x-fmu-sharedlibrary" {
-                    return Err(format!("{file}: component {name:?} has type {t:?}; only FMUs (application/x-fmu-sharedlibrary) are supported"));
+                    return Err(Error::system(&file, format!("{file}: component {name:?} has type {t:?}; only FMUs (application/x-fmu-sharedlibrary) are supported")));
                 }
             }
             let src = e.attr("source").ok_or_else(|| {
-                format!("{file}: component {name:?} has no source (the FMU path)")
+                Error::system(
+                    &file,
+                    format!("{file}: component {name:?} has no source (the FMU path)"),
+                )
             })?;
             let src = src
                 .strip_prefix("file:")
@@ -184,7 +199,12 @@ fn read_ssd(path: &Path, base: &Path) -> Result<SystemDescription, String> {
                     connectors.push(Connector {
                         name: c
                             .attr("name")
-                            .ok_or_else(|| format!("{file}: a connector of {name:?} has no name"))?
+                            .ok_or_else(|| {
+                                Error::system(
+                                    &file,
+                                    format!("{file}: a connector of {name:?} has no name"),
+                                )
+                            })?
                             .to_string(),
                         kind: c.attr("kind").unwrap_or("").to_string(),
                         ty: type_of(c),
@@ -198,8 +218,8 @@ fn read_ssd(path: &Path, base: &Path) -> Result<SystemDescription, String> {
                     if let Some(src) = b.attr("source") {
                         let p = base.join(src);
                         let pfile = p.display().to_string();
-                        let doc =
-                            xml::parse(&read_text(&p)?).map_err(|e| format!("{pfile}: {e}"))?;
+                        let doc = xml::parse(&read_text(&p)?)
+                            .map_err(|e| Error::system(&file, format!("{pfile}: {e}")))?;
                         parameter_set(&doc, prefix, &pfile, &mut parameters)?;
                     } else if let Some(vals) = b.child("ParameterValues") {
                         for set in vals.all("ParameterSet") {
@@ -221,16 +241,24 @@ fn read_ssd(path: &Path, base: &Path) -> Result<SystemDescription, String> {
         for c in cs.all("Connection") {
             let get = |k: &str| c.attr(k).map(str::to_string);
             let (Some(se), Some(ee)) = (get("startElement"), get("endElement")) else {
-                return Err(format!(
+                return Err(Error::system(&file, format!(
                     "{file}: a connection to the system's own connectors ({} -> {}) is not supported; connect components directly",
                     c.attr("startConnector").unwrap_or("?"),
                     c.attr("endConnector").unwrap_or("?")
-                ));
+                )));
             };
-            let sc = get("startConnector")
-                .ok_or_else(|| format!("{file}: a connection from {se} has no startConnector"))?;
-            let ec = get("endConnector")
-                .ok_or_else(|| format!("{file}: a connection to {ee} has no endConnector"))?;
+            let sc = get("startConnector").ok_or_else(|| {
+                Error::system(
+                    &file,
+                    format!("{file}: a connection from {se} has no startConnector"),
+                )
+            })?;
+            let ec = get("endConnector").ok_or_else(|| {
+                Error::system(
+                    &file,
+                    format!("{file}: a connection to {ee} has no endConnector"),
+                )
+            })?;
             connections.push(Connection {
                 start_element: se,
                 start_connector: sc,
@@ -242,13 +270,15 @@ fn read_ssd(path: &Path, base: &Path) -> Result<SystemDescription, String> {
     let de = root
         .child("DefaultExperiment")
         .or_else(|| system.child("DefaultExperiment"));
-    let num = |k: &str| -> Result<Option<f64>, String> {
+    let num = |k: &str| -> Result<Option<f64>, Error> {
         match de.and_then(|d| d.attr(k)) {
             None => Ok(None),
-            Some(v) => v
-                .parse()
-                .map(Some)
-                .map_err(|_| format!("{file}: DefaultExperiment {k}={v:?} is not a number")),
+            Some(v) => v.parse().map(Some).map_err(|_| {
+                Error::system(
+                    &file,
+                    format!("{file}: DefaultExperiment {k}={v:?} is not a number"),
+                )
+            }),
         }
     };
     Ok(SystemDescription {
@@ -365,11 +395,17 @@ mod tests {
             SSD.replace("<ssv:Real value=\"3.5\"/>", "<ssv:Real value=\"fast\"/>"),
         )
         .unwrap();
-        assert!(read(&p).unwrap_err().contains("\"k\""));
+        assert!(read(&p).unwrap_err().to_string().contains("\"k\""));
         std::fs::write(&p, SSD.replace("startElement=\"a\" ", "")).unwrap();
-        assert!(read(&p).unwrap_err().contains("system's own connectors"));
+        assert!(read(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("system's own connectors"));
         std::fs::write(&p, "<fmiModelDescription/>").unwrap();
-        assert!(read(&p).unwrap_err().contains("not an SSP 1.0 file"));
+        assert!(read(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("not an SSP 1.0 file"));
     }
 
     /// The SSD above with `from` replaced by `to` (which must occur), written as t.ssd in `d`.
@@ -427,7 +463,7 @@ mod tests {
         let d = tempfile::tempdir().unwrap();
         for (what, from, to, want) in cases {
             let p = variant(d.path(), from, to);
-            let e = read(&p).expect_err(what);
+            let e = read(&p).expect_err(what).to_string();
             assert!(e.contains(want), "{what}: {e}");
             assert!(e.starts_with(&format!("{}: ", p.display())), "{what}: {e}");
         }
@@ -441,7 +477,7 @@ mod tests {
             r#"<ssd:Component name="b" source="fmus/lag.fmu"/>"#,
             r#"<ssd:Component name="b" source="fmus/lag.fmu"><ssd:ParameterBindings><ssd:ParameterBinding source="gone.ssv"/></ssd:ParameterBindings></ssd:Component>"#,
         );
-        let e = read(&p).unwrap_err();
+        let e = read(&p).unwrap_err().to_string();
         let gone = d.path().join("gone.ssv");
         assert!(
             e.starts_with(&format!("cannot read {} (", gone.display())),
@@ -458,7 +494,7 @@ mod tests {
             r#"<ssd:Component name="b" source="fmus/lag.fmu"/>"#,
             r#"<ssd:Component name="b" source="fmus/lag.fmu"><ssd:ParameterBindings><ssd:ParameterBinding source="p.ssv"/></ssd:ParameterBindings></ssd:Component>"#,
         );
-        let e = read(&p).unwrap_err();
+        let e = read(&p).unwrap_err().to_string();
         let ssv = d.path().join("p.ssv");
         assert!(
             e.starts_with(&format!("{}: ", ssv.display()))
@@ -472,17 +508,17 @@ mod tests {
         let d = tempfile::tempdir().unwrap();
         let p = d.path().join("t.ssd");
         std::fs::write(&p, &SSD[..SSD.len() / 2]).unwrap();
-        let e = read(&p).unwrap_err();
+        let e = read(&p).unwrap_err().to_string();
         assert!(e.starts_with(&format!("{}: ", p.display())), "{e}");
         std::fs::write(
             &p,
             r#"<ssd:SystemStructureDescription version="1.0" name="t"/>"#,
         )
         .unwrap();
-        let e = read(&p).unwrap_err();
+        let e = read(&p).unwrap_err().to_string();
         assert_eq!(e, format!("{}: no <ssd:System>", p.display()));
         let gone = d.path().join("gone.ssd");
-        let e = read(&gone).unwrap_err();
+        let e = read(&gone).unwrap_err().to_string();
         assert!(
             e.starts_with(&format!("cannot read {} (", gone.display())),
             "{e}"
@@ -498,7 +534,7 @@ mod tests {
             .unwrap();
         std::io::Write::write_all(&mut z, SSD.as_bytes()).unwrap();
         z.finish().unwrap();
-        let e = read(&p).unwrap_err();
+        let e = read(&p).unwrap_err().to_string();
         assert!(
             e.contains("has no SystemStructure.ssd at its root; it is not an SSP archive"),
             "{e}"

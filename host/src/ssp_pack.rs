@@ -1,4 +1,4 @@
-//! `marths pack`: an SSP system file and the FMUs it names as one `.ssp` archive (SSP 1.0,
+//! Packing an SSP system file and the FMUs it names as one `.ssp` archive (SSP 1.0,
 //! section 7: a ZIP with `SystemStructure.ssd` at its root), which OMSimulator, libcosim and
 //! other SSP tools open as it is.
 //!
@@ -12,17 +12,22 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use crate::error::Error;
+
 /// Pack `ssd` and its FMUs into `out` (overwritten); returns the archive's member names.
-pub fn pack(ssd: &Path, out: &Path) -> Result<Vec<String>, String> {
+pub fn pack(ssd: &Path, out: &Path) -> Result<Vec<String>, Error> {
     let sys = crate::ssp::read(ssd)?;
     if sys.unpacked.is_some() {
-        return Err(format!(
-            "{} is already an .ssp archive; pack its .ssd instead",
-            ssd.display()
+        return Err(Error::system(
+            ssd,
+            format!(
+                "{} is already an .ssp archive; pack its .ssd instead",
+                ssd.display()
+            ),
         ));
     }
-    let text =
-        std::fs::read_to_string(ssd).map_err(|e| format!("cannot read {} ({e})", ssd.display()))?;
+    let text = std::fs::read_to_string(ssd)
+        .map_err(|e| Error::io(ssd, format!("cannot read {} ({e})", ssd.display())))?;
     let mut stored: BTreeMap<String, PathBuf> = BTreeMap::new();
     let mut rewritten = text.clone();
     for c in &sys.components {
@@ -31,51 +36,61 @@ pub fn pack(ssd: &Path, out: &Path) -> Result<Vec<String>, String> {
             .file_name()
             .and_then(|f| f.to_str())
             .ok_or_else(|| {
-                format!(
-                    "component {:?}: source {} has no file name",
-                    c.name,
-                    c.source.display()
+                Error::system(
+                    ssd,
+                    format!(
+                        "component {:?}: source {} has no file name",
+                        c.name,
+                        c.source.display()
+                    ),
                 )
             })?
             .to_string();
         if !c.source.is_file() {
-            return Err(format!(
-                "component {:?}: {} does not exist; build the FMUs first (scripts/build-fmus)",
-                c.name,
-                c.source.display()
+            return Err(Error::system(
+                ssd,
+                format!(
+                    "component {:?}: {} does not exist; build the FMUs first (scripts/build-fmus)",
+                    c.name,
+                    c.source.display()
+                ),
             ));
         }
         match stored.get(&file) {
             Some(p) if p != &c.source => {
-                return Err(format!(
-                    "components use two FMUs named {file} ({} and {}); rename one",
-                    p.display(),
-                    c.source.display()
+                return Err(Error::system(
+                    ssd,
+                    format!(
+                        "components use two FMUs named {file} ({} and {}); rename one",
+                        p.display(),
+                        c.source.display()
+                    ),
                 ))
             }
             _ => {
                 stored.insert(file.clone(), c.source.clone());
             }
         }
-        let original = source_attribute(&text, &c.name)?;
+        let original = source_attribute(&text, ssd, &c.name)?;
         rewritten = rewritten.replace(
             &format!("source=\"{original}\""),
             &format!("source=\"resources/{file}\""),
         );
     }
-    let f =
-        std::fs::File::create(out).map_err(|e| format!("cannot create {} ({e})", out.display()))?;
+    let f = std::fs::File::create(out)
+        .map_err(|e| Error::io(out, format!("cannot create {} ({e})", out.display())))?;
     let mut zip = zip::ZipWriter::new(f);
     let opts = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
-    let err = |e: zip::result::ZipError| format!("cannot write {}: {e}", out.display());
-    let io = |e: std::io::Error| format!("cannot write {}: {e}", out.display());
+    let err =
+        |e: zip::result::ZipError| Error::io(out, format!("cannot write {}: {e}", out.display()));
+    let io = |e: std::io::Error| Error::io(out, format!("cannot write {}: {e}", out.display()));
     zip.start_file("SystemStructure.ssd", opts).map_err(err)?;
     zip.write_all(rewritten.as_bytes()).map_err(io)?;
     let mut names = vec!["SystemStructure.ssd".to_string()];
     for (file, path) in &stored {
-        let bytes =
-            std::fs::read(path).map_err(|e| format!("cannot read {} ({e})", path.display()))?;
+        let bytes = std::fs::read(path)
+            .map_err(|e| Error::io(path, format!("cannot read {} ({e})", path.display())))?;
         let name = format!("resources/{file}");
         zip.start_file(name.as_str(), opts).map_err(err)?;
         zip.write_all(&bytes).map_err(io)?;
@@ -86,19 +101,27 @@ pub fn pack(ssd: &Path, out: &Path) -> Result<Vec<String>, String> {
 }
 
 /// The `source` attribute text of the component `name` as written in the file.
-fn source_attribute<'a>(text: &'a str, name: &str) -> Result<&'a str, String> {
+fn source_attribute<'a>(text: &'a str, ssd: &Path, name: &str) -> Result<&'a str, Error> {
     let tag = text
         .match_indices("<ssd:Component")
         .map(|(i, _)| &text[i..i + text[i..].find('>').unwrap_or(text.len() - i)])
         .find(|t| t.contains(&format!("name=\"{name}\"")))
-        .ok_or_else(|| format!("component {name:?}: its ssd:Component tag was not found"))?;
+        .ok_or_else(|| {
+            Error::system(
+                ssd,
+                format!("component {name:?}: its ssd:Component tag was not found"),
+            )
+        })?;
     let start = tag
         .find("source=\"")
-        .ok_or_else(|| format!("component {name:?} has no source attribute"))?
+        .ok_or_else(|| Error::system(ssd, format!("component {name:?} has no source attribute")))?
         + "source=\"".len();
-    let len = tag[start..]
-        .find('"')
-        .ok_or_else(|| format!("component {name:?}: unterminated source attribute"))?;
+    let len = tag[start..].find('"').ok_or_else(|| {
+        Error::system(
+            ssd,
+            format!("component {name:?}: unterminated source attribute"),
+        )
+    })?;
     Ok(&tag[start..start + len])
 }
 
@@ -148,7 +171,7 @@ mod tests {
         assert_eq!(back.components[0].parameters.len(), 1);
         // a missing FMU is named
         std::fs::remove_file(d.path().join("fmus/a.fmu")).unwrap();
-        let e = pack(&ssd, &out).unwrap_err();
+        let e = pack(&ssd, &out).unwrap_err().to_string();
         assert!(e.contains("a.fmu") && e.contains("build-fmus"), "{e}");
     }
 }

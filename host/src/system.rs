@@ -8,7 +8,8 @@ use std::sync::Arc;
 
 use model_description::{Causality, Variability};
 
-use crate::execution_order;
+use crate::error::Error;
+use crate::execution_order::{self, Edge};
 use crate::fmu::{Fmu, Value, VarType};
 use crate::ssp::SystemDescription;
 
@@ -49,15 +50,18 @@ pub struct System {
 impl System {
     /// Load every FMU of `desc` (once per file; twice if the FMU can be instantiated only once
     /// per process), check connectors and connections, and order the components.
-    pub fn load(desc: SystemDescription) -> Result<System, String> {
+    pub fn load(desc: SystemDescription) -> Result<System, Error> {
         let file = desc.file.display().to_string();
         let mut cache: HashMap<PathBuf, Arc<Fmu>> = HashMap::new();
         let mut components = Vec::new();
         for c in &desc.components {
             if components.iter().any(|x: &Component| x.name == c.name) {
-                return Err(format!(
-                    "{file}: two components are named {:?}; names must be unique",
-                    c.name
+                return Err(Error::system(
+                    &desc.file,
+                    format!(
+                        "{file}: two components are named {:?}; names must be unique",
+                        c.name
+                    ),
                 ));
             }
             let key = std::fs::canonicalize(&c.source).unwrap_or_else(|_| c.source.clone());
@@ -66,26 +70,29 @@ impl System {
                 _ => {
                     let f = Arc::new(
                         Fmu::load(&c.source)
-                            .map_err(|e| format!("component {:?} of {file}: {e}", c.name))?,
+                            .map_err(|e| e.context(format!("component {:?} of {file}", c.name)))?,
                     );
                     cache.insert(key, f.clone());
                     f
                 }
             };
             for con in &c.connectors {
-                let v = fmu
-                    .variable(&con.name)
-                    .map_err(|e| format!("{file}: connector {}.{}: {e}", c.name, con.name))?;
+                let v = fmu.variable(&con.name).map_err(|e| {
+                    Error::system(
+                        &desc.file,
+                        format!("{file}: connector {}.{}: {e}", c.name, con.name),
+                    )
+                })?;
                 if let Some(t) = con.ty {
                     let vt = v.ty;
                     if t != vt {
-                        return Err(format!(
+                        return Err(Error::system(&desc.file, format!(
                             "{file}: connector {}.{} is declared {} but the FMU's variable is {}; fix the connector type",
                             c.name,
                             con.name,
                             t.name(),
                             vt.name()
-                        ));
+                        )));
                     }
                 }
             }
@@ -95,8 +102,12 @@ impl System {
                 parameters: Vec::new(),
             };
             for (name, value) in &c.parameters {
-                comp.set(name, value.clone())
-                    .map_err(|e| format!("{file}: parameter binding of {}: {e}", c.name))?;
+                comp.set(name, value.clone()).map_err(|e| {
+                    Error::system(
+                        &desc.file,
+                        format!("{file}: parameter binding of {}: {e}", c.name),
+                    )
+                })?;
             }
             components.push(comp);
         }
@@ -113,44 +124,50 @@ impl System {
             );
             let find = |n: &str| {
                 index.get(n).copied().ok_or_else(|| {
-                    format!("{file}: connection {label}: there is no component {n:?}")
+                    Error::system(
+                        &desc.file,
+                        format!("{file}: connection {label}: there is no component {n:?}"),
+                    )
                 })
             };
             let (from, to) = (find(&con.start_element)?, find(&con.end_element)?);
             let (ff, tf) = (&components[from].fmu, &components[to].fmu);
-            let sv = ff
-                .variable(&con.start_connector)
-                .map_err(|e| format!("{file}: connection {label}: {e}"))?;
-            let ev = tf
-                .variable(&con.end_connector)
-                .map_err(|e| format!("{file}: connection {label}: {e}"))?;
+            let sv = ff.variable(&con.start_connector).map_err(|e| {
+                Error::system(&desc.file, format!("{file}: connection {label}: {e}"))
+            })?;
+            let ev = tf.variable(&con.end_connector).map_err(|e| {
+                Error::system(&desc.file, format!("{file}: connection {label}: {e}"))
+            })?;
             if sv.causality != Causality::Output {
-                return Err(format!(
+                return Err(Error::system(&desc.file, format!(
                     "{file}: connection {label}: {}.{} is a {:?} variable, not an output; a connection starts at an output",
                     con.start_element, con.start_connector, sv.causality
-                ));
+                )));
             }
             if ev.causality != Causality::Input {
-                return Err(format!(
+                return Err(Error::system(&desc.file, format!(
                     "{file}: connection {label}: {}.{} is a {:?} variable, not an input; a connection ends at an input",
                     con.end_element, con.end_connector, ev.causality
-                ));
+                )));
             }
             let (st, et) = (sv.ty, ev.ty);
             if st != et {
-                return Err(format!(
+                return Err(Error::system(&desc.file, format!(
                     "{file}: connection {label}: type mismatch, {} output to {} input; connect variables of the same type",
                     st.name(),
                     et.name()
-                ));
+                )));
             }
             if let Some(prev) = links
                 .iter()
                 .find(|l| l.to == to && l.to_vr == ev.value_reference)
             {
-                return Err(format!(
-                    "{file}: input {}.{} is connected twice ({} and {label})",
-                    con.end_element, con.end_connector, prev.label
+                return Err(Error::system(
+                    &desc.file,
+                    format!(
+                        "{file}: input {}.{} is connected twice ({} and {label})",
+                        con.end_element, con.end_connector, prev.label
+                    ),
                 ));
             }
             links.push(Link {
@@ -164,7 +181,16 @@ impl System {
             });
         }
         let names: Vec<&str> = components.iter().map(|c| c.name.as_str()).collect();
-        let order = execution_order::order(&names, &links)?;
+        let edges: Vec<Edge> = links
+            .iter()
+            .map(|l| Edge {
+                from: l.from,
+                to: l.to,
+                direct: l.direct,
+            })
+            .collect();
+        let order = execution_order::order(&names, &edges)
+            .map_err(|e| Error::system(&desc.file, e.to_string()))?;
         Ok(System {
             name: desc.name,
             file: desc.file,
@@ -177,9 +203,9 @@ impl System {
         })
     }
 
-    /// A system of one FMU alone (`marths simulate`), its instance named after its model
-    /// identifier.
-    pub fn single(path: &std::path::Path) -> Result<System, String> {
+    /// A system of one FMU alone (as [`crate::simulate()`] runs an FMU), its instance named
+    /// after its model identifier.
+    pub fn single(path: &std::path::Path) -> Result<System, Error> {
         let fmu = Arc::new(Fmu::load(path)?);
         let name = fmu.model_identifier.clone();
         let de = fmu.info.default_experiment.clone().unwrap_or_default();
@@ -200,12 +226,13 @@ impl System {
     }
 
     /// The component with this name; the error lists those that exist.
-    pub fn component(&self, name: &str) -> Result<usize, String> {
+    pub fn component(&self, name: &str) -> Result<usize, Error> {
         self.components
             .iter()
             .position(|c| c.name == name)
-            .ok_or_else(|| {
-                format!(
+            .ok_or_else(|| Error::Instance {
+                instance: name.to_string(),
+                message: format!(
                     "system {} has no instance {name:?}; it has {}",
                     self.file.display(),
                     self.components
@@ -213,23 +240,36 @@ impl System {
                         .map(|c| c.name.as_str())
                         .collect::<Vec<_>>()
                         .join(", ")
-                )
+                ),
             })
     }
 
-    /// Apply `INSTANCE.VARIABLE=VALUE` (the value parsed by the variable's type).
-    pub fn set_text(&mut self, assignment: &str) -> Result<(), String> {
+    /// Apply `INSTANCE.VARIABLE=VALUE` (the value parsed by the variable's type); the error
+    /// is an [`Error::StartValue`] that shows the assignment.
+    pub fn set_text(&mut self, assignment: &str) -> Result<(), Error> {
+        let fail =
+            |instance: Option<&str>, variable: Option<&str>, message: String| Error::StartValue {
+                assignment: assignment.to_string(),
+                instance: instance.map(str::to_string),
+                variable: variable.map(str::to_string),
+                message,
+            };
         let (lhs, value) = assignment
             .split_once('=')
-            .ok_or_else(|| format!("--set {assignment:?}: expected INSTANCE.VARIABLE=VALUE"))?;
-        let (inst, var) = lhs
-            .trim()
-            .split_once('.')
-            .ok_or_else(|| format!("--set {assignment:?}: expected INSTANCE.VARIABLE=VALUE (no instance name before a dot)"))?;
-        let i = self.component(inst)?;
+            .ok_or_else(|| fail(None, None, "expected INSTANCE.VARIABLE=VALUE".to_string()))?;
+        let (inst, var) = lhs.trim().split_once('.').ok_or_else(|| {
+            fail(
+                None,
+                None,
+                "expected INSTANCE.VARIABLE=VALUE (no instance name before a dot)".to_string(),
+            )
+        })?;
+        let i = self
+            .component(inst)
+            .map_err(|e| fail(Some(inst), Some(var), e.to_string()))?;
         self.components[i]
             .set_text(var, value)
-            .map_err(|e| format!("--set {assignment}: {e}"))
+            .map_err(|e| fail(Some(inst), Some(var), e.to_string()))
     }
 
     /// Whether `instance` exists and has `variable`.
@@ -269,26 +309,34 @@ impl System {
 
 impl Component {
     /// Set a parameter (or an input's start value) before initialization.
-    pub fn set(&mut self, variable: &str, value: Value) -> Result<(), String> {
+    pub fn set(&mut self, variable: &str, value: Value) -> Result<(), Error> {
         let v = self.fmu.variable(variable)?;
         let ty = v.ty;
         if !matches!(v.causality, Causality::Parameter | Causality::Input)
             || v.variability == Variability::Constant
         {
-            return Err(format!(
-                "{}.{variable} is a {:?} {:?} variable; only parameters and inputs can be set",
-                self.name, v.variability, v.causality
+            return Err(Error::variable(
+                &self.name,
+                variable,
+                format!(
+                    "{}.{variable} is a {:?} {:?} variable; only parameters and inputs can be set",
+                    self.name, v.variability, v.causality
+                ),
             ));
         }
         let value = match (ty, value) {
             (VarType::Real, Value::Integer(i)) => Value::Real(i as f64),
             (t, v) if v.var_type() == t => v,
             (t, v) => {
-                return Err(format!(
-                    "{}.{variable} is {}, the value {v} is {}",
-                    self.name,
-                    t.name(),
-                    v.var_type().name()
+                return Err(Error::variable(
+                    &self.name,
+                    variable,
+                    format!(
+                        "{}.{variable} is {}, the value {v} is {}",
+                        self.name,
+                        t.name(),
+                        v.var_type().name()
+                    ),
                 ));
             }
         };
@@ -298,10 +346,15 @@ impl Component {
     }
 
     /// Set from text, parsed as the variable's type.
-    pub fn set_text(&mut self, variable: &str, text: &str) -> Result<(), String> {
+    pub fn set_text(&mut self, variable: &str, text: &str) -> Result<(), Error> {
         let v = self.fmu.variable(variable)?;
-        let value =
-            Value::parse(v.ty, text).map_err(|e| format!("{}.{variable}: {e}", self.name))?;
+        let value = Value::parse(v.ty, text).map_err(|e| {
+            Error::variable(
+                &self.name,
+                variable,
+                format!("{}.{variable}: {e}", self.name),
+            )
+        })?;
         self.set(variable, value)
     }
 }

@@ -30,6 +30,16 @@ impl Element {
     }
 }
 
+/// Why a document is not well-formed XML (the caller adds the file).
+#[derive(Debug, PartialEq)]
+pub struct XmlError(pub String);
+
+impl std::fmt::Display for XmlError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
 fn local(q: &[u8]) -> String {
     let s = String::from_utf8_lossy(q);
     match s.rfind(':') {
@@ -38,17 +48,17 @@ fn local(q: &[u8]) -> String {
     }
 }
 
-fn element(start: &BytesStart) -> Result<Element, String> {
+fn element(start: &BytesStart) -> Result<Element, XmlError> {
     let mut attrs = Vec::new();
     for a in start.attributes() {
-        let a = a.map_err(|e| format!("bad attribute: {e}"))?;
+        let a = a.map_err(|e| XmlError(format!("bad attribute: {e}")))?;
         let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
         if key.starts_with("xmlns") {
             continue;
         }
         let value = a
             .unescape_value()
-            .map_err(|e| format!("bad attribute value: {e}"))?
+            .map_err(|e| XmlError(format!("bad attribute value: {e}")))?
             .into_owned();
         attrs.push((local(key.as_bytes()), value));
     }
@@ -60,7 +70,7 @@ fn element(start: &BytesStart) -> Result<Element, String> {
 }
 
 /// Parse a document into its root element (text content is ignored).
-pub fn parse(text: &str) -> Result<Element, String> {
+pub fn parse(text: &str) -> Result<Element, XmlError> {
     let mut reader = Reader::from_str(text);
     let mut stack: Vec<Element> = Vec::new();
     loop {
@@ -75,17 +85,21 @@ pub fn parse(text: &str) -> Result<Element, String> {
                 }
             }
             Ok(Event::End(_)) => {
-                let e = stack.pop().ok_or("unbalanced end tag")?;
+                let e = stack
+                    .pop()
+                    .ok_or_else(|| XmlError("unbalanced end tag".into()))?;
                 match stack.last_mut() {
                     Some(p) => p.children.push(e),
                     None => return Ok(e),
                 }
             }
             Ok(Event::Eof) => {
-                return Err("the document ends before its root element is closed".into())
+                return Err(XmlError(
+                    "the document ends before its root element is closed".into(),
+                ))
             }
             Ok(_) => {}
-            Err(e) => return Err(format!("XML error at byte {pos}: {e}")),
+            Err(e) => return Err(XmlError(format!("XML error at byte {pos}: {e}"))),
         }
     }
 }
@@ -118,26 +132,26 @@ mod tests {
     #[test]
     fn an_unclosed_document_is_refused() {
         assert_eq!(
-            parse("<a><b/>").unwrap_err(),
+            parse("<a><b/>").unwrap_err().0,
             "the document ends before its root element is closed"
         );
         assert_eq!(
-            parse("").unwrap_err(),
+            parse("").unwrap_err().0,
             "the document ends before its root element is closed"
         );
     }
 
     #[test]
     fn an_xml_error_gives_its_byte_position() {
-        let e = parse("<a><b></c></a>").unwrap_err();
+        let e = parse("<a><b></c></a>").unwrap_err().0;
         assert!(e.starts_with("XML error at byte "), "{e}");
     }
 
     #[test]
     fn a_bad_attribute_is_refused() {
-        let e = parse(r#"<a k="1" k="2"/>"#).unwrap_err();
+        let e = parse(r#"<a k="1" k="2"/>"#).unwrap_err().0;
         assert!(e.starts_with("bad attribute: "), "{e}");
-        let e = parse(r#"<a k="&nope;"/>"#).unwrap_err();
+        let e = parse(r#"<a k="&nope;"/>"#).unwrap_err().0;
         assert!(e.starts_with("bad attribute value: "), "{e}");
     }
 }

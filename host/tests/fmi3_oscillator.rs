@@ -79,7 +79,9 @@ fn config(stop: f64, h: f64, naming: Naming) -> cosim::Config<'static> {
         pace: None,
         naming,
         echo_log: false,
-        progress: None,
+        step_finished: None,
+        fmi_call_logger: None,
+        timeout: None,
         limits: &[],
         step_timeout: None,
         on_hang: None,
@@ -273,7 +275,7 @@ fn binary_values_go_in_and_come_back_byte_for_byte() {
 }
 
 /// A system of two oscillators (FMI 3.0, or one of each version) with `connection`.
-fn pair(a3: bool, b3: bool, connection: &str) -> Result<System, String> {
+fn pair(a3: bool, b3: bool, connection: &str) -> Result<System, marths_host::Error> {
     let d = tempfile::tempdir().unwrap();
     let ssd = d.path().join("pair.ssd");
     std::fs::write(
@@ -310,13 +312,13 @@ fn a_binary_link_runs_records_no_bytes_and_a_mismatch_is_refused() {
     assert!(o.recording.columns.iter().any(|c| c == "b.x"));
     assert!(!o.recording.columns.iter().any(|c| c.contains("blob")));
     let wrong = r#"<ssd:Connection startElement="a" startConnector="blob_out" endElement="b" endConnector="u"/>"#;
-    let e = pair(true, true, wrong).err().unwrap();
+    let e = pair(true, true, wrong).err().unwrap().to_string();
     assert!(
         e.contains("type mismatch, Binary output to Real input"),
         "{e}"
     );
     // an FMI 2.0 oscillator has no Binary input to connect to
-    let e = pair(true, false, link).err().unwrap();
+    let e = pair(true, false, link).err().unwrap().to_string();
     assert!(e.contains("no variable \"blob\""), "{e}");
 }
 

@@ -6,9 +6,13 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::{Arc, OnceLock};
 
+use std::ops::ControlFlow;
+use std::sync::Mutex;
+
 use marths_host::cosim::{self, Naming};
 use marths_host::fmu::{Fmu, Instance};
 use marths_host::system::System;
+use marths_host::{Error, SimulateOptions};
 
 fn lag_fmu() -> &'static Path {
     static FMU: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
@@ -127,10 +131,12 @@ fn the_unpacked_directory_is_removed_when_the_fmu_is_dropped() {
 fn simulate_a_single_fmu_with_a_set_and_record_every_output() {
     let mut sys = System::single(lag_fmu()).unwrap();
     sys.components[0].set_text("u", "1").unwrap();
-    assert!(sys.components[0]
-        .set_text("steps", "3")
-        .unwrap_err()
-        .contains("only parameters and inputs"));
+    let e = sys.components[0].set_text("steps", "3").unwrap_err();
+    assert!(
+        matches!(&e, Error::Variable { instance, variable, .. } if instance == "lag" && variable == "steps"),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("only parameters and inputs"), "{e}");
     let cfg = cosim::Config {
         start: 0.0,
         stop: 1.0,
@@ -139,7 +145,9 @@ fn simulate_a_single_fmu_with_a_set_and_record_every_output() {
         pace: None,
         naming: Naming::Plain,
         echo_log: false,
-        progress: None,
+        step_finished: None,
+        fmi_call_logger: None,
+        timeout: None,
         limits: &[],
         step_timeout: None,
         on_hang: None,
@@ -192,8 +200,13 @@ fn simulate_takes_serde_options_and_gives_the_loops_rows() {
     let out = marths_host::simulate(lag_fmu(), &limited).unwrap();
     let e = out.error.unwrap();
     assert!(
-        e.contains("interlock: output y") && e.contains("[-1.5, 1.5]"),
-        "{e}"
+        matches!(&e, Error::Output { instance, variable, value, .. } if instance == "lag" && variable == "y" && *value > 1.5),
+        "{e:?}"
+    );
+    let text = e.to_string();
+    assert!(
+        text.contains("interlock: output y") && text.contains("[-1.5, 1.5]"),
+        "{text}"
     );
     assert!(out.recording.rows() < 65);
     let bad = marths_host::SimulateOptions {
@@ -201,5 +214,147 @@ fn simulate_takes_serde_options_and_gives_the_loops_rows() {
         ..options
     };
     let e = marths_host::simulate(lag_fmu(), &bad).err().unwrap();
-    assert!(e.contains("--set nope=1"), "{e}");
+    assert!(
+        matches!(&e, Error::StartValue { assignment, variable: Some(v), .. } if assignment == "nope=1" && v == "nope"),
+        "{e:?}"
+    );
+    assert!(e.to_string().starts_with("nope=1: "), "{e}");
+    assert!(e.to_string().contains("no variable \"nope\""), "{e}");
+}
+
+/// With no step in the options the FMU's DefaultExperiment stepSize (0.01 s) is the step, for
+/// the FMU alone and for a system of it.
+#[test]
+fn the_default_step_is_the_fmus_default_experiment() {
+    let out = marths_host::simulate(lag_fmu(), &SimulateOptions::default()).unwrap();
+    assert_eq!(out.step, 0.01);
+    // DefaultExperiment stopTime = 1: t = 0, 0.01, ..., 1
+    assert_eq!(out.recording.rows(), 101);
+    let ssd = lag_fmu().with_file_name("lag_loop.ssd");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    std::fs::copy(root.join("tests/c_fmu/lag_loop.ssd"), &ssd).unwrap();
+    let out = marths_host::simulate(&ssd, &SimulateOptions::default()).unwrap();
+    assert_eq!(out.step, 0.01);
+    assert_eq!(out.recording.rows(), 101);
+}
+
+/// Output selection and interval keep the columns and rows asked for, with the values of the
+/// full recording; a name that is not an output and an interval that is not a multiple of the
+/// step are errors before the run, naming the field.
+#[test]
+fn output_selection_and_interval_thin_the_full_recording() {
+    let base = SimulateOptions {
+        stop_time: Some(1.0),
+        step_size: Some(0.01),
+        start_values: vec![("u".into(), "1".into())],
+        ..SimulateOptions::default()
+    };
+    let full = marths_host::simulate(lag_fmu(), &base).unwrap().recording;
+    let thin = marths_host::simulate(
+        lag_fmu(),
+        &SimulateOptions {
+            output: Some(vec!["y".into()]),
+            output_interval: Some(0.05),
+            ..base.clone()
+        },
+    )
+    .unwrap()
+    .recording;
+    assert_eq!(thin.columns, ["time", "y"]);
+    assert_eq!(thin.rows(), 21);
+    let (t, y) = (full.column("time").unwrap(), full.column("y").unwrap());
+    let want_t: Vec<f64> = t.iter().step_by(5).copied().collect();
+    let want_y: Vec<f64> = y.iter().step_by(5).copied().collect();
+    assert_eq!(thin.column("time").unwrap(), want_t);
+    assert_eq!(thin.column("y").unwrap(), want_y);
+    let e = marths_host::simulate(
+        lag_fmu(),
+        &SimulateOptions {
+            output: Some(vec!["u".into()]),
+            ..base.clone()
+        },
+    )
+    .err()
+    .unwrap();
+    assert!(
+        matches!(&e, Error::Recording { column, .. } if column == "u"),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string()
+            .contains("the recorded ones are y, ft, steps, positive"),
+        "{e}"
+    );
+    let e = marths_host::simulate(
+        lag_fmu(),
+        &SimulateOptions {
+            output_interval: Some(0.015),
+            ..base
+        },
+    )
+    .err()
+    .unwrap();
+    assert!(
+        matches!(
+            &e,
+            Error::Options {
+                option: "output_interval",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
+
+/// The step callback sees every step and can end the run; the call logger sees each FMI call;
+/// a spent wall-time budget ends the run with Error::Timeout and the rows so far.
+#[test]
+fn step_callback_call_logger_and_timeout() {
+    let calls = Arc::new(Mutex::new(Vec::<String>::new()));
+    let seen = calls.clone();
+    let options = SimulateOptions {
+        stop_time: Some(1.0),
+        step_size: Some(0.01),
+        ..SimulateOptions::default()
+    }
+    .with_step_finished(|s| {
+        assert_eq!(s.recording.rows() as u64, s.steps + 1);
+        assert_eq!(s.of, 100);
+        if s.steps == 40 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    })
+    .with_fmi_call_logger(move |c| seen.lock().unwrap().push(c.to_string()));
+    let out = marths_host::simulate(lag_fmu(), &options).unwrap();
+    assert!(out.stopped_early && out.error.is_none());
+    assert_eq!(out.steps, 40);
+    assert_eq!(out.recording.rows(), 41);
+    let calls = calls.lock().unwrap();
+    assert_eq!(
+        calls
+            .iter()
+            .filter(|c| *c == "lag: fmi2DoStep -> fmi2OK")
+            .count(),
+        40
+    );
+    assert_eq!(calls[0], "lag: fmi2SetupExperiment -> fmi2OK");
+    let out = marths_host::simulate(
+        lag_fmu(),
+        &SimulateOptions {
+            stop_time: Some(1.0),
+            step_size: Some(0.01),
+            timeout: Some(1e-9),
+            ..SimulateOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        matches!(out.error, Some(Error::Timeout { .. })),
+        "{:?}",
+        out.error
+    );
+    assert_eq!(out.steps, 1);
+    assert_eq!(out.recording.rows(), 2);
 }

@@ -99,7 +99,7 @@ pub fn prepare(options: &RunOptions) -> Result<Prepared, String> {
         set(&mut sys, instance::PLANT, parameter::SEED, &s.to_string())?;
     }
     for s in &options.sets {
-        sys.set_text(s)?;
+        sys.set_text(s).map_err(crate::host_errors::cli)?;
     }
     let text = |i: &str, v: &str| sys.text_of(i, v);
     if text(instance::CONTROLLER, parameter::FEEDBACK).as_deref() == Some(feedback::CAMERA)
@@ -230,10 +230,11 @@ fn run_trial(
     }
     bar.set_message(format!("{}/{trials}", k + 1));
     let offset = k as u64 * setup.steps;
-    let progress = |n: u64| {
-        if n.is_multiple_of(256) {
-            bar.set_position(offset + n)
+    let progress = |s: &cosim::StepDone| {
+        if s.steps.is_multiple_of(256) {
+            bar.set_position(offset + s.steps)
         }
+        std::ops::ControlFlow::Continue(())
     };
     let live = |n: u64, missed: u64, worst_us: f64| {
         bar.set_message(format!(
@@ -264,12 +265,15 @@ fn run_trial(
         }),
         naming: Naming::Prefixed,
         echo_log: !options.quiet,
-        progress: Some(&progress),
+        step_finished: Some(&progress),
+        fmi_call_logger: None,
+        timeout: None,
         limits: &options.limits,
         step_timeout: setup.step_timeout,
         on_hang: Some(&on_hang),
     };
-    let outcome = cosim::run_recycling(sys, &cfg, spare).map_err(|e| format!("trial {k}: {e}"));
+    let outcome = cosim::run_recycling(sys, &cfg, spare)
+        .map_err(|e| format!("trial {k}: {}", crate::host_errors::cli(e)));
     if let (Some(p), Some(s)) = (setup.plant, saved) {
         sys.components[p].parameters = s;
     }

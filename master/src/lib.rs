@@ -13,6 +13,7 @@ pub mod csv_field;
 pub mod fmu_info;
 pub mod frequency_response;
 pub mod ground_motion;
+pub mod host_errors;
 pub mod html;
 pub mod index_columns;
 pub mod index_sources;

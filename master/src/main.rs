@@ -81,7 +81,8 @@ fn check(path: &std::path::Path, fault: Option<&str>) -> Result<(), String> {
 }
 
 fn simulate(args: &SimulateArgs) -> Result<(), String> {
-    let outcome = marths_host::simulate(&args.fmu, &args.options()?)?;
+    let outcome =
+        marths_host::simulate(&args.fmu, &args.options()?).map_err(marths::host_errors::cli)?;
     let path = args
         .out
         .clone()
@@ -149,7 +150,8 @@ fn main() -> ExitCode {
             marths::calibrate::run(width, height, &out).map(|text| say(&text))
         }
         Command::Pack { ssd, out } => marths_host::ssp_pack::pack(&ssd, &out)
-            .map(|names| say(&format!("{}: {}\n", out.display(), names.join(", ")))),
+            .map(|names| say(&format!("{}: {}\n", out.display(), names.join(", "))))
+            .map_err(String::from),
         Command::Info { fmu } => marths::fmu_info::text(&fmu).map(|t| say(&t)),
         Command::System { file } => (|| {
             let sys = System::load(marths_host::ssp::read(&file)?)?;

@@ -206,7 +206,7 @@ impl RunOptions {
         }
         let d = Realtime::default();
         let rtf = self.rtf.unwrap_or(d.rtf);
-        pacing::period_ns(self.step.unwrap_or(STEP), rtf)?;
+        pacing::period_ns(self.step.unwrap_or(STEP), rtf).map_err(crate::host_errors::cli)?;
         if let Some(spin) = self.spin_us {
             if !(spin.is_finite() && (0.0..=1e6).contains(&spin)) {
                 return Err(format!(
@@ -218,7 +218,8 @@ impl RunOptions {
         realtime_rights::check(&Request {
             priority: self.rt_priority,
             cpu: self.cpu,
-        })?;
+        })
+        .map_err(crate::host_errors::cli)?;
         Ok(Some(Realtime {
             rtf,
             on_overrun: self.on_overrun.unwrap_or(d.on_overrun),

@@ -31,12 +31,15 @@ mod paced;
 pub mod watchdog;
 mod wiring;
 
+use std::ops::ControlFlow;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use crate::deadline_report::DeadlineReport;
 use crate::divergence;
+use crate::error::Error;
 use crate::fmu::instance::CallError;
+use crate::fmu::logger::CallLogger;
 use crate::fmu::{AnyInstance, VarType};
 use crate::interlock::{self, Limit, Ranges};
 use crate::pacing::OnOverrun;
@@ -68,8 +71,15 @@ pub struct Config<'a> {
     pub naming: Naming,
     /// Print the FMUs' warnings and errors to stderr as they come.
     pub echo_log: bool,
-    /// Called after each step with the number of steps done.
-    pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
+    /// Called after each step (the row of its end recorded) with the progress and the rows so
+    /// far; [`ControlFlow::Break`] ends the run there (the rows so far are kept,
+    /// [`Outcome::stopped_early`]).
+    pub step_finished: Option<&'a OnStep<'a>>,
+    /// Called after every FMI call that an instance makes (crate::fmu::logger::FmiCall).
+    pub fmi_call_logger: Option<CallLogger>,
+    /// The wall time the stepping may take; past it the run ends after the step in progress
+    /// with [`Error::Timeout`] in [`Outcome::error`], the rows so far kept. None: no limit.
+    pub timeout: Option<Duration>,
     /// Interlock limits set by the user, on top of the ranges the FMUs declare.
     pub limits: &'a [Limit],
     /// The longest wall time one FMU call may take; past it the run is hung and the process
@@ -79,18 +89,33 @@ pub struct Config<'a> {
     pub on_hang: Option<&'a (dyn Fn(Hang) + Sync)>,
 }
 
+/// The step callback of [`Config::step_finished`].
+pub type OnStep<'f> = dyn Fn(&StepDone) -> ControlFlow<()> + Sync + 'f;
+
+/// What [`Config::step_finished`] is told after each step.
+pub struct StepDone<'r> {
+    /// Steps done.
+    pub steps: u64,
+    /// Steps of the whole run.
+    pub of: u64,
+    /// The simulated time at the end of the step \[s\].
+    pub time: f64,
+    /// The rows recorded so far, this step's last.
+    pub recording: &'r Recording,
+}
+
 /// How a paced run is paced (crate::pacing).
 #[derive(Clone, Copy)]
 pub struct Pace<'a> {
     /// Real-time factor target (1 = wall clock).
     pub rtf: f64,
     pub on_overrun: OnOverrun,
-    /// Spin before each deadline [ns] (crate::monotonic_clock); None: the whole wait
+    /// Spin before each deadline \[ns\] (crate::monotonic_clock); None: the whole wait
     /// (crate::cosim::paced).
     pub spin_ns: Option<u64>,
     /// SCHED_FIFO priority and CPU asked for the loop thread.
     pub rights: realtime_rights::Request,
-    /// Called every 256 steps with (steps done, deadlines missed, worst release lateness [us]).
+    /// Called every 256 steps with (steps done, deadlines missed, worst release lateness \[us\]).
     pub live: Option<&'a (dyn Fn(u64, u64, f64) + Sync)>,
 }
 
@@ -101,14 +126,23 @@ pub type Pacing = DeadlineReport;
 pub struct Outcome {
     /// The system's name (an FMU alone: its model identifier).
     pub system: String,
-    /// The communication step [s].
+    /// The communication step \[s\].
     pub step: f64,
     pub recording: Recording,
-    /// The mid-run error, if the run stopped early.
-    pub error: Option<String>,
+    /// The mid-run error, if one stopped the run early: [`Error::Call`] (an FMU call failed),
+    /// [`Error::Output`] (an output diverged or tripped its interlock), [`Error::Realtime`]
+    /// (a missed deadline under the overrun policy Stop), [`Error::Timeout`].
+    pub error: Option<Error>,
+    /// The step callback ([`Config::step_finished`]) ended the run before its stop time.
+    pub stopped_early: bool,
     pub wall_s: f64,
     pub steps: u64,
     pub pacing: Option<Pacing>,
+}
+
+/// The names of the columns a run of `sys` records (`time` first).
+pub fn columns(sys: &System, naming: Naming) -> Vec<String> {
+    wire(sys, naming).1
 }
 
 /// Number of steps of a run from `start` to `stop` with step `h`.
@@ -118,14 +152,14 @@ pub fn step_count(start: f64, stop: f64, h: f64) -> u64 {
 
 /// Run `sys` with `cfg`. An error before the first step (instantiation, parameters,
 /// initialization) is `Err`; an error while stepping ends the run with `Outcome::error`.
-pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, String> {
+pub fn run(sys: &System, cfg: &Config) -> Result<Outcome, Error> {
     run_recycling(sys, cfg, Vec::new())
 }
 
 /// [`run`], recording into `buffer` (the `data` of an earlier recording no longer needed):
 /// its memory is already mapped, so a run of trials does not pay the page faults of a fresh
 /// allocation each time.
-pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Outcome, String> {
+pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Outcome, Error> {
     check_times(cfg)?;
     let (io, columns) = wire(sys, cfg.naming);
     let outputs: Vec<&[u32]> = io.iter().map(|x| x.out_real.as_slice()).collect();
@@ -144,7 +178,7 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
         step_count(cfg.start, cfg.stop, cfg.step) as usize + 1,
     ));
     let site_of = |i: usize, t: f64| site(sys, i, &format!("t = {t} s"));
-    let (begin, done, mut error, coupled_error) = std::thread::scope(|scope| {
+    let (begin, ended, coupled_error) = std::thread::scope(|scope| {
         let watcher = cfg.step_timeout.map(|timeout| {
             let (shared, rec, site_of) = (&shared, &rec, &site_of);
             scope.spawn(move || watchdog::watch(shared, timeout, rec, site_of, cfg.on_hang))
@@ -165,16 +199,16 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
                 p.start(cfg.start, cfg.step, steps);
             }
             let begin = Instant::now();
-            let (done, error) = step_loop(&mut coupled, cfg, &rec, steps, &mut paced);
-            Ok::<_, String>((begin, done, error))
+            let ended = step_loop(&mut coupled, cfg, &rec, steps, &mut paced, begin);
+            Ok::<_, Error>((begin, ended))
         })();
         shared.finish();
         if let Some(w) = watcher {
             w.thread().unpark();
         }
         match result {
-            Ok((b, d, e)) => (b, d, e, None),
-            Err(e) => (Instant::now(), 0, None, Some(e)),
+            Ok((b, ended)) => (b, ended, None),
+            Err(e) => (Instant::now(), Ended::default(), Some(e)),
         }
     });
     if let Some(e) = coupled_error {
@@ -183,8 +217,13 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
     let rec = rec.into_inner().unwrap_or_else(|p| p.into_inner());
     let wall_s = begin.elapsed().as_secs_f64();
     let pacing = paced.and_then(|p| p.report(cfg.step));
+    let Ended {
+        steps: done,
+        mut error,
+        stopped_early,
+    } = ended;
     if let Some(e) = error.as_mut() {
-        e.push_str(&format!(
+        e.append(format_args!(
             "\nthe run stopped; {} rows up to t = {} s are kept",
             rec.rows(),
             cfg.start + done as f64 * cfg.step
@@ -195,6 +234,7 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
         step: cfg.step,
         recording: rec,
         error,
+        stopped_early,
         wall_s,
         steps: done,
         pacing,
@@ -202,30 +242,49 @@ pub fn run_recycling(sys: &System, cfg: &Config, buffer: Vec<f64>) -> Result<Out
 }
 
 /// The step is a positive finite number and the stop time not before the start time.
-fn check_times(cfg: &Config) -> Result<(), String> {
+fn check_times(cfg: &Config) -> Result<(), Error> {
     if cfg.step.is_nan() || cfg.step <= 0.0 || !cfg.step.is_finite() {
-        return Err(format!("step size {} must be a positive number", cfg.step));
+        return Err(Error::options(
+            "step",
+            cfg.step,
+            "the communication step must be a positive number of seconds",
+        ));
     }
     if cfg.stop.is_nan() || cfg.start.is_nan() || cfg.stop < cfg.start {
-        return Err(format!(
-            "stop time {} is before start time {}",
-            cfg.stop, cfg.start
+        return Err(Error::options(
+            "stop",
+            cfg.stop,
+            format!(
+                "the stop time is before the start time {}; give a stop time at or after it",
+                cfg.start
+            ),
         ));
     }
     Ok(())
 }
 
 /// Instantiate every component in .ssd order, set up the experiment and set its parameters.
-fn instantiate(sys: &System, cfg: &Config) -> Result<Vec<AnyInstance>, String> {
+fn instantiate(sys: &System, cfg: &Config) -> Result<Vec<AnyInstance>, Error> {
     let mut inst: Vec<AnyInstance> = Vec::with_capacity(sys.components.len());
     for c in &sys.components {
         let mut i = AnyInstance::new(c.fmu.clone(), &c.name, cfg.echo_log, false)?;
+        i.set_call_logger(cfg.fmi_call_logger.clone());
         let at = "setup";
-        i.setup_experiment(cfg.start, Some(cfg.stop))
-            .map_err(|e| format!("instance {:?}: {e} ({at})", c.name))?;
+        let failed = |e: CallError, message: String| Error::Call {
+            instance: c.name.clone(),
+            call: e.call.to_string(),
+            time: Some(cfg.start),
+            message,
+        };
+        i.setup_experiment(cfg.start, Some(cfg.stop)).map_err(|e| {
+            let m = format!("instance {:?}: {e} ({at})", c.name);
+            failed(e, m)
+        })?;
         for (vr, name, value) in &c.parameters {
-            i.set_value(*vr, value)
-                .map_err(|e| format!("instance {:?}: setting {name} = {value}: {e}", c.name))?;
+            i.set_value(*vr, value).map_err(|e| {
+                let m = format!("instance {:?}: setting {name} = {value}: {e}", c.name);
+                failed(e, m)
+            })?;
         }
         inst.push(i);
     }
@@ -263,25 +322,25 @@ impl Coupled<'_> {
     /// FMI 2.0 input, keeps its start value until the first step, as the FMI 2.0 engine has
     /// always done); exit initialization mode in execution order, then read and check the
     /// outputs at `t0`.
-    fn initialize(&mut self, t0: f64) -> Result<(), String> {
+    fn initialize(&mut self, t0: f64) -> Result<(), Error> {
         let at = format!("initialization (t = {t0} s)");
         for &i in &self.sys.order {
             self.beat(i, Call::Initialize, t0);
             self.inst[i]
                 .enter_initialization_mode()
-                .map_err(|e| self.call_error(i, e, &at))?;
+                .map_err(|e| self.call_error(i, e, &at, t0))?;
         }
         if self.inst.iter().any(AnyInstance::is_fmi3) {
-            self.settle_initial_values(&at)?;
+            self.settle_initial_values(&at, t0)?;
         }
         for &i in &self.sys.order {
             self.beat(i, Call::Initialize, t0);
             self.inst[i]
                 .exit_initialization_mode()
-                .map_err(|e| self.call_error(i, e, &at))?;
+                .map_err(|e| self.call_error(i, e, &at, t0))?;
         }
         for &i in &self.sys.order {
-            self.read(i, &|| at.clone())?;
+            self.read(i, t0, &|| at.clone())?;
         }
         Ok(())
     }
@@ -294,7 +353,7 @@ impl Coupled<'_> {
     /// whose reference frame feeds the tracker) thus reaches every instance, with at most one
     /// pass more than the instances in it. FMI 2.0 instances keep their inputs' start values
     /// until the first step, as before.
-    fn settle_initial_values(&mut self, at: &str) -> Result<(), String> {
+    fn settle_initial_values(&mut self, at: &str, t0: f64) -> Result<(), Error> {
         let n = self.inst.len();
         let mut ready = vec![false; n];
         let mut given: Vec<Option<InputValues>> = vec![None; n];
@@ -311,30 +370,33 @@ impl Coupled<'_> {
                             &mut self.scratch,
                             Some(&ready),
                         )
-                        .map_err(|e| self.call_error(i, e, at))?;
+                        .map_err(|e| self.call_error(i, e, at, t0))?;
                         given[i] = Some(now);
                         changed = true;
                     }
                 }
                 read_outputs(&mut self.inst[i], &mut self.io[i])
-                    .map_err(|e| self.call_error(i, e, at))?;
+                    .map_err(|e| self.call_error(i, e, at, t0))?;
                 ready[i] = true;
             }
             if !changed {
                 return Ok(());
             }
         }
-        Err(format!(
-            "{at}: the values connected between the FMI 3.0 instances did not settle after {} \
-             passes (an output's initial value depends on an input fed back from it); break \
-             the loop of initial values in the .ssd",
-            n + 1
+        Err(Error::system(
+            &self.sys.file,
+            format!(
+                "{at}: the values connected between the FMI 3.0 instances did not settle after \
+                 {} passes (an output's initial value depends on an input fed back from it); \
+                 break the loop of initial values in the .ssd",
+                n + 1
+            ),
         ))
     }
 
     /// One Gauss-Seidel step: per instance in execution order, set its inputs from the latest
     /// outputs, step it, read and check its outputs.
-    fn gauss_seidel(&mut self, t: f64, h: f64, at: &dyn Fn() -> String) -> Result<(), String> {
+    fn gauss_seidel(&mut self, t: f64, h: f64, at: &dyn Fn() -> String) -> Result<(), Error> {
         for &i in &self.sys.order {
             self.beat(i, Call::SetInputs, t);
             set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch, None)
@@ -342,58 +404,83 @@ impl Coupled<'_> {
                     self.beat(i, Call::DoStep, t);
                     self.inst[i].do_step(t, h)
                 })
-                .map_err(|e| self.call_error(i, e, &at()))?;
+                .map_err(|e| self.call_error(i, e, &at(), t))?;
             self.beat(i, Call::GetOutputs, t);
-            self.read(i, at)?;
+            self.read(i, t + h, at)?;
         }
         Ok(())
     }
 
     /// One Jacobi step: set every instance's inputs from the outputs at t, step all, then read
     /// and check all.
-    fn jacobi(&mut self, t: f64, h: f64, at: &dyn Fn() -> String) -> Result<(), String> {
+    fn jacobi(&mut self, t: f64, h: f64, at: &dyn Fn() -> String) -> Result<(), Error> {
         for &i in &self.sys.order {
             self.beat(i, Call::SetInputs, t);
             set_inputs(&mut self.inst[i], &self.io, i, &mut self.scratch, None)
-                .map_err(|e| self.call_error(i, e, &at()))?;
+                .map_err(|e| self.call_error(i, e, &at(), t))?;
         }
         for &i in &self.sys.order {
             self.beat(i, Call::DoStep, t);
             self.inst[i]
                 .do_step(t, h)
-                .map_err(|e| self.call_error(i, e, &at()))?;
+                .map_err(|e| self.call_error(i, e, &at(), t))?;
         }
         for &i in &self.sys.order {
             self.beat(i, Call::GetOutputs, t);
-            self.read(i, at)?;
+            self.read(i, t + h, at)?;
         }
         Ok(())
     }
 
-    /// Read instance `i`'s outputs and check them.
-    fn read(&mut self, i: usize, at: &dyn Fn() -> String) -> Result<(), String> {
+    /// Read instance `i`'s outputs (those of simulated time `t`) and check them.
+    fn read(&mut self, i: usize, t: f64, at: &dyn Fn() -> String) -> Result<(), Error> {
         read_outputs(&mut self.inst[i], &mut self.io[i])
-            .map_err(|e| self.call_error(i, e, &at()))?;
-        match check_outputs(self.sys, i, &self.io[i], self.ranges.of_instance(i), at) {
+            .map_err(|e| self.call_error(i, e, &at(), t))?;
+        match check_outputs(self.sys, i, &self.io[i], self.ranges.of_instance(i), t, at) {
             Some(e) => Err(e),
             None => Ok(()),
         }
     }
 
-    fn call_error(&self, i: usize, e: CallError, at: &str) -> String {
-        format!("{}: {e}", site(self.sys, i, at))
+    /// The error of a failed call of instance `i` at simulated time `t`.
+    fn call_error(&self, i: usize, e: CallError, at: &str, t: f64) -> Error {
+        Error::Call {
+            instance: self.sys.components[i].name.clone(),
+            call: e.call.to_string(),
+            time: Some(t),
+            message: format!("{}: {e}", site(self.sys, i, at)),
+        }
     }
 }
 
-/// Take the `steps` steps, recording after each; returns the steps done and the error that
-/// stopped the run early, if any.
+/// How the stepping ended: the steps done, the error that stopped it early, whether the step
+/// callback did.
+#[derive(Default)]
+struct Ended {
+    steps: u64,
+    error: Option<Error>,
+    stopped_early: bool,
+}
+
+impl Ended {
+    fn failed(steps: u64, e: Error) -> Ended {
+        Ended {
+            steps,
+            error: Some(e),
+            stopped_early: false,
+        }
+    }
+}
+
+/// Take the `steps` steps, recording after each (the stepping began at `begin`).
 fn step_loop(
     c: &mut Coupled,
     cfg: &Config,
     rec: &Mutex<Recording>,
     steps: u64,
     paced: &mut Option<Paced>,
-) -> (u64, Option<String>) {
+    begin: Instant,
+) -> Ended {
     for k in 0..steps {
         let t = cfg.start + k as f64 * cfg.step;
         let at = || format!("t = {t} s (step {k}, h = {} s)", cfg.step);
@@ -403,20 +490,55 @@ fn step_loop(
             c.gauss_seidel(t, cfg.step, &at)
         };
         if let Err(e) = stepped {
-            return (k, Some(e));
+            return Ended::failed(k, e);
         }
         let done = k + 1;
-        record(&mut lock(rec), cfg.start + done as f64 * cfg.step, &c.io);
-        if let Some(p) = cfg.progress {
-            p(done);
+        let end = cfg.start + done as f64 * cfg.step;
+        let mut rows = lock(rec);
+        record(&mut rows, end, &c.io);
+        if let Some(f) = cfg.step_finished {
+            let flow = f(&StepDone {
+                steps: done,
+                of: steps,
+                time: end,
+                recording: &rows,
+            });
+            if flow.is_break() {
+                return Ended {
+                    steps: done,
+                    error: None,
+                    stopped_early: true,
+                };
+            }
         }
+        drop(rows);
         if let Some(p) = paced.as_mut() {
             if let Err(e) = p.end_step(k) {
-                return (done, Some(e));
+                return Ended::failed(done, e);
+            }
+        }
+        if let Some(limit) = cfg.timeout {
+            if begin.elapsed() > limit {
+                let seconds = limit.as_secs_f64();
+                return Ended::failed(
+                    done,
+                    Error::Timeout {
+                        seconds,
+                        message: format!(
+                            "the run took longer than its timeout of {seconds} s of wall time \
+                             (t = {end} s of {} s); give it a longer timeout or none",
+                            cfg.stop
+                        ),
+                    },
+                );
             }
         }
     }
-    (steps, None)
+    Ended {
+        steps,
+        error: None,
+        stopped_early: false,
+    }
 }
 
 /// Where a message is about: `FMU NAME (FILE) at WHEN`.
@@ -435,8 +557,9 @@ fn check_outputs(
     i: usize,
     io: &Io,
     range: &[(f64, f64)],
+    t: f64,
     at: &dyn Fn() -> String,
-) -> Option<String> {
+) -> Option<Error> {
     let j = io
         .real
         .iter()
@@ -448,11 +571,19 @@ fn check_outputs(
     let name = var.map_or_else(|| format!("with value reference {vr}"), |v| v.name.clone());
     let x = io.real[j];
     let at = site(sys, i, &at());
-    if divergence::diverged(x) {
-        return Some(divergence::message(&at, &name, x));
-    }
-    let unit = var.and_then(|v| v.unit.clone()).unwrap_or_default();
-    Some(interlock::message(&at, &name, &unit, x, range[j]))
+    let message = if divergence::diverged(x) {
+        divergence::message(&at, &name, x)
+    } else {
+        let unit = var.and_then(|v| v.unit.clone()).unwrap_or_default();
+        interlock::message(&at, &name, &unit, x, range[j])
+    };
+    Some(Error::Output {
+        instance: c.name.clone(),
+        variable: name,
+        time: Some(t),
+        value: x,
+        message,
+    })
 }
 
 #[cfg(test)]

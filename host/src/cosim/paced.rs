@@ -7,6 +7,7 @@
 
 use super::Pace;
 use crate::deadline_report::DeadlineReport;
+use crate::error::Error;
 use crate::monotonic_clock::MonotonicClock;
 use crate::pacing::{self, Next, Pacer};
 use crate::realtime_rights::{self, Granted, Request};
@@ -16,16 +17,16 @@ use crate::spin_policy::{self, RtThrottle};
 pub(super) struct Paced<'a> {
     pace: &'a Pace<'a>,
     period_ns: f64,
-    /// The spin before each deadline [ns] (crate::spin_policy).
+    /// The spin before each deadline \[ns\] (crate::spin_policy).
     spin_ns: u64,
     granted: Granted,
     pacer: Option<Pacer<MonotonicClock>>,
 }
 
 impl<'a> Paced<'a> {
-    /// Check `pace` for steps of `h` [s] and acquire memory locking and the priority (not
+    /// Check `pace` for steps of `h` \[s\] and acquire memory locking and the priority (not
     /// yet the CPU).
-    pub fn acquire(pace: &'a Pace<'a>, h: f64) -> Result<Paced<'a>, String> {
+    pub fn acquire(pace: &'a Pace<'a>, h: f64) -> Result<Paced<'a>, Error> {
         let period_ns = pacing::period_ns(h, pace.rtf)?;
         realtime_rights::check(&pace.rights)?;
         let mut granted = realtime_rights::acquire(&Request {
@@ -59,21 +60,23 @@ impl<'a> Paced<'a> {
     }
 
     /// Step `k` has done its work: wait for the next release; the error when the step
-    /// missed its deadline under `--on-overrun stop`.
-    pub fn end_step(&mut self, k: u64) -> Result<(), String> {
+    /// missed its deadline under [`OnOverrun::Stop`](crate::pacing::OnOverrun::Stop).
+    pub fn end_step(&mut self, k: u64) -> Result<(), Error> {
         let Some(p) = self.pacer.as_mut() else {
             return Ok(());
         };
         if let Next::Stop(m) = p.end_step(k) {
-            return Err(format!(
-                "deadline missed at step {} (t = {} s): it ended {:.1} us after its \
-                 deadline (period {:.4} us); the run is stopped as --on-overrun stop asks \
-                 (--on-overrun continue counts the misses and goes on)",
-                m.step,
-                m.time_s,
-                m.late_us,
-                p.period() * 1e-3
-            ));
+            return Err(Error::Realtime {
+                message: format!(
+                    "deadline missed at step {} (t = {} s): it ended {:.1} us after its \
+                     deadline (period {:.4} us); the run is stopped as the overrun policy \
+                     Stop asks (Continue counts the misses and goes on)",
+                    m.step,
+                    m.time_s,
+                    m.late_us,
+                    p.period() * 1e-3
+                ),
+            });
         }
         let done = k + 1;
         if let Some(live) = self.pace.live {
@@ -84,7 +87,7 @@ impl<'a> Paced<'a> {
         Ok(())
     }
 
-    /// The deadline report of the loop with steps of `h` [s] (trial 0; its spin is at most the
+    /// The deadline report of the loop with steps of `h` \[s\] (trial 0; its spin is at most the
     /// period: the whole wait); the rights are given back.
     pub fn report(self, h: f64) -> Option<DeadlineReport> {
         let pacer = self.pacer.as_ref()?;

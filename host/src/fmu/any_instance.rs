@@ -36,12 +36,17 @@ impl AnyInstance {
         name: &str,
         echo_log: bool,
         debug_logging: bool,
-    ) -> Result<AnyInstance, String> {
+    ) -> Result<AnyInstance, crate::Error> {
         Ok(if fmu.is_fmi3() {
             AnyInstance::Fmi3(Instance3::new(fmu, name, echo_log, debug_logging)?)
         } else {
             AnyInstance::Fmi2(Instance::new(fmu, name, echo_log, debug_logging)?)
         })
+    }
+
+    /// Report every checked FMI call of this instance to `logger` (None: stop).
+    pub fn set_call_logger(&mut self, logger: Option<super::logger::CallLogger>) {
+        both!(self, i => i.set_call_logger(logger))
     }
 
     /// Whether this is an FMI 3.0 instance.

@@ -12,6 +12,8 @@ use std::path::{Component, Path, PathBuf};
 
 use tempfile::TempDir;
 
+use crate::error::Error;
+
 /// Bounds on what an archive may unpack to.
 #[derive(Clone, Copy, Debug)]
 pub struct Limits {
@@ -49,69 +51,89 @@ fn unsafe_name(name: &str) -> Option<&'static str> {
 
 /// Unpack `archive` into a new temporary directory. Errors name the archive, the entry and
 /// the rule it broke.
-pub fn extract(archive: &Path, limits: Limits) -> Result<TempDir, String> {
+pub fn extract(archive: &Path, limits: Limits) -> Result<TempDir, Error> {
     let what = archive.display();
-    let file = fs::File::open(archive).map_err(|e| format!("cannot open {what}: {e}"))?;
+    let file = fs::File::open(archive)
+        .map_err(|e| Error::fmu(archive, format!("cannot open {what}: {e}")))?;
     let mut zip = zip::ZipArchive::new(io::BufReader::new(file)).map_err(|e| {
-        format!("{what} is not a valid zip archive ({e}); an FMU/SSP file is a zip: rebuild or re-download it")
+        Error::fmu(archive, format!("{what} is not a valid zip archive ({e}); an FMU/SSP file is a zip: rebuild or re-download it"))
     })?;
     if zip.len() > limits.max_entries {
-        return Err(format!(
-            "{what} has {} entries, more than the limit of {}; refusing to unpack it",
-            zip.len(),
-            limits.max_entries
+        return Err(Error::fmu(
+            archive,
+            format!(
+                "{what} has {} entries, more than the limit of {}; refusing to unpack it",
+                zip.len(),
+                limits.max_entries
+            ),
         ));
     }
     let dir = tempfile::Builder::new()
         .prefix("marths-")
         .tempdir()
-        .map_err(|e| format!("cannot create a temporary directory for {what}: {e}"))?;
+        .map_err(|e| {
+            Error::fmu(
+                archive,
+                format!("cannot create a temporary directory for {what}: {e}"),
+            )
+        })?;
     let mut total: u64 = 0;
     for i in 0..zip.len() {
         let mut entry = zip.by_index(i).map_err(|e| {
-            format!("{what}: entry {i} cannot be read ({e}); the archive is corrupt")
+            Error::fmu(
+                archive,
+                format!("{what}: entry {i} cannot be read ({e}); the archive is corrupt"),
+            )
         })?;
         let name = entry.name().to_string();
         if let Some(why) = unsafe_name(&name) {
-            return Err(format!(
-                "{what}: entry {name:?} is {why}; refusing to unpack it"
+            return Err(Error::fmu(
+                archive,
+                format!("{what}: entry {name:?} is {why}; refusing to unpack it"),
             ));
         }
         if entry.unix_mode().is_some_and(|m| m & 0o170000 == 0o120000) {
-            return Err(format!(
-                "{what}: entry {name:?} is a symbolic link; refusing to unpack it"
+            return Err(Error::fmu(
+                archive,
+                format!("{what}: entry {name:?} is a symbolic link; refusing to unpack it"),
             ));
         }
         let rel: PathBuf = match entry.enclosed_name() {
             Some(p) => p,
             None => {
-                return Err(format!(
-                    "{what}: entry {name:?} has an unsafe path; refusing to unpack it"
+                return Err(Error::fmu(
+                    archive,
+                    format!("{what}: entry {name:?} has an unsafe path; refusing to unpack it"),
                 ))
             }
         };
         let out = dir.path().join(&rel);
         if entry.is_dir() {
-            fs::create_dir_all(&out)
-                .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+            fs::create_dir_all(&out).map_err(|e| {
+                Error::fmu(archive, format!("cannot create {}: {e}", out.display()))
+            })?;
             continue;
         }
         if let Some(parent) = out.parent() {
-            fs::create_dir_all(parent)
-                .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
+            fs::create_dir_all(parent).map_err(|e| {
+                Error::fmu(archive, format!("cannot create {}: {e}", parent.display()))
+            })?;
         }
-        let mut f =
-            fs::File::create(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+        let mut f = fs::File::create(&out)
+            .map_err(|e| Error::fmu(archive, format!("cannot create {}: {e}", out.display())))?;
         let room = limits.max_bytes - total;
         let n = io::copy(&mut (&mut entry).take(room + 1), &mut f).map_err(|e| {
-            format!("{what}: entry {name:?} cannot be unpacked ({e}); the archive is corrupt")
+            Error::fmu(
+                archive,
+                format!("{what}: entry {name:?} cannot be unpacked ({e}); the archive is corrupt"),
+            )
         })?;
         total += n;
         if total > limits.max_bytes {
-            return Err(format!(
+            return Err(Error::fmu(archive, format!(
                 "{what} unpacks to more than {} bytes; refusing to unpack it (a zip bomb or a damaged archive)",
                 limits.max_bytes
-            ));
+            )));
         }
     }
     Ok(dir)
@@ -157,10 +179,12 @@ mod tests {
         make_zip(&z, &[("../evil.txt", b"x")]);
         assert!(extract(&z, Limits::default())
             .unwrap_err()
+            .to_string()
             .contains("leaves the archive"));
         make_zip(&z, &[("/etc/evil", b"x")]);
         assert!(extract(&z, Limits::default())
             .unwrap_err()
+            .to_string()
             .contains("absolute"));
         make_zip(&z, &[("big.bin", &[0u8; 10_000])]);
         let small = Limits {
@@ -169,6 +193,7 @@ mod tests {
         };
         assert!(extract(&z, small)
             .unwrap_err()
+            .to_string()
             .contains("more than 9999 bytes"));
         assert!(extract(
             &z,
@@ -190,11 +215,13 @@ mod tests {
         w.finish().unwrap();
         assert!(extract(&z, Limits::default())
             .unwrap_err()
+            .to_string()
             .contains("symbolic link"));
         let t = d.path().join("text.fmu");
         fs::write(&t, "not a zip").unwrap();
         assert!(extract(&t, Limits::default())
             .unwrap_err()
+            .to_string()
             .contains("not a valid zip"));
     }
 }

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use model_description::{fmi3, ModelDescription};
 
 use super::variable::{self, Info, Variable};
+use crate::error::Error;
 
 /// What an FMU declares, read from its modelDescription.xml alone.
 #[derive(Clone, Debug)]
@@ -36,12 +37,13 @@ impl Description {
 }
 
 /// Read the description of the FMU at `path` (a `.fmu` archive or an unpacked directory).
-pub fn describe(path: &Path) -> Result<Description, String> {
+pub fn describe(path: &Path) -> Result<Description, Error> {
     let what = path.display().to_string();
     let (unpacked, xml, version) = super::open(path)?;
     let model_exchange = xml.contains("<ModelExchange");
     let (info, variables, co_simulation) = if version.starts_with("3.") {
-        let md = fmi3::ModelDescription::from_xml(&xml).map_err(|e| format!("FMU {what}: {e}"))?;
+        let md = fmi3::ModelDescription::from_xml(&xml)
+            .map_err(|e| Error::fmu(path, format!("FMU {what}: {e}")))?;
         let cs = md
             .co_simulation
             .as_ref()
@@ -49,7 +51,8 @@ pub fn describe(path: &Path) -> Result<Description, String> {
         let (info, vars) = variable::fmi3_view(&md);
         (info, vars, cs)
     } else {
-        let md = ModelDescription::from_xml(&xml).map_err(|e| format!("FMU {what}: {e}"))?;
+        let md = ModelDescription::from_xml(&xml)
+            .map_err(|e| Error::fmu(path, format!("FMU {what}: {e}")))?;
         let cs = md
             .co_simulation
             .as_ref()

@@ -33,8 +33,8 @@ macro_rules! functions {
             $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
         }
         impl Functions {
-            /// Look up every function; the error names the first symbol missing.
-            pub fn resolve(lib: &Library) -> Result<Functions, String> {
+            /// Look up every function; the error is the first symbol missing.
+            pub fn resolve(lib: &Library) -> Result<Functions, &'static str> {
                 // SAFETY: each symbol is read with the signature the standard gives it; the
                 // pointers are only used while `lib` is loaded (see the struct doc).
                 unsafe {
@@ -43,7 +43,7 @@ macro_rules! functions {
                             .get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(
                                 concat!($sym, "\0").as_bytes(),
                             )
-                            .map_err(|_| $sym.to_string())?,)*
+                            .map_err(|_| $sym)?,)*
                     })
                 }
             }

@@ -11,8 +11,9 @@ use std::sync::Arc;
 
 use super::c_strings;
 use super::ffi::{self, CallbackFunctions, Component};
-use super::logger::{self, LogRecord, LogSink};
+use super::logger::{self, CallLogger, FmiCall, LogRecord, LogSink};
 use super::Fmu;
+use crate::error::Error;
 
 /// The C signatures of the fmi2Get* and fmi2Set* functions of element type `T`.
 type GetFn<T> = unsafe extern "C" fn(Component, *const u32, usize, *mut T) -> ffi::Status;
@@ -128,6 +129,8 @@ pub struct Instance {
     /// The FMU's function table (valid while `fmu` holds its library).
     functions: ffi::Functions,
     pub fmu: Arc<Fmu>,
+    /// The FMI call logger ([`Self::set_call_logger`]).
+    calls: Option<CallLogger>,
 }
 
 unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut c_void {
@@ -146,8 +149,23 @@ unsafe extern "C" fn free_memory(p: *mut c_void) {
     unsafe { free(p) }
 }
 
-pub(super) fn cstring(s: &str, what: &str) -> Result<CString, String> {
-    CString::new(s).map_err(|_| format!("{what} {s:?} contains a NUL character"))
+/// A text for the FMU's C API that holds a NUL character (it would end the C string).
+#[derive(Debug)]
+pub(super) struct NulInName(pub(super) String);
+
+/// The error of an instantiation that failed before or in the instantiate call.
+pub(super) fn instantiate_error(name: &str, call: &str, message: impl Into<String>) -> Error {
+    Error::Call {
+        instance: name.to_string(),
+        call: call.to_string(),
+        time: None,
+        message: message.into(),
+    }
+}
+
+/// `s` as a C string; `what` names it in the error.
+pub(super) fn cstring(s: &str, what: &str) -> Result<CString, NulInName> {
+    CString::new(s).map_err(|_| NulInName(format!("{what} {s:?} contains a NUL character")))
 }
 
 impl Instance {
@@ -159,12 +177,16 @@ impl Instance {
         name: &str,
         echo_log: bool,
         debug_logging: bool,
-    ) -> Result<Instance, String> {
+    ) -> Result<Instance, Error> {
         let Some((description, &functions)) = fmu.fmi2() else {
-            return Err(format!(
-                "{} is an FMI {} FMU, not FMI 2.0; instantiate it with its own version's API",
-                fmu.source.display(),
-                fmu.info.fmi_version
+            return Err(instantiate_error(
+                name,
+                "fmi2Instantiate",
+                format!(
+                    "{} is an FMI {} FMU, not FMI 2.0; instantiate it with its own version's API",
+                    fmu.source.display(),
+                    fmu.info.fmi_version
+                ),
             ));
         };
         let guid = description.guid.clone();
@@ -176,9 +198,10 @@ impl Instance {
             step_finished: None,
             component_environment: &*sink as *const LogSink as *mut c_void,
         });
-        let c_name = cstring(name, "instance name")?;
-        let c_guid = cstring(&guid, "GUID")?;
-        let c_uri = cstring(&fmu.resource_uri(), "resource location")?;
+        let nul = |e: NulInName| instantiate_error(name, "fmi2Instantiate", e.0);
+        let c_name = cstring(name, "instance name").map_err(nul)?;
+        let c_guid = cstring(&guid, "GUID").map_err(nul)?;
+        let c_uri = cstring(&fmu.resource_uri(), "resource location").map_err(nul)?;
         // SAFETY: all pointers are valid NUL-terminated strings / a live callbacks struct that
         // outlives the instance (boxed in it).
         let comp = unsafe {
@@ -198,13 +221,13 @@ impl Instance {
         };
         if comp.is_null() {
             let log: Vec<String> = sink.drain().iter().map(|r| format!("\n    {r}")).collect();
-            return Err(format!(
+            return Err(instantiate_error(name, "fmi2Instantiate", format!(
                 "fmi2Instantiate of {:?} from {} returned NULL: the FMU refused to start (a GUID {} that does not match its binary, or an error it logged){}",
                 name,
                 fmu.source.display(),
                 guid,
                 if log.is_empty() { " (it logged nothing)".to_string() } else { format!("; it logged:{}", log.concat()) }
-            ));
+            )));
         }
         Ok(Instance {
             comp,
@@ -214,11 +237,24 @@ impl Instance {
             sink,
             functions,
             fmu,
+            calls: None,
         })
     }
 
     fn check(&mut self, call: &'static str, status: ffi::Status) -> Result<(), CallError> {
+        if let Some(log) = &self.calls {
+            log(&FmiCall {
+                instance: &self.name,
+                call,
+                status: ffi::status_name(status),
+            });
+        }
         self.phase.outcome(&self.name, call, status, &self.sink)
+    }
+
+    /// Report every checked FMI call of this instance to `logger` from now on (None: stop).
+    pub fn set_call_logger(&mut self, logger: Option<CallLogger>) {
+        self.calls = logger;
     }
 
     /// Messages the FMU logged since the last error (oldest first).

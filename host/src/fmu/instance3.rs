@@ -18,9 +18,10 @@ use std::sync::Arc;
 
 use super::c_strings;
 use super::fmi3_ffi::{self as ffi, Functions};
-use super::instance::{cstring, CallError, Phase};
-use super::logger::{self, LogRecord, LogSink};
+use super::instance::{cstring, instantiate_error, CallError, NulInName, Phase};
+use super::logger::{self, CallLogger, FmiCall, LogRecord, LogSink};
 use super::{Fmu, Value};
+use crate::error::Error;
 
 /// The C signatures of the scalar fmi3Get* and fmi3Set* functions of element type `T`.
 type GetFn<T> =
@@ -44,6 +45,8 @@ pub struct Instance3 {
     /// Start and stop time for fmi3EnterInitializationMode ([`Self::setup_experiment`]).
     experiment: (f64, Option<f64>),
     pub fmu: Arc<Fmu>,
+    /// The FMI call logger ([`Self::set_call_logger`]).
+    calls: Option<CallLogger>,
 }
 
 /// Up to 16 values on the stack, more on the heap (no allocation for the usual few).
@@ -77,18 +80,23 @@ impl Instance3 {
         name: &str,
         echo_log: bool,
         debug_logging: bool,
-    ) -> Result<Instance3, String> {
+    ) -> Result<Instance3, Error> {
         let Some(functions) = fmu.fmi3_functions() else {
-            return Err(format!(
-                "{} is an FMI {} FMU, not FMI 3.0; instantiate it with its own version's API",
-                fmu.source.display(),
-                fmu.info.fmi_version
+            return Err(instantiate_error(
+                name,
+                "fmi3InstantiateCoSimulation",
+                format!(
+                    "{} is an FMI {} FMU, not FMI 3.0; instantiate it with its own version's API",
+                    fmu.source.display(),
+                    fmu.info.fmi_version
+                ),
             ));
         };
         let sink = Box::new(LogSink::new(name, echo_log));
-        let c_name = cstring(name, "instance name")?;
-        let c_token = cstring(&fmu.info.token, "instantiationToken")?;
-        let c_path = cstring(&fmu.resource_path(), "resource path")?;
+        let nul = |e: NulInName| instantiate_error(name, "fmi3InstantiateCoSimulation", e.0);
+        let c_name = cstring(name, "instance name").map_err(nul)?;
+        let c_token = cstring(&fmu.info.token, "instantiationToken").map_err(nul)?;
+        let c_path = cstring(&fmu.resource_path(), "resource path").map_err(nul)?;
         // SAFETY: valid NUL-terminated strings; the sink outlives the instance (boxed in it);
         // no required intermediate variables (a null array of length 0).
         let inst = unsafe {
@@ -109,13 +117,13 @@ impl Instance3 {
         };
         if inst.is_null() {
             let log: Vec<String> = sink.drain().iter().map(|r| format!("\n    {r}")).collect();
-            return Err(format!(
+            return Err(instantiate_error(name, "fmi3InstantiateCoSimulation", format!(
                 "fmi3InstantiateCoSimulation of {:?} from {} returned NULL: the FMU refused to start (an instantiationToken {} that does not match its binary, or an error it logged){}",
                 name,
                 fmu.source.display(),
                 fmu.info.token,
                 if log.is_empty() { " (it logged nothing)".to_string() } else { format!("; it logged:{}", log.concat()) }
-            ));
+            )));
         }
         Ok(Instance3 {
             inst,
@@ -125,11 +133,24 @@ impl Instance3 {
             functions,
             experiment: (0.0, None),
             fmu,
+            calls: None,
         })
     }
 
     fn check(&mut self, call: &'static str, status: ffi::Status) -> Result<(), CallError> {
+        if let Some(log) = &self.calls {
+            log(&FmiCall {
+                instance: &self.name,
+                call,
+                status: ffi::status_name(status),
+            });
+        }
         self.phase.outcome(&self.name, call, status, &self.sink)
+    }
+
+    /// Report every checked FMI call of this instance to `logger` from now on (None: stop).
+    pub fn set_call_logger(&mut self, logger: Option<CallLogger>) {
+        self.calls = logger;
     }
 
     fn alive(&self, call: &'static str) -> Result<(), CallError> {

@@ -1,4 +1,4 @@
-/* FMI 2.0 fmi2CallbackLogger for the marths master (FMI 2.0 spec section 2.1.5).
+/* FMI 2.0 fmi2CallbackLogger of the host library (FMI 2.0 spec section 2.1.5).
  *
  * The logger an FMU calls is variadic: message is a printf format and the arguments follow.
  * This trampoline formats it with vsnprintf (into a stack buffer, or a heap buffer when the

@@ -14,6 +14,28 @@ use std::sync::Mutex;
 
 use super::ffi;
 
+/// One FMI call the host made and what it returned, as an FMI call logger sees it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FmiCall<'a> {
+    /// The instance name.
+    pub instance: &'a str,
+    /// The FMI function (`fmi2DoStep`, `fmi3GetFloat64`, ...).
+    pub call: &'static str,
+    /// The status it returned (`fmi2OK`, `fmi3Discard`, ...).
+    pub status: &'static str,
+}
+
+impl std::fmt::Display for FmiCall<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {} -> {}", self.instance, self.call, self.status)
+    }
+}
+
+/// An FMI call logger: called after every FMI call an instance makes through the checked API
+/// ([`super::Instance`], [`super::Instance3`]; the raw calls of the misuse check are not
+/// logged), on the thread that made it.
+pub type CallLogger = std::sync::Arc<dyn Fn(&FmiCall) + Send + Sync>;
+
 /// How many recent messages an instance keeps for error reports.
 const KEEP: usize = 32;
 

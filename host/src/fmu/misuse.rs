@@ -1,10 +1,10 @@
-//! `marths check FMU`: the FMI misuse sweep from this host, for any FMI 2.0 co-simulation FMU
+//! The FMI misuse sweep from this host, for any FMI 2.0 co-simulation FMU
 //! on any platform the master runs on (the win64 binaries under Wine included).
 //!
 //! Rules checked, from the FMI 2.0.4 standard (section 4.2.4, the co-simulation state
 //! machine), written out here for the host independently of any FMU's own tables:
 //! - every state-dependent call is made, with good arguments, in every reachable state
-//!   (instantiated, initializationMode, stepComplete, terminated, and error when a `--fault`
+//!   (instantiated, initializationMode, stepComplete, terminated, and error when a `fault`
 //!   setting makes the first fmi2DoStep fail); where the table forbids it the answer must be
 //!   fmi2Error with a logged message; where it allows it, fmi2OK, or fmi2Error with a message
 //!   when the capability flags say the FMU does not provide that call;
@@ -26,6 +26,7 @@ use model_description::Causality;
 
 use super::ffi::{self, Component, Status, ERROR, FATAL, OK};
 use super::{Fmu, Instance, VarType, Variable};
+use crate::error::Error;
 
 const H: f64 = 1.0 / 1024.0;
 
@@ -123,12 +124,15 @@ pub fn check(
     fmu: Arc<Fmu>,
     fault: Option<(&str, f64)>,
     progress: &mut dyn FnMut(Progress),
-) -> Result<Report, String> {
+) -> Result<Report, Error> {
     if fmu.fmi2().is_none() {
-        return Err(format!(
-            "{} is an FMI {} FMU; marths check sweeps the FMI 2.0 co-simulation state machine only: check the FMU's FMI 2.0 build instead (scripts/build-fmus packages it in target/fmu/; tests/python/test_fmi3_misuse.py sweeps the FMI 3.0 state machine)",
-            fmu.source.display(),
-            fmu.info.fmi_version
+        return Err(Error::fmu(
+            &fmu.source,
+            format!(
+                "{} is an FMI {} FMU; the misuse sweep covers the FMI 2.0 co-simulation state machine only: check the FMU's FMI 2.0 build instead",
+                fmu.source.display(),
+                fmu.info.fmi_version
+            ),
         ));
     }
     let fault = match fault {
@@ -144,7 +148,8 @@ pub fn check(
         states.push(Err_);
     } else {
         report.not_reached.push(
-            "error (give --fault VARIABLE=VALUE, a setting that makes fmi2DoStep fail)".into(),
+            "error (give a fault: a Real setting (VARIABLE, VALUE) that makes fmi2DoStep fail)"
+                .into(),
         );
     }
     report
@@ -250,7 +255,7 @@ fn into_state(
     state: State,
     fault: Option<(u32, f64)>,
     report: &mut Report,
-) -> Result<Option<Instance>, String> {
+) -> Result<Option<Instance>, Error> {
     let inst = Instance::new(fmu.clone(), "misuse", false, false)?;
     let c = inst.component();
     let f = inst.functions();
@@ -391,7 +396,7 @@ fn bad_arguments(
     fmu: &Arc<Fmu>,
     report: &mut Report,
     progress: &mut dyn FnMut(Progress),
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let real_out = first(fmu, VarType::Real, Some(Causality::Output)).map(|v| v.value_reference);
     let real_in = first(fmu, VarType::Real, Some(Causality::Input)).map(|v| v.value_reference);
     type Bad = Box<dyn Fn(&ffi::Functions, Component) -> Status>;

@@ -30,6 +30,8 @@ use std::ffi::CStr;
 use std::path::{Path, PathBuf};
 
 use libloading::Library;
+
+use crate::error::Error;
 use model_description::{fmi3, platform, Causality, ModelDescription};
 
 pub use any_instance::AnyInstance;
@@ -89,7 +91,7 @@ pub struct Fmu {
 
 impl Fmu {
     /// Load an FMU from a `.fmu` archive, or from a directory that holds an unpacked one.
-    pub fn load(path: &Path) -> Result<Fmu, String> {
+    pub fn load(path: &Path) -> Result<Fmu, Error> {
         let what = path.display().to_string();
         let (unpacked, xml, version) = open(path)?;
         let root = unpacked.path();
@@ -175,7 +177,7 @@ impl Fmu {
     }
 
     /// The variable with this name; the error lists a few names that do exist.
-    pub fn variable(&self, name: &str) -> Result<&Variable, String> {
+    pub fn variable(&self, name: &str) -> Result<&Variable, Error> {
         match self.by_name.get(name) {
             Some(&i) => Ok(&self.variables[i]),
             None => {
@@ -197,11 +199,15 @@ impl Fmu {
                         .take(12)
                         .collect();
                 }
-                Err(format!(
-                    "FMU {} ({}) has no variable {name:?}; it has e.g. {}",
-                    self.source.display(),
-                    self.info.model_name,
-                    near.join(", ")
+                Err(Error::variable(
+                    &self.model_identifier,
+                    name,
+                    format!(
+                        "FMU {} ({}) has no variable {name:?}; it has e.g. {}",
+                        self.source.display(),
+                        self.info.model_name,
+                        near.join(", ")
+                    ),
                 ))
             }
         }
@@ -227,10 +233,10 @@ impl Fmu {
 
 /// Unpack `path` (or take the directory it names) and read its `modelDescription.xml` and
 /// `fmiVersion`; the errors say why the file is not a readable FMU.
-fn open(path: &Path) -> Result<(Unpacked, String, String), String> {
+fn open(path: &Path) -> Result<(Unpacked, String, String), Error> {
     let what = path.display().to_string();
     if !path.exists() {
-        return Err(format!("FMU {what} does not exist; check the path (build the suite's FMUs with scripts/build-fmus)"));
+        return Err(Error::fmu(&what, format!("FMU {what} does not exist; check the path (build the suite's FMUs with scripts/build-fmus)")));
     }
     let unpacked = if path.is_dir() {
         Unpacked::Dir(path.to_path_buf())
@@ -239,9 +245,10 @@ fn open(path: &Path) -> Result<(Unpacked, String, String), String> {
     };
     let md_path = unpacked.path().join("modelDescription.xml");
     let xml = std::fs::read_to_string(&md_path).map_err(|e| {
-        format!("FMU {what} has no readable modelDescription.xml ({e}); it is not an FMU or it is corrupt")
+        Error::fmu(&what, format!("FMU {what} has no readable modelDescription.xml ({e}); it is not an FMU or it is corrupt"))
     })?;
-    let version = model_description::fmi_version(&xml).map_err(|e| format!("FMU {what}: {e}"))?;
+    let version = model_description::fmi_version(&xml)
+        .map_err(|e| Error::fmu(&what, format!("FMU {what}: {e}")))?;
     Ok((unpacked, xml, version))
 }
 
@@ -260,17 +267,20 @@ fn open_library<F>(
     lib_path: &Path,
     what: &str,
     version: &str,
-    resolve: fn(&Library) -> Result<F, String>,
-) -> Result<(Library, F), String> {
+    resolve: fn(&Library) -> Result<F, &'static str>,
+) -> Result<(Library, F), Error> {
     // SAFETY: loading a shared library runs its initialisers; that is what an FMU is for.
     let library = unsafe { Library::new(lib_path) }.map_err(|e| {
-        format!(
+        Error::fmu(
+            what,
+            format!(
             "FMU {what}: cannot load {} ({e}); the binary is corrupt or built for another system",
             lib_path.display()
+        ),
         )
     })?;
     let functions = resolve(&library).map_err(|sym| {
-        format!("FMU {what}: its binary does not export {sym}, which every FMI {version} co-simulation FMU must; it is not an FMI {version} CS binary")
+        Error::fmu(what, format!("FMU {what}: its binary does not export {sym}, which every FMI {version} co-simulation FMU must; it is not an FMI {version} CS binary"))
     })?;
     Ok((library, functions))
 }
@@ -287,17 +297,18 @@ fn version_string(get_version: unsafe extern "C" fn() -> *const std::ffi::c_char
 }
 
 /// An FMI 2.0 CS FMU: its description, `binaries/<FMI 2.0 platform>/`, the fmi2 functions.
-fn load2(root: &Path, xml: &str, what: &str) -> Result<Loaded, String> {
-    let description = ModelDescription::from_xml(xml).map_err(|e| format!("FMU {what}: {e}"))?;
+fn load2(root: &Path, xml: &str, what: &str) -> Result<Loaded, Error> {
+    let description = ModelDescription::from_xml(xml)
+        .map_err(|e| Error::fmu(what, format!("FMU {what}: {e}")))?;
     let cs = description.co_simulation.as_ref().ok_or_else(|| {
-        format!("FMU {what} is not a co-simulation FMU (no <CoSimulation> element); the master runs FMI 2.0 and 3.0 CS FMUs only")
+        Error::fmu(what, format!("FMU {what} is not a co-simulation FMU (no <CoSimulation> element); the master runs FMI 2.0 and 3.0 CS FMUs only"))
     })?;
     let model_identifier = cs.model_identifier.clone();
     let lib_path = library_for_host(root, &model_identifier, what, platform::host())?;
     let (library, functions) = open_library(&lib_path, what, "2.0", ffi::Functions::resolve)?;
     let version = version_string(functions.get_version);
     if version != "2.0" {
-        return Err(format!("FMU {what}: fmi2GetVersion returns {version:?}, not \"2.0\"; the binary does not match FMI 2.0"));
+        return Err(Error::fmu(what, format!("FMU {what}: fmi2GetVersion returns {version:?}, not \"2.0\"; the binary does not match FMI 2.0")));
     }
     let (info, variables) = variable::fmi2_view(&description);
     Ok(Loaded {
@@ -314,18 +325,18 @@ fn load2(root: &Path, xml: &str, what: &str) -> Result<Loaded, String> {
 
 /// An FMI 3.0 CS FMU: its description, `binaries/<FMI 3.0 platform tuple>/`, the fmi3
 /// functions (fmi3GetVersion must say 3.x).
-fn load3(root: &Path, xml: &str, what: &str) -> Result<Loaded, String> {
-    let description =
-        fmi3::ModelDescription::from_xml(xml).map_err(|e| format!("FMU {what}: {e}"))?;
+fn load3(root: &Path, xml: &str, what: &str) -> Result<Loaded, Error> {
+    let description = fmi3::ModelDescription::from_xml(xml)
+        .map_err(|e| Error::fmu(what, format!("FMU {what}: {e}")))?;
     let cs = description.co_simulation.as_ref().ok_or_else(|| {
-        format!("FMU {what} is an FMI 3.0 FMU without co-simulation (no <CoSimulation> element); the master runs FMI 2.0 and 3.0 CS FMUs only")
+        Error::fmu(what, format!("FMU {what} is an FMI 3.0 FMU without co-simulation (no <CoSimulation> element); the master runs FMI 2.0 and 3.0 CS FMUs only"))
     })?;
     let model_identifier = cs.model_identifier.clone();
     let lib_path = library_for_host(root, &model_identifier, what, platform::host3())?;
     let (library, functions) = open_library(&lib_path, what, "3.0", fmi3_ffi::Functions::resolve)?;
     let version = version_string(functions.get_version);
     if !version.starts_with("3.") {
-        return Err(format!("FMU {what}: fmi3GetVersion returns {version:?}, not 3.x; the binary does not match its FMI 3.0 description"));
+        return Err(Error::fmu(what, format!("FMU {what}: fmi3GetVersion returns {version:?}, not 3.x; the binary does not match its FMI 3.0 description")));
     }
     let (info, variables) = variable::fmi3_view(&description);
     Ok(Loaded {
@@ -383,9 +394,9 @@ pub fn library_for_host(
     model_identifier: &str,
     what: &str,
     candidates: &[platform::Platform],
-) -> Result<PathBuf, String> {
+) -> Result<PathBuf, Error> {
     let Some(own) = candidates.first() else {
-        return Err(format!("FMU {what}: the master was built for a platform without an FMI binaries folder; build it for linux64, win64, darwin64, aarch64-linux or aarch64-darwin"));
+        return Err(Error::fmu(what, format!("FMU {what}: the master was built for a platform without an FMI binaries folder; build it for linux64, win64, darwin64, aarch64-linux or aarch64-darwin")));
     };
     for (i, p) in candidates.iter().enumerate() {
         let lib = root
@@ -395,32 +406,39 @@ pub fn library_for_host(
         if !lib.is_file() {
             continue;
         }
-        let kind = platform::file_kind(&lib)
-            .map_err(|e| format!("FMU {what}: cannot read {} ({e})", lib.display()))?;
+        let kind = platform::file_kind(&lib).map_err(|e| {
+            Error::fmu(
+                what,
+                format!("FMU {what}: cannot read {} ({e})", lib.display()),
+            )
+        })?;
         match kind {
             Some(k) if k == p.kind => return Ok(lib),
             // a header we cannot read: the system loader has the last word
             None if i == 0 => return Ok(lib),
             Some(k) if i == 0 => {
-                return Err(format!(
+                return Err(Error::fmu(what, format!(
                     "FMU {what}: binaries/{}/{model_identifier}.{} is built for {k}, not {} as the folder name says; the archive is mislabelled: rebuild the FMU for {}",
                     p.folder, p.ext, p.kind, p.folder
-                ))
+                )))
             }
             _ => {}
         }
     }
     let have = binary_folders(root);
     let folder = own.folder;
-    Err(if have.iter().any(|f| f == folder) {
-        format!("FMU {what} has no binaries/{folder}/{model_identifier}.{}; the archive is incomplete: rebuild it", own.ext)
-    } else {
-        format!(
+    Err(Error::fmu(
+        what,
+        if have.iter().any(|f| f == folder) {
+            format!("FMU {what} has no binaries/{folder}/{model_identifier}.{}; the archive is incomplete: rebuild it", own.ext)
+        } else {
+            format!(
             "FMU {what} has no binary for this platform ({folder}, {}); it has: {}; get or build the FMU for {folder} (scripts/build-fmus builds linux64, win64 and aarch64-linux)",
             own.kind,
             if have.is_empty() { "none (a source-only FMU)".to_string() } else { have.join(", ") }
         )
-    })
+        },
+    ))
 }
 
 #[cfg(test)]
@@ -437,12 +455,15 @@ mod tests {
 
     #[test]
     fn missing_and_corrupt_fmus_are_clear_errors() {
-        let e = Fmu::load(Path::new("/nonexistent/x.fmu")).err().unwrap();
+        let e = Fmu::load(Path::new("/nonexistent/x.fmu"))
+            .err()
+            .unwrap()
+            .to_string();
         assert!(e.contains("does not exist"), "{e}");
         let d = tempfile::tempdir().unwrap();
         let p = d.path().join("bad.fmu");
         std::fs::write(&p, b"PK\x03\x04garbage").unwrap();
-        let e = Fmu::load(&p).err().unwrap();
+        let e = Fmu::load(&p).err().unwrap().to_string();
         assert!(e.contains("not a valid zip"), "{e}");
     }
 }

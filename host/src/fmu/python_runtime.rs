@@ -16,6 +16,8 @@
 use std::path::Path;
 use std::sync::{Mutex, OnceLock};
 
+use crate::error::Error;
+
 /// The marker file of a PythonFMU FMU's resources.
 const MARKER: &str = "slavemodule.txt";
 
@@ -67,31 +69,42 @@ print(" ".join(m for m in ("pythonfmu", "pythonfmu3") if u.find_spec(m)))
 "#;
 
 /// Ask `exe` about itself.
-fn probe(exe: &str, from: &str) -> Result<Interpreter, String> {
+fn probe(exe: &str, from: &str) -> Result<Interpreter, Error> {
     let remedy = "set MARTHS_PYTHON to a Python 3 interpreter with pythonfmu installed (e.g. the project's .venv/bin/python)";
     let out = std::process::Command::new(exe)
         .args(["-c", PROBE])
         .output()
         .map_err(|e| {
-            format!("cannot run the Python interpreter {exe} (chosen by {from}): {e}; {remedy}")
+            Error::fmu(
+                exe,
+                format!(
+                    "cannot run the Python interpreter {exe} (chosen by {from}): {e}; {remedy}"
+                ),
+            )
         })?;
     if !out.status.success() {
-        return Err(format!(
-            "the Python interpreter {exe} (chosen by {from}) failed: {}; {remedy}",
-            String::from_utf8_lossy(&out.stderr).trim()
+        return Err(Error::fmu(
+            exe,
+            format!(
+                "the Python interpreter {exe} (chosen by {from}) failed: {}; {remedy}",
+                String::from_utf8_lossy(&out.stderr).trim()
+            ),
         ));
     }
     let text = String::from_utf8_lossy(&out.stdout);
     let lines: Vec<&str> = text.lines().collect();
     let [library, version, path, base_prefix, packages] = lines[..] else {
-        return Err(format!(
-            "the Python interpreter {exe} (chosen by {from}) did not describe itself; {remedy}"
+        return Err(Error::fmu(
+            exe,
+            format!(
+                "the Python interpreter {exe} (chosen by {from}) did not describe itself; {remedy}"
+            ),
         ));
     };
     if !Path::new(library).is_file() {
-        return Err(format!(
+        return Err(Error::fmu(exe, format!(
             "the Python interpreter {exe} (chosen by {from}, Python {version}) has no shared library ({library:?} does not exist): it was built without --enable-shared; {remedy}"
-        ));
+        )));
     }
     Ok(Interpreter {
         exe: exe.into(),
@@ -114,17 +127,18 @@ fn package(fmi3: bool) -> &'static str {
 
 /// Make the process ready for the PythonFMU FMU `what` (module doc); returns the note that
 /// says which interpreter it runs on.
-pub fn ensure(what: &str, fmi3: bool) -> Result<String, String> {
+pub fn ensure(what: &str, fmi3: bool) -> Result<String, Error> {
     let cell = LOADED.get_or_init(|| Mutex::new(None));
     let mut loaded = cell.lock().unwrap_or_else(|p| p.into_inner());
     if loaded.is_none() {
         let (exe, from) = choose();
-        let interp = probe(&exe, from).map_err(|e| format!("FMU {what} is a Python FMU: {e}"))?;
+        let interp = probe(&exe, from)
+            .map_err(|e| Error::fmu(what, format!("FMU {what} is a Python FMU: {e}")))?;
         let library = open_global(&interp.library).map_err(|e| {
-            format!(
+            Error::fmu(what, format!(
                 "FMU {what} is a Python FMU: cannot load {} ({e}); set MARTHS_PYTHON to another interpreter",
                 interp.library
-            )
+            ))
         })?;
         if std::env::var_os("PYTHONPATH").is_none() {
             std::env::set_var("PYTHONPATH", &interp.path);
@@ -137,10 +151,10 @@ pub fn ensure(what: &str, fmi3: bool) -> Result<String, String> {
     let (interp, _) = loaded.as_ref().expect("loaded above");
     let need = package(fmi3);
     if !interp.packages.iter().any(|p| p == need) {
-        return Err(format!(
+        return Err(Error::fmu(what, format!(
             "FMU {what} is a Python FMU and needs the package {need} in the interpreter it runs on; {} (Python {}) cannot import it: `{} -m pip install {need}`, or set MARTHS_PYTHON to an interpreter that has it (this process already runs Python from {})",
             interp.exe, interp.version, interp.exe, interp.library
-        ));
+        )));
     }
     Ok(format!(
         "Python FMU: runs on Python {} ({}, library {}); set MARTHS_PYTHON to choose another interpreter",
@@ -149,15 +163,15 @@ pub fn ensure(what: &str, fmi3: bool) -> Result<String, String> {
 }
 
 #[cfg(unix)]
-fn open_global(path: &str) -> Result<Library, String> {
+fn open_global(path: &str) -> Result<Library, libloading::Error> {
     use libloading::os::unix::{RTLD_GLOBAL, RTLD_NOW};
     // SAFETY: loading libpython runs its initialisers, which only set up its own globals; the
     // interpreter itself is started by the FMU at instantiation.
-    unsafe { Library::open(Some(path), RTLD_NOW | RTLD_GLOBAL) }.map_err(|e| e.to_string())
+    unsafe { Library::open(Some(path), RTLD_NOW | RTLD_GLOBAL) }
 }
 
 #[cfg(not(unix))]
-fn open_global(_path: &str) -> Result<Library, String> {
+fn open_global(_path: &str) -> Result<Library, libloading::Error> {
     // A PythonFMU binary on Windows links python3x.dll itself.
     Ok(())
 }

@@ -116,7 +116,7 @@ pub fn fmi2_view(md: &ModelDescription) -> (Info, Vec<Variable>) {
 
 /// The host's view of an FMI 3.0 description (module doc). Variables of types the host does
 /// not move (Float32, the 8-, 16-, 64-bit and unsigned integers, Enumeration, Clock) and
-/// arrays (a `<Dimension>`) are left out: a connection or `--set` naming one is refused as
+/// arrays (a `<Dimension>`) are left out: a connection or a start value naming one is refused as
 /// naming no variable.
 pub fn fmi3_view(md: &fmi3::ModelDescription) -> (Info, Vec<Variable>) {
     let info = info!(md, instantiation_token);

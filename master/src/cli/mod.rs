@@ -7,6 +7,7 @@ mod run_args;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
+use marths::run_options::STEP;
 use marths_host::SimulateOptions;
 
 pub use run_args::RunArgs;
@@ -145,7 +146,7 @@ pub struct SimulateArgs {
     /// Stop time [s] (default: DefaultExperiment stopTime or 1).
     #[arg(long)]
     pub stop: Option<f64>,
-    /// Communication step [s] (default: DefaultExperiment stepSize or 1/1024).
+    /// Communication step [s] (default: DefaultExperiment stepSize or 1/1024; a system: 1/1024).
     #[arg(long)]
     pub step: Option<f64>,
     /// Parameter or input start value: VARIABLE=VALUE (repeatable).
@@ -160,7 +161,9 @@ pub struct SimulateArgs {
 }
 
 impl SimulateArgs {
-    /// The options of marths_host::simulate (the FMU's log echoed).
+    /// The options of marths_host::simulate (the FMU's log echoed). The step the app takes
+    /// when `--step` is left out is its own: the FMU's DefaultExperiment stepSize, else the
+    /// benchmark's 1/1024 s (a system: 1/1024 s), not the library's default.
     pub fn options(&self) -> Result<SimulateOptions, String> {
         let start_values = self
             .sets
@@ -174,10 +177,29 @@ impl SimulateArgs {
         Ok(SimulateOptions {
             start_time: self.start,
             stop_time: self.stop,
-            step_size: self.step,
+            step_size: Some(match self.step {
+                Some(h) => h,
+                None => default_step(&self.fmu)?,
+            }),
             start_values,
             echo_log: true,
             ..SimulateOptions::default()
         })
     }
+}
+
+/// The step of `marths simulate` without `--step`: an FMU's DefaultExperiment stepSize, else
+/// 1/1024 s; a system (.ssd, .ssp) 1/1024 s.
+fn default_step(path: &std::path::Path) -> Result<f64, String> {
+    let system = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssd") || e.eq_ignore_ascii_case("ssp"));
+    if system {
+        return Ok(STEP);
+    }
+    let d = marths_host::fmu::describe(path)?;
+    Ok(d.info
+        .default_experiment
+        .and_then(|e| e.step_size)
+        .unwrap_or(STEP))
 }
