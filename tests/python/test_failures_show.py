@@ -93,3 +93,11 @@ def test_bench_without_the_venv_runs_setup_and_says_so(tmp_path):
     assert "the project venv .venv is missing; running scripts/setup first" in r.stderr
     assert "setup ran" in r.stderr and "scripts/setup failed (exit status 3)" in r.stderr
     assert "Traceback" not in r.stderr, r.stderr
+
+
+def test_setup_refuses_an_unknown_argument_and_names_the_two_forms():
+    r = run([str(ROOT / "scripts" / "setup"), "--runn"])
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "setup: unknown argument --runn" in r.stderr and "--run" in r.stderr, r.stderr
+    # scripts/run installs only what the run needs (scripts/setup --run), not the test tools
+    assert "scripts/setup --run" in (ROOT / "scripts" / "run").read_text()
