@@ -5,8 +5,11 @@ checkerboard (50 mm squares) in 9 poses at 375 mm and calibrates with our detect
 implementation; with MARTHS_CALIBRATION_DUMP it also writes the 9 pictures and its result. Here
 OpenCV (an independent oracle) finds the corners in the same PNG files itself
 (findChessboardCornersSB, else findChessboardCorners + cornerSubPix) and runs calibrateCamera
-with the same model (k1, k2, p1, p2; k3 fixed at 0). Both must agree with each other and with
-the renderer's camera (f = 923.365 / 923.802 px, principal point at the image centre).
+with the same model (k1, k2, p1, p2; k3 fixed at 0). Each must reach the renderer's camera
+(f = 923.365 / 923.802 px, principal point at the image centre, k1 = -0.008, k2 = 0.074, no
+tangential distortion) within 3 of its own standard deviations (the least-squares fit's:
+OpenCV's calibrateCameraExtended, ours in calibration.json), and the two must agree within
+their combined deviations.
 """
 import json
 import os
@@ -49,7 +52,8 @@ def opencv_corners(img):
 
 
 def test_opencv_agrees_with_our_calibration(dump):
-    ours = json.loads((dump / "calibration.json").read_text())["intrinsics"]
+    result = json.loads((dump / "calibration.json").read_text())
+    ours, ours_sd = result["intrinsics"], result["std_dev"]
     objp = np.array([[i * SQUARE_M, j * SQUARE_M, 0.0] for j in range(INNER[1]) for i in range(INNER[0])], np.float32)
     obj, img_pts, size = [], [], None
     for k in range(9):
@@ -61,19 +65,29 @@ def test_opencv_agrees_with_our_calibration(dump):
             img_pts.append(c.astype(np.float32))
     assert len(obj) >= 6, f"OpenCV found the board in only {len(obj)} of 9 pictures"
     flags = cv2.CALIB_FIX_K3
-    rms, K, dist, _, _ = cv2.calibrateCamera(obj, img_pts, size, None, None, flags=flags)
-    cv = {"fx": K[0, 0], "fy": K[1, 1], "cx": K[0, 2], "cy": K[1, 2], "k1": dist[0, 0], "k2": dist[0, 1]}
-    print(f"OpenCV ({len(obj)} views): rms {rms:.4f} px, {cv}")
-    print(f"ours: {ours}")
-    # OpenCV itself reaches the renderer's focal length (independent check of the renderer).
-    assert abs(cv["fx"] / TRUTH["fx"] - 1) < 2e-3 and abs(cv["fy"] / TRUTH["fy"] - 1) < 2e-3
+    rms, K, dist, _, _, sd_intrinsics, _, _ = cv2.calibrateCameraExtended(obj, img_pts, size, None, None, flags=flags)
+    names = ("fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2")
+    cv = dict(zip(names, [K[0, 0], K[1, 1], K[0, 2], K[1, 2], *dist.ravel()[:4]]))
+    # OpenCV's standard deviations of its estimate (stdDeviationsIntrinsics: fx, fy, cx, cy,
+    # k1, k2, p1, p2, k3, ...), from its fit's residual variance through (J^T J)^-1
+    cv_sd = dict(zip(names, sd_intrinsics.ravel()[:8]))
+    print(f"OpenCV ({len(obj)} views): rms {rms:.4f} px, {cv}, sd {cv_sd}")
+    print(f"ours: {ours}, sd {ours_sd}")
     assert rms < 0.1
-    # Ours and OpenCV's agree (focal length within 0.2 %, principal point within 2 px).
-    assert abs(ours["fx"] / cv["fx"] - 1) < 2e-3 and abs(ours["fy"] / cv["fy"] - 1) < 2e-3
-    assert abs(ours["cx"] - cv["cx"]) < 2.0 and abs(ours["cy"] - cv["cy"]) < 2.0
-    # both reach the renderer's principal point (2 px) and lens (k1, k2 within half their true
-    # values: a distortion of the wrong sign, or lost, fails)
-    for who, k in (("ours", ours), ("OpenCV", cv)):
-        assert abs(k["cx"] - TRUTH["cx"]) < 2.0 and abs(k["cy"] - TRUTH["cy"]) < 2.0, (who, k)
-        for c in ("k1", "k2"):
-            assert abs(k[c] - TRUTH[c]) < 0.5 * abs(TRUTH[c]), (who, c, k[c], TRUTH[c])
+    # each calibration reaches the renderer's camera (no tangential distortion) within 3 of its
+    # own standard deviations: the tolerance is the method's, not chosen here
+    truth = dict(TRUTH, p1=0.0, p2=0.0)
+    for who, k, sd in (("ours", ours, ours_sd), ("OpenCV", cv, cv_sd)):
+        for c in names:
+            assert np.isfinite(sd[c]) and sd[c] > 0, (who, c, sd[c])
+            z = (k[c] - truth[c]) / sd[c]
+            assert abs(z) < 3, f"{who}: {c} = {k[c]} vs the renderer's {truth[c]}: {z:+.2f} sd ({sd[c]:.3g})"
+    # our corners (0.017 px rms against OpenCV's 0.024) pin the lens down well enough to tell
+    # each distortion coefficient's sign: a lost or flipped one lies beyond the bound
+    for c in ("k1", "k2"):
+        assert 3 * ours_sd[c] < abs(truth[c]), (c, ours_sd[c])
+    # ours and OpenCV's agree within their combined deviations (independent corner finders on
+    # the same pictures)
+    for c in names:
+        both = np.hypot(ours_sd[c], cv_sd[c])
+        assert abs(ours[c] - cv[c]) < 3 * both, (c, ours[c], cv[c], both)

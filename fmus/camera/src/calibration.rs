@@ -47,6 +47,11 @@ pub struct CalibrationResult {
     pub extrinsics: Vec<Isometry3<f64>>,
     /// Levenberg-Marquardt iterations used.
     pub iterations: usize,
+    /// Standard deviations of the estimated intrinsics (k3 is fixed: 0), from the least-squares
+    /// fit at the solution: `s^2 (J^T J)^-1` with `s^2 = |r|^2 / (2 N - P)` the residual
+    /// variance of the N corners' coordinates and P the parameters (as OpenCV's
+    /// `calibrateCameraExtended` gives `stdDeviationsIntrinsics`).
+    pub std_dev: Intrinsics,
 }
 
 fn homography(view: &View, norm: &Matrix3<f64>) -> Result<Matrix3<f64>, CameraError> {
@@ -282,7 +287,47 @@ pub fn calibrate(
         rms_error_px: rms,
         extrinsics: (0..views.len()).map(|v| unpack(&x, v).1).collect(),
         iterations,
+        std_dev: standard_deviations(&x, views, &r),
     })
+}
+
+/// The intrinsics' standard deviations at the solution `x` with residuals `r` (see
+/// [`CalibrationResult::std_dev`]); NaN where `J^T J` is singular.
+fn standard_deviations(x: &DVector<f64>, views: &[View], r: &DVector<f64>) -> Intrinsics {
+    let j = jacobian(x, views, r);
+    let dof = r.len().saturating_sub(x.len()).max(1) as f64;
+    let s2 = r.norm_squared() / dof;
+    let sd = match (j.transpose() * &j).try_inverse() {
+        Some(inv) => (0..N_INTRINSIC)
+            .map(|i| (s2 * inv[(i, i)]).sqrt())
+            .collect::<Vec<_>>(),
+        None => vec![f64::NAN; N_INTRINSIC],
+    };
+    Intrinsics {
+        fx: sd[0],
+        fy: sd[1],
+        cx: sd[2],
+        cy: sd[3],
+        k1: sd[4],
+        k2: sd[5],
+        k3: 0.0,
+        p1: sd[6],
+        p2: sd[7],
+    }
+}
+
+/// Forward-difference Jacobian of the residuals at `x` (`r` = residuals(x)).
+fn jacobian(x: &DVector<f64>, views: &[View], r: &DVector<f64>) -> DMatrix<f64> {
+    let n = x.len();
+    let mut j = DMatrix::zeros(r.len(), n);
+    for c in 0..n {
+        let h = 1e-7 * x[c].abs().max(1e-3);
+        let mut xp = x.clone();
+        xp[c] += h;
+        let rp = residuals(&xp, views);
+        j.set_column(c, &((rp - r) / h));
+    }
+    j
 }
 
 /// Minimises |residuals(x)|^2 in place; returns the iterations used. Forward-difference
@@ -293,14 +338,7 @@ fn levenberg_marquardt(x: &mut DVector<f64>, views: &[View]) -> usize {
     let mut mu = 1e-3;
     for it in 0..200 {
         let n = x.len();
-        let mut j = DMatrix::zeros(r.len(), n);
-        for c in 0..n {
-            let h = 1e-7 * x[c].abs().max(1e-3);
-            let mut xp = x.clone();
-            xp[c] += h;
-            let rp = residuals(&xp, views);
-            j.set_column(c, &((rp - &r) / h));
-        }
+        let j = jacobian(x, views, &r);
         let jtj = j.transpose() * &j;
         let g = j.transpose() * &r;
         let mut improved = false;

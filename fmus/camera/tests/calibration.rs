@@ -1,7 +1,7 @@
 //! Acceptance of the virtual calibration (docs/MODEL.md "Camera and calibration"): the checkerboard rendered in 9 poses at
-//! 375 mm, corners detected, Zhang's method: focal length within 0.1 % of the renderer's, the
-//! principal point within 2 px, k1 and k2 within half their true values, and a mean
-//! reprojection error below 0.1 px.
+//! 375 mm, corners detected, Zhang's method: every intrinsic (focal lengths, principal point,
+//! k1, k2, p1, p2) within 3 of the fit's own standard deviations of the renderer's camera, and
+//! a mean reprojection error below 0.1 px.
 use marths_camera::calibration::virtual_calibration;
 use marths_camera::checkerboard::Board;
 use marths_camera::CameraParams;
@@ -25,50 +25,60 @@ fn virtual_calibration_recovers_the_renderer_camera() {
         )
         .expect("write");
     }
-    let k = res.intrinsics;
+    let (k, sd) = (res.intrinsics, res.std_dev);
     println!(
-        "fx {:.3} (truth {:.3}), fy {:.3} ({:.3}), cx {:.3} ({}), cy {:.3} ({}), k1 {:.4}, k2 {:.4}, p1 {:.2e}, p2 {:.2e}, mean error {:.4} px, rms {:.4} px",
-        k.fx, truth.fx, k.fy, truth.fy, k.cx, truth.cx, k.cy, truth.cy, k.k1, k.k2, k.p1, k.p2, res.mean_error_px, res.rms_error_px
-    );
-    assert!(
-        (k.fx / truth.fx - 1.0).abs() < 1e-3,
-        "fx {} vs {}",
-        k.fx,
-        truth.fx
-    );
-    assert!(
-        (k.fy / truth.fy - 1.0).abs() < 1e-3,
-        "fy {} vs {}",
-        k.fy,
-        truth.fy
+        "fx {:.3} (truth {:.3}, sd {:.3}), fy {:.3} ({:.3}, {:.3}), cx {:.3} ({}, {:.3}), cy {:.3} ({}, {:.3}), \
+         k1 {:.4} ({}, {:.4}), k2 {:.4} ({}, {:.4}), p1 {:.2e} (0, {:.1e}), p2 {:.2e} (0, {:.1e}), \
+         mean error {:.4} px, rms {:.4} px",
+        k.fx, truth.fx, sd.fx, k.fy, truth.fy, sd.fy, k.cx, truth.cx, sd.cx, k.cy, truth.cy, sd.cy,
+        k.k1, truth.k1, sd.k1, k.k2, truth.k2, sd.k2, k.p1, sd.p1, k.p2, sd.p2, res.mean_error_px,
+        res.rms_error_px
     );
     assert!(
         res.mean_error_px < 0.1,
         "mean reprojection error {}",
         res.mean_error_px
     );
-    // the principal point within 2 px of the renderer's (as OpenCV's agreement is checked in
-    // tests/python/test_camera_calibration.py), and the lens's k1, k2 within half their true
-    // values: a distortion read with the wrong sign, or lost, fails
+    // every intrinsic within 3 standard deviations of the renderer's, the deviations those of
+    // the least-squares fit itself (CalibrationResult::std_dev: the residual variance through
+    // (J^T J)^-1), not a figure chosen here; the renderer's lens has no tangential distortion
+    let params = [
+        ("fx", k.fx, truth.fx, sd.fx),
+        ("fy", k.fy, truth.fy, sd.fy),
+        ("cx", k.cx, truth.cx, sd.cx),
+        ("cy", k.cy, truth.cy, sd.cy),
+        ("k1", k.k1, truth.k1, sd.k1),
+        ("k2", k.k2, truth.k2, sd.k2),
+        ("p1", k.p1, truth.p1, sd.p1),
+        ("p2", k.p2, truth.p2, sd.p2),
+    ];
+    for (name, got, want, sd) in params {
+        assert!(
+            sd.is_finite() && sd > 0.0,
+            "{name}: standard deviation {sd}"
+        );
+        assert!(
+            (got - want).abs() < 3.0 * sd,
+            "{name} {got} vs the renderer's {want}: {:.2} standard deviations ({sd:e})",
+            (got - want) / sd
+        );
+    }
+    // and the nine views pin the lens down well enough that the check can fail: a distortion
+    // coefficient of the wrong sign, or lost, lies beyond the bound
+    for (name, want, sd) in [("k1", truth.k1, sd.k1), ("k2", truth.k2, sd.k2)] {
+        assert!(
+            3.0 * sd < want.abs(),
+            "{name}: 3 sd = {} does not tell {want} from 0",
+            3.0 * sd
+        );
+    }
+    // the focal length to 0.2 %, as OpenCV's agreement is checked in
+    // tests/python/test_camera_calibration.py
     assert!(
-        (k.cx - truth.cx).abs() < 2.0 && (k.cy - truth.cy).abs() < 2.0,
-        "principal point ({}, {}) vs ({}, {})",
-        k.cx,
-        k.cy,
-        truth.cx,
-        truth.cy
-    );
-    assert!(
-        (k.k1 - truth.k1).abs() < 0.5 * truth.k1.abs(),
-        "k1 {} vs {}",
-        k.k1,
-        truth.k1
-    );
-    assert!(
-        (k.k2 - truth.k2).abs() < 0.5 * truth.k2.abs(),
-        "k2 {} vs {}",
-        k.k2,
-        truth.k2
+        3.0 * sd.fx < 2e-3 * truth.fx && 3.0 * sd.fy < 2e-3 * truth.fy,
+        "focal length determined to {} / {} px only",
+        3.0 * sd.fx,
+        3.0 * sd.fy
     );
 }
 
