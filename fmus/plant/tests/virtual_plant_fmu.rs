@@ -153,15 +153,52 @@ fn camera_parameters_are_checked_by_name() {
 /// A 1 ms host step on the 1024 Hz sensor clock: once the clock's tolerance (1 ns + 1 ppm of
 /// the elapsed time) exceeds the 7.8 us by which some instants follow a step's end (from
 /// t = 7.833 s), those instants execute at that end and the next hold is a little longer than
-/// a sample; the bay takes it.
+/// a sample; the bay takes it, and goes on as it did before the snapping began. The drive,
+/// 3 mm at 1 Hz on actuator 1 with 1 ms steps, repeats every 1000 steps, and so do the 1024
+/// sensor instants of each second: after 6 s (100 time constants of the identified plant's
+/// slowest pole, 16.65 rad/s) the response is periodic, so the last second (with the snapped
+/// instants) is the second before it (without) to within what moving the instants by the
+/// tolerance (at most 8 us) can change: the stroke's motion in that time, 2 pi f A 8 us. A
+/// hold dropped or taken twice at the snapped instants breaks the period by the motion of a
+/// sample (about 1e-2 mm; `is_finite`, the check before, passed that). And the stroke does
+/// move: at least half the identified plant's response to the same drive (the state-space
+/// mode, same steps; the bay's give takes some of it), so a frozen plant does not pass.
 #[test]
 fn a_1ms_host_step_runs_past_the_point_where_instants_snap_to_step_ends() {
-    let (mut p, mut vars) = ready("virtual", true);
-    for k in 0..8000 {
-        let t = k as f64 * 1e-3;
-        vars.set_real(vr::U1, 3.0 * (2.0 * PI * t).sin());
-        p.advance(&mut vars, t, 1e-3)
-            .unwrap_or_else(|e| panic!("t = {t} s: {}", e.message));
+    let mut strokes = vec![];
+    for mode in ["virtual", "state-space"] {
+        let (mut p, mut vars) = ready(mode, true);
+        let mut s = Vec::with_capacity(8000);
+        for k in 0..8000 {
+            let t = k as f64 * 1e-3;
+            vars.set_real(vr::U1, 3.0 * (2.0 * PI * t).sin());
+            p.advance(&mut vars, t, 1e-3)
+                .unwrap_or_else(|e| panic!("{mode}, t = {t} s: {}", e.message));
+            s.push(vars.real(vr::STROKE1));
+        }
+        strokes.push(s);
     }
-    assert!(vars.real(vr::STROKE1).is_finite());
+    let amplitude = |s: &[f64]| s[7000..].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let (v, a, a_ss) = (&strokes[0], amplitude(&strokes[0]), amplitude(&strokes[1]));
+    // the period: the last second (snapped instants from 7.833 s) against the one before
+    let change = |from: usize| {
+        (from..8000)
+            .map(|k| (v[k] - v[k - 1000]).abs())
+            .fold(0.0, f64::max)
+    };
+    let (period, snapped) = (change(7000), change(7834));
+    let bound = 2.0 * PI * 1.0 * a * 8e-6;
+    println!(
+        "1 ms steps, 3 mm 1 Hz on actuator 1: stroke1 amplitude {a:.4} mm over 7-8 s \
+         (state-space {a_ss:.4} mm), largest change from the second before {period:.3e} mm \
+         ({snapped:.3e} mm after 7.834 s; bound {bound:.3e} mm)"
+    );
+    assert!(
+        period < bound,
+        "the response's period broke: {period:e} mm (after 7.834 s {snapped:e}) > {bound:e} mm"
+    );
+    assert!(
+        a > 0.5 * a_ss,
+        "stroke1 amplitude {a} mm against the identified plant's {a_ss} mm"
+    );
 }

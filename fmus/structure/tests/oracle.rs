@@ -4,7 +4,8 @@
 //! - the bilinear (Tustin) discretisation of the descriptor state-space form, solved here with
 //!   a dense LU of the 58-state system (no Newmark formulas), its model built in this file from
 //!   the benchmark's data files and the formulas written out below (nothing of the project's
-//!   model: not its matrices, damping, load vector nor ground-motion resampling);
+//!   model: not its matrices, damping, load vector nor ground-motion resampling), and the
+//!   ground acceleration the model was driven by against the record interpolated here;
 //! - the scipy oracle tests/python/oracles/structure_oracle.py (scipy.linalg + signal.dlsim,
 //!   numpy.interp resampling), run with the project's venv. Under `CI` a missing venv or scipy
 //!   fails the test; elsewhere it says why it does not run.
@@ -104,6 +105,8 @@ fn matches_the_bilinear_descriptor_state_space_solution() {
     let steps = (record[record.len() - 1][0] / H).round() as usize;
     let mut want = vec![pick(&x)];
     let mut ag_prev = interpolate(&record, 0.0);
+    // the ground acceleration the model is driven by, scaled, sample by sample
+    let mut want_ag = vec![SCALE * ag_prev];
     let mut next = DVector::<f64>::zeros(2 * n);
     for step in 1..=steps {
         let ag = interpolate(&record, step as f64 * H);
@@ -111,6 +114,7 @@ fn matches_the_bilinear_descriptor_state_space_solution() {
         next.axpy(ag_prev + ag, &b0, 1.0);
         std::mem::swap(&mut x, &mut next);
         want.push(pick(&x));
+        want_ag.push(SCALE * ag);
         ag_prev = ag;
     }
     let got = newmark_history();
@@ -121,6 +125,9 @@ fn matches_the_bilinear_descriptor_state_space_solution() {
         println!("{name}: relative RMS vs bilinear descriptor state space = {e:.3e}");
         assert!(e < TOL, "{name}: {e:e}");
     }
+    let e = relative_rms(&series(&got, "ag"), &want_ag);
+    println!("ag: relative RMS vs the record interpolated here = {e:.3e}");
+    assert!(e < TOL, "ag: {e:e}");
 }
 
 /// The project's venv Python with scipy, or why there is none.
