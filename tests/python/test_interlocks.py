@@ -76,19 +76,69 @@ def test_a_diverging_response_is_not_passed_on(tmp_path):
     assert "is inf" in r.stderr and "diverged" in r.stderr, r.stderr
 
 
+def first_past(x, lo, hi):
+    """The first row whose value is outside [lo, hi]: the master checks the outputs after each
+    step, so a run with that limit stops after step j - 1 and keeps rows 0 .. j - 1."""
+    bad = (x < lo) | (x > hi)
+    assert bad.any(), f"nothing outside [{lo}, {hi}]"
+    return int(np.argmax(bad))
+
+
+def assert_tripped_at(out, ref, instance, column, j, text):
+    """The run in `out` stopped on `instance`'s interlock after step j - 1 with the message
+    `text` (the value and the limit), keeping exactly the rows of the unlimited run `ref`
+    before row j."""
+    err = (out / "error.txt").read_text()
+    t_trip = (j - 1) * H
+    assert f"FMU {instance} " in err and f"at t = {t_trip} s (step {j - 1}," in err, (err, t_trip)
+    assert text in err, (err, text)
+    data = rows_of(out)
+    assert len(data) == j and data["time"][-1] == pytest.approx(t_trip, abs=1e-12)
+    assert np.array_equal(np.array(data.tolist()), np.array(ref[:j].tolist()))
+
+
 def test_a_force_past_the_users_limit_stops_the_run(tmp_path):
-    # an actuator's force capacity given on the command line (--limit): El Centro x0.8 pushes
-    # load cell 1 past 1.5 kN early in the strong motion
+    # an actuator's force capacity given on the command line (--limit NAME=MAX: [-MAX, MAX]):
+    # El Centro x0.8 pushes load cell 1 past 1.5 kN early in the strong motion; the run stops
+    # after the step before the first row of the unlimited run past it, with that row's value
+    # in the message, and keeps the unlimited run's rows before it
     fmu_path("plant")
-    r = subprocess.run([MARTHS, "run", "--trials", "1", "--quiet", "--no-plots", "--limit", "plant.load1=1500",
-                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    ref_out = tmp_path / "unlimited"
+    r = marths_run(ref_out, "--trials", "1", "--duration", "8")
+    assert r.returncode == 0, r.stderr
+    ref = rows_of(ref_out)
+    j = first_past(ref["plantload1"], -1500, 1500)
+    out = tmp_path / "limited"
+    r = marths_run(out, "--trials", "1", "--limit", "plant.load1=1500")
     assert r.returncode != 0
     assert "interlock: output load1" in r.stderr and "[-1500, 1500] N" in r.stderr, r.stderr
-    data = np.genfromtxt(tmp_path / "results.csv", delimiter=",", names=True)
-    assert 5.0 < data["time"][-1] < 41.0
+    assert_tripped_at(out, ref, "plant", "plantload1", j,
+                      f"interlock: output load1 = {float(ref['plantload1'][j])!r} N passed its limit [-1500, 1500] N")
     bad = subprocess.run([MARTHS, "run", "--trials", "1", "--quiet", "--no-plots", "--limit", "plant.nope=1",
                           "--out", str(tmp_path / "b")], capture_output=True, text=True, timeout=600)
     assert bad.returncode != 0 and 'plant has no Real output "nope"' in bad.stderr
+
+
+def test_a_symmetric_limit_trips_on_its_lower_side_at_the_same_step_under_both_masters(stroke_run, tmp_path):
+    """--limit plant.load1=100000 (the one-number form, [-100 kN, 100 kN]) in the stroke case,
+    where load cell 1 passes -100 kN before +100 kN: marths and scripts/fmpy_master.py both stop
+    after the step before that row, with the same message, and keep the unlimited run's rows
+    before it, byte for byte between the two masters (a one-sided reading of the form, [0, MAX]
+    or [-inf, MAX], stops elsewhere)."""
+    ref = rows_of(stroke_run)
+    load = ref["plantload1"]
+    j = first_past(load, -100000, 100000)
+    assert load[j] < -100000 and not (load[:j] > 100000).any(), "the lower side comes first"
+    limit = ["--limit", "plant.load1=100000"]
+    m, f = tmp_path / "marths", tmp_path / "fmpy"
+    assert marths_run(m, *STROKE_CASE, *limit).returncode != 0
+    assert_tripped_at(m, ref, "plant", "plantload1", j,
+                      f"interlock: output load1 = {float(load[j])!r} N passed its limit [-100000, 100000] N")
+    assert fmpy_run(f, *STROKE_CASE, *limit).returncode != 0
+    f_err = (f / "error.txt").read_text()
+    assert f"FMU plant at t = {(j - 1) * H} s (step {j - 1}): interlock: output load1 = {float(load[j])!r} N " \
+           "passed its limit [-100000.0, 100000.0] N" in f_err, f_err
+    assert (f / "results.csv").read_bytes() == (m / "results.csv").read_bytes()
 
 
 def test_v_exceeded_is_true_exactly_where_a_voltage_passes_3_8_v(stroke_run):

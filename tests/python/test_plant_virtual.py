@@ -145,13 +145,15 @@ def test_short_closed_loop_with_the_camera_meets_the_tracker_and_j2_targets(tmp_
     assert max(j2) <= 5.0, j2
 
 
-@pytest.mark.parametrize("rate", [100.0, 240.0])
+@pytest.mark.parametrize("rate", [100.0, 240.0, 300.0])
 def test_camera_rates_that_do_not_divide_1024_through_the_master(tmp_path, rate):
     """The virtual plant's camera at a rate that does not divide the 1024 Hz step, in the
     closed loop through `marths run` (2 s of El Centro x0.8 from the start of the shaking):
     after the step ending at t the frame counter is floor(rate t) (frame j is taken at
-    j / rate), and the reading held on each row is the true node motion at its frame's
-    instant (the rows' truth, interpolated there), not at the end of the step it falls in."""
+    j / rate), frames are floor or ceil(1024 / rate) steps apart, the reading is held bit for
+    bit between them and fresh at each, and the reading held on each row is the true node
+    motion at its frame's instant (the rows' truth, interpolated there), not at the end of the
+    step it falls in."""
     for name in SUITE:
         fmu_path(name)
     src = BENCH / "ground_motions" / "ElCentroAccelNoScaling.csv"
@@ -169,6 +171,16 @@ def test_camera_rates_that_do_not_divide_1024_through_the_master(tmp_path, rate)
     d = np.genfromtxt(out / "results.csv", delimiter=",", names=True)
     t, frame = d["time"], d["plantframe"]
     assert np.array_equal(frame, np.floor(rate * t + 1e-9)), np.flatnonzero(frame != np.floor(rate * t + 1e-9))[:5]
+    # the holds the rate implies: 1024 / rate steps per frame, so a row without a new frame
+    # repeats the row before bit for bit (zero-order hold of the last reading) and a row with
+    # one carries a fresh reading
+    new = np.diff(frame) == 1
+    assert np.all(new | (np.diff(frame) == 0)), "at most one frame per 1/1024 s step"
+    held = (np.diff(d["plantx_camera"]) == 0) & (np.diff(d["planttheta_camera"]) == 0)
+    assert np.all(held[~new]), np.flatnonzero(~held & ~new)[:5]
+    assert not np.any(held[new & (frame[1:] > 1)]), np.flatnonzero(held & new)[:5]
+    runs = np.diff(np.flatnonzero(np.diff(frame)))  # steps between consecutive frames
+    assert set(runs) <= {int(np.floor(1024 / rate)), int(np.ceil(1024 / rate))}, sorted(set(runs))
     taken = frame / rate
     x = np.interp(taken, t, d["plantx_node"])
     th = np.interp(taken, t, d["planttheta_node"])
