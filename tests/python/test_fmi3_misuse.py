@@ -562,8 +562,9 @@ def test_every_call_in_the_fatal_state_answers_fatal_and_the_instance_stays_fata
     clock and model-exchange functions that the table sweep above does not make among them),
     twice over on one fatal instance: each call answers fmi3Fatal, logs "<function>: the
     instance is in the fatal state" as an fmi3Fatal message, writes none of its watched outputs
-    (nor frees or makes a state); after the sweep the instance is still fatal and is freed,
-    and a fresh instance of the FMU runs."""
+    (nor frees or makes a state), and so does a call with bad arguments (the time variable,
+    NULL, nValues unlike nValueReferences); after the sweep the instance is still fatal and is
+    freed, and a fresh instance of the FMU runs."""
     fmu = Fmu3(fmu3_path("oscillator"))
     healthy = into_state(fmu, STEP)
     state, size = c_void_p(), c_size_t()
@@ -589,6 +590,23 @@ def test_every_call_in_the_fatal_state_answers_fatal_and_the_instance_stays_fata
             made.append(fn)
     want = set(FMI3_FUNCTIONS) - NOT_ON_AN_INSTANCE3
     assert set(made) == want and len(made) == 2 * len(want) == 2 * 70, sorted(want - set(made))
+    # bad arguments too: fatal before any argument is read (the time variable, which only
+    # fmi3DoStep sets, answered fmi3Error here, and so did NULL arrays)
+    one = lambda vr: (c_uint32 * 1)(vr)  # noqa: E731
+    time = fmu.first("Float64", "independent")
+    for what, fn, call in (
+            ("set time", "fmi3SetFloat64", lambda: inst.call("fmi3SetFloat64", one(time), c_size_t(1),
+                                                             (c_double * 1)(0.0), c_size_t(1))),
+            ("NULL vr", "fmi3GetFloat64", lambda: inst.call("fmi3GetFloat64", None, c_size_t(1), (c_double * 1)(),
+                                                            c_size_t(1))),
+            ("nValues differs", "fmi3GetInt32", lambda: inst.call("fmi3GetInt32", one(time), c_size_t(1),
+                                                                  (c_int32 * 2)(), c_size_t(2)))):
+        n = len(inst.messages)
+        r = call()
+        new = inst.messages[n:]
+        ok = (r == FATAL and len(new) == 1 and new[0][0] == FATAL
+              and new[0][2].startswith(f"{fn}: the instance is in the fatal state"))
+        assert ok, (what, r, new)
     assert state_of(inst) == FATAL_STATE
     inst.free()
     # the healthy instance's state was neither freed nor changed by the fatal one's calls

@@ -15,7 +15,7 @@ from ctypes import byref, c_char, c_char_p, c_double, c_int, c_size_t, c_uint, c
 
 import pytest
 
-from conftest import ALL_FMUS, FMU_DIR, ROOT, fmu_path
+from conftest import ALL_FMUS, FMU_DIR, ROOT, SUITE, fmu_path
 from fmi_host import DISCARD, ERROR, FATAL, FMI2_FUNCTIONS, OK, Fmu
 
 H = 1.0 / 1024
@@ -370,7 +370,9 @@ def test_a_state_of_one_fmu_is_refused_by_another():
     b.free()
 
 
-@pytest.mark.parametrize("name", ["structure", "plant"])
+# the loop's FMUs of the one list whose model is built at initialization from the start time
+# (the sample clocks of the structure and the plant; the controller's too)
+@pytest.mark.parametrize("name", SUITE)
 def test_a_state_got_before_initialization_takes_an_instance_back_to_instantiated(name):
     """FMI 2.0 allows fmi2GetFMUstate in the instantiated state; set into an instance that has
     run, that state is the instantiated one again: fmi2DoStep refused, initialization and a
@@ -475,8 +477,9 @@ def test_every_call_in_the_fatal_state_answers_fatal_and_the_instance_stays_fata
     be called. The whole sweep of every function that takes an instance (30, the state and
     status functions the table sweep above does not make among them), twice over on one fatal
     instance: each call answers fmi2Fatal, logs "<function>: the instance is in the fatal state"
-    as an fmi2Fatal message, writes none of its outputs (nor frees or makes a state); after the
-    sweep the instance is still fatal and is freed; a fresh instance of the FMU then runs."""
+    as an fmi2Fatal message, writes none of its outputs (nor frees or makes a state), and so
+    does a call with bad arguments (NULL, an unknown value reference); after the sweep the
+    instance is still fatal and is freed; a fresh instance of the FMU then runs."""
     fmu = Fmu(fmu_path("oscillator"))
     healthy = into_state(fmu, DONE)
     assert healthy.step(0.0, H) == OK, healthy.messages
@@ -503,6 +506,18 @@ def test_every_call_in_the_fatal_state_answers_fatal_and_the_instance_stays_fata
                 (sweep, fn, r, untouched, inst.messages[-3:])
             made.append(fn)
     assert len(made) == 2 * 30 and len(set(made)) == 30, sorted(set(made))
+    # bad arguments too: fatal before any argument is read
+    real = (c_uint * 1)(first_of(fmu, "Real"))
+    for what, fn, call in (
+            ("NULL vr", "fmi2GetReal", lambda: inst.call("fmi2GetReal", None, 1, (c_double * 1)())),
+            ("NULL value", "fmi2SetReal", lambda: inst.call("fmi2SetReal", real, 1, None)),
+            ("unknown vr", "fmi2GetReal", lambda: inst.call("fmi2GetReal", (c_uint * 1)(99999), 1, (c_double * 1)()))):
+        n = len(inst.messages)
+        r = call()
+        new = inst.messages[n:]
+        ok = (r == FATAL and len(new) == 1 and new[0][0] == FATAL
+              and new[0][2].startswith(f"{fn}: the instance is in the fatal state"))
+        assert record(ok, f"oscillator: {fn} ({what}) in fatal -> {r}"), (what, r, new)
     assert set(made) == set(FMI2_FUNCTIONS) - {"fmi2Instantiate", "fmi2FreeInstance", "fmi2GetVersion",
                                                 "fmi2GetTypesPlatform"}
     assert state_of(inst) == FATAL_STATE

@@ -439,6 +439,8 @@ pub(crate) unsafe fn arrays<'a, M: Model, T>(
     n_values: usize,
     name: &str,
 ) -> Result<(&'a [u32], &'a mut [T]), Fmi2Status> {
+    // a fatal instance answers fatal whatever the arguments (before any of them is read)
+    i.alive(name)?;
     check_n_values(i, name, n, n_values)?;
     // SAFETY: as the caller guarantees
     match unsafe { (slice(vr, n), slice_mut(values, n)) } {
