@@ -372,6 +372,51 @@ impl Access {
     }
 }
 
+/// Check every [`Var::number_of`] pair (an Integer parameter naming a String parameter), give
+/// each number the start that names its String's start, and return the partner of each value
+/// reference.
+fn number_the_strings(spec: &mut FmuSpec) -> Result<Vec<Option<u32>>, String> {
+    let n = spec.variables.len();
+    let mut partner = vec![None; n];
+    let pairs: Vec<(usize, u32, Vec<String>)> = spec
+        .variables
+        .iter()
+        .enumerate()
+        .filter_map(|(i, v)| v.number_of.clone().map(|(s, names)| (i, s, names)))
+        .collect();
+    for (i, s, names) in pairs {
+        let v = &spec.variables[i];
+        let Some(sv) = spec.variables.iter().find(|w| w.vr == s) else {
+            return Err(format!(
+                "{}: numbers value reference {s}, which is no variable",
+                v.name
+            ));
+        };
+        if v.ty != VarType::Integer
+            || v.causality != Causality::Parameter
+            || sv.ty != VarType::String
+            || sv.causality != Causality::Parameter
+        {
+            return Err(format!(
+                "{}: number_of needs an Integer parameter naming a String parameter ({} is not)",
+                v.name, sv.name
+            ));
+        }
+        let start = match &sv.start {
+            Some(Value::String(x)) => names.iter().position(|n| n == x).map_or(0, |k| k + 1),
+            _ => 0,
+        };
+        let (vr, svr) = (v.vr as usize, sv.vr as usize);
+        if vr >= n || svr >= n || partner[vr].is_some() || partner[svr].is_some() {
+            return Err(format!("{}: a String has one number at most", v.name));
+        }
+        partner[vr] = Some(sv.vr);
+        partner[svr] = Some(v.vr);
+        spec.variables[i].start = Some(Value::Integer(start as i32));
+    }
+    Ok(partner)
+}
+
 /// A spec with everything the layer derives from it, built once per FMU type.
 pub struct Described {
     pub spec: FmuSpec,
@@ -388,11 +433,15 @@ pub struct Described {
     by_vr: Vec<usize>,
     /// The access record of each value reference.
     access: Vec<Access>,
+    /// The partner of each value reference that is half of a String parameter and its number
+    /// ([`Var::number_of`]).
+    partner: Vec<Option<u32>>,
 }
 
 impl Described {
     /// Describe a spec; an inconsistent table is a programming error caught by each FMU's tests.
-    pub fn new(spec: FmuSpec) -> Result<Described, String> {
+    pub fn new(mut spec: FmuSpec) -> Result<Described, String> {
+        let partner = number_the_strings(&mut spec)?;
         let d = model_description(&spec)?;
         let xml = d.to_xml().map_err(|e| e.to_string())?;
         let xml_c = std::ffi::CString::new(xml.clone()).map_err(|e| e.to_string())?;
@@ -417,6 +466,35 @@ impl Described {
             xml3_c,
             by_vr,
             access,
+            partner,
+        })
+    }
+
+    /// The other half of a String parameter and its number ([`Var::number_of`]), if `vr` is one.
+    #[inline]
+    pub fn partner(&self, vr: u32) -> Option<u32> {
+        self.partner.get(vr as usize).copied().flatten()
+    }
+
+    /// The value of `partner(vr)` that goes with `value` of `vr`: the String of a number, the
+    /// number of a String (0 for none of the names); None if `vr` has no partner.
+    pub fn partner_value(&self, vr: u32, value: &Value) -> Option<(u32, Value)> {
+        let other = self.partner(vr)?;
+        let (numbered, names) = match (self.var(vr)?.number_of.as_ref(), value) {
+            (Some((_, names)), Value::Integer(_)) => (true, names),
+            (None, Value::String(_)) => (false, &self.var(other)?.number_of.as_ref()?.1),
+            _ => return None,
+        };
+        Some(match value {
+            Value::Integer(k) if numbered => {
+                let k = usize::try_from(*k).ok().filter(|&k| k >= 1)?;
+                (other, Value::String(names.get(k - 1)?.clone()))
+            }
+            Value::String(s) => {
+                let k = names.iter().position(|n| n == s).map_or(0, |k| k + 1);
+                (other, Value::Integer(k as i32))
+            }
+            _ => return None,
         })
     }
 
@@ -431,5 +509,88 @@ impl Described {
         self.by_vr
             .get(vr as usize)
             .map(|&i| &self.spec.variables[i])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Int, Str};
+
+    const MODE: Str = Str::new(0, "mode");
+    const MODE_ID: Int = Int::new(1, "mode_id");
+
+    fn spec(start: &str) -> FmuSpec {
+        FmuSpec::new(
+            "numbered",
+            "a String parameter and its number",
+            vec![
+                Var::of(MODE).parameter().start(start).doc("a or b"),
+                Var::of(MODE_ID).parameter().number_of(MODE, &["a", "b"]),
+            ],
+        )
+    }
+
+    #[test]
+    fn a_string_and_its_number_name_each_other() {
+        let d = Described::new(spec("b")).unwrap();
+        let n = d.var(1).unwrap();
+        // the start names the String's start; the bounds and the description list the names
+        assert_eq!(n.start, Some(Value::Integer(2)));
+        assert_eq!((n.min, n.max), (Some(0.0), Some(2.0)));
+        assert!(
+            n.description
+                .contains("1 = a, 2 = b (0: another value of mode)"),
+            "{}",
+            n.description
+        );
+        assert!(
+            d.xml.contains("name=\"mode_id\""),
+            "the FMI 2.0 description lists it"
+        );
+        assert!(
+            d.xml3.contains("name=\"mode_id\""),
+            "the FMI 3.0 description lists it"
+        );
+        assert_eq!((d.partner(0), d.partner(1)), (Some(1), Some(0)));
+        assert_eq!(
+            d.partner_value(1, &Value::Integer(1)),
+            Some((0, Value::String("a".into())))
+        );
+        assert_eq!(
+            d.partner_value(0, &Value::String("b".into())),
+            Some((1, Value::Integer(2)))
+        );
+        assert_eq!(
+            d.partner_value(0, &Value::String("file.csv".into())),
+            Some((1, Value::Integer(0)))
+        );
+        // 0 (another value) leaves the String as it is
+        assert_eq!(d.partner_value(1, &Value::Integer(0)), None);
+        // a String that is none of the names starts as number 0
+        assert_eq!(
+            Described::new(spec("c")).unwrap().var(1).unwrap().start,
+            Some(Value::Integer(0))
+        );
+    }
+
+    #[test]
+    fn a_number_of_anything_but_a_string_parameter_is_refused() {
+        let x = Int::new(0, "x");
+        let bad = FmuSpec::new(
+            "numbered",
+            "",
+            vec![
+                Var::of(x).parameter().start(0),
+                Var::of(MODE_ID)
+                    .parameter()
+                    .number_of(Str::new(0, "x"), &["a"]),
+            ],
+        );
+        let e = Described::new(bad).err().unwrap();
+        assert!(
+            e.contains("number_of needs an Integer parameter naming a String parameter"),
+            "{e}"
+        );
     }
 }

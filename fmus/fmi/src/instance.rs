@@ -202,7 +202,14 @@ impl<M: Model> Instance<M> {
             self.check_settable(vr, &value, name)?;
         }
         for (k, &vr) in vrs.iter().enumerate() {
-            self.values.put(vr, value(k).expect("checked above"));
+            let value = value(k).expect("checked above");
+            // a String parameter and its number (Var::number_of) are set together
+            if matches!(value, Value::Integer(_) | Value::String(_)) {
+                if let Some((other, v)) = self.d.partner_value(vr, &value) {
+                    self.values.put(other, v);
+                }
+            }
+            self.values.put(vr, value);
         }
         if matches!(self.state, State::Instantiated | State::InitializationMode) {
             self.needs_init = true;

@@ -36,6 +36,9 @@ pub struct Var {
     pub mime_type: Option<String>,
     /// Binary: the most bytes a value may have (FMI 3.0 `maxSize`; a longer set is refused).
     pub max_size: Option<usize>,
+    /// An Integer parameter that names the value of a String parameter by number (its value
+    /// reference and the names, 1 = the first; [`Var::number_of`]).
+    pub number_of: Option<(u32, Vec<String>)>,
 }
 
 impl Var {
@@ -62,6 +65,7 @@ impl Var {
             init_inputs: Vec::new(),
             mime_type: None,
             max_size: None,
+            number_of: None,
         }
     }
     /// Apply a function of the FMU's own (a group of setters several variables share).
@@ -132,6 +136,29 @@ impl Var {
     /// The most bytes a Binary value may have; fmi3SetBinary refuses longer ones.
     pub fn max_size(mut self, n: usize) -> Var {
         self.max_size = Some(n);
+        self
+    }
+    /// This Integer parameter is the String parameter `of` by number, for hosts whose SSP
+    /// import binds no Strings (OMSimulator): k in 1..=n is `names[k - 1]`, 0 a value of `of`
+    /// that is none of the names (a record file). The layer keeps the two in step: setting
+    /// either sets both, the last set wins; the start is the number of `of`'s start. Sets the
+    /// bounds [0, n] and the description (which lists the numbers: "1 = a, 2 = b").
+    pub fn number_of(mut self, of: crate::Str, names: &[&str]) -> Var {
+        let list: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+        let numbered: Vec<String> = list
+            .iter()
+            .enumerate()
+            .map(|(k, n)| format!("{} = {n}", k + 1))
+            .collect();
+        self.description = format!(
+            "{} as a number, for hosts that bind no String parameters (OMSimulator): {} (0: another value of {}); setting either sets both",
+            of.name(),
+            numbered.join(", "),
+            of.name()
+        );
+        self.min = Some(0.0);
+        self.max = Some(list.len() as f64);
+        self.number_of = Some((of.vr(), list));
         self
     }
     /// An output's initial value is computed from these inputs, besides the parameters
