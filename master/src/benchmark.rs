@@ -35,7 +35,9 @@ use crate::systems;
 use crate::vmarths::{col, feedback, instance, mode, parameter};
 
 fn set(sys: &mut System, inst: &str, var: &str, value: &str) -> Result<(), String> {
-    sys.set_text(&format!("{inst}.{var}={value}"))
+    sys.set_text(&format!("{inst}.{var}={value}"))?;
+    // a String parameter and its number (crate::numbered) are set together
+    crate::numbered::follow(sys, inst, var)
 }
 
 /// A system ready for its trials, with what the component swaps changed.
@@ -65,6 +67,7 @@ pub fn prepare(options: &RunOptions) -> Result<Prepared, String> {
     }
     component_swap::apply_aliases(&mut desc, &aliases)?;
     let mut sys = System::load(desc)?;
+    crate::numbered::settle(&mut sys)?;
     if let Some(p) = options.plant {
         set(&mut sys, instance::PLANT, parameter::MODE, p.name())?;
     }
@@ -100,6 +103,12 @@ pub fn prepare(options: &RunOptions) -> Result<Prepared, String> {
     }
     for s in &options.sets {
         sys.set_text(s).map_err(crate::host_errors::cli)?;
+        if let Some((inst, var)) = s
+            .split_once('=')
+            .and_then(|(l, _)| l.trim().split_once('.'))
+        {
+            crate::numbered::follow(&mut sys, inst, var)?;
+        }
     }
     let text = |i: &str, v: &str| sys.text_of(i, v);
     if text(instance::CONTROLLER, parameter::FEEDBACK).as_deref() == Some(feedback::CAMERA)

@@ -21,6 +21,7 @@ pub mod index_validity;
 pub mod indices;
 pub mod leaderboard;
 pub mod machine;
+pub mod numbered;
 pub mod plots;
 pub mod progress;
 pub mod report;

@@ -63,6 +63,8 @@ marths_fmi::variables! {
         V1: Real = "V1".output().unit("V").min(-10.0).max(10.0).doc("command voltage of actuator 1, V1 = u1 / (1.053 * 7.4921) - 0.0092 / 7.4921: -0.001228 V at u1 = 0 (the valve's calibration offset); [-10, 10] V is the servo-valve input range, a host may stop the test outside it (the marths master does)"),
         V2: Real = "V2".output().unit("V").min(-10.0).max(10.0).doc("command voltage of actuator 2, V2 = u2 / (1.055 * 7.3907) + 0.0059 / 7.3907: +0.000798 V at u2 = 0 (the valve's calibration offset); [-10, 10] V is the servo-valve input range, a host may stop the test outside it (the marths master does)"),
         V_EXCEEDED: Bool = "V_exceeded".output().doc("|V1| or |V2| above 3.8 V (the realisability check)"),
+        MODE_ID: Int = "mode_id".parameter().number_of(MODE, &["seed-pi", "improved"]),
+        FEEDBACK_ID: Int = "feedback_id".parameter().number_of(FEEDBACK, &["actuators", "camera"]),
     }
 }
 

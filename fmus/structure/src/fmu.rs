@@ -68,6 +68,8 @@ marths_fmi::variables! {
         X13: Real = "x13".output().unit("m").doc("floor-3 horizontal displacement (DOF 13)"),
         THETA3: Real = "theta3".output().unit("rad").doc("rotation of joint 16 (DOF 3), counterclockwise"),
         AG: Real = "ag".output().unit("m/s2").doc("scaled ground acceleration applied at this time"),
+        MODE_ID: Int = "mode_id".parameter().number_of(MODE, &["numerical", "reference"]),
+        RECORD_ID: Int = "record_id".parameter().number_of(RECORD, &["elcentro", "kobe", "morgan"]),
     }
 }
 
@@ -253,8 +255,23 @@ mod tests {
         assert_eq!(
             names,
             [
-                "mode", "record", "scale", "density", "F27", "M21", "M29", "x27", "theta21",
-                "theta29", "x26", "theta22", "x13", "theta3", "ag"
+                "mode",
+                "record",
+                "scale",
+                "density",
+                "F27",
+                "M21",
+                "M29",
+                "x27",
+                "theta21",
+                "theta29",
+                "x26",
+                "theta22",
+                "x13",
+                "theta3",
+                "ag",
+                "mode_id",
+                "record_id"
             ]
         );
     }

@@ -50,6 +50,7 @@ marths_fmi::variables! {
         AOI_Y: Int = "aoi_y".output().doc("top row of the window to draw for the next frame [px]"),
         AOI_WIDTH: Int = "aoi_width".output().doc("width of the window to draw for the next frame [px]"),
         AOI_HEIGHT: Int = "aoi_height".output().doc("height of the window to draw for the next frame [px]"),
+        MODE_ID: Int = "mode_id".parameter().number_of(MODE, &["improved", "seed-lk"]),
     }
 }
 

@@ -94,6 +94,8 @@ marths_fmi::variables! {
             .output()
             .initially_from(&[AOI_X, AOI_Y, AOI_WIDTH, AOI_HEIGHT])
             .doc("tracker = external: the last camera frame, a 20-byte header (magic MGF1, frame index, sensor and window size and place) and 8-bit grey pixels (docs/MODEL.md \"Tracker\"); empty otherwise"),
+        MODE_ID: Int = "mode_id".parameter().number_of(MODE, &["state-space", "virtual"]),
+        TRACKER_ID: Int = "tracker_id".parameter().number_of(TRACKER, &["improved", "seed-lk", "external"]),
     }
 }
 
