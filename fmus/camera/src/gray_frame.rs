@@ -21,6 +21,11 @@
 //! (x0 + i, y0 + j) in OpenCV's convention (the centre of the sensor's top-left pixel is
 //! (0, 0)). The window lies inside the sensor (`x0 + w <= W`, `y0 + h <= H`) and is not empty;
 //! the byte string is exactly `20 + w h` bytes long.
+//!
+//! Before the first frame (and whenever a plant outputs none) the value is [`NO_FRAME`]: the
+//! header alone, magic `MGF1` and every other field 0 (a 0 x 0 window of a 0 x 0 sensor), so
+//! that a Binary output is never zero bytes long (some hosts cannot record an empty Binary:
+//! fmusim 0.0.39 crashes on one). [`is_no_frame`] tells it; [`decode`] refuses it.
 
 use crate::error::CameraError;
 use crate::frame::{Frame, PixelRect};
@@ -30,6 +35,21 @@ pub const MAGIC: [u8; 4] = *b"MGF1";
 
 /// Bytes before the pixels.
 pub const HEADER_LEN: usize = 20;
+
+/// The value of an image with no frame in it: the header alone, every field after the magic 0.
+pub const NO_FRAME: [u8; HEADER_LEN] = {
+    let mut b = [0u8; HEADER_LEN];
+    b[0] = MAGIC[0];
+    b[1] = MAGIC[1];
+    b[2] = MAGIC[2];
+    b[3] = MAGIC[3];
+    b
+};
+
+/// Whether `bytes` holds no frame: empty (an FMU that never wrote one) or [`NO_FRAME`].
+pub fn is_no_frame(bytes: &[u8]) -> bool {
+    bytes.is_empty() || bytes == NO_FRAME
+}
 
 fn bad(cause: String) -> CameraError {
     CameraError::FrameBytes(cause)

@@ -1,7 +1,7 @@
 //! The `tracker` FMU's model: frames in, the node's motion and the next readout window out
 //! (docs/MODEL.md "Tracker"; the crate doc states the rules).
 
-use marths_camera::gray_frame::decode;
+use marths_camera::gray_frame::{decode, is_no_frame};
 use marths_camera::NodeTracker;
 use marths_camera::NodeTrackerMemory;
 use marths_fmi::{Context, Error, FmuSpec, Model, Result, Values};
@@ -49,7 +49,7 @@ impl Tracker {
     /// Track the frame of `image` unless it was tracked already (crate doc), write the outputs.
     pub fn take(&mut self, vars: &mut Values) -> Result<()> {
         let bytes = vars.binary(vr::IMAGE);
-        if !bytes.is_empty() {
+        if !is_no_frame(bytes) {
             let (index, frame) =
                 decode(bytes).map_err(|e| Error::new(format!("input image: {e}")))?;
             if self.seen.last != Some(index) {

@@ -144,7 +144,7 @@ impl Plant {
         let mut camera = Self::build_camera(&p, &engine, aoi).map_err(Error::new)?;
         write_outputs(vars, engine.outputs());
         if let Some(c) = camera.as_mut().filter(|_| aoi.is_some()) {
-            vars.set_binary(vr::IMAGE, c.image());
+            set_image(vars, c.image());
         }
         Ok(Plant {
             built: Built {
@@ -199,7 +199,7 @@ impl Plant {
                         v.set_camera(r.x, r.theta, r.frame);
                     }
                     if aoi.is_some() {
-                        vars.set_binary(vr::IMAGE, camera.image());
+                        set_image(vars, camera.image());
                     }
                 }
             }
@@ -298,6 +298,17 @@ impl Model for Plant {
 
     fn load_state(bytes: &[u8], previous: Option<Self>, _ctx: &Context) -> Result<Self> {
         Plant::restore(bytes, previous)
+    }
+}
+
+/// Write a frame's bytes as `image`; none (the pipelined camera keeps its frames) leaves the
+/// header-only [`NO_FRAME`](marths_camera::gray_frame::NO_FRAME): a Binary output is never
+/// zero bytes long.
+fn set_image(vars: &mut Values, bytes: &[u8]) {
+    if bytes.is_empty() {
+        vars.set_binary(vr::IMAGE, &marths_camera::gray_frame::NO_FRAME);
+    } else {
+        vars.set_binary(vr::IMAGE, bytes);
     }
 }
 

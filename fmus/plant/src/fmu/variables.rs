@@ -92,8 +92,9 @@ marths_fmi::variables! {
         AOI_HEIGHT: Int = "aoi_height".with(aoi).doc("tracker = external: height of the window to draw for the next frame [px]; 0: to the sensor's bottom edge"),
         IMAGE: Bin = "image"
             .output()
+            .start(marths_camera::gray_frame::NO_FRAME.to_vec())
             .initially_from(&[AOI_X, AOI_Y, AOI_WIDTH, AOI_HEIGHT])
-            .doc("tracker = external: the last camera frame, a 20-byte header (magic MGF1, frame index, sensor and window size and place) and 8-bit grey pixels (docs/MODEL.md \"Tracker\"); empty otherwise"),
+            .doc("tracker = external: the last camera frame, a 20-byte header (magic MGF1, frame index, sensor and window size and place) and 8-bit grey pixels (docs/MODEL.md \"Tracker\"); before the first frame and with another tracker the header alone, every field after the magic 0 (never zero bytes)"),
         MODE_ID: Int = "mode_id".parameter().number_of(MODE, &["state-space", "virtual"]),
         TRACKER_ID: Int = "tracker_id".parameter().number_of(TRACKER, &["improved", "seed-lk", "external"]),
     }
