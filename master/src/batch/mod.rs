@@ -28,6 +28,7 @@
 //! `marths run` (scripts/dask_sweep.py runs them), and `--summarize` writes both summaries
 //! from existing run directories.
 
+pub mod command;
 mod summary;
 
 use std::path::{Path, PathBuf};
