@@ -16,8 +16,7 @@
 
 use std::collections::BTreeMap;
 
-use marths_host::fmu::{Description, VarType, Variable};
-use model_description::{Causality, Variability};
+use marths_host::fmu::{Causality, Description, VarType, Variability, Variable};
 
 /// One variable of the interface.
 #[derive(Clone, Copy, Debug)]

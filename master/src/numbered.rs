@@ -8,9 +8,9 @@
 //! binds either, and everything the run reads back (the report's settings, whether the camera
 //! runs) agree.
 
+use marths_host::fmu::Causality;
 use marths_host::fmu::{Value, VarType};
 use marths_host::System;
-use model_description::Causality;
 
 /// The suffix of the number of a String parameter.
 pub const SUFFIX: &str = "_id";

@@ -32,13 +32,13 @@ use std::path::{Path, PathBuf};
 use libloading::Library;
 
 use crate::error::Error;
-use model_description::{fmi3, platform, Causality, ModelDescription};
+use model_description::{fmi3, platform, ModelDescription};
 
 pub use any_instance::AnyInstance;
 pub use description::{describe, Description};
 pub use instance::Instance;
 pub use instance3::Instance3;
-pub use model_description::{Value, VarType};
+pub use model_description::{Causality, Value, VarType, Variability};
 pub use variable::{Info, Variable};
 
 /// Where an FMU's files are: a temporary directory it was unpacked into (removed on drop) or
