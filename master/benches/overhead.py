@@ -12,6 +12,8 @@ Usage: master/benches/overhead.py [--marths BIN] [--short S] [--long S]
 """
 
 import argparse
+import importlib.machinery
+import importlib.util
 import os
 import shutil
 import subprocess
@@ -20,6 +22,15 @@ import tempfile
 import time
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+
+
+def loop_fmus():
+    """The FMUs of the state-space system: the suite's FMI 2.0 FMUs of the one list (scripts/fmu-list)."""
+    path = os.path.join(ROOT, "scripts", "fmu-list")
+    spec = importlib.util.spec_from_loader("fmu_list", importlib.machinery.SourceFileLoader("fmu_list", path))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return [e["id"] for e in module.fmus(suite_only=True, fmi="2.0")]
 PY = sys.executable
 
 
@@ -51,7 +62,7 @@ def main():
         shutil.copy(os.path.join(ROOT, "tests", "c_fmu", "lag_loop.ssd"), work)
         systems = [("C lag loop (3 FMUs)", os.path.join(work, "lag_loop.ssd"))]
         ss = os.path.join(ROOT, "systems", "vmarths_state_space.ssd")
-        if all(os.path.isfile(os.path.join(ROOT, "target", "fmu", f"{n}.fmu")) for n in ("structure", "controller", "plant")):
+        if all(os.path.isfile(os.path.join(ROOT, "target", "fmu", f"{n}.fmu")) for n in loop_fmus()):
             systems.append(("v-maRTHS state-space (4 FMUs)", ss))
         print(f"{'system':34} {'marths us/step':>15} {'fmpy us/step':>13} {'fmpy/marths':>12}")
         for name, system in systems:

@@ -15,7 +15,7 @@ from fmpy import simulate_fmu
 from fmpy.ssp.ssd import validate_tree
 from lxml import etree
 
-from conftest import FMU_DIR, ROOT, marths_bin
+from conftest import FMU_DIR, ROOT, SUITE, marths_bin
 
 FMU3_DIR = ROOT / "target" / "fmu3"
 SYSTEMS = ROOT / "systems"
@@ -38,7 +38,7 @@ def run_system(ssd, out):
 
 @pytest.fixture(scope="module")
 def fmi2_results(tmp_path_factory):
-    for n in ("structure", "controller", "plant"):
+    for n in SUITE:
         assert (FMU_DIR / f"{n}.fmu").exists(), f"{FMU_DIR / n}.fmu is missing: run scripts/build-fmus"
     return run_system(SYSTEMS / "vmarths_state_space.ssd", tmp_path_factory.mktemp("fmi2"))
 
@@ -49,19 +49,18 @@ def test_the_fmi3_systems_validate_against_the_ssp_1_0_schema(ssd):
 
 
 def test_the_fmi3_state_space_loop_gives_the_fmi2_loops_results_byte_for_byte(fmi2_results, tmp_path):
-    for n in ("structure", "controller", "plant"):
+    for n in SUITE:
         fmu3_path(n)
     ours = run_system(SYSTEMS / "vmarths_state_space_fmi3.ssd", tmp_path)
     assert filecmp.cmp(fmi2_results, ours, shallow=False), "results.csv differs between FMI 2.0 and 3.0"
 
 
 def test_a_system_mixing_fmi2_and_fmi3_gives_the_same_results(fmi2_results, tmp_path):
-    # the FMI 2.0 structures with the FMI 3.0 controller and plant
+    # the FMI 2.0 structures with the FMI 3.0 build of every other FMU of the loop
     text = (SYSTEMS / "vmarths_state_space.ssd").read_text()
-    for n in ("controller", "plant"):
-        text = text.replace(f'source="../target/fmu/{n}.fmu"', f'source="{fmu3_path(n)}"')
-    for n in ("structure",):
-        text = text.replace(f'source="../target/fmu/{n}.fmu"', f'source="{FMU_DIR / n}.fmu"')
+    for n in SUITE:
+        path = FMU_DIR / f"{n}.fmu" if n == "structure" else fmu3_path(n)
+        text = text.replace(f'source="../target/fmu/{n}.fmu"', f'source="{path}"')
     ssd = tmp_path / "mixed.ssd"
     ssd.write_text(text)
     r = subprocess.run([marths_bin(), "system", str(ssd)], capture_output=True, text=True)
