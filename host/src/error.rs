@@ -10,6 +10,28 @@
 
 use std::path::PathBuf;
 
+/// The `message` field of an [`Error`] (every variant has one), by reference or by mutable
+/// reference as the expression is.
+macro_rules! message_of {
+    ($e:expr) => {
+        match $e {
+            Error::Fmu { message, .. }
+            | Error::System { message, .. }
+            | Error::StartValue { message, .. }
+            | Error::Instance { message, .. }
+            | Error::Variable { message, .. }
+            | Error::Limit { message, .. }
+            | Error::Call { message, .. }
+            | Error::Output { message, .. }
+            | Error::Options { message, .. }
+            | Error::Realtime { message }
+            | Error::Recording { message, .. }
+            | Error::Io { message, .. }
+            | Error::Timeout { message, .. } => message,
+        }
+    };
+}
+
 /// What went wrong in a call of this library.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -155,21 +177,7 @@ impl Error {
 
     /// The message without the parts that the variant's `Display` adds in front.
     pub fn message(&self) -> &str {
-        match self {
-            Error::Fmu { message, .. }
-            | Error::System { message, .. }
-            | Error::StartValue { message, .. }
-            | Error::Instance { message, .. }
-            | Error::Variable { message, .. }
-            | Error::Limit { message, .. }
-            | Error::Call { message, .. }
-            | Error::Output { message, .. }
-            | Error::Options { message, .. }
-            | Error::Realtime { message }
-            | Error::Recording { message, .. }
-            | Error::Io { message, .. }
-            | Error::Timeout { message, .. } => message,
-        }
+        message_of!(self)
     }
 
     /// Add `more` to the end of the message (a note of the run that the error stopped).
@@ -181,19 +189,10 @@ impl Error {
 
     fn message_mut(&mut self) -> Option<&mut String> {
         match self {
-            Error::Fmu { message, .. }
-            | Error::System { message, .. }
-            | Error::Instance { message, .. }
-            | Error::Variable { message, .. }
-            | Error::Call { message, .. }
-            | Error::Output { message, .. }
-            | Error::Realtime { message }
-            | Error::Recording { message, .. }
-            | Error::Io { message, .. }
-            | Error::Timeout { message, .. } => Some(message),
             // their Display starts with what they are about (the assignment, the limit's
             // output, the option): they keep their message
             Error::StartValue { .. } | Error::Limit { .. } | Error::Options { .. } => None,
+            other => Some(message_of!(other)),
         }
     }
 }
