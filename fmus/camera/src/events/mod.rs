@@ -12,6 +12,9 @@
 //!   log intensity moves by more than `max_thresholds_per_render` thresholds between two
 //!   renders (ESIM's adaptive sampling, as a refinement rather than a prediction).
 //!
+//! - [`EventTracker`] (tracker.rs): the node's displacement and rotation from the events since
+//!   the last instant, registered against the reference render of the speckle.
+//!
 //! Events carry microsecond timestamps (as AEDAT4 and EVT 3.0 do) and full-sensor pixel
 //! coordinates.
 
@@ -19,9 +22,11 @@ mod pixel;
 mod sampling;
 #[cfg(test)]
 mod tests;
+mod tracker;
 
 pub use pixel::DvsSensor;
 pub use sampling::{sample_interval, SamplingStats};
+pub use tracker::EventTracker;
 
 /// One event: pixel (x, y) of the full sensor, time [us], polarity (true: ON, log intensity up).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -34,6 +39,31 @@ pub struct Event {
     pub y: u16,
     /// ON (true) or OFF (false).
     pub on: bool,
+}
+
+/// A failure of the event camera's sampling (a bad sample or bound), its cause in words.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EventError(pub String);
+
+impl std::fmt::Display for EventError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl From<EventError> for String {
+    fn from(e: EventError) -> String {
+        e.0
+    }
+}
+
+impl From<EventError> for crate::error::CameraError {
+    fn from(e: EventError) -> Self {
+        crate::error::CameraError::Parameter {
+            name: "event camera",
+            cause: e.0,
+        }
+    }
 }
 
 /// Parameters of the DVS pixel model, with their units.

@@ -6,7 +6,7 @@
 //! renders (the linear interpolation of the timestamps is then within the bound the tests
 //! check); a still scene costs one render per call.
 
-use super::{DvsSensor, Event};
+use super::{DvsSensor, Event, EventError};
 
 /// What the sampling did (summed over calls).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -34,12 +34,12 @@ pub fn sample_interval<E>(
     stats: &mut SamplingStats,
 ) -> Result<(), E>
 where
-    E: From<String>,
+    E: From<EventError>,
 {
     if !(max_thresholds.is_finite() && max_thresholds > 0.0 && min_dt > 0.0) {
-        return Err(E::from(format!(
+        return Err(E::from(EventError(format!(
             "event sampling needs a positive bound in thresholds and a positive shortest interval, got {max_thresholds} and {min_dt} s"
-        )));
+        ))));
     }
     let p = sensor.params();
     let bound = max_thresholds * p.threshold_on.min(p.threshold_off);
@@ -56,7 +56,9 @@ where
         let t0 = sensor.time();
         if change <= bound || tb - t0 <= min_dt {
             let (tb, img) = pending.pop().expect("a pending sample");
-            sensor.step(&img, tb, out).map_err(E::from)?;
+            sensor
+                .step(&img, tb, out)
+                .map_err(|e| E::from(EventError(e)))?;
             stats.samples += 1;
             stats.max_change = stats.max_change.max(change);
             if change > bound {
