@@ -6,7 +6,10 @@
 //! `.ssd`), its FMU stored once as `resources/<file name>`, and the `source` attribute of the
 //! stored `.ssd` rewritten to that path; nothing else of the file changes (comments,
 //! annotations and parameter bindings included). Two different FMUs with one file name are an
-//! error, since they would overwrite each other.
+//! error, since they would overwrite each other. A system whose annotations name an
+//! OMSimulator signal filter `signalFilter="resources/F"` (the FMI 3.0 systems do) gets that
+//! member written: every variable of every component but the Binary ones, which OMSimulator
+//! cannot record (docs/HOSTS.md).
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -96,8 +99,64 @@ pub fn pack(ssd: &Path, out: &Path) -> Result<Vec<String>, Error> {
         zip.write_all(&bytes).map_err(io)?;
         names.push(name);
     }
+    if let Some(filter) = signal_filter_file(&text) {
+        if names.contains(&filter) {
+            return Err(Error::system(
+                ssd,
+                format!("the signal filter {filter} has the name of an FMU the archive stores"),
+            ));
+        }
+        let xml = signal_filter(&text, &sys.components)?;
+        zip.start_file(filter.as_str(), opts).map_err(err)?;
+        zip.write_all(xml.as_bytes()).map_err(io)?;
+        names.push(filter);
+    }
     zip.finish().map_err(err)?;
     Ok(names)
+}
+
+/// The archive member an OMSimulator signal filter is named as (`signalFilter="resources/F"`
+/// of `oms:SimulationInformation` in the system's annotations), if the file names one.
+fn signal_filter_file(text: &str) -> Option<String> {
+    let at = text.find("signalFilter=\"")? + "signalFilter=\"".len();
+    let name = &text[at..at + text[at..].find('"')?];
+    (name.starts_with("resources/") && name.len() > "resources/".len()).then(|| name.to_string())
+}
+
+/// The `name` attribute of the first `<tag ` element of `text`.
+fn name_of<'a>(text: &'a str, tag: &str) -> Option<&'a str> {
+    let start = text.find(&format!("<{tag} "))?;
+    let element = &text[start..start + text[start..].find('>')?];
+    let at = element.find(" name=\"")? + " name=\"".len();
+    Some(&element[at..at + element[at..].find('"')?])
+}
+
+/// An OMSimulator signal filter (`oms:SignalFilter`) that records every variable of every
+/// component but the Binary ones: OMSimulator 3.0's FMI 3.0 import does not know the Binary
+/// type, registers such a variable as a Real signal and logs an error for every value it then
+/// fails to fetch. OMSimulator names a signal `<model>.<root system>.<component>.<variable>`
+/// (the names of ssd:SystemStructureDescription and ssd:System).
+fn signal_filter(text: &str, components: &[crate::ssp::Component]) -> Result<String, Error> {
+    let model = name_of(text, "ssd:SystemStructureDescription").unwrap_or_default();
+    let root = name_of(text, "ssd:System").unwrap_or_default();
+    let mut xml = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- written by marths pack: every variable but the Binary ones (OMSimulator records no Binary) -->\n<oms:SignalFilter xmlns:oms=\"https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd\" version=\"1.0\">\n",
+    );
+    for c in components {
+        let d = crate::fmu::describe(&c.source)?;
+        for v in d
+            .variables
+            .iter()
+            .filter(|v| v.ty != crate::fmu::VarType::Binary)
+        {
+            xml.push_str(&format!(
+                "  <oms:Variable name=\"{model}.{root}.{}.{}\"/>\n",
+                c.name, v.name
+            ));
+        }
+    }
+    xml.push_str("</oms:SignalFilter>\n");
+    Ok(xml)
 }
 
 /// The `source` attribute text of the component `name` as written in the file.
@@ -128,6 +187,31 @@ fn source_attribute<'a>(text: &'a str, ssd: &Path, name: &str) -> Result<&'a str
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_signal_filter_is_the_one_the_annotation_names_and_signals_are_named_as_omsimulator_does()
+    {
+        let text = r#"<ssd:SystemStructureDescription version="1.0" name="m"><ssd:System name="root">
+            <oms:SimulationInformation resultFile="r.mat" signalFilter="resources/filter.xml"/>"#;
+        assert_eq!(
+            signal_filter_file(text).as_deref(),
+            Some("resources/filter.xml")
+        );
+        assert_eq!(name_of(text, "ssd:SystemStructureDescription"), Some("m"));
+        assert_eq!(name_of(text, "ssd:System"), Some("root"));
+        assert_eq!(
+            signal_filter_file(r#"<x signalFilter="elsewhere.xml"/>"#),
+            None
+        );
+        assert_eq!(signal_filter_file("<x/>"), None);
+        assert_eq!(
+            signal_filter(text, &[])
+                .unwrap()
+                .matches("<oms:Variable")
+                .count(),
+            0
+        );
+    }
 
     #[test]
     fn a_packed_system_reads_back_with_the_same_components_and_parameters() {

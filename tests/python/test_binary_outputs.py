@@ -53,3 +53,24 @@ def test_the_tracker_reads_the_header_alone_as_no_frame():
             s.doStep(0.001, 0.001)
     finally:
         s.freeInstance()
+
+
+def test_marths_pack_writes_the_fmi3_systems_signal_filter_without_the_binary_variables(tmp_path):
+    import subprocess
+    import zipfile
+    import xml.etree.ElementTree as ET
+
+    from conftest import ROOT, marths_bin
+
+    ssp = tmp_path / "s.ssp"
+    r = subprocess.run([marths_bin(), "pack", str(ROOT / "systems" / "vmarths_state_space_fmi3.ssd"), "--out", str(ssp)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    with zipfile.ZipFile(ssp) as z:
+        names = [e.get("name") for e in ET.fromstring(z.read("resources/signalFilter.xml"))]
+    prefix = "vmarths_state_space_fmi3.vmarths_state_space_fmi3."
+    assert names and all(n.startswith(prefix) for n in names)
+    plant = {n[len(prefix) + len("plant."):] for n in names if n.startswith(prefix + "plant.")}
+    md = read_model_description(fmu3_path("plant"))
+    assert plant == {v.name for v in md.modelVariables if v.type != "Binary"}
+    assert "image" not in plant and "x_camera" in plant

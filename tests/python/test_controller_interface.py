@@ -171,7 +171,7 @@ def test_a_controller_with_only_the_commands_runs_and_is_measured_on_the_plant(m
              "--out", str(out)])
     assert r.returncode == 0, r.stderr
     # the built-in's bindings are left out, and the run says so
-    assert "the system's binding mode = seed-pi is left out" in r.stderr, r.stderr
+    assert "the system's binding mode_id = 1 is left out" in r.stderr, r.stderr
     assert "connection plant.stroke1_meas -> controller.stroke1_meas left out" in r.stderr, r.stderr
     rep = json.loads((out / "indices.json").read_text())
     assert any("none declared; the measured strokes" in s for s in rep["index_sources"]), rep["index_sources"]
