@@ -15,15 +15,19 @@
 //! - [`EventTracker`] (tracker.rs): the node's displacement and rotation from the events since
 //!   the last instant, registered against the reference render of the speckle.
 //!
+//! - [`Evt3Writer`] (evt3.rs): the events as a Prophesee EVT 3.0 file.
+//!
 //! Events carry microsecond timestamps (as AEDAT4 and EVT 3.0 do) and full-sensor pixel
 //! coordinates.
 
+mod evt3;
 mod pixel;
 mod sampling;
 #[cfg(test)]
 mod tests;
 mod tracker;
 
+pub use evt3::Evt3Writer;
 pub use pixel::DvsSensor;
 pub use sampling::{sample_interval, SamplingStats};
 pub use tracker::EventTracker;
