@@ -58,8 +58,14 @@ fn the_event_tracker_follows_the_coupler_at_every_1024_hz_instant() {
     };
     render_u8(0.0, &mut frame);
     frames.track(&frame).unwrap();
-    let mut render =
-        |t: f64, out: &mut Vec<f32>| -> Result<(), CameraError> { caster.render(&coupler(t), out) };
+    let render_s = std::cell::Cell::new(0.0);
+    let mut render = |t: f64, out: &mut Vec<f32>| -> Result<(), CameraError> {
+        let start = std::time::Instant::now();
+        let done = caster.render(&coupler(t), out);
+        render_s.set(render_s.get() + start.elapsed().as_secs_f64());
+        done
+    };
+    let (mut sampling_s, mut tracking_s) = (0.0, 0.0);
     let (mut stats, mut events) = (SamplingStats::default(), Vec::new());
     let steps = 256; // a quarter second: one period of the 4 Hz motion
     let (mut e_ev, mut e_fr, mut peak) = ([0.0f64; 2], [0.0f64; 2], [0.0f64; 2]);
@@ -67,6 +73,7 @@ fn the_event_tracker_follows_the_coupler_at_every_1024_hz_instant() {
     for k in 1..=steps {
         let t = k as f64 / 1024.0;
         events.clear();
+        let start = std::time::Instant::now();
         sample_interval(
             &mut sensor,
             t,
@@ -78,10 +85,13 @@ fn the_event_tracker_follows_the_coupler_at_every_1024_hz_instant() {
         )
         .map_err(|e: CameraError| e.to_string())
         .unwrap();
+        sampling_s += start.elapsed().as_secs_f64();
         total += events.len();
+        let start = std::time::Instant::now();
         let m = tracker
             .track(&events, (t * 1e6).round() as i64)
             .expect("event tracker");
+        tracking_s += start.elapsed().as_secs_f64();
         render_u8(t, &mut frame);
         frame.index = k;
         let f = frames.track(&frame).expect("frame tracker");
@@ -93,6 +103,13 @@ fn the_event_tracker_follows_the_coupler_at_every_1024_hz_instant() {
         e_fr[0] += (f.x_m - x).powi(2);
         e_fr[1] += (f.theta_rad - theta).powi(2);
     }
+    let render_s = render_s.get();
+    println!(
+        "per 1/1024 s step: renders {:.3} ms, DVS pixels {:.3} ms, event tracker {:.3} ms",
+        1e3 * render_s / steps as f64,
+        1e3 * (sampling_s - render_s) / steps as f64,
+        1e3 * tracking_s / steps as f64
+    );
     let rms = |s: f64| (s / steps as f64).sqrt();
     let nrmse = |s: f64, a: usize| rms(s) / (2.0 * peak[a]); // over the range of the truth
     println!(
