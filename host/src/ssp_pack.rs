@@ -140,7 +140,7 @@ fn signal_filter(text: &str, components: &[crate::ssp::Component]) -> Result<Str
     let model = name_of(text, "ssd:SystemStructureDescription").unwrap_or_default();
     let root = name_of(text, "ssd:System").unwrap_or_default();
     let mut xml = String::from(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- written by marths pack: every variable but the Binary ones (OMSimulator records no Binary) -->\n<oms:SignalFilter xmlns:oms=\"https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd\" version=\"1.0\">\n",
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- written by marths_host::ssp_pack: every variable but the Binary ones (OMSimulator records no Binary) -->\n<oms:SignalFilter xmlns:oms=\"https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd\" version=\"1.0\">\n",
     );
     for c in components {
         let d = crate::fmu::describe(&c.source)?;
