@@ -25,6 +25,7 @@ macro_rules! message_of {
             | Error::Output { message, .. }
             | Error::Options { message, .. }
             | Error::Realtime { message }
+            | Error::DeadlineMissed { message, .. }
             | Error::Recording { message, .. }
             | Error::Io { message, .. }
             | Error::Timeout { message, .. } => message,
@@ -103,10 +104,17 @@ pub enum Error {
         value: String,
         message: String,
     },
-    /// A paced run could not get its real-time rights or missed a deadline it was told not
-    /// to miss ([`crate::pacing`], [`crate::realtime_rights`]).
+    /// A paced run could not get its real-time rights ([`crate::realtime_rights`]).
     #[error("{message}")]
     Realtime { message: String },
+    /// Step `step` (ending at simulated time `time_s`) of a paced run missed its deadline
+    /// under the overrun policy [`crate::pacing::OnOverrun::Stop`]; the rows so far are kept.
+    #[error("{message}")]
+    DeadlineMissed {
+        step: u64,
+        time_s: f64,
+        message: String,
+    },
     /// A column of a [`crate::Recording`] does not fit what was asked of it (a column to set
     /// with another number of rows, an output to select that was not recorded).
     #[error("{message}")]

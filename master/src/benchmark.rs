@@ -365,6 +365,7 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
         }
         if let Some(e) = outcome.error {
             bar.finish_and_clear();
+            let e = crate::host_errors::cli(e);
             if let Some(p) = pacing.last() {
                 return Err(format!("trial {k}: {e}\n{}", p.line()));
             }

@@ -1,7 +1,8 @@
 //! The app's words for the host library's errors: marths_host speaks of its API (a start
 //! value, a limit, the `rtf` field), the app of its command line. [`cli`] puts the option
 //! that gave the value in front, so `marths run` reports `--set ...`, `--limit ...`,
-//! `--rtf ...` as it did when the host named the flags itself.
+//! `--rtf ...` and `--on-overrun stop` (a missed deadline) as it did when the host named the
+//! flags itself.
 
 use marths_host::Error;
 
@@ -10,6 +11,7 @@ pub fn cli(e: Error) -> String {
     match &e {
         Error::StartValue { .. } => format!("--set {e}"),
         Error::Limit { .. } => format!("--limit {e}"),
+        Error::DeadlineMissed { .. } => format!("--on-overrun stop: {e}"),
         Error::Options {
             option,
             value,
@@ -60,5 +62,11 @@ mod tests {
             cli(sys_err),
             "--limit plant.nope: plant has no Real output \"nope\""
         );
+        let missed = Error::DeadlineMissed {
+            step: 0,
+            time_s: 0.0009765625,
+            message: "deadline missed at step 0".into(),
+        };
+        assert_eq!(cli(missed), "--on-overrun stop: deadline missed at step 0");
     }
 }

@@ -26,7 +26,11 @@ pub fn run(
         eprintln!("{} plots written to {}", figures.len(), d.display());
     }
     match outcome.error {
-        Some(e) => Err(format!("{e}\nresults so far in {}", path.display())),
+        Some(e) => Err(format!(
+            "{}\nresults so far in {}",
+            host_errors::cli(e),
+            path.display()
+        )),
         None => {
             eprintln!(
                 "{} steps, {} rows written to {}",

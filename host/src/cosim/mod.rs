@@ -130,7 +130,7 @@ pub struct Outcome {
     pub step: f64,
     pub recording: Recording,
     /// The mid-run error, if one stopped the run early: [`Error::Call`] (an FMU call failed),
-    /// [`Error::Output`] (an output diverged or tripped its interlock), [`Error::Realtime`]
+    /// [`Error::Output`] (an output diverged or tripped its interlock), [`Error::DeadlineMissed`]
     /// (a missed deadline under the overrun policy Stop), [`Error::Timeout`].
     pub error: Option<Error>,
     /// The step callback ([`Config::step_finished`]) ended the run before its stop time.

@@ -66,7 +66,9 @@ impl<'a> Paced<'a> {
             return Ok(());
         };
         if let Next::Stop(m) = p.end_step(k) {
-            return Err(Error::Realtime {
+            return Err(Error::DeadlineMissed {
+                step: m.step,
+                time_s: m.time_s,
                 message: format!(
                     "deadline missed at step {} (t = {} s): it ended {:.1} us after its \
                      deadline (period {:.4} us); the run is stopped as the overrun policy \
