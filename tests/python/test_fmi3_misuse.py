@@ -20,6 +20,7 @@ from ctypes import byref, c_bool, c_char_p, c_double, c_int32, c_size_t, c_uint8
 import pytest
 
 from conftest import ALL_FMUS3, fmu3_path
+from fatal_state import answered_fatal
 from fmi3_host import DISCARD, ERROR, FATAL, FMI3_FUNCTIONS, OK, Fmu3
 
 H = 1.0 / 1024
@@ -584,8 +585,7 @@ def test_every_call_in_the_fatal_state_answers_fatal_and_the_instance_stays_fata
             except StopIteration:
                 break
             new = inst.messages[n:]
-            ok = (r == FATAL and untouched and len(new) == 1 and new[0][0] == FATAL
-                  and new[0][2].startswith(f"{fn}: the instance is in the fatal state"))
+            ok = untouched and answered_fatal(fn, r, new, FATAL)
             assert ok, (sweep, fn, r, untouched, new)
             made.append(fn)
     want = set(FMI3_FUNCTIONS) - NOT_ON_AN_INSTANCE3
@@ -604,8 +604,7 @@ def test_every_call_in_the_fatal_state_answers_fatal_and_the_instance_stays_fata
         n = len(inst.messages)
         r = call()
         new = inst.messages[n:]
-        ok = (r == FATAL and len(new) == 1 and new[0][0] == FATAL
-              and new[0][2].startswith(f"{fn}: the instance is in the fatal state"))
+        ok = answered_fatal(fn, r, new, FATAL)
         assert ok, (what, r, new)
     assert state_of(inst) == FATAL_STATE
     inst.free()

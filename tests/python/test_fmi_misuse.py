@@ -16,6 +16,7 @@ from ctypes import byref, c_char, c_char_p, c_double, c_int, c_size_t, c_uint, c
 import pytest
 
 from conftest import ALL_FMUS, FMU_DIR, ROOT, SUITE, fmu_path
+from fatal_state import answered_fatal
 from fmi_host import DISCARD, ERROR, FATAL, FMI2_FUNCTIONS, OK, Fmu
 
 H = 1.0 / 1024
@@ -500,8 +501,7 @@ def test_every_call_in_the_fatal_state_answers_fatal_and_the_instance_stays_fata
             except StopIteration:
                 break
             new = inst.messages[n:]
-            ok = (r == FATAL and untouched and len(new) == 1 and new[0][0] == FATAL
-                  and new[0][2].startswith(f"{fn}: the instance is in the fatal state"))
+            ok = untouched and answered_fatal(fn, r, new, FATAL)
             assert record(ok, f"oscillator: {fn} in fatal (sequence, sweep {sweep + 1}) -> {r}"), \
                 (sweep, fn, r, untouched, inst.messages[-3:])
             made.append(fn)
@@ -515,8 +515,7 @@ def test_every_call_in_the_fatal_state_answers_fatal_and_the_instance_stays_fata
         n = len(inst.messages)
         r = call()
         new = inst.messages[n:]
-        ok = (r == FATAL and len(new) == 1 and new[0][0] == FATAL
-              and new[0][2].startswith(f"{fn}: the instance is in the fatal state"))
+        ok = answered_fatal(fn, r, new, FATAL)
         assert record(ok, f"oscillator: {fn} ({what}) in fatal -> {r}"), (what, r, new)
     assert set(made) == set(FMI2_FUNCTIONS) - {"fmi2Instantiate", "fmi2FreeInstance", "fmi2GetVersion",
                                                 "fmi2GetTypesPlatform"}
