@@ -1,39 +1,20 @@
 //! One FMU instance and the safe half of every fmi2* and fmi3* call: the state machine,
 //! argument checks, the set rules (which causality and variability may be set in which state:
-//! the same in FMI 2.0 and 3.0), initialization on demand, stepping and FMU state snapshots.
-//! What differs between the versions is the instance's [`Version`]; `ffi.rs` and
-//! `fmi3/ffi.rs` only convert pointers. Each call names itself (`name`, e.g. `fmi3DoStep`) for
-//! its messages.
+//! the same in FMI 2.0 and 3.0), initialization on demand, stepping and taking and restoring
+//! [`Snapshot`]s. What differs between the versions is the instance's [`Version`]; the core
+//! entries (`life_cycle.rs`, `values.rs`, `stepping.rs`, `fmu_state.rs`) only convert pointers.
+//! Each call names itself (`name`, e.g. `fmi3DoStep`) for its messages.
 
 use std::ffi::CString;
 use std::sync::Arc;
 
 use crate::c_types::{Fmi2Status, FMI2_DISCARD, FMI2_ERROR, FMI2_FATAL, FMI2_OK};
-use crate::describe::{Described, Settable};
+use crate::described::{Described, Settable};
 use crate::model::{Context, Error, Model, Severity, Values};
+use crate::snapshot::Snapshot;
 use crate::state_machine::{Call, State};
 use crate::variables::{Causality, Value, VarType};
 use crate::version::Version;
-
-/// A snapshot of an instance (fmi2GetFMUstate, fmi3GetFMUState); serialized as postcard bytes
-/// without pointers.
-#[derive(Clone, serde::Serialize, serde::Deserialize)]
-pub struct Snapshot {
-    /// The GUID (FMI 2.0) or instantiationToken (FMI 3.0) of the instance that made it.
-    pub guid: String,
-    pub state: State,
-    pub time: f64,
-    /// The experiment's start time and stop time (fmi2SetupExperiment, which FMI 2.0 calls in
-    /// the instantiated state, or fmi3EnterInitializationMode): a state saved before
-    /// initialization carries them to the model a restored instance builds, a fresh instance
-    /// included.
-    pub start_time: f64,
-    pub stop: Option<f64>,
-    pub needs_init: bool,
-    pub values: Values,
-    /// The model's state; None where no model was built yet (before initialization).
-    pub model: Option<Vec<u8>>,
-}
 
 /// An instance as the layer holds it behind the fmi2Component pointer.
 pub struct Instance<M: Model> {
@@ -472,7 +453,7 @@ fn lookup<'a>(
     vr: u32,
     ty: VarType,
     name: &str,
-) -> Result<&'a crate::describe::Access, String> {
+) -> Result<&'a crate::described::Access, String> {
     match d.access(vr) {
         Some(a) if a.ty == ty => Ok(a),
         _ => Err(not_a_variable_of(d, vr, ty, name)),
@@ -489,24 +470,4 @@ fn not_a_variable_of(d: &Described, vr: u32, ty: VarType, name: &str) -> String 
         ),
         None => format!("{name}: unknown value reference {vr}"),
     }
-}
-
-/// Serialized bytes of a snapshot: a magic tag, then postcard. The tag's third byte is the
-/// layout's version (3: the experiment's start and stop time are part of it), so bytes of an
-/// earlier layout are refused as not a marths FMU state rather than misread.
-pub const STATE_MAGIC: &[u8; 8] = b"MARTHS\x03\x00";
-
-/// Encode a snapshot for fmi2SerializeFMUstate.
-pub fn encode_snapshot(s: &Snapshot) -> std::result::Result<Vec<u8>, String> {
-    let mut out = STATE_MAGIC.to_vec();
-    out.extend(postcard::to_stdvec(s).map_err(|e| e.to_string())?);
-    Ok(out)
-}
-
-/// Decode bytes of [`encode_snapshot`]; anything else is refused with the reason.
-pub fn decode_snapshot(bytes: &[u8]) -> std::result::Result<Snapshot, String> {
-    let body = bytes
-        .strip_prefix(STATE_MAGIC.as_slice())
-        .ok_or("the bytes are not a serialized marths FMU state")?;
-    postcard::from_bytes(body).map_err(|e| format!("the serialized FMU state is corrupt: {e}"))
 }

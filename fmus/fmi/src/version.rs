@@ -1,10 +1,14 @@
 //! What differs between FMI 2.0 and FMI 3.0 in the safe half of a call ([`crate::instance`]):
 //! the state machine (which call is legal in which state), the states' names, where a
 //! discarded step leaves the instance, whether stopTime binds, and which identifier of the
-//! description (GUID or instantiationToken) an FMU state carries. Everything else (the set
-//! rules, value checks, initialization on demand, stepping, snapshots) is the same code.
+//! description (GUID or instantiationToken) an FMU state carries, and whether the description
+//! declares the independent variable `time`. Everything else (the set rules, value checks,
+//! initialization on demand, stepping, snapshots) is the same code. Each version's rules are
+//! a constant of its own state machine module (`fmi2::state_machine::FMI2`,
+//! `fmi3::state_machine::FMI3`).
 
-use crate::describe::Described;
+use crate::described::Described;
+use crate::model::FmuSpec;
 use crate::state_machine::{Call, State};
 
 /// The rules of one FMI version.
@@ -27,6 +31,9 @@ pub struct Version {
     pub id: fn(&Described) -> &str,
     /// Its name in the standard (`GUID`, `instantiationToken`).
     pub id_name: &'static str,
+    /// The value reference of the independent variable `time`, where the version's description
+    /// declares it (FMI 3.0): get reads the current communication point, set refuses it.
+    pub time_vr: Option<fn(&FmuSpec) -> u32>,
 }
 
 impl Version {

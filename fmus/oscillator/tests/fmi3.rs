@@ -1,14 +1,15 @@
 //! The FMI 3.0 side of the layer on the oscillator: its generated description read back with
 //! the FMI 3.0 reader, and the Co-Simulation life cycle through the layer's generic C
-//! functions (the ones the cdylib's fmi3* symbols call), with a logger that records.
+//! functions (the core functions the cdylib's fmi3* symbols call, with the fmi3 names), with
+//! a logger that records.
 
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::sync::Mutex;
 
 use marths_fmi::fmi3::c_types::*;
-use marths_fmi::fmi3::ffi as ffi3;
+use marths_fmi::fmi3::export as fmi3;
 use marths_fmi::state_machine::Call;
-use marths_fmi::{ffi, Described, Model};
+use marths_fmi::{life_cycle, stepping, values, Described, Model};
 use model_description::fmi3::{Causality, ModelDescription};
 use model_description::{Value, VarType, Variability};
 use oscillator::{vr, Oscillator};
@@ -125,7 +126,7 @@ fn instantiate(token: &str, event_mode_used: bool) -> Fmi3Instance {
     let name = CString::new("osc3").unwrap();
     let token = CString::new(token).unwrap();
     unsafe {
-        ffi3::instantiate_co_simulation::<Oscillator>(
+        fmi3::instantiate_co_simulation::<Oscillator>(
             d,
             name.as_ptr(),
             token.as_ptr(),
@@ -141,18 +142,28 @@ fn instantiate(token: &str, event_mode_used: bool) -> Fmi3Instance {
 
 fn step(c: Fmi3Instance, t: f64, h: f64) -> (Fmi3Status, [bool; 3], f64) {
     let (mut e, mut term, mut early, mut last) = (true, true, true, f64::NAN);
-    let s =
-        unsafe { ffi3::do_step::<Oscillator>(c, t, h, &mut e, &mut term, &mut early, &mut last) };
+    let s = unsafe {
+        stepping::do_step_reporting::<Oscillator>(
+            c,
+            t,
+            h,
+            &mut e,
+            &mut term,
+            &mut early,
+            &mut last,
+            "fmi3DoStep",
+        )
+    };
     (s, [e, term, early], last)
 }
 
 fn set_real(c: Fmi3Instance, vr: u32, x: f64) -> Fmi3Status {
-    unsafe { ffi3::set_float64::<Oscillator>(c, &vr, 1, &x, 1) }
+    unsafe { values::set::<Oscillator, f64>(c, &vr, 1, &x, 1, "fmi3SetFloat64") }
 }
 
 fn get_real(c: Fmi3Instance, vr: u32) -> (Fmi3Status, f64) {
     let mut x = f64::NAN;
-    let s = unsafe { ffi3::get_float64::<Oscillator>(c, &vr, 1, &mut x, 1) };
+    let s = unsafe { values::get::<Oscillator, f64>(c, &vr, 1, &mut x, 1, "fmi3GetFloat64") };
     (s, x)
 }
 
@@ -178,17 +189,22 @@ fn the_fmi3_life_cycle_follows_the_co_simulation_state_machine() {
     assert_eq!(set_real(c, vr::DISCARD_AT.vr(), 0.02), FMI3_OK);
     unsafe {
         assert_eq!(
-            ffi3::enter_initialization_mode::<Oscillator>(c, 0.0, true, 0.1),
+            life_cycle::enter_initialization_at::<Oscillator>(
+                c,
+                0.0,
+                Some(0.1),
+                "fmi3EnterInitializationMode"
+            ),
             FMI3_OK
         );
         // Initialization Mode: outputs are computed on demand
         assert_eq!(get_real(c, vr::X.vr()), (FMI3_OK, 1.0));
         assert_eq!(
-            ffi::simple::<Oscillator>(c, Call::Terminate, "fmi3Terminate"),
+            life_cycle::transition::<Oscillator>(c, Call::Terminate, "fmi3Terminate"),
             FMI3_ERROR
         );
         assert_eq!(
-            ffi::simple::<Oscillator>(
+            life_cycle::transition::<Oscillator>(
                 c,
                 Call::ExitInitializationMode,
                 "fmi3ExitInitializationMode"
@@ -219,36 +235,36 @@ fn the_fmi3_life_cycle_follows_the_co_simulation_state_machine() {
         let bytes = [1u8, 2, 3];
         let (vrb, size, ptr) = (vr::BLOB.vr(), bytes.len(), bytes.as_ptr());
         assert_eq!(
-            ffi3::set_binary::<Oscillator>(c, &vrb, 1, &size, &ptr, 1),
+            values::set_binary::<Oscillator>(c, &vrb, 1, &size, &ptr, 1, "fmi3SetBinary"),
             FMI3_OK
         );
         let long = [0u8; 17];
         let (size, ptr) = (long.len(), long.as_ptr());
         assert_eq!(
-            ffi3::set_binary::<Oscillator>(c, &vrb, 1, &size, &ptr, 1),
+            values::set_binary::<Oscillator>(c, &vrb, 1, &size, &ptr, 1, "fmi3SetBinary"),
             FMI3_ERROR
         );
         assert!(last_log().contains("maxSize of 16"), "{}", last_log());
         let (mut n, mut p) = (0usize, std::ptr::null::<u8>());
         assert_eq!(
-            ffi3::get_binary::<Oscillator>(c, &vrb, 1, &mut n, &mut p, 1),
+            values::get_binary::<Oscillator>(c, &vrb, 1, &mut n, &mut p, 1, "fmi3GetBinary"),
             FMI3_OK
         );
         assert_eq!(std::slice::from_raw_parts(p, n), &bytes);
         // the other types: nothing to do for no references, an error naming the type else
         let r = vr::STEPS.vr();
         assert_eq!(
-            ffi3::absent_type::<Oscillator>(c, &r, 0, "fmi3GetInt8", "Int8"),
+            values::absent_type::<Oscillator>(c, &r, 0, "fmi3GetInt8", "Int8"),
             FMI3_OK
         );
         assert_eq!(
-            ffi3::absent_type::<Oscillator>(c, &r, 1, "fmi3GetInt8", "Int8"),
+            values::absent_type::<Oscillator>(c, &r, 1, "fmi3GetInt8", "Int8"),
             FMI3_ERROR
         );
         assert!(last_log().contains("no Int8 variables") && last_log().contains("Int32"));
         // Terminated, then Reset to Instantiated
         assert_eq!(
-            ffi::simple::<Oscillator>(c, Call::Terminate, "fmi3Terminate"),
+            life_cycle::transition::<Oscillator>(c, Call::Terminate, "fmi3Terminate"),
             FMI3_OK
         );
         assert_eq!(step(c, 0.02, 0.01).0, FMI3_ERROR);
@@ -263,15 +279,20 @@ fn the_fmi3_life_cycle_follows_the_co_simulation_state_machine() {
             "Get is allowed in Terminated"
         );
         assert_eq!(
-            ffi::simple::<Oscillator>(c, Call::Reset, "fmi3Reset"),
+            life_cycle::transition::<Oscillator>(c, Call::Reset, "fmi3Reset"),
             FMI3_OK
         );
         assert_eq!(
-            ffi3::enter_initialization_mode::<Oscillator>(c, 0.0, true, 0.015),
+            life_cycle::enter_initialization_at::<Oscillator>(
+                c,
+                0.0,
+                Some(0.015),
+                "fmi3EnterInitializationMode"
+            ),
             FMI3_OK
         );
         assert_eq!(
-            ffi::simple::<Oscillator>(
+            life_cycle::transition::<Oscillator>(
                 c,
                 Call::ExitInitializationMode,
                 "fmi3ExitInitializationMode"
@@ -283,7 +304,7 @@ fn the_fmi3_life_cycle_follows_the_co_simulation_state_machine() {
         assert!(last_log().contains("passes stopTime"), "{}", last_log());
         // an FMI 3.0 instance is not driven by the FMI 2.0 functions
         assert_eq!(
-            ffi::simple::<Oscillator>(c, Call::Terminate, "fmi2Terminate"),
+            life_cycle::transition::<Oscillator>(c, Call::Terminate, "fmi2Terminate"),
             FMI3_ERROR
         );
         assert!(
@@ -291,9 +312,9 @@ fn the_fmi3_life_cycle_follows_the_co_simulation_state_machine() {
             "{}",
             last_log()
         );
-        ffi::free_instance::<Oscillator>(c, "fmi3FreeInstance");
+        life_cycle::free_instance::<Oscillator>(c, "fmi3FreeInstance");
         // freed: refused, not followed
         assert_eq!(step(c, 0.01, 0.01).0, FMI3_ERROR);
     }
-    let _: *const c_char = ffi3::get_version();
+    let _: *const c_char = fmi3::get_version();
 }

@@ -1,9 +1,102 @@
-//! [`export_fmi3!`](crate::export_fmi3): the FMI 3.0 C ABI of one [`Model`](crate::Model),
-//! every function of `fmi3Functions.h` (hosts such as FMPy resolve them all when they load
-//! the library), plus `marthsModelDescription3()`. [`export_fmu!`](crate::export_fmu) calls it
-//! beside the FMI 2.0 functions (the names do not collide), so one binary serves both
-//! descriptions. Functions that a capability flag declares unsupported return fmi3Error with
-//! a message naming the flag ([`__fmi3_unsupported!`](crate::__fmi3_unsupported)).
+//! [`export_fmi3!`](crate::export_fmi3): the FMI 3.0 C ABI of one [`Model`], every function of
+//! `fmi3Functions.h` (hosts such as FMPy resolve them all when they load the library), plus
+//! `marthsModelDescription3()`, as the Reference FMUs' `fmi3Functions.c` over
+//! `cosimulation.c`: each symbol only converts its C arguments (the log callback to a logger,
+//! fmi3Boolean to `bool` or [`CBool8`](crate::c_values::CBool8), stopTimeDefined to an
+//! `Option`) and calls the version-independent core with its own name.
+//! [`export_fmu!`](crate::export_fmu) calls it beside the FMI 2.0 functions (the names do not
+//! collide), so one binary serves both descriptions. Model Exchange and Scheduled Execution
+//! instantiate to NULL (the FMU is Co-Simulation only); the types the FMU has no variables of
+//! and the functions a capability flag declares unsupported return fmi3Error with a message
+//! naming the flag.
+
+use std::ffi::c_char;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use model_description::fmi3::c_types::*;
+
+use crate::c_args::text;
+use crate::described::Described;
+use crate::fmi3::state_machine::FMI3;
+use crate::life_cycle::{self, check_identity};
+use crate::logger::Logger;
+use crate::model::Model;
+
+/// fmi3GetVersion.
+pub fn get_version() -> *const c_char {
+    c"3.0".as_ptr()
+}
+
+/// fmi3InstantiateCoSimulation: the instantiationToken must be this binary's, eventModeUsed
+/// is refused since `hasEventMode` is false, requiredIntermediateVariables since
+/// `providesIntermediateUpdate` is false (the intermediateUpdate callback is unused), and
+/// resourcePath is a directory path, not a URI.
+///
+/// # Safety
+/// Pointer arguments must be NULL or valid as FMI 3.0 defines them.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate_co_simulation<M: Model>(
+    d: Result<Arc<Described>, String>,
+    instance_name: Fmi3String,
+    token: Fmi3String,
+    resource_path: Fmi3String,
+    logging_on: bool,
+    event_mode_used: bool,
+    n_required_intermediate: usize,
+    env: Fmi3InstanceEnvironment,
+    log_message: Fmi3LogMessageCallback,
+) -> Fmi3Instance {
+    let logger = || Some(Logger::fmi3(log_message, env, logging_on));
+    let checks = |d: &Described| {
+        // SAFETY: NULL or NUL-terminated.
+        unsafe { check_identity(token, &d.token, "instantiationToken") }?;
+        if event_mode_used {
+            return Err(
+                "eventModeUsed is true, but this FMU has no Event Mode (hasEventMode = false); \
+                 instantiate with eventModeUsed = false"
+                    .into(),
+            );
+        }
+        if n_required_intermediate > 0 {
+            return Err(format!(
+                "{n_required_intermediate} requiredIntermediateVariables given, but this FMU has \
+                 no intermediate update (providesIntermediateUpdate = false, no variable with \
+                 intermediateUpdate = true); pass none"
+            ));
+        }
+        Ok(())
+    };
+    // FMI 3.0: an absolute directory path (with a trailing separator), not a URI
+    // SAFETY: NULL or NUL-terminated.
+    let resource_dir = || match unsafe { text(resource_path) } {
+        None | Some("") => Ok(None),
+        Some(p) => Ok(Some(PathBuf::from(p))),
+    };
+    const NAME: &str = "fmi3InstantiateCoSimulation";
+    unsafe {
+        life_cycle::instantiate::<M>(NAME, &FMI3, d, logger, instance_name, checks, resource_dir)
+    }
+}
+
+/// fmi3InstantiateModelExchange / fmi3InstantiateScheduledExecution: NULL, with the reason
+/// logged (the FMU is Co-Simulation only).
+///
+/// # Safety
+/// Pointer arguments must be NULL or valid as FMI 3.0 defines them.
+pub unsafe fn instantiate_other(
+    function: &str,
+    instance_name: Fmi3String,
+    env: Fmi3InstanceEnvironment,
+    log_message: Fmi3LogMessageCallback,
+) -> Fmi3Instance {
+    let why = format!(
+        "{function}: this FMU is Co-Simulation only (its modelDescription.xml has a \
+         <CoSimulation> element and no other); use fmi3InstantiateCoSimulation"
+    );
+    let logger = || Logger::fmi3(log_message, env, true);
+    unsafe { life_cycle::refuse_instantiation(instance_name, logger, &why) }
+}
 
 /// Emit the FMI 3.0 symbols for the model type `M` of the enclosing
 /// [`export_fmu!`](crate::export_fmu) (which defines the shared description cache).
@@ -13,32 +106,21 @@ macro_rules! export_fmi3 {
     () => {
         mod __fmi3_export {
             #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
-            use super::__marths_fmu::{described, M, SHARED};
+            use super::__marths_fmu::{described, M};
             use std::ffi::c_char;
-            use $crate::ffi;
             use $crate::fmi3::c_types::*;
-            use $crate::fmi3::ffi as ffi3;
-            use $crate::state_machine::Call;
+            use $crate::fmi3::export as fmi3;
+            use $crate::{c_values, life_cycle, stepping};
 
             /// The generated FMI 3.0 modelDescription.xml (NUL-terminated), or NULL if the
             /// table is inconsistent. For the packager: kept until the library is unloaded.
             #[no_mangle]
             pub extern "C" fn marthsModelDescription3() -> *const c_char {
-                static XML: std::sync::OnceLock<
-                    std::result::Result<std::sync::Arc<$crate::Described>, String>,
-                > = std::sync::OnceLock::new();
-                match std::panic::catch_unwind(|| XML.get_or_init(described)) {
-                    Ok(Ok(d)) => d.xml3_c.as_ptr(),
-                    Ok(Err(e)) => {
-                        eprintln!("marthsModelDescription3: {e}");
-                        std::ptr::null()
-                    }
-                    Err(_) => std::ptr::null(),
-                }
+                $crate::served_description(described, "marthsModelDescription3", |d| &d.xml3_c)
             }
             #[no_mangle]
             pub extern "C" fn fmi3GetVersion() -> *const c_char {
-                ffi3::get_version()
+                fmi3::get_version()
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetDebugLogging(
@@ -47,19 +129,13 @@ macro_rules! export_fmi3 {
                 n: usize,
                 cats: *const Fmi3String,
             ) -> Fmi3Status {
-                unsafe { ffi::set_debug_logging::<M>(c, on, n, cats, "fmi3SetDebugLogging") }
+                unsafe { life_cycle::set_debug_logging::<M>(c, on, n, cats, "fmi3SetDebugLogging") }
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-                name: Fmi3String,
-                _token: Fmi3String,
-                _res: Fmi3String,
-                _visible: Fmi3Boolean,
-                _logging: Fmi3Boolean,
-                env: Fmi3InstanceEnvironment,
-                log: Fmi3LogMessageCallback,
-            ) -> Fmi3Instance {
-                unsafe { ffi3::instantiate_other("fmi3InstantiateModelExchange", name, env, log) }
+            $crate::__fmi3_refused_instantiations! {
+                fmi3InstantiateModelExchange();
+                fmi3InstantiateScheduledExecution(
+                    Fmi3ClockUpdateCallback, Fmi3PreemptionCallback, Fmi3PreemptionCallback
+                );
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
@@ -76,119 +152,29 @@ macro_rules! export_fmi3 {
                 log: Fmi3LogMessageCallback,
                 _intermediate_update: Fmi3IntermediateUpdateCallback,
             ) -> Fmi3Instance {
+                let (d, mode) = (described(), event_mode_used);
                 unsafe {
-                    ffi3::instantiate_co_simulation::<M>(
-                        described(),
-                        name,
-                        token,
-                        res,
-                        logging,
-                        event_mode_used,
-                        n_required,
-                        env,
-                        log,
+                    fmi3::instantiate_co_simulation::<M>(
+                        d, name, token, res, logging, mode, n_required, env, log,
                     )
                 }
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
-                name: Fmi3String,
-                _token: Fmi3String,
-                _res: Fmi3String,
-                _visible: Fmi3Boolean,
-                _logging: Fmi3Boolean,
-                env: Fmi3InstanceEnvironment,
-                log: Fmi3LogMessageCallback,
-                _clock_update: Fmi3ClockUpdateCallback,
-                _lock: Fmi3PreemptionCallback,
-                _unlock: Fmi3PreemptionCallback,
-            ) -> Fmi3Instance {
-                unsafe {
-                    ffi3::instantiate_other("fmi3InstantiateScheduledExecution", name, env, log)
-                }
+            $crate::__free_instance!(fmi3FreeInstance(Fmi3Instance));
+            $crate::__experiment! {
+                fmi3EnterInitializationMode(Fmi3Instance, Fmi3Boolean, Fmi3Float64) -> Fmi3Status =>
+                    enter_initialization_at
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3FreeInstance(c: Fmi3Instance) {
-                unsafe { ffi::free_instance::<M>(c, "fmi3FreeInstance") };
-                $crate::release_description(&SHARED);
+            $crate::__transitions! {
+                Fmi3Instance, Fmi3Status;
+                fmi3ExitInitializationMode => ExitInitializationMode;
+                fmi3Terminate => Terminate;
+                fmi3Reset => Reset;
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterInitializationMode(
-                c: Fmi3Instance,
-                _tol_def: Fmi3Boolean,
-                _tol: Fmi3Float64,
-                start: Fmi3Float64,
-                stop_def: Fmi3Boolean,
-                stop: Fmi3Float64,
-            ) -> Fmi3Status {
-                unsafe { ffi3::enter_initialization_mode::<M>(c, start, stop_def, stop) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3ExitInitializationMode(c: Fmi3Instance) -> Fmi3Status {
-                unsafe {
-                    ffi::simple::<M>(
-                        c,
-                        Call::ExitInitializationMode,
-                        "fmi3ExitInitializationMode",
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3Terminate(c: Fmi3Instance) -> Fmi3Status {
-                unsafe { ffi::simple::<M>(c, Call::Terminate, "fmi3Terminate") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3Reset(c: Fmi3Instance) -> Fmi3Status {
-                unsafe { ffi::simple::<M>(c, Call::Reset, "fmi3Reset") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetFloat64(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *mut Fmi3Float64,
-                nv: usize,
-            ) -> Fmi3Status {
-                unsafe { ffi3::get_float64::<M>(c, vr, n, v, nv) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetInt32(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *mut Fmi3Int32,
-                nv: usize,
-            ) -> Fmi3Status {
-                unsafe { ffi::get::<M, Fmi3Int32>(c, vr, n, v, nv, "fmi3GetInt32") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetBoolean(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *mut Fmi3Boolean,
-                nv: usize,
-            ) -> Fmi3Status {
-                unsafe {
-                    ffi::get::<M, ffi::CBool8>(
-                        c,
-                        vr,
-                        n,
-                        v as *mut ffi::CBool8,
-                        nv,
-                        "fmi3GetBoolean",
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetString(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *mut Fmi3String,
-                nv: usize,
-            ) -> Fmi3Status {
-                unsafe { ffi::get::<M, Fmi3String>(c, vr, n, v, nv, "fmi3GetString") }
+            $crate::__fmi3_values! {
+                fmi3GetFloat64, fmi3SetFloat64: Fmi3Float64 as Fmi3Float64;
+                fmi3GetInt32, fmi3SetInt32: Fmi3Int32 as Fmi3Int32;
+                fmi3GetBoolean, fmi3SetBoolean: Fmi3Boolean as c_values::CBool8;
+                fmi3GetString, fmi3SetString: Fmi3String as Fmi3String;
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetBinary(
@@ -199,56 +185,8 @@ macro_rules! export_fmi3 {
                 v: *mut Fmi3Binary,
                 nv: usize,
             ) -> Fmi3Status {
-                unsafe { ffi3::get_binary::<M>(c, vr, n, sizes, v, nv) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetFloat64(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *const Fmi3Float64,
-                nv: usize,
-            ) -> Fmi3Status {
-                unsafe { ffi3::set_float64::<M>(c, vr, n, v, nv) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetInt32(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *const Fmi3Int32,
-                nv: usize,
-            ) -> Fmi3Status {
-                unsafe { ffi::set::<M, Fmi3Int32>(c, vr, n, v, nv, "fmi3SetInt32") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetBoolean(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *const Fmi3Boolean,
-                nv: usize,
-            ) -> Fmi3Status {
-                unsafe {
-                    ffi::set::<M, ffi::CBool8>(
-                        c,
-                        vr,
-                        n,
-                        v as *const ffi::CBool8,
-                        nv,
-                        "fmi3SetBoolean",
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetString(
-                c: Fmi3Instance,
-                vr: *const Fmi3ValueReference,
-                n: usize,
-                v: *const Fmi3String,
-                nv: usize,
-            ) -> Fmi3Status {
-                unsafe { ffi::set::<M, Fmi3String>(c, vr, n, v, nv, "fmi3SetString") }
+                let name = "fmi3GetBinary";
+                unsafe { $crate::values::get_binary::<M>(c, vr, n, sizes, v, nv, name) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetBinary(
@@ -259,7 +197,8 @@ macro_rules! export_fmi3 {
                 v: *const Fmi3Binary,
                 nv: usize,
             ) -> Fmi3Status {
-                unsafe { ffi3::set_binary::<M>(c, vr, n, sizes, v, nv) }
+                let name = "fmi3SetBinary";
+                unsafe { $crate::values::set_binary::<M>(c, vr, n, sizes, v, nv, name) }
             }
             $crate::__fmi3_absent_types! {
                 fmi3GetFloat32(*mut Fmi3Float32, usize) => "Float32";
@@ -281,61 +220,10 @@ macro_rules! export_fmi3 {
                 fmi3SetUInt64(*const Fmi3UInt64, usize) => "UInt64";
                 fmi3SetClock(*const Fmi3Clock) => "Clock";
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetFMUState(
-                c: Fmi3Instance,
-                s: *mut Fmi3FmuState,
-            ) -> Fmi3Status {
-                unsafe { ffi::get_fmu_state::<M>(c, s, "fmi3GetFMUState") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetFMUState(
-                c: Fmi3Instance,
-                s: Fmi3FmuState,
-            ) -> Fmi3Status {
-                unsafe { ffi::set_fmu_state::<M>(c, s, "fmi3SetFMUState") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3FreeFMUState(
-                c: Fmi3Instance,
-                s: *mut Fmi3FmuState,
-            ) -> Fmi3Status {
-                unsafe { ffi::free_fmu_state::<M>(c, s, "fmi3FreeFMUState") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
-                c: Fmi3Instance,
-                s: Fmi3FmuState,
-                size: *mut usize,
-            ) -> Fmi3Status {
-                unsafe { ffi::serialized_size::<M>(c, s, size, "fmi3SerializedFMUStateSize") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SerializeFMUState(
-                c: Fmi3Instance,
-                s: Fmi3FmuState,
-                b: *mut Fmi3Byte,
-                size: usize,
-            ) -> Fmi3Status {
-                unsafe {
-                    ffi::serialize::<M>(
-                        c,
-                        s,
-                        b,
-                        size,
-                        "fmi3SerializeFMUState",
-                        "fmi3SerializedFMUStateSize",
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3DeserializeFMUState(
-                c: Fmi3Instance,
-                b: *const Fmi3Byte,
-                size: usize,
-                s: *mut Fmi3FmuState,
-            ) -> Fmi3Status {
-                unsafe { ffi::deserialize::<M>(c, b, size, s, "fmi3DeserializeFMUState") }
+            $crate::__fmu_states! {
+                Fmi3Instance, Fmi3Status, Fmi3FmuState, Fmi3Byte;
+                fmi3GetFMUState, fmi3SetFMUState, fmi3FreeFMUState, fmi3SerializedFMUStateSize,
+                fmi3SerializeFMUState, fmi3DeserializeFMUState
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3DoStep(
@@ -348,19 +236,12 @@ macro_rules! export_fmi3 {
                 early_return: *mut Fmi3Boolean,
                 last_successful_time: *mut Fmi3Float64,
             ) -> Fmi3Status {
-                unsafe {
-                    ffi3::do_step::<M>(
-                        c,
-                        t,
-                        h,
-                        event_handling_needed,
-                        terminate_simulation,
-                        early_return,
-                        last_successful_time,
-                    )
-                }
+                let (e, term, early) = (event_handling_needed, terminate_simulation, early_return);
+                let (last, name) = (last_successful_time, "fmi3DoStep");
+                unsafe { stepping::do_step_reporting::<M>(c, t, h, e, term, early, last, name) }
             }
-            $crate::__fmi3_unsupported! {
+            $crate::__unsupported_calls! {
+                Fmi3Instance, Fmi3Status;
                 fmi3EnterEventMode() =>
                     "hasEventMode is false (this FMU has no Event Mode)";
                 fmi3EnterStepMode() =>
@@ -453,23 +334,41 @@ macro_rules! export_fmi3 {
     };
 }
 
-/// FMI 3.0 functions a capability flag declares unsupported: `name(argument types) => why`,
-/// each an `extern "C"` symbol answering fmi3Error with "`name` is not supported: `why`".
+/// fmi3Get/Set of the four base types both versions have: `get, set: C type as the core's
+/// type;`, each pair converting the values array to the core's
+/// [`CValue`](crate::c_values::CValue) (fmi3Boolean as [`CBool8`](crate::c_values::CBool8));
+/// FMI 3.0 passes nValues beside nValueReferences.
 #[doc(hidden)]
 #[macro_export]
-macro_rules! __fmi3_unsupported {
-    ($($name:ident($($arg:ty),* $(,)?) => $why:expr;)*) => {
+macro_rules! __fmi3_values {
+    ($($get:ident, $set:ident: $c:ty as $t:ty;)*) => {
         $(
             #[no_mangle]
-            pub unsafe extern "C" fn $name(c: Fmi3Instance, $(_: $arg),*) -> Fmi3Status {
-                unsafe { ffi3::unsupported::<M>(c, stringify!($name), $why) }
+            pub unsafe extern "C" fn $get(
+                c: Fmi3Instance,
+                vr: *const Fmi3ValueReference,
+                n: usize,
+                v: *mut $c,
+                nv: usize,
+            ) -> Fmi3Status {
+                unsafe { $crate::values::get::<M, $t>(c, vr, n, v.cast(), nv, stringify!($get)) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn $set(
+                c: Fmi3Instance,
+                vr: *const Fmi3ValueReference,
+                n: usize,
+                v: *const $c,
+                nv: usize,
+            ) -> Fmi3Status {
+                unsafe { $crate::values::set::<M, $t>(c, vr, n, v.cast(), nv, stringify!($set)) }
             }
         )*
     };
 }
 
 /// fmi3Get/Set of the types the FMU has no variables of: `name(values type[, nValues]) =>
-/// type name`, each refusing any value reference ([`crate::fmi3::ffi::absent_type`]).
+/// type name`, each refusing any value reference ([`crate::values::absent_type`]).
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi3_absent_types {
@@ -482,7 +381,32 @@ macro_rules! __fmi3_absent_types {
                 n: usize,
                 $(_: $arg),*
             ) -> Fmi3Status {
-                unsafe { ffi3::absent_type::<M>(c, vr, n, stringify!($name), $ty) }
+                unsafe { $crate::values::absent_type::<M>(c, vr, n, stringify!($name), $ty) }
+            }
+        )*
+    };
+}
+
+/// fmi3InstantiateModelExchange and fmi3InstantiateScheduledExecution: `name(the arguments
+/// after the seven both share);`, each NULL with the reason logged ([`instantiate_other`]).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_refused_instantiations {
+    ($($name:ident($($arg:ty),* $(,)?);)*) => {
+        $(
+            #[no_mangle]
+            pub unsafe extern "C" fn $name(
+                name: Fmi3String,
+                _token: Fmi3String,
+                _res: Fmi3String,
+                _visible: Fmi3Boolean,
+                _logging: Fmi3Boolean,
+                env: Fmi3InstanceEnvironment,
+                log: Fmi3LogMessageCallback,
+                $(_: $arg),*
+            ) -> Fmi3Instance {
+                let function = stringify!($name);
+                unsafe { $crate::fmi3::export::instantiate_other(function, name, env, log) }
             }
         )*
     };

@@ -1,17 +1,14 @@
-//! The FMI 3.0 Co-Simulation side of the layer, over the same [`Model`](crate::Model), variable
-//! table, registry, panic guard, logger and FMU-state snapshots as the FMI 2.0 side:
+//! The FMI 3.0 Co-Simulation side of the layer, over the same version-independent core (the
+//! entry guard, life cycle, values, stepping, FMU state) as the FMI 2.0 side:
 //! - [`describe`]: the table -> FMI 3.0 modelDescription.xml (instantiationToken from the
-//!   content);
+//!   content, the independent variable `time`);
 //! - [`state_machine`]: the FMI 3.0 Co-Simulation state machine as masks over the shared
 //!   states and calls ([`FMI3`](state_machine::FMI3), the version's rules);
-//! - [`ffi`]: FMI 3.0's own C functions (instantiation, Float64 with `time`, Binary, fmi3DoStep,
-//!   refusals);
 //! - [`export`]: the `fmi3*` symbols [`export_fmu!`](crate::export_fmu) emits beside the `fmi2*`
-//!   ones.
+//!   ones, each converting its C arguments and calling the core.
 
 pub mod describe;
 pub mod export;
-pub mod ffi;
 pub mod state_machine;
 
 /// The C typedefs of the FMI 3.0 headers, shared with hosts.
