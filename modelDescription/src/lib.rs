@@ -14,6 +14,7 @@
 //! ([`VarType`], [`Value`]) and the C typedefs ([`c_types`]).
 
 pub mod c_types;
+mod elements;
 pub mod fmi3;
 pub mod platform;
 mod types;

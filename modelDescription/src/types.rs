@@ -1,78 +1,20 @@
 //! FMI 2.0 modelDescription.xml as Rust types (FMI 2.0.4 standard, section 2.2). The same types
 //! write the suite's files (serde + quick-xml) and read any FMU's file back (the master).
 //! Attributes are `@name` fields; unknown attributes and elements are ignored on reading, so
-//! files of other tools (ModelExchange, TypeDefinitions, VendorAnnotations) load too.
+//! files of other tools (ModelExchange, TypeDefinitions, VendorAnnotations) load too. The root
+//! element and the type elements are expanded from the definitions FMI 3.0's types share
+//! (`elements.rs`); [`Causality`] is the one type of both versions.
 
 use serde::{Deserialize, Serialize};
 
-/// `<fmiModelDescription>`: the root element.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(rename = "fmiModelDescription")]
-pub struct ModelDescription {
-    #[serde(rename = "@fmiVersion")]
-    pub fmi_version: String,
-    #[serde(rename = "@modelName")]
-    pub model_name: String,
-    #[serde(rename = "@guid")]
-    pub guid: String,
-    #[serde(
-        rename = "@description",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub description: Option<String>,
-    #[serde(rename = "@author", default, skip_serializing_if = "Option::is_none")]
-    pub author: Option<String>,
-    #[serde(rename = "@version", default, skip_serializing_if = "Option::is_none")]
-    pub version: Option<String>,
-    #[serde(rename = "@license", default, skip_serializing_if = "Option::is_none")]
-    pub license: Option<String>,
-    #[serde(
-        rename = "@generationTool",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub generation_tool: Option<String>,
-    #[serde(
-        rename = "@variableNamingConvention",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub variable_naming_convention: Option<String>,
-    #[serde(
-        rename = "@numberOfEventIndicators",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub number_of_event_indicators: Option<u32>,
-    #[serde(
-        rename = "CoSimulation",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub co_simulation: Option<CoSimulation>,
-    #[serde(
-        rename = "UnitDefinitions",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub unit_definitions: Option<UnitDefinitions>,
-    #[serde(
-        rename = "LogCategories",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub log_categories: Option<LogCategories>,
-    #[serde(
-        rename = "DefaultExperiment",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub default_experiment: Option<DefaultExperiment>,
-    #[serde(rename = "ModelVariables", default)]
-    pub model_variables: ModelVariables,
-    #[serde(rename = "ModelStructure", default)]
-    pub model_structure: ModelStructure,
+use crate::elements::{model_description, optional_attributes, unknown};
+
+model_description! {
+    /// `<fmiModelDescription>`: the root element.
+    identifier: "@guid" guid,
+    after_version: [],
+    after_generation_tool: [],
+    after_naming_convention: ["@numberOfEventIndicators" number_of_event_indicators: u32],
 }
 
 /// `<CoSimulation>`: model identifier and capability flags (all default false / 0).
@@ -167,25 +109,14 @@ pub struct Category {
     pub description: Option<String>,
 }
 
-/// `<DefaultExperiment>`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct DefaultExperiment {
-    #[serde(
-        rename = "@startTime",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub start_time: Option<f64>,
-    #[serde(rename = "@stopTime", default, skip_serializing_if = "Option::is_none")]
-    pub stop_time: Option<f64>,
-    #[serde(
-        rename = "@tolerance",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub tolerance: Option<f64>,
-    #[serde(rename = "@stepSize", default, skip_serializing_if = "Option::is_none")]
-    pub step_size: Option<f64>,
+optional_attributes! {
+    /// `<DefaultExperiment>`.
+    DefaultExperiment {
+        "@startTime" start_time: f64,
+        "@stopTime" stop_time: f64,
+        "@tolerance" tolerance: f64,
+        "@stepSize" step_size: f64,
+    }
 }
 
 /// `<ModelVariables>`: the variables in order; `index` in ModelStructure is 1-based into this.
@@ -279,66 +210,35 @@ pub enum VariableKind {
     Enumeration(EnumerationType),
 }
 
-/// `<Real>` attributes.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct RealType {
-    #[serde(
-        rename = "@declaredType",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub declared_type: Option<String>,
-    #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
-    pub unit: Option<String>,
-    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
-    pub min: Option<f64>,
-    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
-    pub max: Option<f64>,
-    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
-    pub start: Option<f64>,
+optional_attributes! {
+    /// `<Real>` attributes.
+    RealType {
+        "@declaredType" declared_type: String,
+        "@unit" unit: String,
+        "@min" min: f64,
+        "@max" max: f64,
+        "@start" start: f64,
+    }
 }
 
-/// `<Integer>` attributes.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct IntegerType {
-    #[serde(
-        rename = "@declaredType",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub declared_type: Option<String>,
-    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
-    pub min: Option<i32>,
-    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
-    pub max: Option<i32>,
-    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
-    pub start: Option<i32>,
+optional_attributes! {
+    /// `<Integer>` attributes.
+    IntegerType {
+        "@declaredType" declared_type: String,
+        "@min" min: i32,
+        "@max" max: i32,
+        "@start" start: i32,
+    }
 }
 
-/// `<Boolean>` attributes.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct BooleanType {
-    #[serde(
-        rename = "@declaredType",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub declared_type: Option<String>,
-    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
-    pub start: Option<bool>,
+optional_attributes! {
+    /// `<Boolean>` attributes.
+    BooleanType { "@declaredType" declared_type: String, "@start" start: bool }
 }
 
-/// `<String>` attributes.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct StringType {
-    #[serde(
-        rename = "@declaredType",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub declared_type: Option<String>,
-    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
-    pub start: Option<String>,
+optional_attributes! {
+    /// `<String>` attributes.
+    StringType { "@declaredType" declared_type: String, "@start" start: String }
 }
 
 /// `<Enumeration>` attributes (read only; the suite writes none).
@@ -350,7 +250,12 @@ pub struct EnumerationType {
     pub start: Option<i32>,
 }
 
-/// FMI 2.0 causality.
+/// Causality, the one definition of both versions: FMI 2.0's values and FMI 3.0's
+/// `structuralParameter` (a parameter that may change the structure, e.g. an array size,
+/// settable in configuration mode), which an FMI 2.0 file must not use ([`validate`] refuses
+/// it as an illegal combination).
+///
+/// [`validate`]: crate::validate::validate
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub enum Causality {
@@ -361,6 +266,17 @@ pub enum Causality {
     #[default]
     Local,
     Independent,
+    StructuralParameter,
+}
+
+impl Causality {
+    /// The FMI 2.0 causality with the same meaning; a structural parameter is a parameter.
+    pub fn fmi2(self) -> Causality {
+        match self {
+            Causality::StructuralParameter => Causality::Parameter,
+            c => c,
+        }
+    }
 }
 
 /// FMI 2.0 variability.
@@ -409,22 +325,8 @@ pub struct Unknowns {
     pub unknowns: Vec<Unknown>,
 }
 
-/// `<Unknown index=".." dependencies=".."/>`; `dependencies` absent means "depends on all",
-/// present and empty means "depends on none" (no direct feedthrough).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Unknown {
-    #[serde(rename = "@index")]
-    pub index: u32,
-    #[serde(
-        rename = "@dependencies",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub dependencies: Option<String>,
-    #[serde(
-        rename = "@dependenciesKind",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub dependencies_kind: Option<String>,
+unknown! {
+    /// `<Unknown index=".." dependencies=".."/>`; `dependencies` absent means "depends on all",
+    /// present and empty means "depends on none" (no direct feedthrough).
+    "@index" index
 }

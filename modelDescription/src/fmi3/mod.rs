@@ -239,35 +239,6 @@ impl ModelVariable {
     }
 }
 
-impl Causality {
-    /// The FMI 2.0 causality with the same meaning; a structural parameter is a parameter.
-    pub fn fmi2(self) -> crate::Causality {
-        use crate::Causality as C2;
-        match self {
-            Causality::Parameter | Causality::StructuralParameter => C2::Parameter,
-            Causality::CalculatedParameter => C2::CalculatedParameter,
-            Causality::Input => C2::Input,
-            Causality::Output => C2::Output,
-            Causality::Local => C2::Local,
-            Causality::Independent => C2::Independent,
-        }
-    }
-}
-
-impl From<crate::Causality> for Causality {
-    fn from(c: crate::Causality) -> Causality {
-        use crate::Causality as C2;
-        match c {
-            C2::Parameter => Causality::Parameter,
-            C2::CalculatedParameter => Causality::CalculatedParameter,
-            C2::Input => Causality::Input,
-            C2::Output => Causality::Output,
-            C2::Local => Causality::Local,
-            C2::Independent => Causality::Independent,
-        }
-    }
-}
-
 impl Unknown {
     /// Parsed `dependencies` (value references): None = depends on everything, Some(empty) =
     /// on nothing.

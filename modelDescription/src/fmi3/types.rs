@@ -2,8 +2,9 @@
 //! write the suite's files (serde + quick-xml) and read any FMI 3.0 FMU's file back.
 //! Attributes are `@name` fields; unknown attributes and elements (ModelExchange,
 //! ScheduledExecution, TypeDefinitions, Annotations, Alias, DisplayUnit ...) are ignored on
-//! reading, so files of other tools load too. Units, log categories and the default experiment
-//! have the same shape as in FMI 2.0 and reuse those types.
+//! reading, so files of other tools load too. Units, log categories, the default experiment
+//! and [`Causality`] are the same as in FMI 2.0 and are those types; the root element is
+//! generated from the definition both versions share (`elements.rs`).
 //!
 //! What differs from FMI 2.0: variables are elements named by their type (`<Float64>`,
 //! `<Int32>`, `<Binary>` ...) with the value reference unique over all types; String and
@@ -13,82 +14,16 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::elements::{model_description, optional_attributes, unknown};
+pub use crate::Causality;
 use crate::{DefaultExperiment, Initial, LogCategories, UnitDefinitions, Variability};
 
-/// `<fmiModelDescription>`: the root element.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(rename = "fmiModelDescription")]
-pub struct ModelDescription {
-    #[serde(rename = "@fmiVersion")]
-    pub fmi_version: String,
-    #[serde(rename = "@modelName")]
-    pub model_name: String,
-    #[serde(rename = "@instantiationToken")]
-    pub instantiation_token: String,
-    #[serde(
-        rename = "@description",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub description: Option<String>,
-    #[serde(rename = "@author", default, skip_serializing_if = "Option::is_none")]
-    pub author: Option<String>,
-    #[serde(rename = "@version", default, skip_serializing_if = "Option::is_none")]
-    pub version: Option<String>,
-    #[serde(
-        rename = "@copyright",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub copyright: Option<String>,
-    #[serde(rename = "@license", default, skip_serializing_if = "Option::is_none")]
-    pub license: Option<String>,
-    #[serde(
-        rename = "@generationTool",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub generation_tool: Option<String>,
-    #[serde(
-        rename = "@generationDateAndTime",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub generation_date_and_time: Option<String>,
-    #[serde(
-        rename = "@variableNamingConvention",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub variable_naming_convention: Option<String>,
-    #[serde(
-        rename = "CoSimulation",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub co_simulation: Option<CoSimulation>,
-    #[serde(
-        rename = "UnitDefinitions",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub unit_definitions: Option<UnitDefinitions>,
-    #[serde(
-        rename = "LogCategories",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub log_categories: Option<LogCategories>,
-    #[serde(
-        rename = "DefaultExperiment",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub default_experiment: Option<DefaultExperiment>,
-    #[serde(rename = "ModelVariables", default)]
-    pub model_variables: ModelVariables,
-    #[serde(rename = "ModelStructure", default)]
-    pub model_structure: ModelStructure,
+model_description! {
+    /// `<fmiModelDescription>`: the root element.
+    identifier: "@instantiationToken" instantiation_token,
+    after_version: ["@copyright" copyright: String],
+    after_generation_tool: ["@generationDateAndTime" generation_date_and_time: String],
+    after_naming_convention: [],
 }
 
 /// `<CoSimulation>`: model identifier and capability flags (the standard's defaults: false,
@@ -254,32 +189,9 @@ pub struct Start {
     pub value: String,
 }
 
-/// `<Dimension start=".." valueReference=".."/>` of an array variable.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Dimension {
-    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
-    pub start: Option<u64>,
-    #[serde(
-        rename = "@valueReference",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub value_reference: Option<u32>,
-}
-
-/// FMI 3.0 causality: FMI 2.0's and `structuralParameter` (a parameter that may change the
-/// structure, e.g. an array size, settable in configuration mode).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase")]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    #[default]
-    Local,
-    Independent,
-    StructuralParameter,
+optional_attributes! {
+    /// `<Dimension start=".." valueReference=".."/>` of an array variable.
+    Dimension { "@start" start: u64, "@valueReference" value_reference: u32 }
 }
 
 /// `<ModelStructure>`: the unknowns by value reference, in the schema's order.
@@ -297,22 +209,8 @@ pub struct ModelStructure {
     pub event_indicators: Vec<Unknown>,
 }
 
-/// `<Output valueReference=".." dependencies=".."/>` and its siblings; `dependencies` absent
-/// means "depends on all", present and empty "depends on none" (no direct feedthrough).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Unknown {
-    #[serde(rename = "@valueReference")]
-    pub value_reference: u32,
-    #[serde(
-        rename = "@dependencies",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub dependencies: Option<String>,
-    #[serde(
-        rename = "@dependenciesKind",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub dependencies_kind: Option<String>,
+unknown! {
+    /// `<Output valueReference=".." dependencies=".."/>` and its siblings; `dependencies` absent
+    /// means "depends on all", present and empty "depends on none" (no direct feedthrough).
+    "@valueReference" value_reference
 }

@@ -48,7 +48,7 @@ fn variable(v: &Var) -> fmi3::ModelVariable {
             name: v.name.clone(),
             value_reference: v.vr,
             description: (!v.description.is_empty()).then(|| v.description.clone()),
-            causality: Some(v.causality.into()),
+            causality: Some(v.causality),
             variability: Some(v.variability),
             initial: match v.causality {
                 Causality::Input | Causality::Independent => None,
