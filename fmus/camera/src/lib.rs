@@ -40,6 +40,7 @@
 
 pub mod calibration;
 pub mod camera;
+pub mod camera_params;
 pub mod checkerboard;
 pub mod error;
 pub mod events;

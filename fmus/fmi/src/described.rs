@@ -117,10 +117,10 @@ impl Described {
     /// Describe a spec; an inconsistent table is a programming error caught by each FMU's tests.
     pub fn new(mut spec: FmuSpec) -> Result<Described, String> {
         let partner = number_the_strings(&mut spec)?;
-        let d = crate::describe::model_description(&spec)?;
+        let d = crate::describe::fmi2::model_description(&spec)?;
         let xml = d.to_xml().map_err(|e| e.to_string())?;
         let xml_c = std::ffi::CString::new(xml.clone()).map_err(|e| e.to_string())?;
-        let d3 = crate::fmi3::describe::model_description(&spec)?;
+        let d3 = crate::describe::fmi3::model_description(&spec)?;
         let xml3 = d3.to_xml().map_err(|e| e.to_string())?;
         let xml3_c = std::ffi::CString::new(xml3.clone()).map_err(|e| e.to_string())?;
         let mut by_vr = vec![0; spec.variables.len()];

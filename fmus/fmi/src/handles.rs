@@ -3,7 +3,7 @@
 //! (`Values::real` takes a `Real`) and a message about a variable takes its name from the
 //! handle. [`variables!`](crate::variables) declares them; nothing else numbers variables.
 
-use crate::variables::VarType;
+use model_description::VarType;
 
 /// What the layer needs of a handle: the base type, the value reference and the name.
 pub trait Handle: Copy {

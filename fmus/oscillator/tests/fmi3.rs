@@ -17,7 +17,7 @@ use oscillator::{vr, Oscillator};
 #[test]
 fn the_fmi3_description_reads_back_with_every_variable_and_time() {
     let spec = Oscillator::spec();
-    let d = marths_fmi::fmi3::describe::model_description(&spec).unwrap();
+    let d = marths_fmi::describe::fmi3::model_description(&spec).unwrap();
     let xml = d.to_xml().unwrap();
     let back = ModelDescription::from_xml(&xml).unwrap();
     assert_eq!(back, d, "read back differs");

@@ -7,7 +7,7 @@
 
 use std::sync::{Arc, Mutex};
 
-use crate::camera::{Backend, CameraParams};
+use crate::camera_params::{Backend, CameraParams};
 use crate::error::CameraError;
 use crate::frame::PixelRect;
 

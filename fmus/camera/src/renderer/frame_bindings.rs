@@ -10,7 +10,7 @@
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
-use crate::camera::CameraParams;
+use crate::camera_params::CameraParams;
 use crate::frame::PixelRect;
 use crate::speckle::speckle_tile;
 

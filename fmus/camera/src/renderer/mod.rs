@@ -38,7 +38,7 @@ use std::sync::{Arc, Mutex};
 
 use nalgebra::Isometry3;
 
-use crate::camera::CameraParams;
+use crate::camera_params::CameraParams;
 use crate::error::CameraError;
 use crate::frame::PixelRect;
 use crate::scene::SceneBox;

@@ -5,7 +5,7 @@
 //! - [`export`]: the `fmi2*` symbols [`export_fmu!`](crate::export_fmu) emits, each converting
 //!   its C arguments and calling the core.
 //!
-//! The FMI 2.0 modelDescription.xml is [`crate::describe`]'s.
+//! The FMI 2.0 modelDescription.xml is [`crate::describe::fmi2`]'s.
 
 pub mod export;
 pub mod state_machine;

@@ -28,7 +28,7 @@ pub const FMI3: Version = Version {
     stop_time_binds: true,
     id: |d| &d.token,
     id_name: "instantiationToken",
-    time_vr: Some(crate::fmi3::describe::time_vr),
+    time_vr: Some(crate::describe::fmi3::time_vr),
 };
 
 /// Every state of FMU State Setable that the FMU reaches.

@@ -14,7 +14,7 @@
 use model_description as md;
 use model_description::fmi3;
 
-use crate::describe::{
+use super::{
     check_spec, default_experiment, effective_initial, generation_tool, initial_dependencies,
     is_initial_unknown, log_categories, unit_definitions, written_start,
 };
