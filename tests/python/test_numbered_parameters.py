@@ -27,7 +27,7 @@ NAMES = {
     ("controller", "mode"): ["seed-pi", "improved"],
     ("controller", "feedback"): ["actuators", "camera"],
     ("plant", "mode"): ["state-space", "virtual"],
-    ("plant", "tracker"): ["improved", "seed-lk", "external"],
+    ("plant", "tracker"): ["improved", "seed-lk", "external", "events"],
 }
 
 

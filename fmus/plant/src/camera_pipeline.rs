@@ -239,6 +239,14 @@ impl CameraPipeline {
         }
     }
 
+    /// The event camera's ON and OFF events so far (`tracker = events`, which runs inline).
+    pub fn event_counts(&mut self) -> Option<(u64, u64)> {
+        match self.run() {
+            Run::Inline(link) => link.event_camera().map(|e| e.counts()),
+            Run::Pipelined(_) => None,
+        }
+    }
+
     /// Whether the camera was built with `settings` for the bay at rest in `rest`
     /// ([`CameraLink::fits`]).
     pub fn fits(&self, settings: &CameraSettings, rest: &[BodyPose]) -> bool {

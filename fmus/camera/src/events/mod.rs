@@ -16,10 +16,13 @@
 //!   the last instant, registered against the reference render of the speckle.
 //!
 //! - [`Evt3Writer`] (evt3.rs): the events as a Prophesee EVT 3.0 file.
+//! - [`Aedat4Writer`] (aedat4.rs): the events as an iniVation AEDAT4 file (read back by the
+//!   PyPI decoder `aedat` in tests/python/test_event_file.py).
 //!
 //! Events carry microsecond timestamps (as AEDAT4 and EVT 3.0 do) and full-sensor pixel
 //! coordinates.
 
+mod aedat4;
 mod evt3;
 mod pixel;
 mod sampling;
@@ -27,6 +30,7 @@ mod sampling;
 mod tests;
 mod tracker;
 
+pub use aedat4::Aedat4Writer;
 pub use evt3::Evt3Writer;
 pub use pixel::DvsSensor;
 pub use sampling::{sample_interval, SamplingStats};

@@ -32,6 +32,13 @@ use crate::tracker::{Calibration, Measurement, Tracker, TrackerMode};
 /// Fewest events of an instant that update the motion.
 pub const MIN_EVENTS: usize = 12;
 
+/// Largest move of an ROI corner [px] from the constant-velocity guess that an instant's
+/// registration may make; a larger one is taken as a false minimum (few events, near a turning
+/// point of the motion, leave the rotation ill-determined) and the motion holds, as with fewer
+/// than [`MIN_EVENTS`] events. The node moves far less than this per instant at 1024 Hz (the El
+/// Centro x0.8 loop: at most 0.1 px).
+pub const MAX_JUMP_PX: f64 = 1.0;
+
 /// The event tracker of one sensor window.
 pub struct EventTracker {
     rect: PixelRect,
@@ -44,6 +51,8 @@ pub struct EventTracker {
     motions: [RigidMotion; 2],
     t_last_us: i64,
     events: u64,
+    /// Instants whose registration was refused ([`MAX_JUMP_PX`]).
+    rejected: u64,
     /// Scratch: per event (pixel index, level, s).
     scratch: Vec<(usize, f64, f64)>,
 }
@@ -96,6 +105,7 @@ impl EventTracker {
             motions: [RigidMotion::default(); 2],
             t_last_us: t0_us,
             events: 0,
+            rejected: 0,
             scratch: Vec::new(),
         })
     }
@@ -103,6 +113,12 @@ impl EventTracker {
     /// Events used so far.
     pub fn events(&self) -> u64 {
         self.events
+    }
+
+    /// Instants whose registration jumped by more than [`MAX_JUMP_PX`] from the guess and was
+    /// refused (the motion held).
+    pub fn rejected(&self) -> u64 {
+        self.rejected
     }
 
     /// The reference log intensity at window coordinates (u, v) [px] and its gradient (Keys'
@@ -185,6 +201,7 @@ impl EventTracker {
         } else {
             prev
         };
+        let guess = m;
         if self.scratch.len() >= MIN_EVENTS {
             let huber = 0.5 * self.c_on.min(self.c_off);
             let w = r.width as usize;
@@ -217,6 +234,21 @@ impl EventTracker {
                 if delta.norm() < 1e-6 {
                     break;
                 }
+            }
+            // A false minimum: an ROI corner moved more than MAX_JUMP_PX from the guess.
+            let reach = 0.5 * (roi.width as f64).hypot(roi.height as f64);
+            let jump = (m.tx - guess.tx).hypot(m.ty - guess.ty) + (m.phi - guess.phi).abs() * reach;
+            if jump.is_nan() || jump > MAX_JUMP_PX {
+                self.rejected += 1;
+                self.motions = [prev, prev];
+                self.t_last_us = t_us;
+                let (x_m, theta_rad) = self.metric.to_metric(&prev);
+                return Ok(Measurement {
+                    x_m,
+                    theta_rad,
+                    motion: prev,
+                    iterations: 0,
+                });
             }
             // Anchors of the pixels that fired: the template at their events' poses.
             for k in 0..self.scratch.len() {

@@ -28,6 +28,11 @@
 //! the reading is 0 with the frame counted. The patch of the coupler is sized for the window of
 //! each frame.
 //!
+//! `tracker = events` (events.rs): no frame tracker; the camera's reading at each instant is
+//! the event tracker's, from the DVS events of a fixed window around the ROI rendered by the
+//! CPU ray caster at adaptive times between the instants (the wgpu camera is opened but draws
+//! nothing).
+//!
 //! Timing: frame `j` is taken at the instant `j / camera_rate` (the plant cuts its step there,
 //! `marths_core::sample_clock`), from the poses at that instant, and its reading is output in
 //! the same communication step (no delay at `camera_rate` = 1024 Hz; a zero-order hold between
@@ -36,6 +41,7 @@
 //! built.
 
 mod culling;
+mod events;
 mod geometry;
 mod memory;
 mod patch;
@@ -49,11 +55,12 @@ use marths_camera::{
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+pub use events::{event_window, EventCamera, EVENT_WINDOW_MARGIN_PX};
 pub use geometry::AIM_OFFSET_M;
 pub use marths_camera::WINDOW_MARGIN_PX;
 pub use memory::CameraMemory;
 pub use settings::{
-    CameraSettings, DEFAULT_HEIGHT, DEFAULT_RATE_HZ, DEFAULT_ROI_PX, DEFAULT_WIDTH,
+    CameraSettings, EventSettings, DEFAULT_HEIGHT, DEFAULT_RATE_HZ, DEFAULT_ROI_PX, DEFAULT_WIDTH,
 };
 
 use crate::virtual_bay::{BodyKind, BodyPose};
@@ -72,8 +79,10 @@ pub struct CameraReading {
 pub struct CameraLink {
     settings: CameraSettings,
     camera: Camera,
-    /// The built-in tracker; None with `tracker = external`.
+    /// The built-in tracker; None with `tracker = external` or `events`.
     node: Option<NodeTracker>,
+    /// The event camera of `tracker = events` (events.rs).
+    events: Option<Box<EventCamera>>,
     /// The last frame encoded (`tracker = external`; empty otherwise).
     image: Vec<u8>,
     scene: Vec<SceneBox>,
@@ -127,7 +136,18 @@ impl CameraLink {
             distance_m: marths_camera::camera::SEED_DISTANCE_M,
         };
         let lever = geometry::rest_lever(&node, &settings.roi(), &params);
-        let tracker = (!settings.external)
+        let events = match &settings.events {
+            Some(_) => Some(Box::new(EventCamera::new(
+                settings,
+                &params,
+                calibration,
+                lever,
+                coupler.half_extents,
+                rest,
+            )?)),
+            None => None,
+        };
+        let tracker = (!settings.external && events.is_none())
             .then(|| NodeTracker::new(settings.tracker, settings.layout(), calibration, lever))
             .transpose()
             .map_err(|e| format!("virtual camera: {e}"))?;
@@ -136,6 +156,7 @@ impl CameraLink {
             settings: settings.clone(),
             camera,
             node: tracker,
+            events,
             image: Vec::new(),
             scene: Vec::with_capacity(rest.len()),
             reading: CameraReading::default(),
@@ -160,6 +181,11 @@ impl CameraLink {
     /// The last reading.
     pub fn reading(&self) -> CameraReading {
         self.reading
+    }
+
+    /// The event camera (`tracker = events`).
+    pub fn event_camera(&self) -> Option<&EventCamera> {
+        self.events.as_deref()
     }
 
     /// The last frame encoded with its index (`tracker = external`; empty otherwise).
@@ -189,6 +215,14 @@ impl CameraLink {
         aoi: Option<PixelRect>,
         index: i32,
     ) -> Result<(f64, f64), String> {
+        if let Some(ev) = self.events.as_mut() {
+            // the reference is the sensor's start (events.rs)
+            return if index == 0 {
+                Ok((0.0, 0.0))
+            } else {
+                ev.take(poses, index)
+            };
+        }
         let window = match (&self.node, aoi) {
             (Some(node), _) => node.next_window(),
             (None, Some(aoi)) => aoi,

@@ -42,6 +42,41 @@ pub struct CameraSettings {
     /// communication step later (crate::camera_pipeline).
     #[serde(default)]
     pub pipelined: bool,
+    /// `tracker = events`: the event camera's settings (camera_link/events.rs); None: a frame
+    /// tracker.
+    #[serde(default)]
+    pub events: Option<EventSettings>,
+}
+
+/// The event camera of `tracker = events` (the plant's parameters `event_*`, `events_file`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EventSettings {
+    /// ON and OFF contrast threshold Cp = Cm [natural log of intensity] (`event_threshold`).
+    pub threshold: f64,
+    /// Per-pixel threshold mismatch sigma_C [log intensity] (`event_threshold_sigma`).
+    pub threshold_sigma: f64,
+    /// Refractory period [s] (`event_refractory`).
+    pub refractory_s: f64,
+    /// Photoreceptor low-pass cutoff [Hz], 0: none (`event_cutoff`).
+    pub cutoff_hz: f64,
+    /// Least render rate [Hz] (`event_render_rate`): each camera interval is cut into
+    /// ceil(event_render_rate / camera_rate) parts, each refined adaptively.
+    pub render_rate_hz: f64,
+    /// The EVT 3.0 file of the events (`events_file`), None: none.
+    pub file: Option<PathBuf>,
+}
+
+impl Default for EventSettings {
+    fn default() -> Self {
+        EventSettings {
+            threshold: 0.2,
+            threshold_sigma: 0.03,
+            refractory_s: 100e-6,
+            cutoff_hz: 0.0,
+            render_rate_hz: DEFAULT_RATE_HZ,
+            file: None,
+        }
+    }
 }
 
 impl Default for CameraSettings {
@@ -55,6 +90,7 @@ impl Default for CameraSettings {
             frames_dir: None,
             roi_px: DEFAULT_ROI_PX,
             pipelined: false,
+            events: None,
         }
     }
 }
@@ -76,6 +112,28 @@ impl CameraSettings {
                         camera_pipeline = false"
                     .into(),
             );
+        }
+        if let Some(e) = &self.events {
+            if self.pipelined {
+                return Err("tracker = events runs inline: set camera_pipeline = false".into());
+            }
+            if !(e.render_rate_hz.is_finite() && e.render_rate_hz > 0.0 && e.render_rate_hz <= 1e6)
+            {
+                return Err(format!(
+                    "event_render_rate = {} Hz must be in (0, 1e6] Hz (the least render rate \
+                     of the event camera)",
+                    e.render_rate_hz
+                ));
+            }
+            e.dvs().validate().map_err(|m| {
+                m.replace("parameter `threshold_on`", "parameter `event_threshold`")
+                    .replace(
+                        "parameter `threshold_sigma`",
+                        "parameter `event_threshold_sigma`",
+                    )
+                    .replace("parameter `refractory`", "parameter `event_refractory`")
+                    .replace("parameter `cutoff`", "parameter `event_cutoff`")
+            })?;
         }
         self.layout().validate()
     }

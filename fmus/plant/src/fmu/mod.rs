@@ -6,7 +6,7 @@
 //! the camera of the virtual mode: `camera` (Boolean, default true; the state-space mode has no
 //! camera and ignores it and the other camera parameters), `camera_width` x `camera_height`
 //! [px] (default 320 x 240; seed intrinsics at every size), `camera_rate` [Hz] (default 1024),
-//! `tracker` (improved | seed-lk | external, default improved), `frames_dir` (PNG of every frame; empty:
+//! `tracker` (improved | seed-lk | external | events, default improved), `frames_dir` (PNG of every frame; empty:
 //! none), `roi_width` x `roi_height` [px] (default 128 x 32), `camera_pipeline` (default false:
 //! draw and track each step's frames on a second thread and output their reading one
 //! communication step later, crate::camera_pipeline).
@@ -24,6 +24,15 @@
 //! the sensor is an fmi2Error naming the inputs, and so is a step that holds more than one
 //! camera instant (one image per step: steps of at most `1 / camera_rate`); both leave the
 //! plant as it was. `camera_pipeline` is refused with it.
+//!
+//! `tracker = events` (docs/MODEL.md "Event camera"): the camera is an event camera
+//! (`crate::camera_link::EventCamera`: DVS pixels on CPU ray-cast renders of a fixed window,
+//! the event tracker) whose reading is `x_camera`, `theta_camera` at every camera instant as a
+//! frame tracker's; parameters `event_threshold` (0.2, log intensity), `event_threshold_sigma`
+//! (0.03), `event_refractory` [s] (100e-6), `event_cutoff` [Hz] (0: none), `event_render_rate`
+//! [Hz] (1024) and `events_file` (*.aedat4 or *.raw; empty: none); the local Integers
+//! `events_on`, `events_off` count the events. Its FMU state is refused (an fmi2Error naming
+//! tracker = events): the per-pixel state is not saved. `camera_pipeline` is refused with it.
 //!
 //! Engines: [`crate::state_space`] (`mode = state-space`) and [`crate::virtual_plant`]
 //! (`mode = virtual`), with the camera of [`crate::camera_link`] in the loop when `camera` is
@@ -65,7 +74,7 @@ use marths_core::hold_simulator::Hold;
 use marths_fmi::{Context, Error, FmuSpec, Model, Result, Values};
 use serde::{Deserialize, Serialize};
 
-use crate::camera_link::{CameraLink, CameraMemory, CameraReading};
+use crate::camera_link::{CameraLink, CameraMemory, CameraReading, CameraSettings};
 use crate::camera_pipeline::CameraPipeline;
 use crate::outputs::PlantOutputs;
 use crate::state_space::check_commands;
@@ -202,6 +211,11 @@ impl Plant {
                         set_image(vars, camera.image());
                     }
                 }
+                if let Some((on, off)) = camera.event_counts() {
+                    let count = |n: u64| i32::try_from(n).unwrap_or(i32::MAX);
+                    vars.set_integer(vr::EVENTS_ON, count(on));
+                    vars.set_integer(vr::EVENTS_OFF, count(off));
+                }
             }
             None if !frames.is_empty() => {
                 return Err(Error::new(
@@ -289,6 +303,14 @@ impl Model for Plant {
     }
 
     fn save_state(&self) -> Result<Vec<u8>> {
+        let events = |c: &CameraSettings| c.events.is_some();
+        if self.built.params.camera.as_ref().is_some_and(events) {
+            return Err(Error::new(
+                "FMU state with tracker = events is not supported: the event camera's pixel \
+                 and tracker state (several values per pixel of its window) and its events_file \
+                 are not saved; run without FMU states (or with another tracker)",
+            ));
+        }
         let memory = match &self.camera {
             Some(c) => Some(c.memory().map_err(Error::new)?),
             None => None,

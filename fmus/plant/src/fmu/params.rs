@@ -8,7 +8,7 @@ use marths_fmi::Values;
 use serde::{Deserialize, Serialize};
 
 use super::vr;
-use crate::camera_link::CameraSettings;
+use crate::camera_link::{CameraSettings, EventSettings};
 
 /// The plant's representation, parameter `mode`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -71,13 +71,36 @@ fn read_camera(vars: &Values) -> std::result::Result<CameraSettings, String> {
         let v = vars.integer(vr);
         u32::try_from(v).map_err(|_| format!("{name} = {v} px must be positive"))
     };
-    let (tracker, external) = match vars.string(vr::TRACKER) {
-        "external" => (TrackerMode::Improved, true),
+    let name = vars.string(vr::TRACKER);
+    let (tracker, external) = match name {
+        "external" | "events" => (TrackerMode::Improved, name == "external"),
         name => (
-            name.parse::<TrackerMode>()
-                .map_err(|e| format!("{e}, or `external` (a tracker FMU fed the Binary image)"))?,
+            name.parse::<TrackerMode>().map_err(|e| {
+                format!(
+                    "{e}, or `external` (a tracker FMU fed the Binary image), or `events` (the \
+                     event camera and its tracker)"
+                )
+            })?,
             false,
         ),
+    };
+    let events_file = vars.string(vr::EVENTS_FILE);
+    let events = if name == "events" {
+        Some(EventSettings {
+            threshold: vars.real(vr::EVENT_THRESHOLD),
+            threshold_sigma: vars.real(vr::EVENT_THRESHOLD_SIGMA),
+            refractory_s: vars.real(vr::EVENT_REFRACTORY),
+            cutoff_hz: vars.real(vr::EVENT_CUTOFF),
+            render_rate_hz: vars.real(vr::EVENT_RENDER_RATE),
+            file: (!events_file.is_empty()).then(|| PathBuf::from(events_file)),
+        })
+    } else if !events_file.is_empty() {
+        return Err(format!(
+            "events_file = {events_file:?} needs tracker = events (the event camera); set \
+             tracker = events or leave events_file empty"
+        ));
+    } else {
+        None
     };
     let dir = vars.string(vr::FRAMES_DIR);
     let s = CameraSettings {
@@ -92,6 +115,7 @@ fn read_camera(vars: &Values) -> std::result::Result<CameraSettings, String> {
             px(vr::ROI_HEIGHT, "roi_height")?,
         ],
         pipelined: vars.boolean(vr::CAMERA_PIPELINE),
+        events,
     };
     s.validate()?;
     Ok(s)

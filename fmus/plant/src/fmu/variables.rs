@@ -67,7 +67,7 @@ marths_fmi::variables! {
         TRACKER: Str = "tracker"
             .parameter()
             .start("improved")
-            .doc("node tracker: improved (drift-free inverse-compositional rigid alignment) | seed-lk (the seed study's frame-to-frame Lucas-Kanade) | external (FMI 3.0: output each frame as the Binary image, drawn in the window aoi_*, and track nothing: x_camera, theta_camera stay 0)"),
+            .doc("node tracker: improved (drift-free inverse-compositional rigid alignment) | seed-lk (the seed study's frame-to-frame Lucas-Kanade) | external (FMI 3.0: output each frame as the Binary image, drawn in the window aoi_*, and track nothing: x_camera, theta_camera stay 0) | events (an event camera, the DVS pixel model on CPU ray-cast renders, and the event tracker; parameters event_*, events_file; docs/MODEL.md \"Event camera\")"),
         FRAMES_DIR: Str = "frames_dir"
             .parameter()
             .start("")
@@ -96,7 +96,45 @@ marths_fmi::variables! {
             .initially_from(&[AOI_X, AOI_Y, AOI_WIDTH, AOI_HEIGHT])
             .doc("tracker = external: the last camera frame, a 20-byte header (magic MGF1, frame index, sensor and window size and place) and 8-bit grey pixels (docs/MODEL.md \"Tracker\"); before the first frame and with another tracker the header alone, every field after the magic 0 (never zero bytes)"),
         MODE_ID: Int = "mode_id".parameter().number_of(MODE, &["state-space", "virtual"]),
-        TRACKER_ID: Int = "tracker_id".parameter().number_of(TRACKER, &["improved", "seed-lk", "external"]),
+        TRACKER_ID: Int = "tracker_id".parameter().number_of(TRACKER, &["improved", "seed-lk", "external", "events"]),
+        EVENT_THRESHOLD: Real = "event_threshold"
+            .parameter()
+            .start(0.2)
+            .min(0.01)
+            .max(5.0)
+            .doc("tracker = events: contrast threshold Cp = Cm of the DVS pixels [natural log of the intensity] (an event each time ln(I + 0.001) moves this far from the pixel's reference level; 0.2: about 22 % brighter or 18 % darker)"),
+        EVENT_THRESHOLD_SIGMA: Real = "event_threshold_sigma"
+            .parameter()
+            .start(0.03)
+            .min(0.0)
+            .max(1.0)
+            .doc("tracker = events: standard deviation of the per-pixel thresholds around event_threshold [log intensity] (fixed-pattern mismatch, seeded; 0: none)"),
+        EVENT_REFRACTORY: Real = "event_refractory"
+            .parameter()
+            .start(100e-6)
+            .unit("s")
+            .min(0.0)
+            .max(1.0)
+            .doc("tracker = events: refractory period of a DVS pixel after each event (no events; its reference is taken at the end) [s]"),
+        EVENT_CUTOFF: Real = "event_cutoff"
+            .parameter()
+            .start(0.0)
+            .unit("Hz")
+            .min(0.0)
+            .doc("tracker = events: 3 dB cutoff of the pixels' first-order photoreceptor low-pass on the log intensity [Hz]; 0: no filter"),
+        EVENT_RENDER_RATE: Real = "event_render_rate"
+            .parameter()
+            .start(camera_link::DEFAULT_RATE_HZ)
+            .unit("Hz")
+            .min(0.0)
+            .max(1e6)
+            .doc("tracker = events: least rate of the renders the DVS pixels sample [Hz] (each camera interval is cut into ceil(event_render_rate / camera_rate) parts, each rendered at its end and refined where a pixel's log intensity moves by more than 2 thresholds between renders)"),
+        EVENTS_FILE: Str = "events_file"
+            .parameter()
+            .start("")
+            .doc("tracker = events: write the events to this file, by its extension *.aedat4 (iniVation AEDAT4, uncompressed, one packet per camera instant) or *.raw (Prophesee EVT 3.0); full-sensor coordinates, microseconds from the start, flushed when the instance is freed (docs/MODEL.md \"Event camera\"); empty: none"),
+        EVENTS_ON: Int = "events_on".doc("tracker = events: ON events of the DVS since the start (0 with another tracker; a local variable, so not in a recording of the outputs)"),
+        EVENTS_OFF: Int = "events_off".doc("tracker = events: OFF events of the DVS since the start (0 with another tracker)"),
     }
 }
 
