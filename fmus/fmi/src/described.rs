@@ -20,7 +20,7 @@ pub enum Settable {
 }
 
 /// What the per-call get/set checks need of one variable, packed in one small record (the
-/// full [`Var`](crate::Var) is read only to word an error).
+/// full [`Var`] is read only to word an error).
 #[derive(Clone, Copy, Debug)]
 pub struct Access {
     pub ty: VarType,
