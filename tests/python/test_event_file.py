@@ -7,6 +7,10 @@ step as many events up to that step's time as the counters then, times non-decre
 every event inside the sensor (camera_width x camera_height) and inside the event camera's
 window (the ROI and 20 px on each side, docs/MODEL.md "Event camera").
 
+FMI 3.0: the Binary output `events` holds each step's events (u32 count, then per event u16 x,
+u16 y, i64 t [us], u8 polarity: docs/MODEL.md "Event camera"); decoded step by step, they are
+the file's events, in the same order, and each step's lie in that step's time interval.
+
 Needs a graphics adapter for the plant's camera (Mesa's llvmpipe is enough), as the other
 camera tests.
 """
@@ -14,9 +18,10 @@ import os
 
 import aedat  # the independent decoder, scripts/requirements.txt
 import numpy as np
-from fmpy import simulate_fmu
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi3 import FMU3Slave
 
-from conftest import fmu_path
+from conftest import fmu3_path, fmu_path
 
 
 H = 1.0 / 1024.0
@@ -78,3 +83,69 @@ def test_the_aedat4_file_decodes_to_the_plants_counted_events(tmp_path):
     x0, y0 = (WIDTH - ROI[0]) // 2 - MARGIN, (HEIGHT - ROI[1]) // 2 - MARGIN
     assert x.min() >= max(x0, 0) and x.max() < min(x0 + ROI[0] + 2 * MARGIN, WIDTH)
     assert y.min() >= max(y0, 0) and y.max() < min(y0 + ROI[1] + 2 * MARGIN, HEIGHT)
+
+
+PACKET = np.dtype([("x", "<u2"), ("y", "<u2"), ("t", "<i8"), ("on", "u1")])  # 13 bytes
+
+
+def _plant3(**strings):
+    path = fmu3_path("plant")
+    md = read_model_description(path)
+    s = FMU3Slave(guid=md.guid, unzipDirectory=extract(path),
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
+    s.instantiate()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    for k, v in strings.items():
+        s.setString([vr[k]], [v])
+    s.enterInitializationMode(startTime=0.0)
+    s.exitInitializationMode()
+    return s, vr
+
+
+def _packet(b):
+    n = int.from_bytes(b[:4], "little")
+    assert len(b) == 4 + PACKET.itemsize * n, (len(b), n)
+    return np.frombuffer(b[4:], dtype=PACKET)
+
+
+def test_the_fmi3_events_binary_holds_each_steps_events_as_the_file(tmp_path):
+    os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
+    path = tmp_path / "events.aedat4"
+    s, vr = _plant3(mode="virtual", tracker="events", events_file=str(path))
+    packets = []
+    try:
+        assert s.getBinary([vr["events"]]) == [bytes(4)], "no events before the first step"
+        u = drive()
+        for k in range(STEPS):
+            s.setFloat64([vr["u1"], vr["u2"]], [u["u1"][k], u["u2"][k]])
+            s.doStep(k * H, H)
+            p = _packet(s.getBinary([vr["events"]])[0])
+            lo, hi = round(k * H * 1e6), round((k + 1) * H * 1e6)
+            assert np.all((p["t"] >= lo) & (p["t"] <= hi)), k
+            packets.append(p)
+            on, off = s.getInt32([vr["events_on"], vr["events_off"]])
+            assert on + off == sum(len(q) for q in packets), k
+        s.terminate()
+    finally:
+        s.freeInstance()
+    binary = np.concatenate(packets)
+    assert (int(binary["on"].sum()), int(len(binary) - binary["on"].sum())) == (on, off)
+    assert on > 1000 and off > 1000
+    file = np.concatenate([p["events"] for p in aedat.Decoder(str(path)) if "events" in p])
+    print(f"{len(binary)} events in {STEPS} Binary packets, {len(file)} in the file")
+    np.testing.assert_array_equal(binary["t"], file["t"].astype(np.int64))
+    np.testing.assert_array_equal(binary["x"], file["x"])
+    np.testing.assert_array_equal(binary["y"], file["y"])
+    np.testing.assert_array_equal(binary["on"].astype(bool), file["on"])
+
+
+def test_without_the_event_tracker_the_events_binary_is_the_count_0():
+    s, vr = _plant3()
+    try:
+        for k in range(4):
+            s.doStep(k * H, H)
+            assert s.getBinary([vr["events"]]) == [bytes(4)]
+            assert s.getInt32([vr["events_on"], vr["events_off"]]) == [0, 0]
+        s.terminate()
+    finally:
+        s.freeInstance()

@@ -247,6 +247,15 @@ impl CameraPipeline {
         }
     }
 
+    /// The event camera's events since the last call as the Binary `events`
+    /// ([`crate::camera_link::encode_packet`]; `tracker = events`, which runs inline).
+    pub fn event_packet(&mut self) -> Option<&[u8]> {
+        match self.run() {
+            Run::Inline(link) => link.event_camera_mut().map(|e| e.packet()),
+            Run::Pipelined(_) => None,
+        }
+    }
+
     /// Whether the camera was built with `settings` for the bay at rest in `rest`
     /// ([`CameraLink::fits`]).
     pub fn fits(&self, settings: &CameraSettings, rest: &[BodyPose]) -> bool {

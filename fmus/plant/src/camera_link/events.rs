@@ -65,6 +65,9 @@ pub struct EventCamera {
     between: Vec<BodyPose>,
     scene: Vec<SceneBox>,
     events: Vec<Event>,
+    /// The events since the last [`EventCamera::packet`], and its bytes.
+    unsent: Vec<Event>,
+    packet: Vec<u8>,
     stats: SamplingStats,
     file: Option<EventFile>,
 }
@@ -167,6 +170,8 @@ impl EventCamera {
             between: rest.to_vec(),
             scene,
             events: Vec::new(),
+            unsent: Vec::new(),
+            packet: Vec::new(),
             stats: SamplingStats::default(),
             file,
         })
@@ -180,6 +185,13 @@ impl EventCamera {
     /// The events of the last instant.
     pub fn last_events(&self) -> &[Event] {
         &self.events
+    }
+
+    /// The events since the last call as the FMI 3.0 Binary output `events` ([`encode_packet`]).
+    pub fn packet(&mut self) -> &[u8] {
+        encode_packet(&self.unsent, &mut self.packet);
+        self.unsent.clear();
+        &self.packet
     }
 
     /// Renders so far.
@@ -250,11 +262,30 @@ impl EventCamera {
         }
         let t_us = (t1 * 1e6).round() as i64;
         let m = self.tracker.track(&self.events, t_us).map_err(err)?;
+        self.unsent.extend_from_slice(&self.events);
         if let Some(f) = self.file.as_mut() {
             f.write(&self.events)
                 .map_err(|e| format!("events_file: {e}"))?;
         }
         Ok(node_reading(&m, self.lever))
+    }
+}
+
+/// Bytes of one event in [`encode_packet`].
+pub const PACKET_EVENT_BYTES: usize = 13;
+
+/// `events` as the plant's Binary output `events` (docs/MODEL.md "Event camera"), little-endian:
+/// u32 count, then per event u16 x [px], u16 y [px] (full sensor), i64 t [us from the start],
+/// u8 polarity (1 ON, 0 OFF), unpadded: 4 + 13 n bytes.
+pub fn encode_packet(events: &[Event], out: &mut Vec<u8>) {
+    out.clear();
+    out.reserve(4 + PACKET_EVENT_BYTES * events.len());
+    out.extend_from_slice(&(events.len() as u32).to_le_bytes());
+    for e in events {
+        out.extend_from_slice(&e.x.to_le_bytes());
+        out.extend_from_slice(&e.y.to_le_bytes());
+        out.extend_from_slice(&e.t_us.to_le_bytes());
+        out.push(e.on as u8);
     }
 }
 

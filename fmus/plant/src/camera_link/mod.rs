@@ -55,7 +55,9 @@ use marths_camera::{
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-pub use events::{event_window, EventCamera, EVENT_WINDOW_MARGIN_PX};
+pub use events::{
+    encode_packet, event_window, EventCamera, EVENT_WINDOW_MARGIN_PX, PACKET_EVENT_BYTES,
+};
 pub use geometry::AIM_OFFSET_M;
 pub use marths_camera::WINDOW_MARGIN_PX;
 pub use memory::CameraMemory;
@@ -186,6 +188,11 @@ impl CameraLink {
     /// The event camera (`tracker = events`).
     pub fn event_camera(&self) -> Option<&EventCamera> {
         self.events.as_deref()
+    }
+
+    /// The event camera (`tracker = events`), to take its packet.
+    pub fn event_camera_mut(&mut self) -> Option<&mut EventCamera> {
+        self.events.as_deref_mut()
     }
 
     /// The last frame encoded with its index (`tracker = external`; empty otherwise).

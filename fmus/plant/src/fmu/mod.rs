@@ -14,7 +14,8 @@
 //! (Int32, `tracker = external` only, start 0: the whole sensor). Outputs `stroke1_meas`, `stroke2_meas`,
 //! `stroke1`, `stroke2` [mm], `x_node` [m], `theta_node` [rad], `F27` [N], `M21`, `M29` [N.m],
 //! `load1`, `load2` [N], `x_camera` [m], `theta_camera` [rad], `frame` (0 without a camera),
-//! and the Binary `image` (FMI 3.0 only; empty unless `tracker = external`).
+//! and the Binaries `image` (FMI 3.0 only; empty unless `tracker = external`) and `events`
+//! (FMI 3.0 only; the count 0 unless `tracker = events`).
 //!
 //! `tracker = external` (docs/MODEL.md "Tracker"): the camera draws each frame as for the
 //! built-in tracker but in the window of the inputs `aoi_*` (a size 0 reaches the sensor's
@@ -31,7 +32,9 @@
 //! frame tracker's; parameters `event_threshold` (0.2, log intensity), `event_threshold_sigma`
 //! (0.03), `event_refractory` [s] (100e-6), `event_cutoff` [Hz] (0: none), `event_render_rate`
 //! [Hz] (1024) and `events_file` (*.aedat4 or *.raw; empty: none); the local Integers
-//! `events_on`, `events_off` count the events. Its FMU state is refused (an fmi2Error naming
+//! `events_on`, `events_off` count the events, and (FMI 3.0) the Binary output `events` holds
+//! each step's events (`camera_link::encode_packet`: u32 count, then 13 bytes per event: u16 x,
+//! u16 y, i64 t [us], u8 polarity; the count 0 alone with another tracker). Its FMU state is refused (an fmi2Error naming
 //! tracker = events): the per-pixel state is not saved. `camera_pipeline` is refused with it.
 //!
 //! Engines: [`crate::state_space`] (`mode = state-space`) and [`crate::virtual_plant`]
@@ -215,6 +218,9 @@ impl Plant {
                     let count = |n: u64| i32::try_from(n).unwrap_or(i32::MAX);
                     vars.set_integer(vr::EVENTS_ON, count(on));
                     vars.set_integer(vr::EVENTS_OFF, count(off));
+                }
+                if let Some(packet) = camera.event_packet() {
+                    vars.set_binary(vr::EVENTS, packet);
                 }
             }
             None if !frames.is_empty() => {

@@ -134,6 +134,10 @@ marths_fmi::variables! {
             .start("")
             .doc("tracker = events: write the events to this file, by its extension *.aedat4 (iniVation AEDAT4, uncompressed, one packet per camera instant) or *.raw (Prophesee EVT 3.0); full-sensor coordinates, microseconds from the start, flushed when the instance is freed (docs/MODEL.md \"Event camera\"); empty: none"),
         EVENTS_ON: Int = "events_on".doc("tracker = events: ON events of the DVS since the start (0 with another tracker; a local variable, so not in a recording of the outputs)"),
+        EVENTS: Bin = "events"
+            .output()
+            .start(vec![0u8; 4])
+            .doc("tracker = events (FMI 3.0): the events of the step, little-endian: u32 count n, then per event u16 x [px], u16 y [px] (full sensor), i64 t [us from the start], u8 polarity (1 ON, 0 OFF), 4 + 13 n bytes (docs/MODEL.md \"Event camera\"); with another tracker, and before the first step, the count 0 alone"),
         EVENTS_OFF: Int = "events_off".doc("tracker = events: OFF events of the DVS since the start (0 with another tracker)"),
     }
 }
