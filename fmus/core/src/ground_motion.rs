@@ -8,8 +8,10 @@
 //! - `.mat`: MATLAB v5, one 2 x N (or N x 2) array `[t; a]` (the benchmark's originals);
 //! - `.at2`: PEER NGA (`NPTS=..., DT=...` on line 4, values in g, t starting at 0).
 //!
-//! Names `elcentro`, `kobe`, `morgan` map to the benchmark's records (CSV if present, else the
-//! companion package's `.mat`).
+//! Names `elcentro`, `kobe`, `morgan` map to the benchmark's records: the companion package's
+//! `.mat` originals, a `.csv` beside them only where no `.mat` is found. A named record so
+//! reads the same samples from the benchmark directory as from an FMU's resources/ (which hold
+//! the `.mat`): the CSV's decimal text rounds some samples in the last bits.
 
 use std::path::Path;
 
@@ -83,10 +85,10 @@ impl GroundMotion {
                 Some(d) => d.clone(),
                 None => BenchmarkDir::locate(None)?,
             };
-            let csv = format!("ground_motions/{stem}.csv");
+            let mat = format!("ground_motions/{stem}.mat");
             let path = dir
-                .file(&csv)
-                .or_else(|_| dir.file(&format!("ground_motions/{stem}.mat")))?;
+                .file(&mat)
+                .or_else(|_| dir.file(&format!("ground_motions/{stem}.csv")))?;
             return GroundMotion::from_file(&path);
         }
         let path = Path::new(key);
@@ -373,6 +375,28 @@ mod tests {
                 assert_eq!(g.len(), n);
             }
             assert!((g.peak() - pga).abs() < 0.005, "{name} PGA {}", g.peak());
+        }
+    }
+
+    #[test]
+    fn a_named_record_reads_the_mat_original_wherever_it_is_found() {
+        // the benchmark directory holds both forms, an FMU's resources/ only the .mat: a run must
+        // not change in the last bits with MARTHS_BENCHMARK_DIR set or unset
+        let d = dir();
+        for (name, stem) in RECORDS {
+            let named = GroundMotion::load(name, Some(&d)).unwrap();
+            let mat =
+                GroundMotion::from_file(&d.file(&format!("ground_motions/{stem}.mat")).unwrap())
+                    .unwrap();
+            let differ = (named.time.iter().zip(&mat.time))
+                .chain(named.accel.iter().zip(&mat.accel))
+                .filter(|(a, b)| a.to_bits() != b.to_bits())
+                .count();
+            assert!(
+                named.len() == mat.len() && differ == 0,
+                "{name}: {differ} of the {} times and accelerations differ from the .mat's",
+                2 * mat.len()
+            );
         }
     }
 
