@@ -3,8 +3,10 @@
 //!
 //! Rules: every entry must stay inside the directory (no absolute paths, no `..`, no drive
 //! letters), no symbolic links, at most [`Limits::max_entries`] entries and at most
-//! [`Limits::max_bytes`] bytes unpacked in total (counted while writing, not trusted from the
-//! zip headers). The directory is removed when the returned [`tempfile::TempDir`] is dropped.
+//! [`Limits::max_bytes`] bytes unpacked in total. The total is checked twice: first the sizes
+//! the central directory declares (an honest bomb is refused before a byte is written), then the
+//! bytes really written (a header that lies is caught when its entry outgrows the room left).
+//! The directory is removed when the returned [`tempfile::TempDir`] is dropped.
 
 use std::fs;
 use std::io::{self, Read};
@@ -49,6 +51,14 @@ fn unsafe_name(name: &str) -> Option<&'static str> {
     None
 }
 
+/// The sum of the uncompressed sizes the central directory gives its entries (saturating; an
+/// entry whose header cannot be read adds nothing here and fails when it is unpacked).
+fn declared_size<R: io::Read + io::Seek>(zip: &mut zip::ZipArchive<R>) -> u64 {
+    (0..zip.len())
+        .filter_map(|i| zip.by_index_raw(i).ok().map(|e| e.size()))
+        .fold(0u64, u64::saturating_add)
+}
+
 /// Unpack `archive` into a new temporary directory. Errors name the archive, the entry and
 /// the rule it broke.
 pub fn extract(archive: &Path, limits: Limits) -> Result<TempDir, Error> {
@@ -67,6 +77,13 @@ pub fn extract(archive: &Path, limits: Limits) -> Result<TempDir, Error> {
                 limits.max_entries
             ),
         ));
+    }
+    let declared = declared_size(&mut zip);
+    if declared > limits.max_bytes {
+        return Err(Error::fmu(archive, format!(
+            "{what} declares {declared} bytes unpacked, more than the limit of {} bytes; refusing to unpack it (a zip bomb or a damaged archive)",
+            limits.max_bytes
+        )));
     }
     let dir = tempfile::Builder::new()
         .prefix("marths-")
@@ -194,7 +211,7 @@ mod tests {
         assert!(extract(&z, small)
             .unwrap_err()
             .to_string()
-            .contains("more than 9999 bytes"));
+            .contains("declares 10000 bytes unpacked, more than the limit of 9999 bytes"));
         assert!(extract(
             &z,
             Limits {
@@ -203,6 +220,43 @@ mod tests {
             }
         )
         .is_ok());
+    }
+
+    /// Sets the uncompressed size of every entry of the zip at `path` to `size` in its local
+    /// and central headers (APPNOTE 4.3.7 and 4.3.12: offsets 22 and 24).
+    fn lie_about_sizes(path: &Path, size: u32) {
+        let mut b = fs::read(path).unwrap();
+        for (sig, at) in [(b"PK\x03\x04", 22), (b"PK\x01\x02", 24)] {
+            let starts: Vec<usize> = b
+                .windows(4)
+                .enumerate()
+                .filter(|(_, w)| w == sig)
+                .map(|(i, _)| i)
+                .collect();
+            for i in starts {
+                b[i + at..i + at + 4].copy_from_slice(&size.to_le_bytes());
+            }
+        }
+        fs::write(path, b).unwrap();
+    }
+
+    #[test]
+    fn an_entry_larger_than_its_header_says_is_stopped_at_the_limit() {
+        let d = tempfile::tempdir().unwrap();
+        let z = d.path().join("liar.zip");
+        let mut w = zip::ZipWriter::new(fs::File::create(&z).unwrap());
+        let stored =
+            SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+        w.start_file("big.bin", stored).unwrap();
+        w.write_all(&[7u8; 10_000]).unwrap();
+        w.finish().unwrap();
+        lie_about_sizes(&z, 100);
+        let limits = Limits {
+            max_bytes: 5_000,
+            max_entries: 10,
+        };
+        let e = extract(&z, limits).unwrap_err().to_string();
+        assert!(e.contains("unpacks to more than 5000 bytes"), "{e}");
     }
 
     #[test]
