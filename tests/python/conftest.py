@@ -102,6 +102,20 @@ def marths_bin():
     return os.path.join(ROOT, "target", "release", "marths")
 
 
+@pytest.fixture(scope="session")
+def opencv_tracker_fmu():
+    """The outside tracker FMU (tests/opencv_tracker), built by scripts/build-opencv-tracker at
+    the path systems/vmarths_virtual_camera_opencv_fmi3.ssd names. The modules that use it share
+    the xdist group OPENCV_GROUP, so one worker builds it once a run."""
+    r = subprocess.run([os.path.join(ROOT, "scripts", "build-opencv-tracker")], capture_output=True, text=True,
+                       cwd=ROOT)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return r.stdout.strip().splitlines()[-1]
+
+
+OPENCV_GROUP = "opencv_tracker"
+
+
 @pytest.fixture(scope="module")
 def marths():
     """Path of the release `marths` binary (see marths_bin)."""

@@ -23,6 +23,9 @@ import pytest
 from conftest import ROOT, fmu_path
 from coupler_oracle import frame_of_strokes as inverse, strokes_of_frame as transform
 
+# the module on one xdist worker (scripts/test: --dist loadgroup): its module fixtures run once
+pytestmark = pytest.mark.xdist_group(__name__)
+
 DURATION = "8"  # s: El Centro is still until about 5 s; 8 s gives the indices 3 s of motion
 
 

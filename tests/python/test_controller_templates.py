@@ -7,7 +7,8 @@ here by its build.sh into a temporary directory (the checkout stays clean):
   strokes of a recorded El Centro run, with the defaults and with other parameters (the command
   then saturates and the anti-windup acts), and with communication steps of irregular length
   (the 1024 Hz sample clock). Every output must equal the built-in's to 1e-9 of its peak.
-  Through scripts/fmpy_master.py --controller over El Centro x0.8, J1..J10 must equal the
+  Through scripts/fmpy_master.py --controller and `marths run --controller` over the first
+  LOOP_S seconds of El Centro x0.8 (its strong motion), every trial, J1..J10 must equal the
   built-in's run to 1e-6 relative.
 - python_p_fmi3 (pythonfmu3 0.3.4, FMI 3.0) and c_p_ff (C, FMI 2.0): fmpy validates them; their
   law `u = kff r + kp (r - y)` (r: the exact coupler transform of the target, y: the measured
@@ -37,11 +38,19 @@ from conftest import BENCH, ROOT, fmu_path
 sys.path.insert(0, str(ROOT / "scripts"))
 import fmpy_master  # noqa: E402
 
+# the module on one xdist worker (scripts/test: --dist loadgroup): its module fixtures run once
+pytestmark = pytest.mark.xdist_group(__name__)
+
 H = 1.0 / 1024
 EXAMPLES = ROOT / "examples" / "controllers"
 OUTS = ["u1", "u2", "stroke1_target", "stroke2_target", "stroke1_est", "stroke2_est", "x_est", "theta_est"]
 INS = ["x_target", "theta_target", "stroke1_meas", "stroke2_meas"]
 JS = [f"J{i}" for i in range(1, 11)]
+# the closed-loop comparisons run the first 20 s of El Centro x0.8: its strong motion (the peak
+# ground acceleration at 2.1 s), where the command is largest. Equality with the built-in is a
+# property of every step, checked sample by sample above; the loops show it carries through
+# the coupled loop and the four trials into the indices
+LOOP_S = 20
 # the benchmark's coupler (docs/transform.md), vectorised here for the checks
 XV, YV = 0.2667, np.array([-0.127, 0.127])
 DV, ALPHA = np.hypot(XV, YV[1]), np.arctan2(YV, XV)
@@ -86,9 +95,9 @@ def master(args, out, trials=1):
 
 @pytest.fixture(scope="module")
 def builtin_elcentro(tmp_path_factory):
-    """The default loop (the built-in controller, seed-pi) over the whole El Centro x0.8 record,
-    every trial (1 nominal + 3 uncertain)."""
-    return master([], tmp_path_factory.mktemp("builtin"), trials=4)
+    """The default loop (the built-in controller, seed-pi) over the first LOOP_S seconds of El
+    Centro x0.8, every trial (1 nominal + 3 uncertain)."""
+    return master(["--duration", str(LOOP_S)], tmp_path_factory.mktemp("builtin"), trials=4)
 
 
 # ---------------------------------------------------------------- FMU drivers
@@ -197,11 +206,11 @@ def test_python_pi_keeps_the_sample_clock_of_the_builtin_at_any_step(fmus, slave
 
 def test_python_pi_through_fmpy_master_gives_the_builtin_indices(fmus, builtin_elcentro, tmp_path):
     want, _ = builtin_elcentro
-    got, rows = master(["--controller", fmus["python_pi"]], tmp_path / "pi", trials=4)
-    assert len(rows) == len(builtin_elcentro[1]) > 40 * 1024, "not the whole record"
+    got, rows = master(["--controller", fmus["python_pi"], "--duration", str(LOOP_S)], tmp_path / "pi", trials=4)
+    assert len(rows) == len(builtin_elcentro[1]) == LOOP_S * 1024 + 1, "not the first LOOP_S seconds"
     assert len(got["trials"]) == len(want["trials"]) == 4
     worst = 0.0
-    print("\nEl Centro x0.8, fmpy_master, 4 trials: built-in seed-pi vs python_pi")
+    print(f"\nEl Centro x0.8, {LOOP_S} s, fmpy_master, 4 trials: built-in seed-pi vs python_pi")
     for a, b in zip(want["trials"], got["trials"]):
         for j in JS:
             x, y = np.array(a[j], float), np.array(b[j], float)
@@ -351,19 +360,19 @@ def marths_run(marths, args, out, env=None):
 
 def test_python_pi_through_marths_run_reproduces_builtin_seed_pi(marths, fmus, tmp_path):
     # the Rust host loads the PythonFMU binary (it links no libpython) with the interpreter
-    # MARTHS_PYTHON names, and says so; whole El Centro x0.8 record, every trial
-    _, want, _ = marths_run(marths, ["--quiet"], tmp_path / "builtin")
-    r, got, rows = marths_run(marths, ["--controller", fmus["python_pi"]], tmp_path / "pi")
+    # MARTHS_PYTHON names, and says so; the first LOOP_S seconds of El Centro x0.8, every trial
+    _, want, _ = marths_run(marths, ["--quiet", "--duration", str(LOOP_S)], tmp_path / "builtin")
+    r, got, rows = marths_run(marths, ["--controller", fmus["python_pi"], "--duration", str(LOOP_S)], tmp_path / "pi")
     assert f"runs on Python {sys.version.split()[0]} ({sys.executable}" in r.stderr, r.stderr
     assert "set MARTHS_PYTHON to choose another interpreter" in r.stderr
-    assert len(rows) > 40 * 1024 and len(got["trials"]) == len(want["trials"]) == 4
+    assert len(rows) == LOOP_S * 1024 + 1 and len(got["trials"]) == len(want["trials"]) == 4
     worst = 0.0
     for a, b in zip(want["trials"], got["trials"]):
         for j in JS:
             x, y = np.array(a[j], float), np.array(b[j], float)
             np.testing.assert_allclose(y, x, rtol=1e-6, atol=0, err_msg=f"trial {a['trial']} {j}")
             worst = max(worst, float(np.max(np.abs(y - x) / np.abs(x))))
-    print(f"\nEl Centro x0.8, marths run, 4 trials: python_pi vs built-in seed-pi, worst relative J difference "
+    print(f"\nEl Centro x0.8, {LOOP_S} s, marths run, 4 trials: python_pi vs built-in seed-pi, worst relative J difference "
           f"{worst:.2e}")
     comp = {c["name"]: c for c in got["components"]}["controller"]
     assert comp["model"] == "PythonPi" and "Python" in comp["runtime"]

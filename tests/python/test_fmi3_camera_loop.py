@@ -25,7 +25,10 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import BENCH, ROOT, marths_bin
+from conftest import BENCH, OPENCV_GROUP, ROOT, marths_bin
+
+# on the worker that builds the OpenCV tracker (conftest.opencv_tracker_fmu), its module fixtures once
+pytestmark = pytest.mark.xdist_group(OPENCV_GROUP)
 
 SYSTEM = ROOT / "systems" / "vmarths_virtual_camera_fmi3.ssd"
 
@@ -97,9 +100,7 @@ def test_calibrated_intrinsics_keep_the_tracker_within_its_goals(tmp_path, recor
     assert max(j2) <= 5.0, j2
 
 
-def test_the_opencv_tracker_swaps_in_through_the_ssp_file(tmp_path, record):
-    subprocess.run([str(ROOT / "scripts" / "build-opencv-tracker")], check=True,
-                   capture_output=True, text=True, cwd=ROOT)
+def test_the_opencv_tracker_swaps_in_through_the_ssp_file(tmp_path, record, opencv_tracker_fmu):
     opencv = ROOT / "systems" / "vmarths_virtual_camera_opencv_fmi3.ssd"
     theirs = run(tmp_path / "opencv", record, "--system", str(opencv), duration=2)["tracker"]
     ours = run(tmp_path / "ours", record, "--system", str(SYSTEM), duration=2)["tracker"]

@@ -17,6 +17,9 @@ from lxml import etree
 
 from conftest import FMU_DIR, ROOT, SUITE, marths_bin
 
+# the module on one xdist worker (scripts/test: --dist loadgroup): its module fixtures run once
+pytestmark = pytest.mark.xdist_group(__name__)
+
 FMU3_DIR = ROOT / "target" / "fmu3"
 SYSTEMS = ROOT / "systems"
 RUN = ["--duration", "5", "--trials", "1", "--quiet"]

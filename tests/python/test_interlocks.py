@@ -12,6 +12,9 @@ import pytest
 
 from conftest import ROOT, fmu_path
 
+# the module on one xdist worker (scripts/test: --dist loadgroup): its module fixtures run once
+pytestmark = pytest.mark.xdist_group(__name__)
+
 MARTHS = os.environ.get("MARTHS_BIN", str(ROOT / "target" / "release" / "marths"))
 FMPY_MASTER = str(ROOT / "scripts" / "fmpy_master.py")
 H = 1.0 / 1024

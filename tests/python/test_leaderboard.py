@@ -18,7 +18,8 @@ import pytest
 import browser
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-pytestmark = pytest.mark.usefixtures("suite_fmus")
+# the module on one xdist worker (scripts/test: --dist loadgroup): its module fixtures run once
+pytestmark = [pytest.mark.usefixtures("suite_fmus"), pytest.mark.xdist_group(__name__)]
 
 BUILT_IN = """
 [[entry]]

@@ -15,6 +15,9 @@ import pytest
 import browser
 from conftest import BENCH, ROOT
 
+# the module on one xdist worker (scripts/test: --dist loadgroup): its module fixtures run once
+pytestmark = pytest.mark.xdist_group(__name__)
+
 TEMPLATES = {"python-pi": ("python_pi", "PythonPi.fmu"), "python-p-fmi3": ("python_p_fmi3", None),
              "c-p-ff": ("c_p_ff", None)}
 

@@ -19,6 +19,9 @@ import pytest
 from conftest import ROOT
 from libcosim_run import run_ssp
 
+# the module on one xdist worker (scripts/test: --dist loadgroup): its module fixtures run once
+pytestmark = pytest.mark.xdist_group(__name__)
+
 SSD = ROOT / "systems" / "vmarths_state_space.ssd"
 STEP_NS = 976_562
 RECORD_S = 41.18

@@ -17,7 +17,8 @@ sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import fmpy_master  # noqa: E402
 from conftest import marths_bin
 
-pytestmark = pytest.mark.usefixtures("suite_fmus")
+# the module on one xdist worker (scripts/test: --dist loadgroup): its module fixtures run once
+pytestmark = [pytest.mark.usefixtures("suite_fmus"), pytest.mark.xdist_group(__name__)]
 
 
 def both(marths, tmp_path, args):

@@ -16,9 +16,10 @@ from conftest import SUITE
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 FMUS = SUITE
-pytestmark = pytest.mark.skipif(
+# the module on one xdist worker (scripts/test: --dist loadgroup): its module fixtures run once
+pytestmark = [pytest.mark.skipif(
     not all(os.path.isfile(os.path.join(ROOT, "target", "fmu", f"{n}.fmu")) for n in FMUS),
-    reason="the suite's FMUs are not built (scripts/build-fmus)")
+    reason="the suite's FMUs are not built (scripts/build-fmus)"), pytest.mark.xdist_group(__name__)]
 
 # tracking x2, error x4 (2 actuators, 2 node DOFs), frequency x2, node response x2
 PLOTS = 10

@@ -10,17 +10,19 @@ is in test_fmi3_camera_loop.py.
 """
 import re
 import struct
-import subprocess
 
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import OPENCV_GROUP
 
 cv2 = pytest.importorskip("cv2")
 fmpy = pytest.importorskip("fmpy")
 from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi3 import FMU3Slave  # noqa: E402
+
+# on the worker that builds the OpenCV tracker (conftest.opencv_tracker_fmu)
+pytestmark = pytest.mark.xdist_group(OPENCV_GROUP)
 
 W, H = 320, 240
 F = 923.5
@@ -28,11 +30,8 @@ DISTANCE = 0.375
 
 
 @pytest.fixture(scope="module")
-def opencv_fmu(tmp_path_factory):
-    out = tmp_path_factory.mktemp("opencv") / "opencv_tracker.fmu"
-    subprocess.run([str(ROOT / "scripts" / "build-opencv-tracker"), str(out)], check=True,
-                   capture_output=True, text=True)
-    return str(out)
+def opencv_fmu(opencv_tracker_fmu):
+    return opencv_tracker_fmu
 
 
 def frame_bytes(index, image, x0=0, y0=0):

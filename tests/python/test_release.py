@@ -13,6 +13,9 @@ import pytest
 
 from conftest import BENCH, ROOT, _FMU_LIST
 
+# the module on one xdist worker (scripts/test: --dist loadgroup): its module fixtures run once
+pytestmark = pytest.mark.xdist_group(__name__)
+
 RUN = ["run", "--trials", "1", "--duration", "1", "--no-plots", "--quiet"]
 
 
