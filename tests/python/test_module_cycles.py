@@ -390,7 +390,6 @@ def report():
 # to remove); each is to leave this list with the change that breaks it. A circle not listed
 # fails, and so does a listed one that is gone, so the list cannot outlive its circles.
 KNOWN = {
-    ("fmus/camera", ("error", "frame")),
     ("fmus/plant", ("camera_link::patch", "camera_link::scene")),
     ("master", ("component_swap", "controller_interface")),
     ("master", ("report", "run_report")),

@@ -70,11 +70,11 @@ pub enum CameraError {
     )]
     RoiOutside {
         /// ROI asked for, full-image pixels.
-        roi: crate::frame::PixelRect,
+        roi: crate::pixel_rect::PixelRect,
         /// Border the tracker needs around it [px].
         margin: u32,
         /// Pixels the frame holds.
-        frame: crate::frame::PixelRect,
+        frame: crate::pixel_rect::PixelRect,
     },
     /// The tracked surface left the picture or the image carries no texture to track.
     #[error("tracking lost at frame {frame}: {cause}")]
