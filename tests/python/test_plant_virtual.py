@@ -102,7 +102,7 @@ def test_virtual_fmu_state_roundtrip(tmp_path, camera):
 def test_camera_outputs_through_fmpy(tmp_path):
     # a sway and a turn of the coupler about as large as the El Centro x0.8 loop's (x +/-5 mm,
     # theta +/-0.015 rad: the normalised RMSE is relative to the range), the drive of
-    # fmus/plant/tests/virtual_camera_loop.rs
+    # fmus/plant/tests/integration/virtual_camera_loop.rs
     n = 768
     t = H * np.arange(n)
     ramp = np.minimum(t / 0.25, 1.0)
@@ -189,7 +189,7 @@ def test_camera_rates_that_do_not_divide_1024_through_the_master(tmp_path, rate)
     print(f"camera {rate:g} Hz: {int(frame[-1])} frames, x range {np.ptp(d['plantx_node']) * 1e3:.2f} mm, "
           f"worst |x_camera - x| {ex.max():.2e} m, worst |theta_camera - theta| {et.max():.2e} rad")
     assert np.ptp(d["plantx_camera"][moved]) > 1e-3, "the camera sees the motion"
-    # the tracker's accuracy per frame (fmus/plant/tests/virtual_camera_loop.rs: 2e-5 m, 0.05 px
+    # the tracker's accuracy per frame (fmus/plant/tests/integration/virtual_camera_loop.rs: 2e-5 m, 0.05 px
     # of 0.406 mm), and for the turn that over the ROI's 64 px half width: 0.05 / 64 rad
     assert ex.max() < 2e-5 and et.max() < 0.05 / 64, (ex.max(), et.max())
     # and drawn at its instant, not at the end of the step it falls in (under 1 ms later, so

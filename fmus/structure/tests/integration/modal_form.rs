@@ -4,7 +4,7 @@
 //! and, for the substructure, interface forces that vary in time. Both forms must be the same
 //! discrete system: 1e-10 relative RMS on every output over the whole record.
 
-mod common;
+use crate::common;
 
 use common::*;
 use structure::bay::{IdealBay, DENSITY_BENCHMARK, DENSITY_STEEL};

@@ -6,7 +6,7 @@
 //! - the scheme's floor: the feedback force model (marths_core::force_model), explicit
 //!   one-step coupling and perfect tracking give J7 / J8 (printed; `--nocapture`).
 
-mod common;
+use crate::common;
 
 use common::*;
 use marths_core::force_model::FeedbackForce;

@@ -9,7 +9,7 @@
 //! These need a graphics adapter (a GPU, or Mesa's lavapipe / llvmpipe, as
 //! virtual_camera_loop.rs); XDG_RUNTIME_DIR is set to /tmp if unset.
 
-mod common;
+use crate::common;
 
 use common::{ready, steps, CAMERA};
 use plant::fmu::vr;

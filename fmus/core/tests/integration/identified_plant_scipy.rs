@@ -5,7 +5,7 @@
 //! Needs the project's Python venv (scripts/setup) or `MARTHS_PYTHON` naming a Python with
 //! numpy and scipy.
 
-mod common;
+use crate::common;
 
 use std::io::Write;
 use std::path::PathBuf;

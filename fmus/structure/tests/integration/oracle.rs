@@ -10,7 +10,7 @@
 //!   numpy.interp resampling), run with the project's venv. Under `CI` a missing venv or scipy
 //!   fails the test; elsewhere it says why it does not run.
 
-mod common;
+use crate::common;
 
 use common::*;
 use nalgebra::{DMatrix, DVector};

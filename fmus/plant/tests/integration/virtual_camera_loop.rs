@@ -12,7 +12,7 @@
 //! mesa-vulkan-drivers libgl1-mesa-dri libegl1`); XDG_RUNTIME_DIR is set to /tmp if unset
 //! (Mesa warns without one).
 
-mod common;
+use crate::common;
 
 use common::{drive, ready, steps, H};
 use marths_fmi::{Model, Values};

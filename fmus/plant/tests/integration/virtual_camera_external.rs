@@ -5,7 +5,7 @@
 //! and the remedy. (The tracker FMU's loop with it: fmus/tracker/tests.) These need a graphics
 //! adapter, like the other camera tests.
 
-mod common;
+use crate::common;
 
 use common::{ready, H};
 use marths_camera::gray_frame::decode;

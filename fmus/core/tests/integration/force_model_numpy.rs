@@ -4,7 +4,7 @@
 //!
 //! Needs the project's Python venv (scripts/setup) or `MARTHS_PYTHON`.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 use std::process::Command;

@@ -13,7 +13,7 @@
 //! Also: the events are counted (events_on, events_off), the FMU state is refused with a
 //! message naming tracker = events, and events_file without tracker = events is an error.
 
-mod common;
+use crate::common;
 
 use common::{drive, ready, H};
 use marths_fmi::Model;
