@@ -14,9 +14,9 @@
 //! Flaws that do not affect the loop (a description a validator complains about for other
 //! reasons) are not this check's business: it refuses only what would make the loop wrong.
 
-use std::collections::BTreeMap;
-
 use marths_host::fmu::{Causality, Description, VarType, Variability, Variable};
+
+pub use crate::alias_map::Aliases;
 
 /// One variable of the interface.
 #[derive(Clone, Copy, Debug)]
@@ -164,9 +164,6 @@ const PAIRS: [[&str; 2]; 3] = [
     ["x_est", "theta_est"],
     ["stroke1_target", "stroke2_target"],
 ];
-
-/// Interface name -> FMU variable name, for the variables an FMU names otherwise.
-pub type Aliases = BTreeMap<String, String>;
 
 /// The FMU variable that plays interface variable `name`.
 pub fn fmu_name<'a>(aliases: &'a Aliases, name: &'a str) -> &'a str {
@@ -473,7 +470,7 @@ pub fn check_file(path: &std::path::Path, maps: &[String]) -> Result<Report, Str
             _ => m.clone(),
         })
         .collect();
-    let aliases = crate::component_swap::parse_maps(&maps)?;
+    let aliases = crate::alias_map::parse_maps(&maps)?;
     let desc = marths_host::fmu::describe(path)?;
     let none = Aliases::new();
     let a = aliases

@@ -4,10 +4,12 @@
 //! report, and run batches. The names of the v-maRTHS system are in vmarths; the command line
 //! is the binary's (src/cli).
 
+pub mod alias_map;
 pub mod batch;
 pub mod benchmark;
 pub mod calibrate;
 pub mod component_swap;
+pub mod components;
 pub mod controller_interface;
 pub mod csv_field;
 pub mod fmu_info;

@@ -8,9 +8,9 @@ use std::path::Path;
 use marths_host::deadline_report::DeadlineReport;
 use serde::Serialize;
 
+use crate::components::Component;
 use crate::frequency_response::Indicator;
 use crate::indices::{Indices, Tracker};
-use crate::report::Component;
 use crate::run_settings::Settings;
 
 /// One trial's indices as indices.json lists them.

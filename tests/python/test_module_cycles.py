@@ -391,8 +391,6 @@ def report():
 # fails, and so does a listed one that is gone, so the list cannot outlive its circles.
 KNOWN = {
     ("fmus/plant", ("camera_link::patch", "camera_link::scene")),
-    ("master", ("component_swap", "controller_interface")),
-    ("master", ("report", "run_report")),
 }
 
 
