@@ -389,9 +389,7 @@ def report():
 # Circles that stand in code this test's change did not own (issue 31 lists the crates' circles
 # to remove); each is to leave this list with the change that breaks it. A circle not listed
 # fails, and so does a listed one that is gone, so the list cannot outlive its circles.
-KNOWN = {
-    ("fmus/plant", ("camera_link::patch", "camera_link::scene")),
-}
+KNOWN = set()
 
 
 def test_no_crate_has_a_circle_of_modules():

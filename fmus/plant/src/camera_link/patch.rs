@@ -1,4 +1,4 @@
-//! The coupler drawn as the patch of it the window sees.
+//! The coupler drawn as the patch of it the window sees, and the coupler face's speckle.
 //!
 //! The coupler plate (292 x 305 mm, some 1900 triangles once tessellated for the lens) is
 //! replaced each frame by a box of the plate's thickness and of fixed half size
@@ -10,14 +10,22 @@
 //! built-in tracker's window keeps its size; `tracker = external` may ask for others).
 
 use marths_camera::camera::SEED_DISTANCE_M;
-use marths_camera::{Intrinsics, PixelRect, SceneBox};
+use marths_camera::{Intrinsics, Material, PixelRect, SceneBox};
 use nalgebra::{Isometry3, Point2, Vector3};
 
 use super::geometry::face_point;
-use super::scene::coupler_speckle;
 
 /// Margin of the coupler patch beyond the window's footprint on the face [m].
 const PATCH_MARGIN_M: f64 = 0.004;
+
+/// Speckle of the coupler face: `offset` [m] is the box centre in the plate's frame.
+pub(super) fn coupler_speckle(offset: [f64; 2]) -> Material {
+    Material::Speckle {
+        dark: 0.1,
+        bright: 0.95,
+        offset: [offset[0] as f32, offset[1] as f32],
+    }
+}
 
 /// Half size of the patch [m] for the drawn `window` and the plate's half extents `plate_half`
 /// (module doc).

@@ -1,22 +1,14 @@
-//! The bay's bodies as the renderer's boxes: the coupler speckled, the actuator rods dark, the
-//! frame grey; each frame the coupler is replaced by the patch of it the window sees
-//! (patch.rs) and the boxes that cannot reach the window are left out (culling.rs).
+//! The bay's bodies as the renderer's boxes: the coupler speckled (its speckle is patch.rs's),
+//! the actuator rods dark, the frame grey; each frame the coupler is replaced by the patch of
+//! it the window sees (patch.rs) and the boxes that cannot reach the window are left out
+//! (culling.rs).
 
 use marths_camera::{Intrinsics, Material, PixelRect, SceneBox};
 use nalgebra::{Isometry3, Point2, Point3, Vector3};
 
 use super::culling::may_reach;
-use super::patch::coupler_patch;
+use super::patch::{coupler_patch, coupler_speckle};
 use crate::virtual_bay::{BodyKind, BodyPose};
-
-/// Speckle of the coupler face: `offset` [m] is the box centre in the plate's frame.
-pub(super) fn coupler_speckle(offset: [f64; 2]) -> Material {
-    Material::Speckle {
-        dark: 0.1,
-        bright: 0.95,
-        offset: [offset[0] as f32, offset[1] as f32],
-    }
-}
 
 /// World from box of a drawn body (the bay is planar: a turn about +z).
 pub(super) fn box_of(p: &BodyPose) -> SceneBox {
