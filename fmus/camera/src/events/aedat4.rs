@@ -30,15 +30,15 @@
 
 use std::io::Write;
 
+use super::sink::EventSink;
 use super::Event;
 
 const MAGIC: &[u8] = b"#!AER-DAT4.0\r\n";
 
 /// An AEDAT4 writer over any byte sink (module doc).
 pub struct Aedat4Writer<W: Write> {
-    out: W,
+    sink: EventSink<W>,
     last_t: i64,
-    written: u64,
     packet: Vec<u8>,
 }
 
@@ -92,9 +92,8 @@ impl<W: Write> Aedat4Writer<W> {
             .and_then(|()| out.write_all(&header))
             .map_err(|e| format!("cannot write the AEDAT4 header: {e}"))?;
         Ok(Self {
-            out,
+            sink: EventSink::new(out, "AEDAT4"),
             last_t: 0,
-            written: 0,
             packet: Vec::new(),
         })
     }
@@ -144,24 +143,17 @@ impl<W: Write> Aedat4Writer<W> {
             p.extend_from_slice(&[e.on as u8, 0, 0, 0]);
         }
         debug_assert_eq!(p.len(), 8 + length as usize);
-        self.out
-            .write_all(p)
-            .map_err(|e| format!("cannot write the AEDAT4 events: {e}"))?;
-        self.written += events.len() as u64;
-        Ok(())
+        self.sink.write(p, events.len())
     }
 
     /// Events written so far.
     pub fn written(&self) -> u64 {
-        self.written
+        self.sink.written()
     }
 
     /// Flushes and returns the sink.
-    pub fn finish(mut self) -> Result<W, String> {
-        self.out
-            .flush()
-            .map_err(|e| format!("cannot flush the AEDAT4 file: {e}"))?;
-        Ok(self.out)
+    pub fn finish(self) -> Result<W, String> {
+        self.sink.finish()
     }
 }
 

@@ -20,16 +20,16 @@
 
 use std::io::Write;
 
+use super::sink::EventSink;
 use super::Event;
 
 /// An EVT 3.0 writer over any byte sink.
 pub struct Evt3Writer<W: Write> {
-    out: W,
+    sink: EventSink<W>,
     time_high: Option<u16>,
     time_low: Option<u16>,
     y: Option<u16>,
     last_t: i64,
-    written: u64,
 }
 
 impl<W: Write> Evt3Writer<W> {
@@ -46,12 +46,11 @@ impl<W: Write> Evt3Writer<W> {
         )
         .map_err(|e| format!("cannot write the EVT 3.0 header: {e}"))?;
         Ok(Self {
-            out,
+            sink: EventSink::new(out, "EVT 3.0"),
             time_high: None,
             time_low: None,
             y: None,
             last_t: 0,
-            written: 0,
         })
     }
 
@@ -91,24 +90,17 @@ impl<W: Write> Evt3Writer<W> {
             }
             word(0x2000 | ((e.on as u16) << 11) | e.x);
         }
-        self.out
-            .write_all(&words)
-            .map_err(|e| format!("cannot write the EVT 3.0 events: {e}"))?;
-        self.written += events.len() as u64;
-        Ok(())
+        self.sink.write(&words, events.len())
     }
 
     /// Events written so far.
     pub fn written(&self) -> u64 {
-        self.written
+        self.sink.written()
     }
 
     /// Flushes and returns the sink.
-    pub fn finish(mut self) -> Result<W, String> {
-        self.out
-            .flush()
-            .map_err(|e| format!("cannot flush the EVT 3.0 file: {e}"))?;
-        Ok(self.out)
+    pub fn finish(self) -> Result<W, String> {
+        self.sink.finish()
     }
 }
 

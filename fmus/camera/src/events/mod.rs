@@ -26,6 +26,7 @@ mod aedat4;
 mod evt3;
 mod pixel;
 mod sampling;
+mod sink;
 #[cfg(test)]
 mod tests;
 mod tracker;
