@@ -43,7 +43,8 @@ pub struct Finished {
 /// Poll interval of a running child.
 const POLL: Duration = Duration::from_millis(20);
 
-/// The name of a signal (Linux numbering), or "signal N".
+/// The name of a signal (Linux numbering), or "signal N"; a child ends by a signal on Unix only.
+#[cfg(unix)]
 pub fn signal_name(n: i32) -> String {
     const NAMES: [&str; 16] = [
         "", "SIGHUP", "SIGINT", "SIGQUIT", "SIGILL", "SIGTRAP", "SIGABRT", "SIGBUS", "SIGFPE",
@@ -292,6 +293,7 @@ mod tests {
         assert!(t[0].J2[0].is_nan() && t[0].J2[1] == 3.0);
     }
 
+    #[cfg(unix)]
     #[test]
     fn signals_have_their_names() {
         assert_eq!(signal_name(9), "SIGKILL");
