@@ -33,9 +33,10 @@ def dump(tmp_path_factory):
     out = tmp_path_factory.mktemp("calibration")
     env = dict(os.environ, MARTHS_CALIBRATION_DUMP=str(out), XDG_RUNTIME_DIR=os.environ.get("XDG_RUNTIME_DIR", "/tmp"))
     subprocess.run(
-        # --release --workspace: the build scripts/test already made (same profile and features)
-        ["cargo", "test", "--quiet", "--release", "--workspace", "--test", "calibration",
-         "virtual_calibration_recovers_the_renderer_camera"],
+        # --release --workspace: the build scripts/test already made (same profile and features);
+        # the camera's integration tests are one binary, this test its module calibration
+        ["cargo", "test", "--quiet", "--release", "--workspace", "--test", "integration",
+         "calibration::virtual_calibration_recovers_the_renderer_camera"],
         cwd=ROOT, env=env, check=True, capture_output=True, timeout=1800)
     return out
 
