@@ -256,6 +256,15 @@ impl CameraPipeline {
         }
     }
 
+    /// The event camera's reference as the Binary `event_reference`
+    /// ([`crate::camera_link::EventCamera::reference`]; `tracker = events`, which runs inline).
+    pub fn event_reference(&mut self) -> Option<&[u8]> {
+        match self.run() {
+            Run::Inline(link) => link.event_camera().map(|e| e.reference()),
+            Run::Pipelined(_) => None,
+        }
+    }
+
     /// Whether the camera was built with `settings` for the bay at rest in `rest`
     /// ([`CameraLink::fits`]).
     pub fn fits(&self, settings: &CameraSettings, rest: &[BodyPose]) -> bool {

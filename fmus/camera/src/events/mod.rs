@@ -14,6 +14,10 @@
 //!
 //! - [`EventTracker`] (tracker.rs): the node's displacement and rotation from the events since
 //!   the last instant, registered against the reference render of the speckle.
+//! - [`encode_packet`], [`decode_packet`] (packet.rs): a step's events as the FMI 3.0 Binary
+//!   `events`, and the time of a camera instant in it ([`instant_us`]).
+//! - [`EventReference`] (reference.rs): the tracker's reference as the FMI 3.0 Binary
+//!   `event_reference`.
 //!
 //! - [`Evt3Writer`] (evt3.rs): the events as a Prophesee EVT 3.0 file.
 //! - [`Aedat4Writer`] (aedat4.rs): the events as an iniVation AEDAT4 file (read back by the
@@ -24,7 +28,9 @@
 
 mod aedat4;
 mod evt3;
+mod packet;
 mod pixel;
+mod reference;
 mod sampling;
 mod sink;
 #[cfg(test)]
@@ -33,7 +39,13 @@ mod tracker;
 
 pub use aedat4::Aedat4Writer;
 pub use evt3::Evt3Writer;
+pub use packet::{
+    decode_packet, encode_packet, instant_us, PACKET_EVENT_BYTES, PACKET_HEADER_BYTES,
+};
 pub use pixel::DvsSensor;
+pub use reference::{
+    is_no_reference, EventReference, NO_REFERENCE, REFERENCE_HEADER_LEN, REFERENCE_MAGIC,
+};
 pub use sampling::{sample_interval, SamplingStats};
 pub use tracker::EventTracker;
 

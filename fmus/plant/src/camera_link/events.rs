@@ -14,15 +14,18 @@
 //! the node's displacement and rotation as the frame trackers' does (`node_reading`), and, with
 //! `events_file`, to an event file, one packet per instant (`*.aedat4`: AEDAT4, `Aedat4Writer`;
 //! `*.raw`: Prophesee EVT 3.0, `Evt3Writer`; full-sensor coordinates, microseconds from the
-//! start), flushed when the plant is freed.
+//! start), flushed when the plant is freed. The tracker's reference (the window's render at
+//! rest) is kept as the Binary `event_reference` ([`EventCamera::reference`]) and each step's
+//! events as the Binary `events` ([`EventCamera::packet`]), for an event tracker FMU.
 
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
+pub use marths_camera::events::{encode_packet, PACKET_EVENT_BYTES};
 use marths_camera::events::{
-    sample_interval, Aedat4Writer, DvsParams, DvsSensor, Event, EventTracker, Evt3Writer,
-    SamplingStats,
+    instant_us, sample_interval, Aedat4Writer, DvsParams, DvsSensor, Event, EventReference,
+    EventTracker, Evt3Writer, SamplingStats,
 };
 use marths_camera::{
     node_reading, Calibration, CameraError, CameraParams, Intrinsics, PixelRect, RayCaster,
@@ -68,6 +71,8 @@ pub struct EventCamera {
     /// The events since the last [`EventCamera::packet`], and its bytes.
     unsent: Vec<Event>,
     packet: Vec<u8>,
+    /// The tracker's reference as the Binary `event_reference` (`EventReference`).
+    reference: Vec<u8>,
     stats: SamplingStats,
     file: Option<EventFile>,
 }
@@ -151,6 +156,14 @@ impl EventCamera {
         caster.render(&scene, &mut image).map_err(err)?;
         let sensor = DvsSensor::new(dvs, window, &image, 0.0)?;
         let tracker = EventTracker::new(&dvs, &image, window, roi, calibration, 0).map_err(err)?;
+        let mut reference = Vec::new();
+        EventReference {
+            sensor: [params.width, params.height],
+            rect: window,
+            intensities: image,
+        }
+        .encode_into(&mut reference)
+        .map_err(|e| format!("event camera: event_reference: {e}"))?;
         let file = match &settings.file {
             Some(path) => Some(open_file(path, params.width, params.height)?),
             None => None,
@@ -172,6 +185,7 @@ impl EventCamera {
             events: Vec::new(),
             unsent: Vec::new(),
             packet: Vec::new(),
+            reference,
             stats: SamplingStats::default(),
             file,
         })
@@ -192,6 +206,12 @@ impl EventCamera {
         encode_packet(&self.unsent, &mut self.packet);
         self.unsent.clear();
         &self.packet
+    }
+
+    /// The tracker's reference, the window at rest, as the FMI 3.0 Binary output
+    /// `event_reference` (`marths_camera::events::EventReference`).
+    pub fn reference(&self) -> &[u8] {
+        &self.reference
     }
 
     /// Renders so far.
@@ -260,7 +280,7 @@ impl EventCamera {
             p.translation = c.translation;
             p.angle = c.angle;
         }
-        let t_us = (t1 * 1e6).round() as i64;
+        let t_us = instant_us(index as u64, self.rate_hz);
         let m = self.tracker.track(&self.events, t_us).map_err(err)?;
         self.unsent.extend_from_slice(&self.events);
         if let Some(f) = self.file.as_mut() {
@@ -268,24 +288,6 @@ impl EventCamera {
                 .map_err(|e| format!("events_file: {e}"))?;
         }
         Ok(node_reading(&m, self.lever))
-    }
-}
-
-/// Bytes of one event in [`encode_packet`].
-pub const PACKET_EVENT_BYTES: usize = 13;
-
-/// `events` as the plant's Binary output `events` (docs/MODEL.md "Event camera"), little-endian:
-/// u32 count, then per event u16 x [px], u16 y [px] (full sensor), i64 t [us from the start],
-/// u8 polarity (1 ON, 0 OFF), unpadded: 4 + 13 n bytes.
-pub fn encode_packet(events: &[Event], out: &mut Vec<u8>) {
-    out.clear();
-    out.reserve(4 + PACKET_EVENT_BYTES * events.len());
-    out.extend_from_slice(&(events.len() as u32).to_le_bytes());
-    for e in events {
-        out.extend_from_slice(&e.x.to_le_bytes());
-        out.extend_from_slice(&e.y.to_le_bytes());
-        out.extend_from_slice(&e.t_us.to_le_bytes());
-        out.push(e.on as u8);
     }
 }
 

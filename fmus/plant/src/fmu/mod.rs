@@ -34,7 +34,10 @@
 //! [Hz] (1024) and `events_file` (*.aedat4 or *.raw; empty: none); the local Integers
 //! `events_on`, `events_off` count the events, and (FMI 3.0) the Binary output `events` holds
 //! each step's events (`camera_link::encode_packet`: u32 count, then 13 bytes per event: u16 x,
-//! u16 y, i64 t [us], u8 polarity; the count 0 alone with another tracker). Its FMU state is refused (an fmi2Error naming
+//! u16 y, i64 t [us], u8 polarity; the count 0 alone with another tracker) and, from
+//! initialization on, the Binary output `event_reference` the tracker's reference (the window's
+//! linear intensities at rest, `marths_camera::events::EventReference`; the header alone with
+//! another tracker), so an event tracker FMU can track them instead. Its FMU state is refused (an fmi2Error naming
 //! tracker = events): the per-pixel state is not saved. `camera_pipeline` is refused with it.
 //!
 //! Engines: [`crate::state_space`] (`mode = state-space`) and [`crate::virtual_plant`]
@@ -157,6 +160,9 @@ impl Plant {
         write_outputs(vars, engine.outputs());
         if let Some(c) = camera.as_mut().filter(|_| aoi.is_some()) {
             set_image(vars, c.image());
+        }
+        if let Some(r) = camera.as_mut().and_then(|c| c.event_reference()) {
+            vars.set_binary(vr::EVENT_REFERENCE, r);
         }
         Ok(Plant {
             built: Built {

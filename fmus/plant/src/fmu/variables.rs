@@ -139,6 +139,10 @@ marths_fmi::variables! {
             .start(vec![0u8; 4])
             .doc("tracker = events (FMI 3.0): the events of the step, little-endian: u32 count n, then per event u16 x [px], u16 y [px] (full sensor), i64 t [us from the start], u8 polarity (1 ON, 0 OFF), 4 + 13 n bytes (docs/MODEL.md \"Event camera\"); with another tracker, and before the first step, the count 0 alone"),
         EVENTS_OFF: Int = "events_off".doc("tracker = events: OFF events of the DVS since the start (0 with another tracker)"),
+        EVENT_REFERENCE: Bin = "event_reference"
+            .output()
+            .start(marths_camera::events::NO_REFERENCE.to_vec())
+            .doc("tracker = events (FMI 3.0): the event tracker's reference from initialization on, the linear intensities of the event sensor's window with the bay at rest, little-endian: a 16-byte header (magic MER1, u16 sensor width and height, u16 window x, y, width, height [px]) then f32 intensities row-major, 16 + 4 w h bytes (docs/MODEL.md \"Event tracker FMU\"); with another tracker the header alone, every field after the magic 0 (never zero bytes)"),
     }
 }
 
