@@ -54,15 +54,15 @@ impl Tracker {
                 decode(bytes).map_err(|e| Error::new(format!("input image: {e}")))?;
             if self.seen.last != Some(index) {
                 let sensor = [frame.full_width, frame.full_height];
-                if sensor != self.settings.layout.sensor {
+                if sensor != self.settings.optics.layout.sensor {
                     return Err(Error::new(format!(
                         "input image: frame {index} comes from a {} x {} px sensor, but \
                          camera_width x camera_height = {} x {} px: set them (and the lens) to \
                          the camera's",
                         sensor[0],
                         sensor[1],
-                        self.settings.layout.sensor[0],
-                        self.settings.layout.sensor[1]
+                        self.settings.optics.layout.sensor[0],
+                        self.settings.optics.layout.sensor[1]
                     )));
                 }
                 match self.seen.last {

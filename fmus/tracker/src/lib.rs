@@ -23,10 +23,13 @@
 //! on exactly as the saved tracker would.
 //!
 //! - variables.rs: the variable table ([`vr`]);
+//! - optics.rs: the sensor, ROI, lens, distance and lever, declared and read for every tracker
+//!   FMU of the suite (this one and `fmus/event_tracker`);
 //! - settings.rs: the parameters, read and checked;
 //! - fmu.rs: the model ([`Tracker`]).
 
 pub mod fmu;
+pub mod optics;
 pub mod settings;
 pub mod variables;
 
