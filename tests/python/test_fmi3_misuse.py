@@ -188,8 +188,8 @@ def no_variable_for(fmu):
     modelDescription.xml declares: a getter of a type it has no variable of, fmi3SetFloat64
     where it has no Float64 input. Such a call x state pair has no result: there is no value
     reference to pass it, so it is skipped in every state (today the structure has no Int32,
-    Boolean or Binary, the controller no Int32 or Binary, the tracker no Boolean and no Float64
-    input: 3 x 4 + 2 x 4 + 2 x 4 = 28 pairs of the sweep)."""
+    Boolean or Binary, the controller no Int32 or Binary, the tracker and the event tracker no
+    Boolean and no Float64 input: 3 x 4 + 2 x 4 + 2 x 4 + 2 x 4 = 36 pairs of the sweep)."""
     declared = [(v.tag, v.get("causality", "local")) for v in fmu.root.find("ModelVariables")]
     tags = {t for t, _ in declared}
     out = {f"fmi3Get{t}" for t in ("Float64", "Int32", "Boolean", "String", "Binary") if t not in tags}
