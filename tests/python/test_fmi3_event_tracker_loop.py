@@ -8,13 +8,18 @@ tracker's x_camera, theta_camera are the plant's own reading, bit for bit, at ev
 same events through the same code); a tracker that assumes another threshold reads otherwise
 (the control). Without `tracker = events` the plant's event_reference is the 16-byte header
 alone; a reference of the wrong size and a malformed packet are fmi3Errors with the message
-naming the cause and the remedy.
+naming the cause and the remedy. And the closed loop of systems/vmarths_virtual_events_fmi3.ssd
+(the event tracker FMU in the SSP system's `tracker` slot) is the built-in event loop's, column
+for column.
 
 Needs a graphics adapter for the plant's camera (Mesa's llvmpipe is enough), as the other
 camera tests.
 """
+import csv
+import json
 import os
 import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -22,7 +27,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave
 
-from conftest import fmu3_path
+from conftest import BENCH, ROOT, fmu3_path, marths_bin
 
 H = 1.0 / 2048.0  # the communication step: half the plant's default camera interval
 STEPS = 512  # a quarter second, 256 camera instants
@@ -157,3 +162,43 @@ def test_without_tracker_events_the_reference_is_the_header_alone_and_bad_input_
             "u16 y, i64 t [us], u8 polarity; docs/MODEL.md \"Event camera\"): wire the plant's output "
             "events") in tracker.messages[-1], tracker.messages
     tracker.s.freeInstance()
+
+
+def test_the_event_system_runs_the_loop_of_the_built_in_event_tracker(tmp_path):
+    """systems/vmarths_virtual_events_fmi3.ssd (event_tracker.fmu in the instance `tracker`,
+    fed the plant's events, event_reference and frame) against the FMI 2.0 camera system with
+    `plant.tracker=events`, over 3 s of El Centro x0.8 from 0.5 s before the shaking: every
+    recorded column the two share is equal, the tracker's x_camera, theta_camera are the
+    plant's, and so are J1..J10 and the tracker indices (which name the tracker FMU)."""
+    rec = np.loadtxt(BENCH / "ground_motions" / "ElCentroAccelNoScaling.csv", delimiter=",", comments="#")
+    keep = (rec[:, 0] >= 4.5) & (rec[:, 0] <= 8.0)
+    cut = tmp_path / "elcentro_cut.csv"
+    np.savetxt(cut, np.column_stack([rec[keep, 0] - 4.5, rec[keep, 1]]), delimiter=",",
+               header="time_s,accel_m_per_s2", comments="")
+
+    def run(name, *args):
+        out = tmp_path / name
+        r = subprocess.run([marths_bin(), "run", *args, "--record", str(cut), "--scale", "0.8",
+                            "--duration", "3", "--trials", "1", "--out", str(out), "--quiet", "--no-plots"],
+                           capture_output=True, text=True, cwd=ROOT)
+        assert r.returncode == 0, r.stderr + r.stdout
+        with open(out / "results.csv") as f:
+            rows = list(csv.DictReader(f))
+        return json.load(open(out / "indices.json")), rows
+
+    fmu, fmu_rows = run("fmu", "--system", str(ROOT / "systems" / "vmarths_virtual_events_fmi3.ssd"))
+    built_in, rows = run("built_in", "--system", str(ROOT / "systems" / "vmarths_virtual_camera.ssd"),
+                         "--set", "plant.tracker=events")
+    assert len(fmu_rows) == len(rows) == 3 * 1024 + 1
+    shared = [k for k in rows[0] if k in fmu_rows[0]]
+    assert len(shared) > 20
+    for k in shared:
+        assert [r[k] for r in fmu_rows] == [r[k] for r in rows], k
+    for ours, theirs in (("tracker.x_camera", "plant.x_camera"), ("tracker.theta_camera", "plant.theta_camera")):
+        assert [r[ours] for r in fmu_rows] == [r[theirs] for r in rows], ours
+    x = np.array([float(r["tracker.x_camera"]) for r in fmu_rows])
+    assert np.count_nonzero(x) > 1024 and np.abs(x).max() > 1e-3, "the node moved and was tracked"
+    assert fmu["trials"] == built_in["trials"]
+    print(f"event_tracker.fmu: {fmu['tracker']}\nbuilt in:          {built_in['tracker']}")
+    assert fmu["tracker"]["source"].startswith("tracker (event_tracker, FMI 3.0")
+    assert {k: v for k, v in fmu["tracker"].items() if k not in ("source", "calibration")} == built_in["tracker"]
