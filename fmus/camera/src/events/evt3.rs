@@ -1,8 +1,9 @@
 //! Events as a Prophesee EVT 3.0 stream (`.raw`), as OpenEB/Metavision read it (docs/MODEL.md
-//! "Event camera"). Not yet read back by an independent decoder in the tests: `expelliarmus`
-//! 1.1.12 adds 4096 us at every TIME_LOW that decreases even after a TIME_HIGH (measured: words
-//! TIME_HIGH 0, TIME_LOW 100, x, TIME_HIGH 1, TIME_LOW 16, x decode as 100 and 8208 us, not
-//! 4112), so it misreads any stream that carries TIME_HIGH words as the format defines them.
+//! "Event camera"; evt3_reader.rs reads it back). Not yet read back by an independent decoder
+//! in the tests: `expelliarmus` 1.1.12 adds 4096 us at every TIME_LOW that decreases even after
+//! a TIME_HIGH (measured: words TIME_HIGH 0, TIME_LOW 100, x, TIME_HIGH 1, TIME_LOW 16, x decode
+//! as 100 and 8208 us, not 4112), so it misreads any stream that carries TIME_HIGH words as the
+//! format defines them.
 //!
 //! An ASCII header of lines starting with `%` (`% evt 3.0`, `% format EVT3;height=H;width=W`,
 //! `% geometry WxH`, `% end`), then little-endian 16-bit words, the type in the top 4 bits:

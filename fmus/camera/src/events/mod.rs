@@ -16,6 +16,7 @@
 //!   the last instant, registered against the reference render of the speckle.
 //!
 //! - [`Evt3Writer`] (evt3.rs): the events as a Prophesee EVT 3.0 file.
+//! - [`read_evt3`] (evt3_reader.rs): an EVT 3.0 file read back (the master's event figures).
 //! - [`Aedat4Writer`] (aedat4.rs): the events as an iniVation AEDAT4 file (read back by the
 //!   PyPI decoder `aedat` in tests/python/test_event_file.py).
 //!
@@ -24,6 +25,7 @@
 
 mod aedat4;
 mod evt3;
+mod evt3_reader;
 mod pixel;
 mod sampling;
 mod sink;
@@ -33,6 +35,7 @@ mod tracker;
 
 pub use aedat4::Aedat4Writer;
 pub use evt3::Evt3Writer;
+pub use evt3_reader::{read_evt3, Evt3Stream};
 pub use pixel::DvsSensor;
 pub use sampling::{sample_interval, SamplingStats};
 pub use tracker::EventTracker;
