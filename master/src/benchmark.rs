@@ -12,7 +12,10 @@
 //! results_trial<k>.csv), indices.json (crate::run_report, with the frequency-domain
 //! indicator of every trial, crate::frequency_response, and with `--realtime` the deadline
 //! report of every trial), plots/*.png (plots/step_times.png when paced), report.html
-//! (crate::report); error.txt when the run failed.
+//! (crate::report); error.txt when the run failed. With plant.tracker = events also
+//! events.raw, the nominal trial's events (crate::event_stream), and the event camera's
+//! figures; `--compare-tracker` reruns trial 0 with another tracker
+//! (crate::tracker_comparison).
 
 use std::path::Path;
 use std::time::Instant;
@@ -25,6 +28,7 @@ use marths_host::{ssp, Realtime, Recording, System};
 
 use crate::component_swap::{self, Swap};
 use crate::controller_interface::Aliases;
+use crate::event_stream;
 use crate::frequency_response;
 use crate::index_sources::{Signals, Sources};
 use crate::indices;
@@ -32,6 +36,7 @@ use crate::plots::Figure;
 use crate::run_options::RunOptions;
 use crate::run_report::{Report, TrialIndices};
 use crate::systems;
+use crate::tracker_comparison::{self, Compared};
 use crate::vmarths::{col, feedback, instance, mode, parameter};
 
 fn set(sys: &mut System, inst: &str, var: &str, value: &str) -> Result<(), String> {
@@ -167,13 +172,13 @@ pub fn run(options: &RunOptions) -> Result<RunResult, String> {
 }
 
 /// What every trial of a run shares.
-struct Setup {
+pub(crate) struct Setup {
     /// The plant instance, if the system has one.
     plant: Option<usize>,
     trials: u32,
     /// Whether the tracker is evaluated: the plant films the node (virtual mode with its
     /// camera on; the plant's `camera` parameter defaults to true).
-    camera: bool,
+    pub(crate) camera: bool,
     /// Simulated time [s], communication step [s], steps per trial.
     stop: f64,
     h: f64,
@@ -216,13 +221,13 @@ impl Setup {
     }
 
     /// The sampling rate of the indices, the frequency response and the plots.
-    fn fs(&self) -> f64 {
+    pub(crate) fn fs(&self) -> f64 {
         1.0 / self.h
     }
 }
 
 /// Run trial `k` of `sys` (plant.trial = k for this trial only), recording into `spare`.
-fn run_trial(
+pub(crate) fn run_trial(
     sys: &mut System,
     options: &RunOptions,
     setup: &Setup,
@@ -327,8 +332,10 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
     let sources = Sources::of(&sys, options.jacobi, &controller_aliases);
     let setup = Setup::of(options, &sys)?;
     let (trials, fs) = (setup.trials, setup.fs());
+    let compare = tracker_comparison::check(&sys, options, setup.camera)?;
+    let events = event_stream::Plan::of(&sys, &options.out, trials);
     let bar = crate::progress::bar(
-        setup.steps * trials as u64,
+        setup.steps * (trials + u32::from(compare.is_some())) as u64,
         "{spinner} trial {msg} [{bar:40}] {percent}% {elapsed}/{duration}",
         !options.quiet,
     );
@@ -342,6 +349,10 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
     let mut spare = Vec::new();
     let mut page_view = None;
     for k in 0..trials {
+        let restore = match (&events, k) {
+            (Some(plan), 0) => plan.set_for_nominal(&mut sys)?,
+            _ => None,
+        };
         let outcome = run_trial(
             &mut sys,
             options,
@@ -349,7 +360,11 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
             k,
             &bar,
             std::mem::take(&mut spare),
-        )?;
+        );
+        if let Some(r) = restore {
+            r.restore(&mut sys);
+        }
+        let outcome = outcome?;
         simulated += outcome.steps as f64 * setup.h;
         stepping += outcome.wall_s;
         let rec = outcome.recording;
@@ -387,9 +402,28 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
             spare = rec.data; // the next trial records into this memory
         }
     }
+    let compared = match &compare {
+        Some(other) => Some(tracker_comparison::run(
+            &mut sys, options, &setup, other, &bar,
+        )?),
+        None => None,
+    };
     bar.finish_and_clear();
+    let stream = events.as_ref().map(|plan| {
+        let read = plan.read();
+        if let Err(e) = &read {
+            eprintln!("warning: no event figures: {e}");
+        }
+        read
+    });
     let wall_s = begin.elapsed().as_secs_f64();
     let mut report = Report::of(per_trial, tracker, wall_s, simulated / stepping, pacing);
+    if let (Some(plan), Some(Ok(s))) = (&events, &stream) {
+        if let Ok(file) = &plan.file {
+            report.events = Some(event_stream::Summary::of(s, file, setup.stop));
+        }
+    }
+    report.compared_tracker = compared.as_ref().map(|c| c.summary.clone());
     report.components = crate::report::Component::of(&sys);
     report.settings = crate::run_settings::Settings::of(
         &sys,
@@ -408,7 +442,21 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
         report.flags = crate::index_validity::flags(&report.mean, setup.stop, record.as_deref());
     }
     report.write(&options.out)?;
-    write_pages(options, &report, page_view.as_ref().unwrap_or(&nominal), fs)?;
+    let extras = Extras {
+        events: stream,
+        compared,
+        tracker: sys
+            .text_of(instance::PLANT, parameter::TRACKER)
+            .unwrap_or_else(|| "camera".into()),
+        duration_s: setup.stop,
+    };
+    write_pages(
+        options,
+        &report,
+        page_view.as_ref().unwrap_or(&nominal),
+        &extras,
+        fs,
+    )?;
     Ok(RunResult { report, nominal })
 }
 
@@ -441,19 +489,40 @@ fn evaluate(k: u32, signals: &Signals, fs: f64) -> Result<TrialIndices, String> 
     })
 }
 
+/// What the event camera (plant.tracker = events) and a compared tracker add to the pages.
+struct Extras {
+    /// The nominal trial's events (crate::event_stream), or why there are none; None when the
+    /// tracker is not `events`.
+    events: Option<Result<marths_camera::events::Evt3Stream, String>>,
+    /// The other tracker's rerun of trial 0 (--compare-tracker).
+    compared: Option<Compared>,
+    /// This run's plant.tracker.
+    tracker: String,
+    /// Simulated time of a trial [s].
+    duration_s: f64,
+}
+
 /// The plots of the nominal trial (unless --no-plots; a failure is a warning) and
 /// report.html.
 fn write_pages(
     options: &RunOptions,
     report: &Report,
     nominal: &Recording,
+    extras: &Extras,
     fs: f64,
 ) -> Result<(), String> {
     let out = &options.out;
     let figures = if options.no_plots {
         Err("skipped (--no-plots)".to_string())
     } else {
-        plots(nominal, report.deadlines.first(), &out.join("plots"), fs).inspect_err(|e| {
+        plots(
+            nominal,
+            report.deadlines.first(),
+            extras,
+            &out.join("plots"),
+            fs,
+        )
+        .inspect_err(|e| {
             eprintln!("warning: plots not written: {e}");
         })
     };
@@ -467,21 +536,52 @@ fn write_pages(
         },
         system_file: systems::file(options)?.display().to_string(),
         components: report.components.clone(),
+        events_note: match &extras.events {
+            Some(Err(why)) => Some(why.clone()),
+            _ => None,
+        },
         fs,
     };
     crate::report::write(&out.join("report.html"), &context)
 }
 
-/// The plots of a run and, when paced, the step times of its nominal trial.
+/// The plots of a run, when paced the step times of its nominal trial, and the event
+/// camera's and the compared tracker's figures (`extras`).
 fn plots(
     nominal: &Recording,
     deadlines: Option<&DeadlineReport>,
+    extras: &Extras,
     dir: &Path,
     fs: f64,
 ) -> Result<Vec<Figure>, String> {
+    use crate::plots::tracker_error::{self, Run};
     let mut f = crate::plots::write_all(nominal, dir, fs)?;
     if let Some(d) = deadlines {
         f.push(crate::plots::step_times::draw(d, dir)?);
+    }
+    if let Some(Ok(s)) = &extras.events {
+        f.extend(crate::plots::write_events(
+            &s.events,
+            nominal,
+            extras.duration_s,
+            dir,
+        )?);
+    }
+    if extras.events.is_some() || extras.compared.is_some() {
+        let mut runs = vec![Run {
+            tracker: &extras.tracker,
+            recording: nominal,
+        }];
+        runs.extend(extras.compared.iter().map(|c| Run {
+            tracker: &c.summary.tracker,
+            recording: &c.recording,
+        }));
+        let kind = if extras.events.is_some() {
+            crate::plots::Kind::Events
+        } else {
+            crate::plots::Kind::Error
+        };
+        f.extend(tracker_error::draw(&runs, dir, kind)?);
     }
     Ok(f)
 }

@@ -1,9 +1,10 @@
 //! report.html of a `marths run`: one self-contained page (html.rs) with the J1..J10 table of
 //! every trial and the mean, the seed study's reported values beside them where it reported
 //! one (seed_study.rs), the frequency-domain tracking indicator of every trial and actuator
-//! with J1 beside its delay at the dominant frequency, the tracker's accuracy, the real-time
-//! pacing, the plots (embedded PNG), the command line, the FMUs (GUID, version, generation
-//! tool, file) and the machine (machine.rs).
+//! with J1 beside its delay at the dominant frequency, the tracker's accuracy (beside the
+//! compared tracker's with --compare-tracker), the event stream's counts and rates with
+//! plant.tracker = events, the real-time pacing, the plots (embedded PNG), the command line,
+//! the FMUs (GUID, version, generation tool, file) and the machine (machine.rs).
 
 use std::path::Path;
 
@@ -22,6 +23,8 @@ pub struct Context<'a> {
     pub command: Vec<String>,
     pub system_file: String,
     pub components: Vec<Component>,
+    /// Why a run with plant.tracker = events has no event figures (crate::event_stream).
+    pub events_note: Option<String>,
     /// Sampling rate of the indices [Hz].
     pub fs: f64,
 }
@@ -161,29 +164,43 @@ fn tracker_section(r: &Report) -> String {
     let Some(t) = &r.tracker else {
         return "<h2>Camera tracker</h2>\n<p>No camera in this run (the tracker is evaluated with the virtual plant and its camera on).</p>\n".into();
     };
-    let header = ["tracker (nominal trial)", "this run", "seed study"].map(String::from);
-    let rows = vec![
-        vec![
-            "displacement RMSE [mm]".into(),
-            number(t.disp_rmse_mm, 4),
-            String::new(),
-        ],
-        vec![
-            "displacement NRMSE [%]".into(),
-            number(t.disp_nrmse_pct, 3),
-            seed_study::TRACKER_DISP_NRMSE.into(),
-        ],
-        vec![
-            "rotation NRMSE [%]".into(),
-            number(t.rot_nrmse_pct, 3),
-            seed_study::TRACKER_ROT_NRMSE.into(),
-        ],
-        vec![
-            "delay [samples]".into(),
-            t.delay_samples.map_or("-".into(), |d| d.to_string()),
-            seed_study::TRACKER_DELAY.into(),
-        ],
+    let compared = r.compared_tracker.as_ref();
+    let mut header = vec![
+        "tracker (nominal trial)".to_string(),
+        "this run".to_string(),
     ];
+    header.extend(compared.map(|c| format!("--compare-tracker {} (trial 0 again)", c.tracker)));
+    header.push("seed study".into());
+    let figures = |t: &crate::indices::Tracker| {
+        [
+            number(t.disp_rmse_mm, 4),
+            number(t.disp_nrmse_pct, 3),
+            number(t.rot_nrmse_pct, 3),
+            t.delay_samples.map_or("-".into(), |d| d.to_string()),
+        ]
+    };
+    let seed = [
+        "",
+        seed_study::TRACKER_DISP_NRMSE,
+        seed_study::TRACKER_ROT_NRMSE,
+        seed_study::TRACKER_DELAY,
+    ];
+    let (own, other) = (figures(t), compared.map(|c| figures(&c.indices)));
+    let rows: Vec<Vec<String>> = [
+        "displacement RMSE [mm]",
+        "displacement NRMSE [%]",
+        "rotation NRMSE [%]",
+        "delay [samples]",
+    ]
+    .iter()
+    .enumerate()
+    .map(|(k, name)| {
+        let mut row = vec![name.to_string(), own[k].clone()];
+        row.extend(other.as_ref().map(|o| o[k].clone()));
+        row.push(seed[k].to_string());
+        row
+    })
+    .collect();
     let source = t.source.as_ref().map_or(String::new(), |s| {
         format!(
             "<p>Tracked by the FMU {}; its intrinsics: {}.</p>\n",
@@ -194,6 +211,47 @@ fn tracker_section(r: &Report) -> String {
     format!(
         "<h2>Camera tracker</h2>\n{source}{}",
         html::table(&header, &rows, false)
+    )
+}
+
+/// The nominal trial's event stream (plant.tracker = events), or why the page has no event
+/// figures; nothing for a run with another tracker.
+fn events_section(r: &Report, note: Option<&str>) -> String {
+    if let Some(why) = note {
+        return format!(
+            "<h2>Event stream</h2>\n<p id=\"event-stream\">No event figures: {}</p>\n",
+            escape(why)
+        );
+    }
+    let Some(e) = &r.events else {
+        return String::new();
+    };
+    let rows = vec![
+        vec!["file (Prophesee EVT 3.0)".into(), e.file.clone()],
+        vec!["sensor [px]".into(), format!("{} x {}", e.width, e.height)],
+        vec!["ON / OFF events".into(), format!("{} / {}", e.on, e.off)],
+        vec![
+            "events per second: ON / OFF / both".into(),
+            format!(
+                "{} / {} / {}",
+                number(e.on_per_s, 0),
+                number(e.off_per_s, 0),
+                number(e.per_s, 0)
+            ),
+        ],
+    ];
+    let compare = if r.compared_tracker.is_none() {
+        "<p class=\"note\">The frame tracker's error beside the event tracker's: run again with --compare-tracker improved.</p>\n"
+    } else {
+        ""
+    };
+    format!(
+        "<h2>Event stream</h2>\n<p class=\"note\">The nominal trial's events; their rate, their image at the peak of motion and the tracker's error are under Event camera below.</p>\n{}{compare}",
+        html::table(&["what".into(), "value".into()], &rows, false).replacen(
+            "<table>",
+            "<table id=\"event-stream\">",
+            1
+        )
     )
 }
 
@@ -372,6 +430,7 @@ pub fn html(c: &Context) -> Result<String, String> {
         body += &frequency_section(r);
         body += &tracker_section(r);
     }
+    body += &events_section(r, c.events_note.as_deref());
     body += &timing_section(r);
     body += &plots_section(&c.figures)?;
     body += &provenance_section(c);
@@ -418,6 +477,8 @@ mod tests {
             components: vec![],
             index_sources: vec![],
             flags: Default::default(),
+            events: None,
+            compared_tracker: None,
         }
     }
 
@@ -430,6 +491,7 @@ mod tests {
             command: vec!["marths".into(), "run".into(), "--set".into(), "a b".into()],
             system_file: "s.ssd".into(),
             components: vec![],
+            events_note: None,
             fs: 1024.0,
         };
         let p = html(&c).unwrap();
@@ -445,5 +507,66 @@ mod tests {
         assert!(p.contains("marths run --set &#39;a b&#39;"));
         assert!(p.contains("No plots: --no-plots"));
         assert!(!p.contains("http://") && !p.contains("https://"));
+    }
+
+    #[test]
+    fn the_event_stream_and_a_compared_tracker_show_only_when_the_run_has_them() {
+        let page = |rep: &Report, note: Option<&str>| {
+            html(&Context {
+                report: rep,
+                figures: Ok(vec![]),
+                command: vec![],
+                system_file: "s.ssd".into(),
+                components: vec![],
+                events_note: note.map(String::from),
+                fs: 1024.0,
+            })
+            .unwrap()
+        };
+        let tracker = |nrmse| crate::indices::Tracker {
+            disp_rmse_mm: 0.5,
+            disp_nrmse_pct: nrmse,
+            rot_nrmse_pct: 2.0,
+            delay_samples: Some(1),
+            source: None,
+            calibration: None,
+        };
+        let mut rep = report();
+        rep.tracker = Some(tracker(9.0));
+        let plain = page(&rep, None);
+        assert!(!plain.contains("Event stream") && !plain.contains("--compare-tracker"));
+        assert!(plain.contains("<td>displacement NRMSE [%]</td><td>9.000</td><td>1.24</td>"));
+        rep.compared_tracker = Some(crate::tracker_comparison::ComparedTracker {
+            tracker: "improved".into(),
+            indices: tracker(0.01),
+        });
+        rep.events = Some(crate::event_stream::Summary {
+            file: "out/events.raw".into(),
+            width: 320,
+            height: 240,
+            on: 300,
+            off: 100,
+            on_per_s: 150.0,
+            off_per_s: 50.0,
+            per_s: 200.0,
+        });
+        let p = page(&rep, None);
+        assert!(
+            p.contains("<th>--compare-tracker improved (trial 0 again)</th>"),
+            "{p}"
+        );
+        assert!(
+            p.contains("<td>displacement NRMSE [%]</td><td>9.000</td><td>0.010</td><td>1.24</td>")
+        );
+        assert!(p.contains("<table id=\"event-stream\">"));
+        assert!(p.contains("<td>events per second: ON / OFF / both</td><td>150 / 50 / 200</td>"));
+        assert!(!p.contains("run again with --compare-tracker improved"));
+        rep.compared_tracker = None;
+        assert!(page(&rep, None).contains("run again with --compare-tracker improved"));
+        let why = page(
+            &rep,
+            Some("plant.events_file = e.aedat4 is not an EVT 3.0 file"),
+        );
+        assert!(why.contains("No event figures: plant.events_file = e.aedat4"));
     }
 }

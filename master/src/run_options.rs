@@ -106,6 +106,9 @@ pub struct RunOptions {
     pub no_plots: bool,
     /// No progress bar and no table.
     pub quiet: bool,
+    /// Run the nominal trial again with plant.tracker = this tracker and show both trackers
+    /// in the report (crate::tracker_comparison); None: no comparison.
+    pub compare_tracker: Option<String>,
     /// The command line report.html shows (empty: this process's own).
     pub invocation: Vec<String>,
 }
@@ -139,6 +142,7 @@ impl Default for RunOptions {
             save_trials: false,
             no_plots: false,
             quiet: false,
+            compare_tracker: None,
             invocation: Vec::new(),
         }
     }

@@ -9,9 +9,11 @@ use marths_host::deadline_report::DeadlineReport;
 use serde::Serialize;
 
 use crate::components::Component;
+use crate::event_stream;
 use crate::frequency_response::Indicator;
 use crate::indices::{Indices, Tracker};
 use crate::run_settings::Settings;
+use crate::tracker_comparison::ComparedTracker;
 
 /// One trial's indices as indices.json lists them.
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
@@ -52,6 +54,14 @@ pub struct Report {
     /// name (`J2`) or entry (`J7_x27`) -> reason.
     #[serde(default)]
     pub flags: std::collections::BTreeMap<String, String>,
+    /// The nominal trial's event counts and rates, with plant.tracker = events
+    /// (crate::event_stream).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub events: Option<event_stream::Summary>,
+    /// The other tracker's accuracy on the rerun nominal trial, with --compare-tracker
+    /// (crate::tracker_comparison).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compared_tracker: Option<ComparedTracker>,
 }
 
 impl Report {
@@ -84,6 +94,8 @@ impl Report {
             components: Vec::new(),
             index_sources: Vec::new(),
             flags: Default::default(),
+            events: None,
+            compared_tracker: None,
         }
     }
 

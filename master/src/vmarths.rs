@@ -35,6 +35,16 @@ pub mod parameter {
     /// tracker.calibration: where the tracker's intrinsics came from (a String the indices
     /// report).
     pub const CALIBRATION: &str = "calibration";
+    /// plant.tracker: the camera's node tracker ([`super::tracker::EVENTS`]: the event camera).
+    pub const TRACKER: &str = "tracker";
+    /// plant.events_file: the file the event camera writes its events to (empty: none).
+    pub const EVENTS_FILE: &str = "events_file";
+}
+
+/// The values of plant.tracker the master treats apart.
+pub mod tracker {
+    /// The event camera and its event tracker (docs/EVENT_CAMERA.md).
+    pub const EVENTS: &str = "events";
 }
 
 /// The values of plant.mode.

@@ -27,7 +27,7 @@ pub struct Cli {
 pub enum Command {
     /// Run the closed loop of an SSP system and evaluate J1..J10 (default: El Centro x0.8,
     /// state-space plant, 1 nominal + 3 uncertain trials).
-    Run(RunArgs),
+    Run(Box<RunArgs>),
     /// Simulate one FMI 2.0 or FMI 3.0 co-simulation FMU alone and write its outputs as CSV.
     Simulate(SimulateArgs),
     /// Print what an FMI 2.0 or 3.0 FMU declares (model, FMI version, GUID, kinds,

@@ -133,6 +133,11 @@ pub struct RunArgs {
     /// No progress bar and no table.
     #[arg(long)]
     pub quiet: bool,
+    /// Run the nominal trial once more with plant.tracker = TRACKER (e.g. improved beside
+    /// --set plant.tracker=events) and show both trackers' accuracy and errors in the report
+    /// (indices.json `compared_tracker`); needs the virtual plant's camera.
+    #[arg(long, value_name = "TRACKER")]
+    pub compare_tracker: Option<String>,
 }
 
 impl RunArgs {
@@ -178,6 +183,7 @@ impl RunArgs {
             save_trials: self.save_trials,
             no_plots: self.no_plots,
             quiet: self.quiet,
+            compare_tracker: self.compare_tracker.clone(),
             invocation: Vec::new(),
         })
     }

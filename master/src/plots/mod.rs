@@ -4,16 +4,22 @@
 //! (numerical target, true node, camera, controller's estimate) and the errors camera - true
 //! and estimate - true (each one's normalised RMSE, crate::indices, in the title). A series
 //! whose column is missing, or all zeros (the camera of the state-space plant), is left out.
-//! Sweeps have their own plots (sweep.rs).
+//! With plant.tracker = events, the event camera's figures ([`Kind::Events`]): the event rate
+//! (event_rate.rs), the accumulated events at the peak of motion (event_image.rs) and the
+//! tracker's error beside another tracker's (tracker_error.rs). Sweeps have their own plots
+//! (sweep.rs).
 //!
 //! Text needs a TrueType font, found at run time: $MARTHS_FONT, else DejaVu Sans or Liberation
 //! Sans from the usual Debian locations (`apt-get install fonts-dejavu-core`).
 
+pub mod event_image;
+pub mod event_rate;
 pub mod frequency_panel;
 pub mod palette;
 pub mod step_times;
 pub mod sweep;
 pub mod time_panel;
+pub mod tracker_error;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -57,15 +63,18 @@ pub enum Kind {
     Error,
     Frequency,
     Node,
+    /// The event camera's figures (plant.tracker = events).
+    Events,
     Timing,
 }
 
 impl Kind {
-    pub const ALL: [Kind; 5] = [
+    pub const ALL: [Kind; 6] = [
         Kind::Tracking,
         Kind::Error,
         Kind::Frequency,
         Kind::Node,
+        Kind::Events,
         Kind::Timing,
     ];
     pub fn heading(self) -> &'static str {
@@ -74,6 +83,7 @@ impl Kind {
             Kind::Error => "Tracking and node errors",
             Kind::Frequency => "Frequency response (measured / target stroke)",
             Kind::Node => "Node response",
+            Kind::Events => "Event camera (plant.tracker = events)",
             Kind::Timing => "Step times against the period (--realtime)",
         }
     }
@@ -174,6 +184,26 @@ pub fn write_columns(rec: &Recording, dir: &Path) -> Result<Vec<Figure>, String>
         ));
     }
     Ok(out)
+}
+
+/// The event camera's figures of a run with plant.tracker = events into `dir`: the rate of
+/// `events` over the run of `duration_s` and their image at the peak of motion of the nominal
+/// trial `rec` (module doc).
+pub fn write_events(
+    events: &[marths_camera::events::Event],
+    rec: &Recording,
+    duration_s: f64,
+    dir: &Path,
+) -> Result<Vec<Figure>, String> {
+    font()?;
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    Ok([
+        event_rate::draw(events, duration_s, dir)?,
+        event_image::draw(events, rec, dir)?,
+    ]
+    .into_iter()
+    .flatten()
+    .collect())
 }
 
 /// Write the plots of a run sampled at `fs` into `dir`; returns the figures written.
