@@ -20,6 +20,7 @@
 //!   `event_reference`.
 //!
 //! - [`Evt3Writer`] (evt3.rs): the events as a Prophesee EVT 3.0 file.
+//! - [`read_evt3`] (evt3_reader.rs): an EVT 3.0 file read back (the master's event figures).
 //! - [`Aedat4Writer`] (aedat4.rs): the events as an iniVation AEDAT4 file (read back by the
 //!   PyPI decoder `aedat` in tests/python/test_event_file.py).
 //!
@@ -28,6 +29,7 @@
 
 mod aedat4;
 mod evt3;
+mod evt3_reader;
 mod packet;
 mod pixel;
 mod reference;
@@ -39,6 +41,7 @@ mod tracker;
 
 pub use aedat4::Aedat4Writer;
 pub use evt3::Evt3Writer;
+pub use evt3_reader::{read_evt3, Evt3Stream};
 pub use packet::{
     decode_packet, encode_packet, instant_us, PACKET_EVENT_BYTES, PACKET_HEADER_BYTES,
 };
