@@ -172,13 +172,13 @@ pub fn run(options: &RunOptions) -> Result<RunResult, String> {
 }
 
 /// What every trial of a run shares.
-pub(crate) struct Setup {
+struct Setup {
     /// The plant instance, if the system has one.
     plant: Option<usize>,
     trials: u32,
     /// Whether the tracker is evaluated: the plant films the node (virtual mode with its
     /// camera on; the plant's `camera` parameter defaults to true).
-    pub(crate) camera: bool,
+    camera: bool,
     /// Simulated time [s], communication step [s], steps per trial.
     stop: f64,
     h: f64,
@@ -221,13 +221,13 @@ impl Setup {
     }
 
     /// The sampling rate of the indices, the frequency response and the plots.
-    pub(crate) fn fs(&self) -> f64 {
+    fn fs(&self) -> f64 {
         1.0 / self.h
     }
 }
 
 /// Run trial `k` of `sys` (plant.trial = k for this trial only), recording into `spare`.
-pub(crate) fn run_trial(
+fn run_trial(
     sys: &mut System,
     options: &RunOptions,
     setup: &Setup,
@@ -403,9 +403,9 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
         }
     }
     let compared = match &compare {
-        Some(other) => Some(tracker_comparison::run(
-            &mut sys, options, &setup, other, &bar,
-        )?),
+        Some(other) => Some(tracker_comparison::run(&mut sys, other, fs, |sys| {
+            run_trial(sys, options, &setup, 0, &bar, Vec::new())
+        })?),
         None => None,
     };
     bar.finish_and_clear();

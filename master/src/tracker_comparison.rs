@@ -11,11 +11,10 @@
 //! run whose plant films the node (virtual plant, camera on) with the plant's built-in tracker
 //! (no separate `tracker` instance), and a TRACKER other than the run's own.
 
-use indicatif::ProgressBar;
+use marths_host::cosim::Outcome;
 use marths_host::{Recording, System};
 use serde::{Deserialize, Serialize};
 
-use crate::benchmark::{run_trial, Setup};
 use crate::indices::{self, Tracker};
 use crate::run_options::RunOptions;
 use crate::vmarths::{col, instance, parameter};
@@ -86,18 +85,17 @@ pub fn check(sys: &System, options: &RunOptions, camera: bool) -> Result<Option<
     Ok(Some(other))
 }
 
-/// Run trial 0 again with `other` (module doc).
-pub(crate) fn run(
+/// Run trial 0 again with `other` (module doc): `trial` runs the nominal trial of the system
+/// it is given (crate::benchmark's), sampled at `fs` [Hz].
+pub fn run(
     sys: &mut System,
-    options: &RunOptions,
-    setup: &Setup,
     other: &str,
-    bar: &ProgressBar,
+    fs: f64,
+    trial: impl FnOnce(&mut System) -> Result<Outcome, String>,
 ) -> Result<Compared, String> {
     let p = sys.component(instance::PLANT).map_err(|e| e.to_string())?;
     let saved = sys.components[p].parameters.clone();
-    let result =
-        set_other(sys, other).and_then(|_| run_trial(sys, options, setup, 0, bar, Vec::new()));
+    let result = set_other(sys, other).and_then(|_| trial(sys));
     sys.components[p].parameters = saved;
     let outcome = result.map_err(|e| format!("--compare-tracker {other}: {e}"))?;
     if let Some(e) = outcome.error {
@@ -107,7 +105,7 @@ pub(crate) fn run(
         ));
     }
     let rec = outcome.recording;
-    let indices = indices::tracker(&rec, setup.fs(), &col::CAMERA)?;
+    let indices = indices::tracker(&rec, fs, &col::CAMERA)?;
     Ok(Compared {
         summary: ComparedTracker {
             tracker: other.to_string(),
