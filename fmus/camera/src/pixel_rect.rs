@@ -33,6 +33,14 @@ impl PixelRect {
             && inner.y as u64 + inner.height as u64 <= self.y as u64 + self.height as u64
     }
 
+    /// True when pixel (x, y) lies inside `self`.
+    pub fn contains_pixel(&self, x: u32, y: u32) -> bool {
+        x >= self.x
+            && y >= self.y
+            && (x as u64) < self.x as u64 + self.width as u64
+            && (y as u64) < self.y as u64 + self.height as u64
+    }
+
     /// Centre in pixel-centre coordinates.
     pub fn centre(&self) -> (f64, f64) {
         (

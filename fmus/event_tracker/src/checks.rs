@@ -19,7 +19,7 @@ pub fn check_events(
     let mut before = last_us;
     for (i, e) in events.iter().enumerate() {
         let (x, y) = (e.x as u32, e.y as u32);
-        if x < rect.x || y < rect.y || x >= rect.x + rect.width || y >= rect.y + rect.height {
+        if !rect.contains_pixel(x, y) {
             return Err(format!(
                 "input events: event {i} at ({x}, {y}) lies outside the reference's window {} x \
                  {} px at ({}, {}): feed the tracker the events of the camera whose \

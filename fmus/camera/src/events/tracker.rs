@@ -1,60 +1,124 @@
-//! Event-based node tracker (docs/MODEL.md "Event camera"): registers the events since the last
-//! instant against the reference render of the speckle, the known pattern.
+//! Event-based node tracker (docs/MODEL.md "Event camera"): registers the events against the
+//! reference render of the speckle, the known pattern, with each pixel's level kept absolute.
 //!
-//! An event of pixel x at time t_e says that its log intensity changed by +Cp (ON) or -Cm (OFF)
-//! since the pixel's previous event: its level is `l_e = A(x) +/- C`, with `A(x)` the level the
-//! tracker gave that pixel at its previous event (at the start the reference's `T(x)`). With the
-//! reference log image `T = ln(I_ref + eps)` and the ROI's rigid motion `p = (tx, ty, phi)`
-//! (x = c + R(phi) (x_ref - c) + t, as the frame trackers', lucas_kanade/mod.rs), brightness
-//! constancy in the log domain gives one equation per event,
+//! Levels. A DVS pixel's reference after an event is its log intensity at the event, so from
+//! the rest level `T(x) = ln(I_ref(x) + eps)` (the reference render) the level of pixel `x`
+//! after `n_on` ON and `n_off` OFF events is
 //!
 //! ```text
-//! r_e(p_k) = T(c + R(-phi_e) (x - c - t_e)) - l_e = 0,   p_e = p_k-1 + s_e (p_k - p_k-1),
-//! s_e = (t_e - t_k-1) / (t_k - t_k-1)
+//! l(x) = T(x) + n_on Cp_x - n_off Cm_x
 //! ```
 //!
-//! (the motion is linear in time within the step, so an early event speaks of an early pose), and
-//! the instant's motion `p_k` is the Gauss-Newton solution of `min sum rho(r_e)` with Huber weights
-//! (`rho` quadratic within Cp / 2), from `p_k-1 + (p_k-1 - p_k-2)`, `T` and its gradient by Keys' cubic
-//! convolution; three iterations. Each pixel that fired then takes `A(x) = T` at its last event's
-//! pose, so a threshold mismatch errs by (Cp_i - Cp) on one event and does not pile up. Fewer than
-//! `MIN_EVENTS` events: the motion holds. The node's displacement and rotation follow from `p_k`
-//! through the calibration as for the frame trackers (`Tracker::to_metric`).
+//! with no pose in it: an error of the tracker does not enter the levels, and the tracker does
+//! not drift. The thresholds are `Cp_x = Cp + d_x / 2`, `Cm_x = Cm - d_x / 2`: the asymmetry
+//! `d_x` is estimated per pixel (below), because an oscillating pixel fires ON and OFF in turn
+//! and its level error `n_on (Cp_x - Cp) - n_off (Cm_x - Cm)` grows with the number of cycles
+//! by `d_x`; the common part of the mismatch errs in proportion to the net count
+//! `n_on - n_off` (bounded by the pixel's excursion), by sigma_C / sqrt 2 per net event.
+//!
+//! Registration. Over the region, the event window less a [`BORDER_PX`] border (the cubic's
+//! reach: all of the window's pixels that see the speckle, for the longest lever on the
+//! rotation), with the rigid motion `p = (tx, ty, phi)` about the ROI's centre `c` (x = c +
+//! R(phi) (x_ref - c) + t, as the frame trackers', lucas_kanade/mod.rs) and `W(x; p) = c +
+//! R(-phi)(x - c - t)` the reference point of pixel `x`, the motion `p_k` at instant `t_k`
+//! minimises
+//!
+//! ```text
+//! sum_events rho(T(W(x_e; p_e)) - l_e)           p_e = p_k-1 + s_e (p_k - p_k-1),
+//!                                                 s_e = (t_e - t_k-1) / (t_k - t_k-1)
+//! + sum_region pixels rho(dz_x(T(W(x; p_k)) - l(x)))
+//! + DAMPING |p_k - p_k-1|^2 / 2                   (phi scaled by the region's half diagonal)
+//! ```
+//!
+//! The first sum: an event says that its pixel's level reached `l_e` (after it) at `t_e`, and
+//! the motion is linear in time within the step. The second: a pixel that has not fired since
+//! its last event has its level within the thresholds, so `dz_x(r)` is 0 for
+//! `-Cm_x - w_x < r < Cp_x + w_x` and the excess outside (a dead zone), widened by
+//! `w_x = 2 sigma_C / sqrt 2 |n_on - n_off|`, twice the level's uncertainty. The damping only
+//! decides where the events and the dead zones leave the motion free. `rho` is Huber's
+//! (quadratic within min(Cp, Cm) / 2); `T` and its gradient by Keys' cubic convolution;
+//! Gauss-Newton from `p_k-1`, [`ITERATIONS`] iterations, each step halved (down to
+//! [`MIN_STEP`]) until the cost falls: the dead zones are one-sided, and a full step out of
+//! one side's violations overshoots into the other side's. The dead zones are linearised in
+//! `p` about the pose where they were last evaluated, again when a corner has moved by more
+//! than [`RELINEARISE_PX`].
+//!
+//! Thresholds. After the instant, each region event's level at its pose gives
+//! `z = T(W(x_e; p_e)) - T(x_e) - n_on Cp + n_off Cm = u d_x` with `u = (n_on + n_off) / 2`,
+//! and `d_x = sum u z / (sum u^2 + lambda)`, the prior `d = 0` weighted by
+//! `lambda = (LEVEL_SIGMA / sigma_C)^2 / 2` (sigma_C = 0: `d_x = 0`).
+//!
+//! An instant with no event in the region holds the motion (no pixel's level has moved by a
+//! threshold: the dead zones alone would only move it within what they leave free, and did so
+//! with a bias), and a registration that moves a corner of the region more than
+//! [`MAX_JUMP_PX`] is refused and the motion holds. The node's displacement and rotation follow from `p_k` through the
+//! calibration as for the frame trackers (`Tracker::to_metric`).
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 
-use super::{DvsParams, Event};
+use super::{DvsParams, Event, MIN_THRESHOLD};
 use crate::error::CameraError;
 use crate::frame::PixelRect;
 use crate::lucas_kanade::RigidMotion;
 use crate::tracker::{Calibration, Measurement, Tracker, TrackerMode};
 
-/// Fewest events of an instant that update the motion.
-pub const MIN_EVENTS: usize = 12;
+/// The spread [log intensity] of a pixel's level at its event about the model's (the pose's
+/// error, the refractory period's loss), against the thresholds' mismatch sigma_C: the weight
+/// of the prior (Cp, Cm) in each pixel's threshold estimate is (LEVEL_SIGMA / sigma_C)^2.
+pub const LEVEL_SIGMA: f64 = 0.02;
 
-/// Largest move of an ROI corner [px] from the constant-velocity guess that an instant's
-/// registration may make; a larger one is taken as a false minimum (few events, near a turning
-/// point of the motion, leave the rotation ill-determined) and the motion holds, as with fewer
-/// than [`MIN_EVENTS`] events. The node moves far less than this per instant at 1024 Hz (the El
-/// Centro x0.8 loop: at most 0.1 px).
+/// Gauss-Newton iterations per instant.
+pub const ITERATIONS: usize = 4;
+
+/// Weight [log intensity^2 / px^2] of the last instant's motion in an instant's registration
+/// (a Levenberg damping: it decides only where the events leave the motion free).
+pub const DAMPING: f64 = 1e-3;
+
+/// How far [px] a corner of the region may move from where the dead zones were linearised before they
+/// are linearised again.
+pub const RELINEARISE_PX: f64 = 0.05;
+
+/// Largest move of a corner of the region [px] from the last instant's motion that an instant's
+/// registration may make; a larger one is taken as a false minimum and the motion holds.
 pub const MAX_JUMP_PX: f64 = 1.0;
+
+/// The window's border [px] left out of the registration: the cubic convolution's reach.
+pub const BORDER_PX: u32 = 3;
+
+/// The smallest fraction of a Gauss-Newton step tried before the registration stops.
+pub const MIN_STEP: f64 = 1.0 / 16.0;
 
 /// The event tracker of one sensor window.
 pub struct EventTracker {
     rect: PixelRect,
     roi: PixelRect,
     template: Vec<f32>,
-    anchor: Vec<f32>,
+    /// Per window pixel: ON and OFF events so far.
+    counts: Vec<[i32; 2]>,
+    /// Per window pixel: its thresholds' estimate (Cp_i, Cm_i) and the sums of their least
+    /// squares (module doc).
+    thresholds: Vec<[f64; 2]>,
+    sums: Vec<[f64; 2]>,
     c_on: f64,
     c_off: f64,
+    /// Weight of the prior (Cp, Cm) in the thresholds' least squares.
+    prior: f64,
+    /// The thresholds' mismatch sigma_C / sqrt(2): the spread of a level per net event.
+    sigma: f64,
     metric: Tracker,
-    motions: [RigidMotion; 2],
+    /// The motion at the last instant.
+    last: RigidMotion,
     t_last_us: i64,
     events: u64,
     /// Instants whose registration was refused ([`MAX_JUMP_PX`]).
     rejected: u64,
-    /// Scratch: per event (pixel index, level, s).
-    scratch: Vec<(usize, f64, f64)>,
+    /// The region's pixels (window indices).
+    region_pixels: Vec<usize>,
+    region: PixelRect,
+    /// Scratch: the dead zones of the region's pixels, linearised (`linearise_zones`).
+    zones: Vec<(f64, f64, Vector3<f64>)>,
+    /// Scratch: per region event (pixel index, level, s, counts after it).
+    scratch: Vec<(usize, f64, f64, [i32; 2])>,
 }
 
 impl EventTracker {
@@ -92,17 +156,52 @@ impl EventTracker {
                 ),
             });
         }
+        // the registration's region: the window less the border the cubic samples need
+        if rect.width <= 2 * BORDER_PX || rect.height <= 2 * BORDER_PX {
+            return Err(CameraError::Parameter {
+                name: "event tracker window",
+                cause: format!(
+                    "a {} x {} px window leaves no pixel inside its {BORDER_PX} px border: \
+                     enlarge the window",
+                    rect.width, rect.height
+                ),
+            });
+        }
+        let region = PixelRect {
+            x: rect.x + BORDER_PX,
+            y: rect.y + BORDER_PX,
+            width: rect.width - 2 * BORDER_PX,
+            height: rect.height - 2 * BORDER_PX,
+        };
         let eps = params.eps as f32;
         let template: Vec<f32> = reference.iter().map(|&i| (i.max(0.0) + eps).ln()).collect();
+        let n = template.len();
+        let prior = if params.threshold_sigma > 0.0 {
+            0.5 * (LEVEL_SIGMA / params.threshold_sigma).powi(2)
+        } else {
+            f64::INFINITY
+        };
         Ok(Self {
             rect,
             roi,
-            anchor: template.clone(),
             template,
+            counts: vec![[0; 2]; n],
+            thresholds: vec![[params.threshold_on, params.threshold_off]; n],
+            sums: vec![[0.0; 2]; n],
             c_on: params.threshold_on,
             c_off: params.threshold_off,
+            prior,
+            sigma: params.threshold_sigma * std::f64::consts::FRAC_1_SQRT_2,
+            zones: Vec::new(),
+            region_pixels: (region.y - rect.y..region.y - rect.y + region.height)
+                .flat_map(|y| {
+                    (region.x - rect.x..region.x - rect.x + region.width)
+                        .map(move |x| (y * rect.width + x) as usize)
+                })
+                .collect(),
+            region,
             metric: Tracker::new(TrackerMode::Improved, roi, calibration)?,
-            motions: [RigidMotion::default(); 2],
+            last: RigidMotion::default(),
             t_last_us: t0_us,
             events: 0,
             rejected: 0,
@@ -163,14 +262,53 @@ impl EventTracker {
     /// The node's displacement and rotation at `t_us` from `events`, those since the last call
     /// (time-ordered, inside the window).
     pub fn track(&mut self, events: &[Event], t_us: i64) -> Result<Measurement, CameraError> {
-        let r = self.rect;
-        let roi = self.roi;
-        let span = (t_us - self.t_last_us).max(1) as f64;
+        self.count(events, t_us)?;
+        let prev = self.last;
+        if self.scratch.is_empty() {
+            // no event: nothing has changed by a threshold, and the reading holds
+            return Ok(self.measure(prev, t_us));
+        }
+        let m = self.register(&prev);
+        // A false minimum: a corner of the region moved more than MAX_JUMP_PX from the last pose.
+        let jump = (m.tx - prev.tx).hypot(m.ty - prev.ty) + (m.phi - prev.phi).abs() * self.reach();
+        let m = if jump.is_finite() && jump <= MAX_JUMP_PX {
+            self.calibrate(&prev, &m);
+            m
+        } else {
+            self.rejected += 1;
+            prev
+        };
+        Ok(self.measure(m, t_us))
+    }
+
+    /// Take `m` as the motion at `t_us`: the node's displacement and rotation.
+    fn measure(&mut self, m: RigidMotion, t_us: i64) -> Measurement {
+        self.last = m;
+        self.t_last_us = t_us;
+        let (x_m, theta_rad) = self.metric.to_metric(&m);
+        Measurement {
+            x_m,
+            theta_rad,
+            motion: m,
+            iterations: 0,
+        }
+    }
+
+    /// Half the region's diagonal [px]: how far a rotation moves its corners per radian.
+    fn reach(&self) -> f64 {
+        0.5 * (self.region.width as f64).hypot(self.region.height as f64)
+    }
+
+    /// Count `events` per pixel; the region's events with their levels and their place in the
+    /// step to `t_us` into the scratch.
+    fn count(&mut self, events: &[Event], t_us: i64) -> Result<(), CameraError> {
+        let (r, region) = (self.rect, self.region);
         self.scratch.clear();
-        // Levels: chained per pixel within the instant, from its anchor.
+        let t_last = self.t_last_us;
+        let span = (t_us - t_last).max(1) as f64;
         for e in events {
             let (x, y) = (e.x as u32, e.y as u32);
-            if x < r.x || y < r.y || x >= r.x + r.width || y >= r.y + r.height {
+            if !r.contains_pixel(x, y) {
                 return Err(CameraError::Parameter {
                     name: "events",
                     cause: format!(
@@ -180,101 +318,205 @@ impl EventTracker {
                 });
             }
             let i = ((y - r.y) * r.width + (x - r.x)) as usize;
-            let level = self.anchor[i] as f64 + if e.on { self.c_on } else { -self.c_off };
-            self.anchor[i] = level as f32;
-            let inside =
-                x >= roi.x && y >= roi.y && x < roi.x + roi.width && y < roi.y + roi.height;
-            if inside {
-                let s = ((e.t_us - self.t_last_us) as f64 / span).clamp(0.0, 1.0);
-                self.scratch.push((i, level, s));
+            let n = &mut self.counts[i];
+            n[usize::from(!e.on)] += 1;
+            let n = *n;
+            if region.contains_pixel(x, y) {
+                let level = self.level(i, n);
+                let s = ((e.t_us - t_last) as f64 / span).clamp(0.0, 1.0);
+                self.scratch.push((i, level, s, n));
             }
         }
         self.events += events.len() as u64;
-        let [prev, before] = self.motions;
-        let lerp = |a: &RigidMotion, b: &RigidMotion, s: f64| RigidMotion {
-            tx: a.tx + s * (b.tx - a.tx),
-            ty: a.ty + s * (b.ty - a.ty),
-            phi: a.phi + s * (b.phi - a.phi),
+        Ok(())
+    }
+
+    /// Pixel `i`'s level after `n` = [ON, OFF] events: `T(x) + n_on Cp_i - n_off Cm_i`.
+    fn level(&self, i: usize, n: [i32; 2]) -> f64 {
+        let [cp, cm] = self.thresholds[i];
+        self.template[i] as f64 + n[0] as f64 * cp - n[1] as f64 * cm
+    }
+
+    /// The instant's motion from the last one `prev` (module doc): Gauss-Newton on the events'
+    /// equations and the quiet pixels' dead zones, damped towards `prev`, each step halved
+    /// until the cost falls (the dead zones are one-sided, and a full step from one side's
+    /// violations can overshoot into the other's).
+    fn register(&mut self, prev: &RigidMotion) -> RigidMotion {
+        let w = self.rect.width as usize;
+        let reach = self.reach();
+        let huber = self.huber();
+        let robust = |res: f64| {
+            if res.abs() <= huber {
+                1.0
+            } else {
+                huber / res.abs()
+            }
         };
-        let mut m = if self.scratch.len() >= MIN_EVENTS {
-            lerp(&before, &prev, 2.0) // constant velocity guess
-        } else {
-            prev
-        };
-        let guess = m;
-        if self.scratch.len() >= MIN_EVENTS {
-            let huber = 0.5 * self.c_on.min(self.c_off);
-            let w = r.width as usize;
-            for _ in 0..3 {
-                let mut h = Matrix3::<f64>::zeros();
-                let mut g = Vector3::<f64>::zeros();
-                for &(i, level, s) in &self.scratch {
-                    let x = Vector2::new((i % w) as f64, (i / w) as f64);
-                    let pe = lerp(&prev, &m, s);
-                    let (q, dq) = self.back(x, &pe);
-                    let Some((t, grad)) = self.sample(q.x, q.y) else {
-                        continue;
-                    };
-                    let res = t - level;
-                    let jac = (grad.transpose() * dq).transpose() * s; // d r / d p_k
-                    let weight = if res.abs() <= huber {
-                        1.0
-                    } else {
-                        huber / res.abs()
-                    };
-                    h += weight * jac * jac.transpose();
-                    g += weight * jac * res;
+        let pixel = |i: usize| Vector2::new((i % w) as f64, (i / w) as f64);
+        let damping = Vector3::new(DAMPING, DAMPING, DAMPING * reach * reach);
+        let mut m = *prev;
+        let mut base = None;
+        for _ in 0..ITERATIONS {
+            // the zones relinearised where the motion moved a corner by more than RELINEARISE_PX
+            let moved =
+                |a: &RigidMotion| (m.tx - a.tx).hypot(m.ty - a.ty) + (m.phi - a.phi).abs() * reach;
+            if base.as_ref().is_none_or(|a| moved(a) > RELINEARISE_PX) {
+                self.linearise_zones(&m);
+                base = Some(m);
+            }
+            let base = base.expect("linearised");
+            let mut h = Matrix3::from_diagonal(&damping);
+            let mut g = damping.component_mul(&offset(&m, prev));
+            let mut add = |res: f64, jac: Vector3<f64>| {
+                let weight = robust(res);
+                h += weight * jac * jac.transpose();
+                g += weight * jac * res;
+            };
+            for &(i, level, s, _) in &self.scratch {
+                let (q, dq) = self.back(pixel(i), &lerp(prev, &m, s));
+                if let Some((t, grad)) = self.sample(q.x, q.y) {
+                    add(t - level, (grad.transpose() * dq).transpose() * s);
                 }
-                let Some(delta) = h.try_inverse().map(|inv| -(inv * g)) else {
-                    break;
+            }
+            let step = offset(&m, &base);
+            for &(below, above, jac) in &self.zones {
+                let r = jac.dot(&step);
+                if r > above {
+                    add(r - above, jac);
+                } else if r < below {
+                    add(r - below, jac);
+                }
+            }
+            let Some(delta) = h.try_inverse().map(|inv| -(inv * g)) else {
+                break;
+            };
+            let now = self.cost(prev, &m, &base);
+            let mut scale = 1.0;
+            let next = loop {
+                let trial = RigidMotion {
+                    tx: m.tx + scale * delta.x,
+                    ty: m.ty + scale * delta.y,
+                    phi: m.phi + scale * delta.z,
                 };
-                m.tx += delta.x;
-                m.ty += delta.y;
-                m.phi += delta.z;
-                if delta.norm() < 1e-6 {
-                    break;
+                if self.cost(prev, &trial, &base) <= now {
+                    break Some(trial);
                 }
-            }
-            // A false minimum: an ROI corner moved more than MAX_JUMP_PX from the guess.
-            let reach = 0.5 * (roi.width as f64).hypot(roi.height as f64);
-            let jump = (m.tx - guess.tx).hypot(m.ty - guess.ty) + (m.phi - guess.phi).abs() * reach;
-            if jump.is_nan() || jump > MAX_JUMP_PX {
-                self.rejected += 1;
-                self.motions = [prev, prev];
-                self.t_last_us = t_us;
-                let (x_m, theta_rad) = self.metric.to_metric(&prev);
-                return Ok(Measurement {
-                    x_m,
-                    theta_rad,
-                    motion: prev,
-                    iterations: 0,
-                });
-            }
-            // Anchors of the pixels that fired: the template at their events' poses.
-            for k in 0..self.scratch.len() {
-                let (i, _, s) = self.scratch[k];
-                let x = Vector2::new((i % w) as f64, (i / w) as f64);
-                let (q, _) = self.back(x, &lerp(&prev, &m, s));
-                if let Some((t, _)) = self.sample(q.x, q.y) {
-                    self.anchor[i] = t as f32;
+                scale *= 0.5;
+                if scale < MIN_STEP {
+                    break None;
                 }
+            };
+            let Some(next) = next else {
+                break;
+            };
+            m = next;
+            if scale * delta.norm() < 1e-6 {
+                break;
             }
         }
-        if !(m.tx.is_finite() && m.ty.is_finite() && m.phi.is_finite()) {
-            return Err(CameraError::TrackingLost {
-                frame: t_us as u64,
-                cause: "the event registration diverged".into(),
-            });
+        m
+    }
+
+    /// Huber's threshold [log intensity]: half the smaller threshold.
+    fn huber(&self) -> f64 {
+        0.5 * self.c_on.min(self.c_off)
+    }
+
+    /// The registration's cost at `m` (module doc), the dead zones linearised at `base`.
+    fn cost(&self, prev: &RigidMotion, m: &RigidMotion, base: &RigidMotion) -> f64 {
+        let w = self.rect.width as usize;
+        let reach = self.reach();
+        let huber = self.huber();
+        let rho = |r: f64| {
+            if r.abs() <= huber {
+                0.5 * r * r
+            } else {
+                huber * (r.abs() - 0.5 * huber)
+            }
+        };
+        let d = offset(m, prev);
+        let mut cost = 0.5 * DAMPING * (d.x * d.x + d.y * d.y + (d.z * reach).powi(2));
+        for &(i, level, s, _) in &self.scratch {
+            let x = Vector2::new((i % w) as f64, (i / w) as f64);
+            let (q, _) = self.back(x, &lerp(prev, m, s));
+            if let Some((t, _)) = self.sample(q.x, q.y) {
+                cost += rho(t - level);
+            }
         }
-        self.motions = [m, prev];
-        self.t_last_us = t_us;
-        let (x_m, theta_rad) = self.metric.to_metric(&m);
-        Ok(Measurement {
-            x_m,
-            theta_rad,
-            motion: m,
-            iterations: 0,
-        })
+        let step = offset(m, base);
+        for &(below, above, jac) in &self.zones {
+            let r = jac.dot(&step);
+            cost += rho((r - above).max(0.0) + (r - below).min(0.0));
+        }
+        cost
+    }
+
+    /// The quiet pixels' dead zones (module doc) linearised at the motion `prev`: per region
+    /// pixel `(below, above, J)`, the zone of `J . (p_k - p_k-1)` (a sub-pixel step keeps the
+    /// linearisation of `T` within its cubic's accuracy, and the zone is a coarse constraint).
+    fn linearise_zones(&mut self, prev: &RigidMotion) {
+        let w = self.rect.width as usize;
+        let mut zones = std::mem::take(&mut self.zones);
+        zones.clear();
+        for &i in &self.region_pixels {
+            let x = Vector2::new((i % w) as f64, (i / w) as f64);
+            let (q, dq) = self.back(x, prev);
+            let Some((t, grad)) = self.sample(q.x, q.y) else {
+                continue;
+            };
+            let [cp, cm] = self.thresholds[i];
+            let [on, off] = self.counts[i];
+            let r0 = t - self.level(i, [on, off]);
+            let wide = 2.0 * self.sigma * (on - off).unsigned_abs() as f64;
+            zones.push((
+                -cm - wide - r0,
+                cp + wide - r0,
+                (grad.transpose() * dq).transpose(),
+            ));
+        }
+        self.zones = zones;
+    }
+
+    /// Each region pixel that fired: its threshold asymmetry `d_i` from the levels at its events'
+    /// poses on the motion `prev` -> `m` (module doc).
+    fn calibrate(&mut self, prev: &RigidMotion, m: &RigidMotion) {
+        if !self.prior.is_finite() {
+            return;
+        }
+        let w = self.rect.width as usize;
+        for k in 0..self.scratch.len() {
+            let (i, _, s, [on, off]) = self.scratch[k];
+            let x = Vector2::new((i % w) as f64, (i / w) as f64);
+            let (q, _) = self.back(x, &lerp(prev, m, s));
+            let Some((t, _)) = self.sample(q.x, q.y) else {
+                continue;
+            };
+            let (on, off) = (on as f64, off as f64);
+            let z = t - self.template[i] as f64 - on * self.c_on + off * self.c_off;
+            let u = 0.5 * (on + off);
+            let a = &mut self.sums[i];
+            a[0] += u * u;
+            a[1] += u * z;
+            let d = a[1] / (a[0] + self.prior);
+            self.thresholds[i] = [
+                (self.c_on + 0.5 * d).max(MIN_THRESHOLD),
+                (self.c_off - 0.5 * d).max(MIN_THRESHOLD),
+            ];
+        }
+    }
+}
+
+/// `a - b` as (tx, ty, phi).
+fn offset(a: &RigidMotion, b: &RigidMotion) -> Vector3<f64> {
+    Vector3::new(a.tx - b.tx, a.ty - b.ty, a.phi - b.phi)
+}
+
+/// The motion a fraction `s` of the way from `a` to `b`.
+fn lerp(a: &RigidMotion, b: &RigidMotion, s: f64) -> RigidMotion {
+    RigidMotion {
+        tx: a.tx + s * (b.tx - a.tx),
+        ty: a.ty + s * (b.ty - a.ty),
+        phi: a.phi + s * (b.phi - a.phi),
     }
 }
 

@@ -1,22 +1,24 @@
-//! The event tracker on the camera's scene (issue 30, 3): the speckled coupler moves and turns
-//! sinusoidally, the ray caster renders it at the adaptive times, the DVS model fires, and the
-//! event tracker measures the motion at every 1/1024 s instant; against the true motion and
-//! beside the frame tracker (`improved`) on the renders of the same instants.
+//! The event tracker on the camera's scene (issue 30, 3): the speckled coupler moves and turns,
+//! the ray caster renders it at the adaptive times, the DVS model fires, and the event tracker
+//! measures the motion at every 1/1024 s instant; against the true motion and beside the frame
+//! tracker (`improved`) on the renders of the same instants. Then what the tracker's rules are
+//! for (docs/MODEL.md "Event tracker"): the per-pixel threshold asymmetry estimate against a
+//! tracker that takes every pixel's thresholds as nominal, and a reading that holds still when
+//! no event comes.
 use marths_camera::events::{sample_interval, DvsParams, DvsSensor, EventTracker, SamplingStats};
 use marths_camera::{
-    Calibration, CameraError, CameraParams, Material, PixelRect, RayCaster, SceneBox, Tracker,
-    TrackerMode,
+    Calibration, CameraError, CameraParams, Frame, Material, PixelRect, RayCaster, SceneBox,
+    Tracker, TrackerMode,
 };
 use nalgebra::{Point3, Vector3};
 
-/// Truth: x(t) = 2 mm sin(2 pi 4 t), theta(t) = 3 mrad sin(2 pi 3 t).
-fn truth(t: f64) -> (f64, f64) {
+/// Sway: x(t) = 2 mm sin(2 pi 4 t), theta(t) = 3 mrad sin(2 pi 3 t).
+fn sway(t: f64) -> (f64, f64) {
     let tau = std::f64::consts::TAU;
     (2e-3 * (tau * 4.0 * t).sin(), 3e-3 * (tau * 3.0 * t).sin())
 }
 
-fn coupler(t: f64) -> [SceneBox; 1] {
-    let (x, theta) = truth(t);
+fn coupler(x: f64, theta: f64) -> [SceneBox; 1] {
     [SceneBox::planar(
         Vector3::new(0.3, 0.15, 0.05),
         Point3::new(x, 0.0, -0.025),
@@ -29,122 +31,293 @@ fn coupler(t: f64) -> [SceneBox; 1] {
     )]
 }
 
-#[test]
-fn the_event_tracker_follows_the_coupler_at_every_1024_hz_instant() {
-    let window = PixelRect::centred(319.5, 239.5, 160, 160);
-    let roi = PixelRect::centred(319.5, 239.5, 96, 96);
-    let params = CameraParams::seed(640, 480, Point3::origin());
+/// A sensor of `width` x `height` px (the seed camera at 0.375 m), the event window and the
+/// tracker's ROI, centred.
+struct Rig {
+    width: u32,
+    height: u32,
+    window: PixelRect,
+    roi: PixelRect,
+}
+
+impl Rig {
+    /// The camera tests' rig: 640 x 480, a 160 x 160 px window about a 96 x 96 px ROI.
+    fn square() -> Rig {
+        Rig {
+            width: 640,
+            height: 480,
+            window: PixelRect::centred(319.5, 239.5, 160, 160),
+            roi: PixelRect::centred(319.5, 239.5, 96, 96),
+        }
+    }
+
+    /// The plant's defaults: 320 x 240, ROI 128 x 32 px, the window 20 px wider on each side.
+    fn plant() -> Rig {
+        Rig {
+            width: 320,
+            height: 240,
+            window: PixelRect::centred(159.5, 119.5, 168, 72),
+            roi: PixelRect::centred(159.5, 119.5, 128, 32),
+        }
+    }
+}
+
+/// Per instant: the event tracker's and the frame tracker's (x [m], theta [rad]), the truth,
+/// the events; and the run's totals.
+struct Run {
+    events_reading: Vec<(f64, f64)>,
+    frames_reading: Vec<(f64, f64)>,
+    truth: Vec<(f64, f64)>,
+    events: Vec<usize>,
+    stats: SamplingStats,
+    /// Seconds spent rendering, in the DVS pixels (sampling less rendering), in the tracker.
+    seconds: [f64; 3],
+    /// Mean |grad ln(I + eps)| of the reference over the ROI [1/px].
+    grad: f64,
+}
+
+impl Run {
+    fn rms(&self, axis: usize) -> f64 {
+        let pick = |r: &(f64, f64)| if axis == 0 { r.0 } else { r.1 };
+        let sum: f64 = (self.events_reading.iter().zip(&self.truth))
+            .map(|(e, t)| (pick(e) - pick(t)).powi(2))
+            .sum();
+        (sum / self.truth.len() as f64).sqrt()
+    }
+}
+
+/// `steps` instants of 1/1024 s of the coupler moving by `motion`, sensed by `sensor`, tracked
+/// by an event tracker that assumes `assumed` (and by the frame tracker).
+fn run(
+    rig: &Rig,
+    sensor: DvsParams,
+    assumed: DvsParams,
+    steps: usize,
+    motion: impl Fn(f64) -> (f64, f64),
+) -> Run {
+    let params = CameraParams::seed(rig.width, rig.height, Point3::origin());
     let calibration = Calibration {
         intrinsics: params.intrinsics,
         distance_m: 0.375,
     };
-    let caster = RayCaster::new(params, Some(window)).expect("ray caster");
-    let dvs = DvsParams::default();
+    let scene = |t: f64| {
+        let (x, theta) = motion(t);
+        coupler(x, theta)
+    };
+    let caster = RayCaster::new(params, Some(rig.window)).expect("ray caster");
     let mut image = Vec::new();
-    caster.render(&coupler(0.0), &mut image).unwrap();
-    let mut sensor = DvsSensor::new(dvs, window, &image, 0.0).unwrap();
+    caster.render(&scene(0.0), &mut image).unwrap();
+    let grad = mean_log_gradient(&image, rig.window, rig.roi, sensor.eps);
+    let mut dvs = DvsSensor::new(sensor, rig.window, &image, 0.0).unwrap();
     let mut tracker =
-        EventTracker::new(&dvs, &image, window, roi, calibration, 0).expect("tracker");
-    let mut frames = Tracker::new(TrackerMode::Improved, roi, calibration).unwrap();
-    let mut frame = marths_camera::Frame {
-        rect: window,
-        full_width: 640,
-        full_height: 480,
+        EventTracker::new(&assumed, &image, rig.window, rig.roi, calibration, 0).expect("tracker");
+    let mut frames = Tracker::new(TrackerMode::Improved, rig.roi, calibration).unwrap();
+    let mut frame = Frame {
+        rect: rig.window,
+        full_width: rig.width,
+        full_height: rig.height,
         pixels: Vec::new(),
         index: 0,
     };
-    let render_u8 = |t: f64, f: &mut marths_camera::Frame| {
-        caster.render_u8(&coupler(t), &mut f.pixels).unwrap();
-    };
-    render_u8(0.0, &mut frame);
+    caster.render_u8(&scene(0.0), &mut frame.pixels).unwrap();
     frames.track(&frame).unwrap();
     let render_s = std::cell::Cell::new(0.0);
     let mut render = |t: f64, out: &mut Vec<f32>| -> Result<(), CameraError> {
         let start = std::time::Instant::now();
-        let done = caster.render(&coupler(t), out);
+        let done = caster.render(&scene(t), out);
         render_s.set(render_s.get() + start.elapsed().as_secs_f64());
         done
     };
-    let (mut sampling_s, mut tracking_s) = (0.0, 0.0);
-    let (mut stats, mut events) = (SamplingStats::default(), Vec::new());
-    let steps = 256; // a quarter second: one period of the 4 Hz motion
-    let (mut e_ev, mut e_fr, mut peak) = ([0.0f64; 2], [0.0f64; 2], [0.0f64; 2]);
-    let mut total = 0usize;
+    let mut out = Run {
+        events_reading: Vec::new(),
+        frames_reading: Vec::new(),
+        truth: Vec::new(),
+        events: Vec::new(),
+        stats: SamplingStats::default(),
+        seconds: [0.0; 3],
+        grad,
+    };
+    let (mut sampling_s, mut events) = (0.0, Vec::new());
     for k in 1..=steps {
         let t = k as f64 / 1024.0;
         events.clear();
         let start = std::time::Instant::now();
         sample_interval(
-            &mut sensor,
+            &mut dvs,
             t,
             2.0,
             1e-6,
             &mut render,
             &mut events,
-            &mut stats,
+            &mut out.stats,
         )
         .map_err(|e: CameraError| e.to_string())
         .unwrap();
         sampling_s += start.elapsed().as_secs_f64();
-        total += events.len();
         let start = std::time::Instant::now();
         let m = tracker
             .track(&events, (t * 1e6).round() as i64)
             .expect("event tracker");
-        tracking_s += start.elapsed().as_secs_f64();
-        render_u8(t, &mut frame);
-        frame.index = k;
+        out.seconds[2] += start.elapsed().as_secs_f64();
+        caster.render_u8(&scene(t), &mut frame.pixels).unwrap();
+        frame.index = k as u64;
         let f = frames.track(&frame).expect("frame tracker");
-        let (x, theta) = truth(t);
-        for (a, (est, tru)) in [(m.x_m, x), (m.theta_rad, theta)].iter().enumerate() {
-            e_ev[a] += (est - tru).powi(2);
-            peak[a] = peak[a].max(tru.abs());
-        }
-        e_fr[0] += (f.x_m - x).powi(2);
-        e_fr[1] += (f.theta_rad - theta).powi(2);
+        out.events_reading.push((m.x_m, m.theta_rad));
+        out.frames_reading.push((f.x_m, f.theta_rad));
+        out.truth.push(motion(t));
+        out.events.push(events.len());
     }
-    let render_s = render_s.get();
+    out.seconds[0] = render_s.get();
+    out.seconds[1] = sampling_s - render_s.get();
+    out
+}
+
+/// The seed camera's metres per pixel at 0.375 m (focal length 923.365 px).
+const M_PER_PX: f64 = 0.375 / 923.365;
+
+#[test]
+fn the_event_tracker_follows_the_coupler_at_every_1024_hz_instant() {
+    let dvs = DvsParams::default();
+    let steps = 256; // a quarter second: one period of the 4 Hz motion
+    let r = run(&Rig::square(), dvs, dvs, steps, sway);
+    let per_step = |s: f64| 1e3 * s / steps as f64;
     println!(
         "per 1/1024 s step: renders {:.3} ms, DVS pixels {:.3} ms, event tracker {:.3} ms",
-        1e3 * render_s / steps as f64,
-        1e3 * (sampling_s - render_s) / steps as f64,
-        1e3 * tracking_s / steps as f64
+        per_step(r.seconds[0]),
+        per_step(r.seconds[1]),
+        per_step(r.seconds[2])
     );
-    let rms = |s: f64| (s / steps as f64).sqrt();
-    let nrmse = |s: f64, a: usize| rms(s) / (2.0 * peak[a]); // over the range of the truth
+    let total: usize = r.events.iter().sum();
+    let frames_rms = |axis: usize| {
+        let pick = |v: &(f64, f64)| if axis == 0 { v.0 } else { v.1 };
+        let sum: f64 = (r.frames_reading.iter().zip(&r.truth))
+            .map(|(f, t)| (pick(f) - pick(t)).powi(2))
+            .sum();
+        (sum / steps as f64).sqrt()
+    };
+    // NRMSE over the truth's range: 4 mm in x, 6 mrad in theta
+    let range = [4e-3, 6e-3];
     println!(
         "events {total} ({:.0}/s), renders {} for {steps} steps; NRMSE x: events {:.4} %, frames {:.4} %; theta: events {:.4} %, frames {:.4} %",
         total as f64 / (steps as f64 / 1024.0),
-        stats.renders,
-        100.0 * nrmse(e_ev[0], 0),
-        100.0 * nrmse(e_fr[0], 0),
-        100.0 * nrmse(e_ev[1], 1),
-        100.0 * nrmse(e_fr[1], 1),
+        r.stats.renders,
+        100.0 * r.rms(0) / range[0],
+        100.0 * frames_rms(0) / range[0],
+        100.0 * r.rms(1) / range[1],
+        100.0 * frames_rms(1) / range[1],
     );
     assert!(total > 1000, "the moving speckle fires: {total} events");
-    assert_eq!(stats.over_bound, 0);
+    assert_eq!(r.stats.over_bound, 0);
     // A DVS sees a displacement once it moves a pixel's log intensity by a threshold: about
     // C / |grad L| px, with |grad L| the mean log gradient of the reference over the ROI. The
-    // event tracker's RMS error in x stays within that resolution (0 for the motion would
-    // miss it by the motion's RMS, 1.41 mm, several times over).
-    let grad = mean_log_gradient(&image, window, roi, dvs.eps);
-    let mm_per_px = 0.375 / 923.365;
-    let resolution_m = dvs.threshold_on / grad * mm_per_px;
+    // event tracker's RMS error in x stays within a tenth of that resolution (0 for the motion
+    // would miss it by the motion's RMS, 1.41 mm).
+    let resolution_m = dvs.threshold_on / r.grad * M_PER_PX;
     println!(
-        "mean |grad ln I| {grad:.3} /px: one threshold is {:.3} px = {:.1} um; RMS error x {:.1} um, theta {:.3} mrad",
-        dvs.threshold_on / grad,
+        "mean |grad ln I| {:.3} /px: one threshold is {:.3} px = {:.1} um; RMS error x {:.1} um, theta {:.3} mrad",
+        r.grad,
+        dvs.threshold_on / r.grad,
         resolution_m * 1e6,
-        rms(e_ev[0]) * 1e6,
-        rms(e_ev[1]) * 1e3
+        r.rms(0) * 1e6,
+        r.rms(1) * 1e3
     );
     assert!(
-        rms(e_ev[0]) <= resolution_m,
+        r.rms(0) <= 0.1 * resolution_m,
+        "x RMS error {} m against a tenth of one threshold's motion, {} m",
+        r.rms(0),
+        0.1 * resolution_m
+    );
+    // a turn of theta moves the ROI's corners by theta times its half diagonal
+    let half_diagonal = 0.5 * 96f64.hypot(96.0);
+    assert!(
+        r.rms(1) * half_diagonal <= 0.1 * dvs.threshold_on / r.grad,
+        "theta RMS error {} rad",
+        r.rms(1)
+    );
+}
+
+/// With mismatched thresholds (sigma_C = 0.03) a pixel that swings back and forth fires ON and
+/// OFF in turn, and a tracker that takes every pixel's thresholds as nominal misplaces its level
+/// by `n_on (Cp_x - Cp) - n_off (Cm_x - Cm)`, growing with every swing: over four swings of the
+/// plant's default view the tracker that estimates each pixel's asymmetry errs by less than
+/// half as much in x, and its error stays within a tenth of one threshold's motion.
+#[test]
+fn the_per_pixel_threshold_estimate_keeps_the_levels_of_swinging_pixels() {
+    let sensor = DvsParams::default();
+    assert!(sensor.threshold_sigma > 0.0);
+    let nominal = DvsParams {
+        threshold_sigma: 0.0,
+        ..sensor
+    };
+    let steps = 1024; // four periods of the 4 Hz sway
+    let estimated = run(&Rig::plant(), sensor, sensor, steps, sway);
+    let taken = run(&Rig::plant(), sensor, nominal, steps, sway);
+    let resolution_m = sensor.threshold_on / estimated.grad * M_PER_PX;
+    println!(
+        "RMS error x: thresholds estimated {:.1} um, taken as nominal {:.1} um; theta {:.3} / {:.3} mrad; one threshold {:.1} um",
+        estimated.rms(0) * 1e6,
+        taken.rms(0) * 1e6,
+        estimated.rms(1) * 1e3,
+        taken.rms(1) * 1e3,
+        resolution_m * 1e6
+    );
+    assert!(
+        estimated.rms(0) <= 0.1 * resolution_m,
         "x RMS error {} m",
-        rms(e_ev[0])
+        estimated.rms(0)
     );
     assert!(
-        resolution_m < 1.41e-3 / 2.0,
-        "the bound {resolution_m} m is not vacuous"
+        2.0 * estimated.rms(0) < taken.rms(0),
+        "the estimate is what keeps the levels: {} m against {} m",
+        estimated.rms(0),
+        taken.rms(0)
+    );
+}
+
+/// The coupler sways for a quarter second and stops: the events stop, and the reading holds
+/// still where the last events put it, within a tenth of one threshold's motion of the rest
+/// pose (re-registering on the dead zones alone would move it by about a third of one).
+#[test]
+fn the_reading_holds_still_when_no_event_comes() {
+    let dvs = DvsParams {
+        shot_noise_hz: 0.0,
+        leak_hz: 0.0,
+        ..DvsParams::default()
+    };
+    let moving = 256;
+    let steps = moving + 128;
+    let motion = |t: f64| sway(t.min(moving as f64 / 1024.0));
+    let r = run(&Rig::plant(), dvs, dvs, steps, motion);
+    // the first instants after the stop still hold the events of the last render interval
+    let quiet: Vec<usize> = (moving + 8..steps).collect();
+    assert!(
+        quiet.iter().all(|&k| r.events[k] == 0),
+        "no event after the stop: {:?}",
+        &r.events[moving..steps]
+    );
+    let last = r.events_reading[steps - 1];
+    let (x_moves, theta_moves) = quiet[quiet.len() / 2..]
+        .iter()
+        .map(|&k| r.events_reading[k])
+        .fold((0.0f64, 0.0f64), |(a, b), (x, th)| {
+            (a.max((x - last.0).abs()), b.max((th - last.1).abs()))
+        });
+    println!(
+        "after the stop: the last 60 quiet instants' reading within {:.3} um and {:.4} mrad of the last; error at rest x {:.1} um, theta {:.3} mrad",
+        x_moves * 1e6,
+        theta_moves * 1e3,
+        (last.0 - r.truth[steps - 1].0) * 1e6,
+        (last.1 - r.truth[steps - 1].1) * 1e3
+    );
+    assert!(
+        x_moves < 1e-7 && theta_moves < 1e-6,
+        "the reading moves with no event"
+    );
+    let resolution_m = dvs.threshold_on / r.grad * M_PER_PX;
+    assert!(
+        (last.0 - r.truth[steps - 1].0).abs() <= 0.1 * resolution_m,
+        "x at rest {} m off",
+        last.0 - r.truth[steps - 1].0
     );
 }
 
