@@ -101,3 +101,12 @@ def test_setup_refuses_an_unknown_argument_and_names_the_two_forms():
     assert "setup: unknown argument --runn" in r.stderr and "--run" in r.stderr, r.stderr
     # scripts/run installs only what the run needs (scripts/setup --run), not the test tools
     assert "scripts/setup --run" in (ROOT / "scripts" / "run").read_text()
+
+
+@pytest.mark.parametrize("secs", ["abc", "0", "-5", "1.5"])
+def test_fuzz_refuses_seconds_that_are_not_a_whole_number(secs):
+    # checked before the build: a wrong argument costs nothing and says what it wants
+    r = run([str(ROOT / "scripts" / "fuzz"), secs])
+    assert r.returncode == 2, r.stderr
+    assert f"SECONDS must be a whole number of seconds above 0, not '{secs}'" in r.stderr
+    assert "usage: scripts/fuzz [SECONDS] | --build" in r.stderr

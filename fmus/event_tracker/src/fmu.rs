@@ -42,16 +42,20 @@ pub struct EventTrackerFmu {
 type State = (Settings, Seen);
 
 impl EventTrackerFmu {
-    /// Read the parameters and take the inputs the host gave (crate doc); write the outputs.
-    pub fn new(vars: &mut Values) -> Result<EventTrackerFmu> {
-        let settings = Settings::read(vars).map_err(Error::new)?;
-        let mut t = EventTrackerFmu {
+    /// A tracker of `settings` with no reference and no instant seen yet.
+    fn unstarted(settings: Settings) -> EventTrackerFmu {
+        EventTrackerFmu {
             settings,
             tracker: None,
             reference: None,
             seen: Seen::default(),
             events: Vec::new(),
-        };
+        }
+    }
+
+    /// Read the parameters and take the inputs the host gave (crate doc); write the outputs.
+    pub fn new(vars: &mut Values) -> Result<EventTrackerFmu> {
+        let mut t = Self::unstarted(Settings::read(vars).map_err(Error::new)?);
         t.take(vars)?;
         Ok(t)
     }
@@ -157,13 +161,7 @@ impl EventTrackerFmu {
     pub fn restore(bytes: &[u8]) -> Result<EventTrackerFmu> {
         let (settings, saved): State = marths_fmi::state::decode(bytes)?;
         let corrupt = |e: Error| Error::new(format!("FMU state bytes are corrupt: {e}"));
-        let mut t = EventTrackerFmu {
-            settings,
-            tracker: None,
-            reference: None,
-            seen: Seen::default(),
-            events: Vec::new(),
-        };
+        let mut t = Self::unstarted(settings);
         if let Some(reference) = &saved.reference {
             t.take_reference(reference).map_err(corrupt)?;
         }
