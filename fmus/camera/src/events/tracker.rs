@@ -520,18 +520,12 @@ fn lerp(a: &RigidMotion, b: &RigidMotion, s: f64) -> RigidMotion {
     }
 }
 
-/// Keys' cubic convolution weights (a = -0.5) of the 4 taps around a fraction t in [0, 1), and
-/// their derivatives in t.
+/// Keys' cubic convolution weights (a = -0.5) of the 4 taps around a fraction t in [0, 1)
+/// (`lucas_kanade::keys`), and their derivatives in t.
 fn keys(t: f64) -> ([f64; 4], [f64; 4]) {
     let t2 = t * t;
-    let t3 = t2 * t;
     (
-        [
-            0.5 * (-t3 + 2.0 * t2 - t),
-            0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
-            0.5 * (-3.0 * t3 + 4.0 * t2 + t),
-            0.5 * (t3 - t2),
-        ],
+        crate::lucas_kanade::keys(t),
         [
             0.5 * (-3.0 * t2 + 4.0 * t - 1.0),
             0.5 * (9.0 * t2 - 10.0 * t),

@@ -1,6 +1,8 @@
 //! Sampling of an 8-bit frame between pixels for the inverse-compositional tracker: bilinear
 //! (2 x 2 pixels) or Keys' cubic convolution (4 x 4 pixels, a = -0.5).
 
+use std::ops::{Add, Mul, Neg, Sub};
+
 /// Sampling of the new frame between pixels. Both have the same phase error (a shift of
 /// about 0.01 px, periodic in the sub-pixel position, for the speckle's spectrum); the half-pixel
 /// template grid cancels its first harmonic (see `inverse_compositional`), so bilinear is the default.
@@ -27,16 +29,21 @@ pub(super) fn bilinear(px: &[u8], fw: usize, x: f32, y: f32) -> f32 {
     top + fy * (bottom - top)
 }
 
-/// Keys' cubic convolution weights (a = -0.5) for the 4 taps around a fraction t in [0, 1).
+/// Keys' cubic convolution weights (a = -0.5) for the 4 taps around a fraction t in [0, 1):
+/// `((-t^3 + 2 t^2 - t), (3 t^3 - 5 t^2 + 2), (-3 t^3 + 4 t^2 + t), (t^3 - t^2)) / 2`.
 #[inline(always)]
-fn keys(t: f32) -> [f32; 4] {
+pub(crate) fn keys<T>(t: T) -> [T; 4]
+where
+    T: Copy + From<f32> + Mul<Output = T> + Add<Output = T> + Sub<Output = T> + Neg<Output = T>,
+{
+    let c = |v: f32| T::from(v);
     let t2 = t * t;
     let t3 = t2 * t;
     [
-        0.5 * (-t3 + 2.0 * t2 - t),
-        0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
-        0.5 * (-3.0 * t3 + 4.0 * t2 + t),
-        0.5 * (t3 - t2),
+        c(0.5) * (-t3 + c(2.0) * t2 - t),
+        c(0.5) * (c(3.0) * t3 - c(5.0) * t2 + c(2.0)),
+        c(0.5) * (-(c(3.0) * t3) + c(4.0) * t2 + t),
+        c(0.5) * (t3 - t2),
     ]
 }
 

@@ -16,6 +16,7 @@ mod inverse_compositional;
 mod seed_lk;
 pub mod test_pattern;
 
+pub(crate) use interpolation::keys;
 pub use interpolation::Interpolation;
 pub use inverse_compositional::{InverseCompositional, IC_KEEP, IC_MARGIN};
 pub use seed_lk::{SeedLk, SEED_MARGIN, SEED_NOISE_THRESHOLD};
