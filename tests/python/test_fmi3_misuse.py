@@ -646,3 +646,64 @@ def test_the_error_state_answers_the_table_through_a_whole_sweep_on_one_instance
     assert made == 2 * (len(ALLOWED) + len(UNSUPPORTED))
     assert inst.call("fmi3Reset") == OK and state_of(inst) == I
     inst.free()
+
+
+def test_the_plants_event_binaries_answer_every_state_and_bad_argument():
+    """The event camera's Binary outputs (`events`, the step's packet; `event_reference`, the
+    event tracker's reference; docs/MODEL.md "Events between FMUs") with `tracker = events`,
+    through this ctypes host: fmi3GetBinary is refused in Instantiated and answers in
+    Initialization Mode, Step Mode and Terminated with the documented sizes (the packet 4 + 13 n
+    bytes, its count n; the reference 16 + 4 w h bytes, MER1); a bad nValues, NULL sizes and a
+    Binary read as Float64 are errors that name the cause, and the instance steps on after each."""
+    fmu = Fmu3(fmu3_path("plant"))
+    params = {"mode": "virtual", "tracker": "events"}
+    names = ("events", "event_reference")
+
+    def sizes_of(inst):
+        return {n: len(inst.get(n)) for n in names}
+
+    inst = fmu.instantiate("events in Instantiated")
+    for k, v in params.items():
+        assert inst.set(k, v) == OK, inst.messages
+    for n in names:
+        r = binary_call(inst, "fmi3GetBinary", fmu.vr(n), (c_size_t * 1)(), (c_void_p * 1)())
+        assert r == ERROR and "not allowed in state Instantiated" in inst.last_message(), inst.messages
+    assert inst.enter_init(0.0) == OK, inst.messages
+    init = sizes_of(inst)
+    assert inst.call("fmi3ExitInitializationMode") == OK, inst.messages
+    ref = inst.get("event_reference")
+    w, h = int.from_bytes(ref[12:14], "little"), int.from_bytes(ref[14:16], "little")
+    assert ref[:4] == b"MER1" and len(ref) == 16 + 4 * w * h and w * h > 0, (ref[:16], len(ref))
+    assert init == {"events": 4, "event_reference": len(ref)}, init
+    vr_u1, vr_u2 = fmu.vr("u1"), fmu.vr("u2")
+    total = 0
+    for k in range(64):
+        u = 3.0 * min(k / 16, 1.0)
+        inst.call("fmi3SetFloat64", (c_uint32 * 2)(vr_u1, vr_u2), c_size_t(2), (c_double * 2)(u, -u), c_size_t(2))
+        assert inst.step(k * H, H)[0] == OK, inst.messages
+        packet = inst.get("events")
+        n = int.from_bytes(packet[:4], "little")
+        assert len(packet) == 4 + 13 * n, (k, n, len(packet))
+        total += n
+    assert total > 0, "the moving bay fires the event camera"
+    for case, fn, args, want in (
+            ("nValues 2", "fmi3GetBinary", ((c_size_t * 2)(), (c_void_p * 2)(), 2), "nValues = 2 but nValueReferences = 1"),
+            ("NULL sizes", "fmi3GetBinary", (None, (c_void_p * 1)()), "valueSizes is NULL"),
+    ):
+        for n in names:
+            r = binary_call(inst, fn, fmu.vr(n), *args)
+            assert r == ERROR and want in inst.last_message(), (case, n, inst.messages[-1:])
+            # an argument error leaves a model that the standard puts in Terminated: reset it
+            assert inst.call("fmi3Reset") == OK, inst.messages
+            inst.init(params=params)
+    for n in names:
+        out = (c_double * 1)()
+        r = inst.call("fmi3GetFloat64", (c_uint32 * 1)(fmu.vr(n)), c_size_t(1), out, c_size_t(1))
+        assert r == ERROR and f'("{n}") is Binary, not Real' in inst.last_message(), inst.messages[-1:]
+        assert inst.call("fmi3Reset") == OK, inst.messages
+        inst.init(params=params)
+    assert inst.step(0.0, H)[0] == OK, inst.messages
+    assert inst.call("fmi3Terminate") == OK, inst.messages
+    assert sizes_of(inst)["event_reference"] == len(ref)
+    assert len(inst.get("events")) >= 4
+    inst.free()
