@@ -23,8 +23,8 @@ import pytest
 from conftest import ALL_FMUS, ROOT, fmu_path
 
 ALL = ALL_FMUS
-WIN_TARGET = ROOT / "target" / "x86_64-pc-windows-gnu" / "release"
-ARM_TARGET = ROOT / "target" / "aarch64-unknown-linux-gnu" / "release"
+WIN_TARGET = ROOT / "target" / "cross" / "x86_64-pc-windows-gnu" / "release"
+ARM_TARGET = ROOT / "target" / "cross" / "aarch64-unknown-linux-gnu" / "release"
 # `file` says, per platform folder
 ARCH = {
     "linux64": ("so", ("ELF 64-bit LSB shared object", "x86-64")),
