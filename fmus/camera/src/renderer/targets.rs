@@ -6,9 +6,13 @@
 //! rows.
 
 use std::sync::mpsc;
+use std::time::{Duration, Instant};
 
 use crate::error::CameraError;
 use crate::frame::PixelRect;
+
+/// How long a frame's read-back waits for its render in all before it is an error.
+const READBACK_WAIT: Duration = Duration::from_secs(120);
 
 pub(super) const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
 pub(super) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -123,12 +127,25 @@ impl Targets {
         self.readback.map_async(wgpu::MapMode::Read, .., move |r| {
             let _ = tx.send(r);
         });
-        device
-            .poll(wgpu::PollType::Wait {
-                submission_index: Some(index),
+        // `timeout: None` is a wait without end, but the GL backend caps one wait at
+        // i32::MAX ns (2.1 s): a software render slowed by a loaded machine is waited for
+        // again, up to READBACK_WAIT
+        let start = Instant::now();
+        loop {
+            match device.poll(wgpu::PollType::Wait {
+                submission_index: Some(index.clone()),
                 timeout: None,
-            })
-            .map_err(|e| render_err(e.to_string()))?;
+            }) {
+                Ok(_) => break,
+                Err(wgpu::PollError::Timeout) if start.elapsed() < READBACK_WAIT => continue,
+                Err(e) => {
+                    return Err(render_err(format!(
+                        "{e} (waited {:.1} s)",
+                        start.elapsed().as_secs_f64()
+                    )))
+                }
+            }
+        }
         match rx.try_recv() {
             Ok(Ok(())) => {}
             Ok(Err(e)) => return Err(render_err(e.to_string())),
