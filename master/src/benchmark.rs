@@ -32,6 +32,7 @@ use crate::event_stream;
 use crate::frequency_response;
 use crate::index_sources::{Signals, Sources};
 use crate::indices;
+use crate::plant_parameters;
 use crate::plots::Figure;
 use crate::run_options::RunOptions;
 use crate::run_report::{Report, TrialIndices};
@@ -235,13 +236,26 @@ fn run_trial(
     bar: &ProgressBar,
     spare: Vec<f64>,
 ) -> Result<Outcome, String> {
-    let trials = setup.trials;
-    let saved = setup.plant.map(|p| sys.components[p].parameters.clone());
-    if let Some(p) = setup.plant {
-        if sys.components[p].fmu.index_of(parameter::TRIAL).is_some() {
-            sys.components[p].set_text(parameter::TRIAL, &k.to_string())?;
+    plant_parameters::kept(sys, setup.plant, |sys| {
+        if let Some(p) = setup.plant {
+            if sys.components[p].fmu.index_of(parameter::TRIAL).is_some() {
+                sys.components[p].set_text(parameter::TRIAL, &k.to_string())?;
+            }
         }
-    }
+        step_trial(sys, options, setup, k, bar, spare)
+    })
+}
+
+/// Step trial `k` of `sys` as its parameters stand, recording into `spare`.
+fn step_trial(
+    sys: &mut System,
+    options: &RunOptions,
+    setup: &Setup,
+    k: u32,
+    bar: &ProgressBar,
+    spare: Vec<f64>,
+) -> Result<Outcome, String> {
+    let trials = setup.trials;
     bar.set_message(format!("{}/{trials}", k + 1));
     let offset = k as u64 * setup.steps;
     let progress = |s: &cosim::StepDone| {
@@ -286,12 +300,8 @@ fn run_trial(
         step_timeout: setup.step_timeout,
         on_hang: Some(&on_hang),
     };
-    let outcome = cosim::run_recycling(sys, &cfg, spare)
-        .map_err(|e| format!("trial {k}: {}", crate::host_errors::cli(e)));
-    if let (Some(p), Some(s)) = (setup.plant, saved) {
-        sys.components[p].parameters = s;
-    }
-    outcome
+    cosim::run_recycling(sys, &cfg, spare)
+        .map_err(|e| format!("trial {k}: {}", crate::host_errors::cli(e)))
 }
 
 /// Write results.csv of the nominal trial, results_trial<k>.csv of the others with
@@ -349,22 +359,15 @@ fn run_trials(options: &RunOptions) -> Result<RunResult, String> {
     let mut spare = Vec::new();
     let mut page_view = None;
     for k in 0..trials {
-        let restore = match (&events, k) {
-            (Some(plan), 0) => plan.set_for_nominal(&mut sys)?,
-            _ => None,
+        let memory = std::mem::take(&mut spare);
+        let outcome = match (&events, k) {
+            // the nominal trial names its events file for itself only
+            (Some(plan), 0) => plant_parameters::kept(&mut sys, setup.plant, |sys| {
+                plan.name_file(sys)?;
+                run_trial(sys, options, &setup, k, &bar, memory)
+            })?,
+            _ => run_trial(&mut sys, options, &setup, k, &bar, memory)?,
         };
-        let outcome = run_trial(
-            &mut sys,
-            options,
-            &setup,
-            k,
-            &bar,
-            std::mem::take(&mut spare),
-        );
-        if let Some(r) = restore {
-            r.restore(&mut sys);
-        }
-        let outcome = outcome?;
         simulated += outcome.steps as f64 * setup.h;
         stepping += outcome.wall_s;
         let rec = outcome.recording;

@@ -26,7 +26,7 @@ pub const FILE: &str = "events.raw";
 pub struct Plan {
     /// The EVT 3.0 file to read back, or why there is none to read.
     pub file: Result<PathBuf, String>,
-    /// Whether the master names the file for trial 0 ([`Plan::set_for_nominal`]).
+    /// Whether the master names the file for trial 0 ([`Plan::name_file`]).
     set_by_master: bool,
 }
 
@@ -60,18 +60,16 @@ impl Plan {
     }
 
     /// Before trial 0: name the events file in the plant's parameters when the master chose
-    /// it; `restore` puts the parameters back after the trial (so that the other trials write
-    /// no events).
-    pub fn set_for_nominal(&self, sys: &mut System) -> Result<Option<Restore>, String> {
+    /// it (the caller puts the parameters back after the trial, crate::plant_parameters, so
+    /// that the other trials write no events).
+    pub fn name_file(&self, sys: &mut System) -> Result<(), String> {
         let (true, Ok(path)) = (self.set_by_master, &self.file) else {
-            return Ok(None);
+            return Ok(());
         };
         let p = sys.component(instance::PLANT).map_err(|e| e.to_string())?;
-        let saved = sys.components[p].parameters.clone();
         sys.components[p]
             .set_text(parameter::EVENTS_FILE, &path.display().to_string())
-            .map_err(crate::host_errors::cli)?;
-        Ok(Some(Restore { plant: p, saved }))
+            .map_err(crate::host_errors::cli)
     }
 
     /// The events of the nominal trial (after the trials: the plant flushes the file when it
@@ -85,19 +83,6 @@ impl Plan {
             )
         })?;
         read_evt3(&bytes).map_err(|e| format!("{}: {e}", path.display()))
-    }
-}
-
-/// The plant's parameters before [`Plan::set_for_nominal`].
-pub struct Restore {
-    plant: usize,
-    saved: Vec<(u32, String, marths_host::fmu::Value)>,
-}
-
-impl Restore {
-    /// Put them back.
-    pub fn restore(self, sys: &mut System) {
-        sys.components[self.plant].parameters = self.saved;
     }
 }
 

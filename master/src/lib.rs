@@ -27,6 +27,7 @@ pub mod leaderboard;
 pub mod machine;
 pub mod misuse_report;
 pub mod numbered;
+pub mod plant_parameters;
 pub mod plots;
 pub mod progress;
 pub mod report;

@@ -94,9 +94,9 @@ pub fn run(
     trial: impl FnOnce(&mut System) -> Result<Outcome, String>,
 ) -> Result<Compared, String> {
     let p = sys.component(instance::PLANT).map_err(|e| e.to_string())?;
-    let saved = sys.components[p].parameters.clone();
-    let result = set_other(sys, other).and_then(|_| trial(sys));
-    sys.components[p].parameters = saved;
+    let result = crate::plant_parameters::kept(sys, Some(p), |sys| {
+        set_other(sys, other).and_then(|_| trial(sys))
+    });
     let outcome = result.map_err(|e| format!("--compare-tracker {other}: {e}"))?;
     if let Some(e) = outcome.error {
         return Err(format!(
