@@ -8,7 +8,9 @@ tracker's x_camera, theta_camera are the plant's own reading, bit for bit, at ev
 same events through the same code); a tracker that assumes another threshold reads otherwise
 (the control). Without `tracker = events` the plant's event_reference is the 16-byte header
 alone; a reference of the wrong size and a malformed packet are fmi3Errors with the message
-naming the cause and the remedy. And the closed loop of systems/vmarths_virtual_events_fmi3.ssd
+naming the cause and the remedy. The tracker's FMU state (get/set, serialized into another
+instance) tracks on as the saved tracker, and its size does not grow with the instants tracked.
+And the closed loop of systems/vmarths_virtual_events_fmi3.ssd
 (the event tracker FMU in the SSP system's `tracker` slot) is the built-in event loop's, column
 for column.
 
@@ -125,6 +127,69 @@ def test_a_tracker_assuming_another_threshold_reads_otherwise(tmp_path):
     _, rows = side_by_side(tmp_path, threshold=0.25)
     differ = sum(1 for plant, fmu, *_ in rows if plant != fmu)
     assert differ > STEPS // 2, differ
+
+
+def test_a_restored_fmu_state_tracks_on_as_the_saved_tracker_and_its_size_does_not_grow(tmp_path):
+    """The tracker's FMU state (the plant refuses its own with tracker = events): get it after
+    128 steps, step on 128 steps recording the outputs, set it and take the same 128 steps'
+    inputs again: the same outputs, bit for bit; so does a second instance given the serialized
+    state. The serialized state's size, less the input packet it holds (the variables' values are
+    part of it), does not grow with the instants tracked (the tracker's memory, not every packet:
+    13 bytes per event), but for a few bytes of varint counters."""
+    os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
+    plant = Slave("plant", tmp_path)
+    plant.start(strings={"mode": "virtual", "tracker": "events"})
+    reference = plant.binary("event_reference")
+    inputs = []
+    for k in range(256):
+        plant.s.setFloat64([plant.vr["u1"], plant.vr["u2"]], list(drive(k * H)))
+        plant.s.doStep(k * H, H)
+        inputs.append((plant.binary("events"), plant.s.getInt32([plant.vr["frame"]])[0]))
+    plant.close()
+
+    def step(t, k):
+        tv = t.vr
+        events, frame = inputs[k]
+        t.s.setBinary([tv["events"], tv["event_reference"]], [events, reference])
+        t.s.setInt32([tv["frame"]], [frame])
+        t.s.doStep(k * H, H)
+        return t.reals("x_camera", "theta_camera"), t.s.getInt32([tv["events_used"]])[0]
+
+    def serialized(t):
+        state = t.s.getFMUState()
+        b = t.s.serializeFMUState(state)
+        t.s.freeFMUState(state)
+        return b
+
+    tracker = Slave("event_tracker", tmp_path)
+    tracker.start(binaries={"event_reference": reference})
+    early_used = [step(tracker, k) for k in range(16)][-1][1]
+    early = len(serialized(tracker)) - len(inputs[15][0])
+    for k in range(16, 128):
+        step(tracker, k)
+    saved, saved_bytes = tracker.s.getFMUState(), serialized(tracker)
+    on = [step(tracker, k) for k in range(128, 256)]
+    late = len(serialized(tracker)) - len(inputs[255][0])
+    tracker.s.setFMUState(saved)
+    again = [step(tracker, k) for k in range(128, 256)]
+    tracker.s.freeFMUState(saved)
+    tracker.close()
+
+    other = Slave("event_tracker", tmp_path / "other")
+    other.start(binaries={"event_reference": reference})
+    state = other.s.deserializeFMUState(saved_bytes)
+    other.s.setFMUState(state)
+    other.s.freeFMUState(state)
+    restored = [step(other, k) for k in range(128, 256)]
+    other.close()
+
+    between = on[-1][1] - early_used
+    print(f"serialized state less the input packet: {early} bytes after 16 steps, {late} after 256 "
+          f"({between} events between)")
+    assert again == on
+    assert restored == on
+    assert on[-1][1] - on[0][1] > 1000 and any(x != 0.0 for (x, _), _ in on), "the check is not vacuous"
+    assert late <= early + 64, (early, late, between)
 
 
 def reference_bytes(width=168, height=72, x0=76, y0=84):

@@ -3,6 +3,7 @@
 
 use marths_camera::events::{
     decode_packet, instant_us, is_no_reference, Event, EventReference, EventTracker,
+    EventTrackerMemory,
 };
 use marths_camera::node_reading;
 use marths_fmi::{Context, Error, FmuSpec, Model, Result, Values};
@@ -12,9 +13,10 @@ use crate::checks::check_events;
 use crate::settings::Settings;
 use crate::variables::vr;
 
-/// What the tracker has seen: its FMU state beside its settings. The tracker's memory is not
-/// saved as such (`EventTracker` does not expose it): the reference and every instant's packet
-/// are, and a restore tracks them again, which gives the same memory bit for bit.
+/// What the tracker has seen: its FMU state beside its settings and the tracker's memory
+/// (`EventTrackerMemory`: a restore builds the tracker from the settings and the reference and
+/// gives it the memory, which makes it the saved tracker bit for bit; the state's size does not
+/// grow with the instants tracked).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 struct Seen {
     /// The reference's bytes, once taken.
@@ -23,8 +25,6 @@ struct Seen {
     last: u32,
     /// The node's displacement [m] and rotation [rad] then.
     reading: (f64, f64),
-    /// Each instant tracked: (instant, packet bytes), in order.
-    log: Vec<(u32, Vec<u8>)>,
 }
 
 /// The event tracker FMU's model as built at initialization.
@@ -38,8 +38,8 @@ pub struct EventTrackerFmu {
     events: Vec<Event>,
 }
 
-/// What `save_state` stores.
-type State = (Settings, Seen);
+/// What `save_state` stores: the tracker's memory once there is a tracker (a reference).
+type State = (Settings, Seen, Option<EventTrackerMemory>);
 
 impl EventTrackerFmu {
     /// A tracker of `settings` with no reference and no instant seen yet.
@@ -87,9 +87,7 @@ impl EventTrackerFmu {
             )));
         }
         if frame == last + 1 {
-            let packet = vars.binary(vr::EVENTS);
-            self.track(frame, packet)?;
-            self.seen.log.push((frame, packet.to_vec()));
+            self.track(frame, vars.binary(vr::EVENTS))?;
         }
         self.write_outputs(vars);
         Ok(())
@@ -157,21 +155,48 @@ impl EventTrackerFmu {
     }
 
     /// The tracker of bytes from [`Model::save_state`]: built from the saved settings and
-    /// reference, then every saved instant tracked again.
+    /// reference, then given the saved tracker's memory.
     pub fn restore(bytes: &[u8]) -> Result<EventTrackerFmu> {
-        let (settings, saved): State = marths_fmi::state::decode(bytes)?;
+        let (settings, saved, memory): State = marths_fmi::state::decode(bytes)?;
         let corrupt = |e: Error| Error::new(format!("FMU state bytes are corrupt: {e}"));
         let mut t = Self::unstarted(settings);
         if let Some(reference) = &saved.reference {
             t.take_reference(reference).map_err(corrupt)?;
         }
-        for (frame, packet) in &saved.log {
-            t.track(*frame, packet).map_err(corrupt)?;
+        match (t.tracker.as_mut(), &memory) {
+            (None, None) => {}
+            (Some(tracker), Some(memory)) => {
+                let t_us = instant_us(saved.last as u64, t.settings.camera_rate_hz);
+                if memory.t_last_us() != t_us {
+                    return Err(Error::new(format!(
+                        "FMU state bytes are corrupt: the tracker's memory is of {} us, the \
+                         last instant {} of {t_us} us",
+                        memory.t_last_us(),
+                        saved.last
+                    )));
+                }
+                tracker.set_memory(memory).map_err(|e| {
+                    Error::new(format!(
+                        "FMU state bytes are corrupt: the tracker's memory does not fit: {e}"
+                    ))
+                })?;
+            }
+            (Some(_), None) => {
+                return Err(Error::new(
+                    "FMU state bytes are corrupt: a reference without the tracker's memory",
+                ))
+            }
+            (None, Some(_)) => {
+                return Err(Error::new(
+                    "FMU state bytes are corrupt: the tracker's memory without a reference",
+                ))
+            }
         }
-        if (t.seen.last, t.seen.reading) != (saved.last, saved.reading) {
-            return Err(Error::new(
-                "FMU state bytes are corrupt: the instants tracked again end elsewhere",
-            ));
+        if saved.reference.is_none() && (saved.last, saved.reading) != (0, (0.0, 0.0)) {
+            return Err(Error::new(format!(
+                "FMU state bytes are corrupt: instant {} tracked without a reference",
+                saved.last
+            )));
         }
         t.seen = saved;
         Ok(t)
@@ -198,7 +223,8 @@ impl Model for EventTrackerFmu {
     }
 
     fn save_state(&self) -> Result<Vec<u8>> {
-        marths_fmi::state::encode(&(&self.settings, &self.seen))
+        let memory = self.tracker.as_ref().map(EventTracker::memory);
+        marths_fmi::state::encode(&(&self.settings, &self.seen, memory))
     }
 
     fn load_state(bytes: &[u8], _previous: Option<Self>, _ctx: &Context) -> Result<Self> {
@@ -423,6 +449,84 @@ mod tests {
         assert_eq!(v, w);
         assert_ne!(v.real(vr::X_CAMERA), 0.0, "the test moves the tracker");
         assert!(EventTrackerFmu::restore(&[1, 2, 3]).is_err());
+    }
+
+    /// Take instants `from..to` of `packet(k, 30 + 7 k)`; the events in them.
+    fn take_instants(t: &mut EventTrackerFmu, v: &mut Values, from: u32, to: u32) -> u32 {
+        (from..to)
+            .map(|k| {
+                v.set_integer(vr::FRAME, k as i32);
+                v.set_binary(vr::EVENTS, &packet(k, 30 + 7 * k));
+                t.take(v).unwrap();
+                30 + 7 * k
+            })
+            .sum()
+    }
+
+    #[test]
+    fn the_saved_state_does_not_grow_with_the_instants_tracked() {
+        let (mut t, mut v) = fresh();
+        let before = t.save_state().unwrap().len();
+        take_instants(&mut t, &mut v, 1, 20);
+        let early = t.save_state().unwrap().len();
+        let events = take_instants(&mut t, &mut v, 20, 80);
+        let late = t.save_state().unwrap().len();
+        println!(
+            "state: {before} bytes at instant 0, {early} at 19, {late} at 79 ({events} events)"
+        );
+        // equal but for postcard's varints of the counters (the last instant's time, the
+        // events, the pixels' counts): a byte now and then, where a log of the packets grew by
+        // 13 bytes per event (48541, 73374 and 367464 bytes)
+        assert!(
+            late <= early + 16,
+            "{early} bytes at instant 19, {late} at 79"
+        );
+        assert!(events > 10_000);
+    }
+
+    #[test]
+    fn corrupt_states_are_refused_by_cause() {
+        let (mut t, mut v) = fresh();
+        take_instants(&mut t, &mut v, 1, 5);
+        let (settings, seen4, memory4): State =
+            marths_fmi::state::decode(&t.save_state().unwrap()).unwrap();
+        take_instants(&mut t, &mut v, 5, 9);
+        let (_, seen8, memory8): State =
+            marths_fmi::state::decode(&t.save_state().unwrap()).unwrap();
+        let refused = |state: State| {
+            let bytes = marths_fmi::state::encode(&state).unwrap();
+            EventTrackerFmu::restore(&bytes).err().unwrap().message
+        };
+        assert_eq!(
+            refused((settings.clone(), seen8.clone(), memory4)),
+            "FMU state bytes are corrupt: the tracker's memory is of 3906 us, the last instant 8 \
+             of 7813 us"
+        );
+        assert_eq!(
+            refused((settings.clone(), seen8.clone(), None)),
+            "FMU state bytes are corrupt: a reference without the tracker's memory"
+        );
+        let unstarted = Seen::default();
+        assert_eq!(
+            refused((settings.clone(), unstarted, memory8.clone())),
+            "FMU state bytes are corrupt: the tracker's memory without a reference"
+        );
+        let no_reference = Seen {
+            reference: None,
+            ..seen4
+        };
+        assert_eq!(
+            refused((settings.clone(), no_reference, None)),
+            "FMU state bytes are corrupt: instant 4 tracked without a reference"
+        );
+        let other = Seen {
+            reference: Some(reference([640, 480])),
+            ..seen8
+        };
+        assert!(refused((settings, other, memory8)).starts_with(
+            "FMU state bytes are corrupt: input event_reference: the reference comes from a \
+             640 x 480 px sensor"
+        ));
     }
 
     #[test]

@@ -31,10 +31,12 @@
 //! optics variables (declarations, defaults, reading and checks), lives once in
 //! `tracker::optics`, which both tables use.
 //!
-//! FMU state: the settings, the reference's bytes and every tracked instant's packet; a restore
-//! (into a fresh instance too) tracks them again from the reference, which rebuilds the
-//! tracker's memory bit for bit (`EventTracker` does not expose its memory; the saved state
-//! grows by the packets, 13 bytes per event).
+//! FMU state: the settings, the reference's bytes, the last instant tracked and its reading,
+//! and the tracker's memory (`marths_camera::events::EventTrackerMemory`: per window pixel the
+//! counts, the thresholds' estimate and its sums; the last motion and its time); a restore
+//! (into a fresh instance too) builds the tracker from the settings and the reference and gives
+//! it the memory, which makes it the saved tracker bit for bit. Its size does not grow with the
+//! instants tracked (about 460 kB for the plant's 168 x 72 px window).
 //!
 //! - variables.rs: the variable table ([`vr`]);
 //! - settings.rs: the parameters, read and checked, and the tracker they build;

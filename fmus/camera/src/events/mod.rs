@@ -13,7 +13,9 @@
 //!   renders (ESIM's adaptive sampling, as a refinement rather than a prediction).
 //!
 //! - [`EventTracker`] (tracker.rs): the node's displacement and rotation from the events since
-//!   the last instant, registered against the reference render of the speckle.
+//!   the last instant, registered against the reference render of the speckle;
+//!   [`EventTrackerMemory`] (tracker_memory.rs): what it has learnt, a value to save and
+//!   restore.
 //! - [`encode_packet`], [`decode_packet`] (packet.rs): a step's events as the FMI 3.0 Binary
 //!   `events`, and the time of a camera instant in it ([`instant_us`]).
 //! - [`EventReference`] (reference.rs): the tracker's reference as the FMI 3.0 Binary
@@ -38,6 +40,7 @@ mod sink;
 #[cfg(test)]
 mod tests;
 mod tracker;
+mod tracker_memory;
 
 pub use aedat4::Aedat4Writer;
 pub use evt3::Evt3Writer;
@@ -51,6 +54,7 @@ pub use reference::{
 };
 pub use sampling::{sample_interval, SamplingStats};
 pub use tracker::EventTracker;
+pub use tracker_memory::EventTrackerMemory;
 
 /// One event: pixel (x, y) of the full sensor, time [us], polarity (true: ON, log intensity up).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

@@ -53,10 +53,17 @@
 //! with a bias), and a registration that moves a corner of the region more than
 //! [`MAX_JUMP_PX`] is refused and the motion holds. The node's displacement and rotation follow from `p_k` through the
 //! calibration as for the frame trackers (`Tracker::to_metric`).
+//!
+//! Memory. What the tracker carries from one instant to the next (the per-pixel counts, the
+//! thresholds' estimates and their sums, the last motion and its time, the events used, the
+//! instants refused) is one value, [`EventTrackerMemory`] (tracker_memory.rs):
+//! [`EventTracker::memory`] reads it, and [`EventTracker::set_memory`] gives it to a tracker
+//! built with the same arguments, which then tracks on as the first, bit for bit (the
+//! event_tracker FMU's state).
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 
-use super::{DvsParams, Event, MIN_THRESHOLD};
+use super::{DvsParams, Event, EventTrackerMemory, MIN_THRESHOLD};
 use crate::error::CameraError;
 use crate::frame::PixelRect;
 use crate::lucas_kanade::RigidMotion;
@@ -93,12 +100,10 @@ pub struct EventTracker {
     rect: PixelRect,
     roi: PixelRect,
     template: Vec<f32>,
-    /// Per window pixel: ON and OFF events so far.
-    counts: Vec<[i32; 2]>,
-    /// Per window pixel: its thresholds' estimate (Cp_i, Cm_i) and the sums of their least
-    /// squares (module doc).
-    thresholds: Vec<[f64; 2]>,
-    sums: Vec<[f64; 2]>,
+    /// What it has learnt from the events: per window pixel the counts, the thresholds'
+    /// estimate (Cp_i, Cm_i) and the sums of their least squares (module doc); the last
+    /// instant's motion and time, the events used, the instants refused.
+    memory: EventTrackerMemory,
     c_on: f64,
     c_off: f64,
     /// Weight of the prior (Cp, Cm) in the thresholds' least squares.
@@ -106,12 +111,6 @@ pub struct EventTracker {
     /// The thresholds' mismatch sigma_C / sqrt(2): the spread of a level per net event.
     sigma: f64,
     metric: Tracker,
-    /// The motion at the last instant.
-    last: RigidMotion,
-    t_last_us: i64,
-    events: u64,
-    /// Instants whose registration was refused ([`MAX_JUMP_PX`]).
-    rejected: u64,
     /// The region's pixels (window indices).
     region_pixels: Vec<usize>,
     region: PixelRect,
@@ -185,9 +184,7 @@ impl EventTracker {
             rect,
             roi,
             template,
-            counts: vec![[0; 2]; n],
-            thresholds: vec![[params.threshold_on, params.threshold_off]; n],
-            sums: vec![[0.0; 2]; n],
+            memory: EventTrackerMemory::new(params, n, t0_us),
             c_on: params.threshold_on,
             c_off: params.threshold_off,
             prior,
@@ -201,23 +198,39 @@ impl EventTracker {
                 .collect(),
             region,
             metric: Tracker::new(TrackerMode::Improved, roi, calibration)?,
-            last: RigidMotion::default(),
-            t_last_us: t0_us,
-            events: 0,
-            rejected: 0,
             scratch: Vec::new(),
         })
     }
 
     /// Events used so far.
     pub fn events(&self) -> u64 {
-        self.events
+        self.memory.events
     }
 
     /// Instants whose registration jumped by more than [`MAX_JUMP_PX`] from the guess and was
     /// refused (the motion held).
     pub fn rejected(&self) -> u64 {
-        self.rejected
+        self.memory.rejected
+    }
+
+    /// What it has learnt from the events tracked (see [`EventTrackerMemory`]).
+    pub fn memory(&self) -> EventTrackerMemory {
+        self.memory.clone()
+    }
+
+    /// Take up `memory` from [`EventTracker::memory`] of a tracker built with the same
+    /// arguments: this tracker then tracks on as that one, bit for bit. A memory that cannot
+    /// be this tracker's (per-pixel lists of another window's size, values that are not
+    /// finite) is refused, the tracker left as it was.
+    pub fn set_memory(&mut self, memory: &EventTrackerMemory) -> Result<(), CameraError> {
+        if let Some(cause) = memory.misfit(self.rect.width, self.rect.height) {
+            return Err(CameraError::Parameter {
+                name: "event tracker memory",
+                cause,
+            });
+        }
+        self.memory = memory.clone();
+        Ok(())
     }
 
     /// The reference log intensity at window coordinates (u, v) [px] and its gradient (Keys'
@@ -263,7 +276,7 @@ impl EventTracker {
     /// (time-ordered, inside the window).
     pub fn track(&mut self, events: &[Event], t_us: i64) -> Result<Measurement, CameraError> {
         self.count(events, t_us)?;
-        let prev = self.last;
+        let prev = self.memory.last;
         if self.scratch.is_empty() {
             // no event: nothing has changed by a threshold, and the reading holds
             return Ok(self.measure(prev, t_us));
@@ -275,7 +288,7 @@ impl EventTracker {
             self.calibrate(&prev, &m);
             m
         } else {
-            self.rejected += 1;
+            self.memory.rejected += 1;
             prev
         };
         Ok(self.measure(m, t_us))
@@ -283,8 +296,8 @@ impl EventTracker {
 
     /// Take `m` as the motion at `t_us`: the node's displacement and rotation.
     fn measure(&mut self, m: RigidMotion, t_us: i64) -> Measurement {
-        self.last = m;
-        self.t_last_us = t_us;
+        self.memory.last = m;
+        self.memory.t_last_us = t_us;
         let (x_m, theta_rad) = self.metric.to_metric(&m);
         Measurement {
             x_m,
@@ -304,7 +317,7 @@ impl EventTracker {
     fn count(&mut self, events: &[Event], t_us: i64) -> Result<(), CameraError> {
         let (r, region) = (self.rect, self.region);
         self.scratch.clear();
-        let t_last = self.t_last_us;
+        let t_last = self.memory.t_last_us;
         let span = (t_us - t_last).max(1) as f64;
         for e in events {
             let (x, y) = (e.x as u32, e.y as u32);
@@ -318,7 +331,7 @@ impl EventTracker {
                 });
             }
             let i = ((y - r.y) * r.width + (x - r.x)) as usize;
-            let n = &mut self.counts[i];
+            let n = &mut self.memory.counts[i];
             n[usize::from(!e.on)] += 1;
             let n = *n;
             if region.contains_pixel(x, y) {
@@ -327,13 +340,13 @@ impl EventTracker {
                 self.scratch.push((i, level, s, n));
             }
         }
-        self.events += events.len() as u64;
+        self.memory.events += events.len() as u64;
         Ok(())
     }
 
     /// Pixel `i`'s level after `n` = [ON, OFF] events: `T(x) + n_on Cp_i - n_off Cm_i`.
     fn level(&self, i: usize, n: [i32; 2]) -> f64 {
-        let [cp, cm] = self.thresholds[i];
+        let [cp, cm] = self.memory.thresholds[i];
         self.template[i] as f64 + n[0] as f64 * cp - n[1] as f64 * cm
     }
 
@@ -464,8 +477,8 @@ impl EventTracker {
             let Some((t, grad)) = self.sample(q.x, q.y) else {
                 continue;
             };
-            let [cp, cm] = self.thresholds[i];
-            let [on, off] = self.counts[i];
+            let [cp, cm] = self.memory.thresholds[i];
+            let [on, off] = self.memory.counts[i];
             let r0 = t - self.level(i, [on, off]);
             let wide = 2.0 * self.sigma * (on - off).unsigned_abs() as f64;
             zones.push((
@@ -494,11 +507,11 @@ impl EventTracker {
             let (on, off) = (on as f64, off as f64);
             let z = t - self.template[i] as f64 - on * self.c_on + off * self.c_off;
             let u = 0.5 * (on + off);
-            let a = &mut self.sums[i];
+            let a = &mut self.memory.sums[i];
             a[0] += u * u;
             a[1] += u * z;
             let d = a[1] / (a[0] + self.prior);
-            self.thresholds[i] = [
+            self.memory.thresholds[i] = [
                 (self.c_on + 0.5 * d).max(MIN_THRESHOLD),
                 (self.c_off - 0.5 * d).max(MIN_THRESHOLD),
             ];
