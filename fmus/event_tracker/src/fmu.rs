@@ -542,5 +542,9 @@ mod tests {
         assert!(bad(&|v| v.set_real(vr::FX, -1.0)).contains("fx"));
         assert!(bad(&|v| v.set_real(vr::DISTANCE, 0.0)).contains("distance"));
         assert!(bad(&|v| v.set_real(vr::LEVER_X, f64::NAN)).contains("lever_x"));
+        assert!(bad(&|v| v.set_real(vr::EVENT_ACCELERATION, -1.0))
+            .starts_with("event_acceleration = -1 m/s^2"));
+        assert!(bad(&|v| v.set_real(vr::EVENT_ANGULAR_ACCELERATION, 0.0))
+            .contains("set both above 0 (the motion model) or both to 0 (none)"));
     }
 }

@@ -2,7 +2,7 @@
 //! the optics (`tracker::optics`), the DVS threshold `event_threshold` the tracker assumes and
 //! the `camera_rate` that times the instants; and the tracker they build over a reference.
 
-use marths_camera::events::{DvsParams, EventReference, EventTracker};
+use marths_camera::events::{DvsParams, EventReference, EventTracker, MotionModel};
 use marths_fmi::Values;
 use serde::{Deserialize, Serialize};
 use tracker::optics::Optics;
@@ -16,6 +16,8 @@ pub struct Settings {
     /// Cp = Cm [log intensity].
     pub threshold: f64,
     pub camera_rate_hz: f64,
+    /// The motion model (`event_acceleration`, `event_angular_acceleration`).
+    pub motion: MotionModel,
 }
 
 impl Settings {
@@ -25,7 +27,12 @@ impl Settings {
             optics: Optics::read(vars, &OPTICS)?,
             threshold: vars.real(vr::EVENT_THRESHOLD),
             camera_rate_hz: vars.real(vr::CAMERA_RATE),
+            motion: MotionModel {
+                acceleration: vars.real(vr::EVENT_ACCELERATION),
+                angular_acceleration: vars.real(vr::EVENT_ANGULAR_ACCELERATION),
+            },
         };
+        s.motion.validate()?;
         s.dvs()
             .validate()
             .map_err(|e| format!("event_threshold = {}: {e}", s.threshold))?;
@@ -78,6 +85,7 @@ impl Settings {
             rect,
             roi,
             self.optics.calibration,
+            self.motion,
             0,
         )
         .map_err(|e| format!("input event_reference: {e}"))

@@ -1,10 +1,11 @@
 //! The event tracker FMU's variables, each declared once (`marths_fmi::variables!`): the table
 //! modelDescription.xml is generated from, and the typed handles `vr::*` the model reads and
 //! writes. The optics (sensor, ROI, lens, distance, lever) are the frame tracker FMU's
-//! (`tracker::optics`), and `event_threshold`, `camera_rate` default to the plant's, so that
+//! (`tracker::optics`), and `event_threshold`, `event_acceleration`,
+//! `event_angular_acceleration`, `camera_rate` default to the plant's, so that
 //! the default plant with `tracker = events` and this FMU at its defaults measure alike.
 
-use marths_camera::events::{DvsParams, NO_REFERENCE};
+use marths_camera::events::{DvsParams, MotionModel, NO_REFERENCE};
 use tracker::optics::{declare, OpticsVars};
 
 /// The camera rate of the plant's default camera [Hz].
@@ -31,6 +32,18 @@ marths_fmi::variables! {
             .min(0.01)
             .max(5.0)
             .doc("contrast threshold Cp = Cm of the camera's DVS pixels that the tracker assumes [natural log of the intensity] (the plant's event_threshold)"),
+        EVENT_ACCELERATION: Real = "event_acceleration"
+            .parameter()
+            .start(MotionModel::default().acceleration)
+            .unit("m/s2")
+            .min(0.0)
+            .doc("the tracker's motion model, the spread of the node's acceleration along the face [m/s2] (the plant's event_acceleration; docs/MODEL.md \"Event tracker\"); 0 with event_angular_acceleration 0: none"),
+        EVENT_ANGULAR_ACCELERATION: Real = "event_angular_acceleration"
+            .parameter()
+            .start(MotionModel::default().angular_acceleration)
+            .unit("rad/s2")
+            .min(0.0)
+            .doc("the tracker's motion model, the spread of the node's angular acceleration [rad/s2] (the plant's event_angular_acceleration); 0 with event_acceleration 0: none"),
         CAMERA_RATE: Real = "camera_rate"
             .parameter()
             .start(DEFAULT_CAMERA_RATE_HZ)

@@ -16,6 +16,8 @@
 //!   the last instant, registered against the reference render of the speckle;
 //!   [`EventTrackerMemory`] (tracker_memory.rs): what it has learnt, a value to save and
 //!   restore.
+//! - [`MotionModel`] (motion_filter.rs): the tracker's constant-velocity Kalman filter, whose
+//!   prediction is each instant's prior, and its acceleration spreads.
 //! - [`encode_packet`], [`decode_packet`] (packet.rs): a step's events as the FMI 3.0 Binary
 //!   `events`, and the time of a camera instant in it ([`instant_us`]).
 //! - [`EventReference`] (reference.rs): the tracker's reference as the FMI 3.0 Binary
@@ -32,6 +34,7 @@
 mod aedat4;
 mod evt3;
 mod evt3_reader;
+mod motion_filter;
 mod packet;
 mod pixel;
 mod reference;
@@ -45,6 +48,7 @@ mod tracker_memory;
 pub use aedat4::Aedat4Writer;
 pub use evt3::Evt3Writer;
 pub use evt3_reader::{read_evt3, Evt3Stream};
+pub use motion_filter::MotionModel;
 pub use packet::{
     decode_packet, encode_packet, instant_us, PACKET_EVENT_BYTES, PACKET_HEADER_BYTES,
 };

@@ -27,15 +27,20 @@
 //! sum_events rho(T(W(x_e; p_e)) - l_e)           p_e = p_k-1 + s_e (p_k - p_k-1),
 //!                                                 s_e = (t_e - t_k-1) / (t_k - t_k-1)
 //! + sum_region pixels rho(dz_x(T(W(x; p_k)) - l(x)))
-//! + DAMPING |p_k - p_k-1|^2 / 2                   (phi scaled by the region's half diagonal)
+//! + LEVEL_SIGMA^2 (p_k - p_pred)^T P_pp^-1 (p_k - p_pred) / 2
 //! ```
 //!
 //! The first sum: an event says that its pixel's level reached `l_e` (after it) at `t_e`, and
 //! the motion is linear in time within the step. The second: a pixel that has not fired since
 //! its last event has its level within the thresholds, so `dz_x(r)` is 0 for
 //! `-Cm_x - w_x < r < Cp_x + w_x` and the excess outside (a dead zone), widened by
-//! `w_x = 2 sigma_C / sqrt 2 |n_on - n_off|`, twice the level's uncertainty. The damping only
-//! decides where the events and the dead zones leave the motion free. `rho` is Huber's
+//! `w_x = 2 sigma_C / sqrt 2 |n_on - n_off|`, twice the level's uncertainty. The third: the
+//! motion model's prior (motion_filter.rs, a constant-velocity Kalman filter whose
+//! acceleration spreads are the [`MotionModel`]'s), its prediction `p_pred` for `t_k` and that
+//! position's covariance `P_pp` (phi scaled by the region's half diagonal, in px at its
+//! corners); the registration's minimum and its Hessian there update the filter. Without a
+//! motion model ([`MotionModel::OFF`]) it is `DAMPING |p_k - p_k-1|^2 / 2`, which only decides
+//! where the events and the dead zones leave the motion free. `rho` is Huber's
 //! (quadratic within min(Cp, Cm) / 2); `T` and its gradient by Keys' cubic convolution;
 //! Gauss-Newton from `p_k-1`, [`ITERATIONS`] iterations, each step halved (down to
 //! [`MIN_STEP`]) until the cost falls: the dead zones are one-sided, and a full step out of
@@ -50,8 +55,13 @@
 //!
 //! An instant with no event in the region holds the motion (no pixel's level has moved by a
 //! threshold: the dead zones alone would only move it within what they leave free, and did so
-//! with a bias), and a registration that moves a corner of the region more than
-//! [`MAX_JUMP_PX`] is refused and the motion holds. The node's displacement and rotation follow from `p_k` through the
+//! with a bias), and the motion model takes it as a stop, its velocity 0: at velocity `v` the
+//! region's pixels fire about `lambda = sum_x |grad T(x) . v| dt / C` events in the instant
+//! (each pixel once per threshold its level moves), so an instant with none has the
+//! likelihood `exp(-lambda)`, which over the region's thousands of pixels leaves `|v|` within
+//! about a tenth of a px/s of 0. A registration that moves a corner of the region more than
+//! [`MAX_JUMP_PX`] is refused, the motion holds and the motion model restarts there at rest.
+//! The node's displacement and rotation follow from `p_k` through the
 //! calibration as for the frame trackers (`Tracker::to_metric`).
 //!
 //! Memory. What the tracker carries from one instant to the next (the per-pixel counts, the
@@ -63,6 +73,7 @@
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 
+use super::motion_filter::{MotionFilter, MotionModel};
 use super::{DvsParams, Event, EventTrackerMemory, MIN_THRESHOLD};
 use crate::error::CameraError;
 use crate::frame::PixelRect;
@@ -129,10 +140,15 @@ impl EventTracker {
         rect: PixelRect,
         roi: PixelRect,
         calibration: Calibration,
+        motion: MotionModel,
         t0_us: i64,
     ) -> Result<Self, CameraError> {
         params.validate().map_err(|cause| CameraError::Parameter {
             name: "event camera",
+            cause,
+        })?;
+        motion.validate().map_err(|cause| CameraError::Parameter {
+            name: "event tracker motion model",
             cause,
         })?;
         if reference.len() != rect.width as usize * rect.height as usize {
@@ -184,7 +200,24 @@ impl EventTracker {
             rect,
             roi,
             template,
-            memory: EventTrackerMemory::new(params, n, t0_us),
+            memory: EventTrackerMemory::new(
+                params,
+                n,
+                t0_us,
+                motion.is_on().then(|| {
+                    let px_per_m = |f: f64| f / calibration.distance_m;
+                    let (fx, fy) = (calibration.intrinsics.fx, calibration.intrinsics.fy);
+                    MotionFilter::new(
+                        Vector3::zeros(),
+                        t0_us,
+                        Vector3::new(
+                            motion.acceleration * px_per_m(fx),
+                            motion.acceleration * px_per_m(fy),
+                            motion.angular_acceleration * half_diagonal(&region),
+                        ),
+                    )
+                }),
+            ),
             c_on: params.threshold_on,
             c_off: params.threshold_off,
             prior,
@@ -223,7 +256,16 @@ impl EventTracker {
     /// be this tracker's (per-pixel lists of another window's size, values that are not
     /// finite) is refused, the tracker left as it was.
     pub fn set_memory(&mut self, memory: &EventTrackerMemory) -> Result<(), CameraError> {
-        if let Some(cause) = memory.misfit(self.rect.width, self.rect.height) {
+        let misfit = memory
+            .misfit(self.rect.width, self.rect.height)
+            .or_else(|| {
+                (memory.filter.is_some() != self.memory.filter.is_some()).then(|| {
+                    "it is of a tracker with a motion model where this one has none, or the other \
+                 way round: restore the memory of a tracker of the same event_acceleration"
+                        .to_string()
+                })
+            });
+        if let Some(cause) = misfit {
             return Err(CameraError::Parameter {
                 name: "event tracker memory",
                 cause,
@@ -277,18 +319,44 @@ impl EventTracker {
     pub fn track(&mut self, events: &[Event], t_us: i64) -> Result<Measurement, CameraError> {
         self.count(events, t_us)?;
         let prev = self.memory.last;
+        let reach = self.reach();
         if self.scratch.is_empty() {
-            // no event: nothing has changed by a threshold, and the reading holds
+            // no event: nothing has changed by a threshold, the reading holds and the motion
+            // has stopped (module doc)
+            if let Some(f) = self.memory.filter.as_mut() {
+                f.stop();
+                f.predict_to(t_us);
+            }
             return Ok(self.measure(prev, t_us));
         }
-        let m = self.register(&prev);
+        // the prior: the motion model's prediction, or a light damping towards the last motion
+        let level_var = LEVEL_SIGMA * LEVEL_SIGMA;
+        let prior = self.memory.filter.as_mut().and_then(|f| {
+            f.predict_to(t_us);
+            let to_p = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, reach));
+            let weight = f.position_covariance().try_inverse()? * level_var;
+            Some((from_px(&f.position(), reach), to_p * weight * to_p))
+        });
+        let (start, weight) = prior.unwrap_or_else(|| {
+            let damping = Vector3::new(DAMPING, DAMPING, DAMPING * reach * reach);
+            (prev, Matrix3::from_diagonal(&damping))
+        });
+        let (m, data) = self.register(&prev, &start, &weight);
         // A false minimum: a corner of the region moved more than MAX_JUMP_PX from the last pose.
-        let jump = (m.tx - prev.tx).hypot(m.ty - prev.ty) + (m.phi - prev.phi).abs() * self.reach();
+        let jump = (m.tx - prev.tx).hypot(m.ty - prev.ty) + (m.phi - prev.phi).abs() * reach;
         let m = if jump.is_finite() && jump <= MAX_JUMP_PX {
+            if let Some(f) = self.memory.filter.as_mut() {
+                // the data's Hessian in (tx, ty, r phi): d/d(r phi) = d/dphi / r
+                let per_px = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 1.0 / reach));
+                f.condition(to_px(&m, reach), &(per_px * data * per_px / level_var));
+            }
             self.calibrate(&prev, &m);
             m
         } else {
             self.memory.rejected += 1;
+            if let Some(f) = self.memory.filter.as_mut() {
+                f.restart(to_px(&prev, reach), t_us);
+            }
             prev
         };
         Ok(self.measure(m, t_us))
@@ -309,7 +377,7 @@ impl EventTracker {
 
     /// Half the region's diagonal [px]: how far a rotation moves its corners per radian.
     fn reach(&self) -> f64 {
-        0.5 * (self.region.width as f64).hypot(self.region.height as f64)
+        half_diagonal(&self.region)
     }
 
     /// Count `events` per pixel; the region's events with their levels and their place in the
@@ -350,60 +418,36 @@ impl EventTracker {
         self.template[i] as f64 + n[0] as f64 * cp - n[1] as f64 * cm
     }
 
-    /// The instant's motion from the last one `prev` (module doc): Gauss-Newton on the events'
-    /// equations and the quiet pixels' dead zones, damped towards `prev`, each step halved
-    /// until the cost falls (the dead zones are one-sided, and a full step from one side's
-    /// violations can overshoot into the other's).
-    fn register(&mut self, prev: &RigidMotion) -> RigidMotion {
-        let w = self.rect.width as usize;
+    /// The instant's motion from the last one `prev` (module doc): Gauss-Newton from `start` on
+    /// the events' equations and the quiet pixels' dead zones, plus the prior `(p - start)^T
+    /// weight (p - start) / 2`, each step halved until the cost falls (the dead zones are
+    /// one-sided, and a full step from one side's violations can overshoot into the other's);
+    /// and the data's Gauss-Newton Hessian at that motion, in (tx, ty, phi).
+    fn register(
+        &mut self,
+        prev: &RigidMotion,
+        start: &RigidMotion,
+        weight: &Matrix3<f64>,
+    ) -> (RigidMotion, Matrix3<f64>) {
         let reach = self.reach();
-        let huber = self.huber();
-        let robust = |res: f64| {
-            if res.abs() <= huber {
-                1.0
-            } else {
-                huber / res.abs()
-            }
-        };
-        let pixel = |i: usize| Vector2::new((i % w) as f64, (i / w) as f64);
-        let damping = Vector3::new(DAMPING, DAMPING, DAMPING * reach * reach);
-        let mut m = *prev;
-        let mut base = None;
+        let mut m = *start;
+        let mut base = *start;
+        self.linearise_zones(&base);
         for _ in 0..ITERATIONS {
             // the zones relinearised where the motion moved a corner by more than RELINEARISE_PX
-            let moved =
-                |a: &RigidMotion| (m.tx - a.tx).hypot(m.ty - a.ty) + (m.phi - a.phi).abs() * reach;
-            if base.as_ref().is_none_or(|a| moved(a) > RELINEARISE_PX) {
+            if (m.tx - base.tx).hypot(m.ty - base.ty) + (m.phi - base.phi).abs() * reach
+                > RELINEARISE_PX
+            {
                 self.linearise_zones(&m);
-                base = Some(m);
+                base = m;
             }
-            let base = base.expect("linearised");
-            let mut h = Matrix3::from_diagonal(&damping);
-            let mut g = damping.component_mul(&offset(&m, prev));
-            let mut add = |res: f64, jac: Vector3<f64>| {
-                let weight = robust(res);
-                h += weight * jac * jac.transpose();
-                g += weight * jac * res;
-            };
-            for &(i, level, s, _) in &self.scratch {
-                let (q, dq) = self.back(pixel(i), &lerp(prev, &m, s));
-                if let Some((t, grad)) = self.sample(q.x, q.y) {
-                    add(t - level, (grad.transpose() * dq).transpose() * s);
-                }
-            }
-            let step = offset(&m, &base);
-            for &(below, above, jac) in &self.zones {
-                let r = jac.dot(&step);
-                if r > above {
-                    add(r - above, jac);
-                } else if r < below {
-                    add(r - below, jac);
-                }
-            }
+            let (h, g) = self.normal_equations(prev, &m, &base);
+            let h = h + weight;
+            let g = g + weight * offset(&m, start);
             let Some(delta) = h.try_inverse().map(|inv| -(inv * g)) else {
                 break;
             };
-            let now = self.cost(prev, &m, &base);
+            let now = self.cost(prev, (start, weight), &m, &base);
             let mut scale = 1.0;
             let next = loop {
                 let trial = RigidMotion {
@@ -411,7 +455,7 @@ impl EventTracker {
                     ty: m.ty + scale * delta.y,
                     phi: m.phi + scale * delta.z,
                 };
-                if self.cost(prev, &trial, &base) <= now {
+                if self.cost(prev, (start, weight), &trial, &base) <= now {
                     break Some(trial);
                 }
                 scale *= 0.5;
@@ -427,7 +471,43 @@ impl EventTracker {
                 break;
             }
         }
-        m
+        (m, self.normal_equations(prev, &m, &base).0)
+    }
+
+    /// The data's Gauss-Newton normal equations at `m`, the events' and the violated dead
+    /// zones' (linearised at `base`), Huber-weighted: the Hessian `sum w J J^T` and the
+    /// gradient `sum w J r`, in (tx, ty, phi).
+    fn normal_equations(
+        &self,
+        prev: &RigidMotion,
+        m: &RigidMotion,
+        base: &RigidMotion,
+    ) -> (Matrix3<f64>, Vector3<f64>) {
+        let w = self.rect.width as usize;
+        let huber = self.huber();
+        let (mut h, mut g) = (Matrix3::zeros(), Vector3::zeros());
+        let mut add = |res: f64, jac: Vector3<f64>| {
+            let weight = huber_weight(res, huber);
+            h += weight * jac * jac.transpose();
+            g += weight * jac * res;
+        };
+        for &(i, level, s, _) in &self.scratch {
+            let x = Vector2::new((i % w) as f64, (i / w) as f64);
+            let (q, dq) = self.back(x, &lerp(prev, m, s));
+            if let Some((t, grad)) = self.sample(q.x, q.y) {
+                add(t - level, (grad.transpose() * dq).transpose() * s);
+            }
+        }
+        let step = offset(m, base);
+        for &(below, above, jac) in &self.zones {
+            let r = jac.dot(&step);
+            if r > above {
+                add(r - above, jac);
+            } else if r < below {
+                add(r - below, jac);
+            }
+        }
+        (h, g)
     }
 
     /// Huber's threshold [log intensity]: half the smaller threshold.
@@ -436,9 +516,14 @@ impl EventTracker {
     }
 
     /// The registration's cost at `m` (module doc), the dead zones linearised at `base`.
-    fn cost(&self, prev: &RigidMotion, m: &RigidMotion, base: &RigidMotion) -> f64 {
+    fn cost(
+        &self,
+        prev: &RigidMotion,
+        (start, weight): (&RigidMotion, &Matrix3<f64>),
+        m: &RigidMotion,
+        base: &RigidMotion,
+    ) -> f64 {
         let w = self.rect.width as usize;
-        let reach = self.reach();
         let huber = self.huber();
         let rho = |r: f64| {
             if r.abs() <= huber {
@@ -447,8 +532,8 @@ impl EventTracker {
                 huber * (r.abs() - 0.5 * huber)
             }
         };
-        let d = offset(m, prev);
-        let mut cost = 0.5 * DAMPING * (d.x * d.x + d.y * d.y + (d.z * reach).powi(2));
+        let d = offset(m, start);
+        let mut cost = 0.5 * d.dot(&(weight * d));
         for &(i, level, s, _) in &self.scratch {
             let x = Vector2::new((i % w) as f64, (i / w) as f64);
             let (q, _) = self.back(x, &lerp(prev, m, s));
@@ -516,6 +601,34 @@ impl EventTracker {
                 (self.c_off - 0.5 * d).max(MIN_THRESHOLD),
             ];
         }
+    }
+}
+
+/// Half the diagonal of `r` [px].
+fn half_diagonal(r: &PixelRect) -> f64 {
+    0.5 * (r.width as f64).hypot(r.height as f64)
+}
+
+/// Huber's weight of residual `r`, quadratic within `huber`.
+fn huber_weight(r: f64, huber: f64) -> f64 {
+    if r.abs() <= huber {
+        1.0
+    } else {
+        huber / r.abs()
+    }
+}
+
+/// `m` in the motion model's (tx, ty, r phi) [px], `r` the region's half diagonal.
+fn to_px(m: &RigidMotion, reach: f64) -> Vector3<f64> {
+    Vector3::new(m.tx, m.ty, m.phi * reach)
+}
+
+/// The motion of `p` in the motion model's (tx, ty, r phi) [px].
+fn from_px(p: &Vector3<f64>, reach: f64) -> RigidMotion {
+    RigidMotion {
+        tx: p.x,
+        ty: p.y,
+        phi: p.z / reach,
     }
 }
 

@@ -12,6 +12,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::motion_filter::MotionFilter;
 use super::{DvsParams, MIN_THRESHOLD};
 use crate::lucas_kanade::RigidMotion;
 
@@ -32,12 +33,19 @@ pub struct EventTrackerMemory {
     pub(super) events: u64,
     /// Instants whose registration was refused (`tracker::MAX_JUMP_PX`).
     pub(super) rejected: u64,
+    /// The motion model's state (motion_filter.rs), None: no motion model.
+    pub(super) filter: Option<MotionFilter>,
 }
 
 impl EventTrackerMemory {
     /// The memory of a tracker of `pixels` window pixels that has seen nothing since `t0_us`:
     /// no count, the nominal thresholds of `params`, the motion at rest.
-    pub(super) fn new(params: &DvsParams, pixels: usize, t0_us: i64) -> EventTrackerMemory {
+    pub(super) fn new(
+        params: &DvsParams,
+        pixels: usize,
+        t0_us: i64,
+        filter: Option<MotionFilter>,
+    ) -> EventTrackerMemory {
         EventTrackerMemory {
             counts: vec![[0; 2]; pixels],
             thresholds: vec![[params.threshold_on, params.threshold_off]; pixels],
@@ -46,6 +54,7 @@ impl EventTrackerMemory {
             t_last_us: t0_us,
             events: 0,
             rejected: 0,
+            filter,
         }
     }
 
@@ -96,13 +105,16 @@ impl EventTrackerMemory {
         if !(m.tx.is_finite() && m.ty.is_finite() && m.phi.is_finite()) {
             return Some(format!("its last motion {m:?} is not finite"));
         }
+        if self.filter.as_ref().is_some_and(|f| !f.is_finite()) {
+            return Some("its motion model's state is not finite".into());
+        }
         None
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::{DvsParams, DvsSensor, Event, EventTracker};
+    use super::super::{DvsParams, DvsSensor, Event, EventTracker, MotionModel};
     use super::*;
     use crate::frame::PixelRect;
     use crate::intrinsics::Intrinsics;
@@ -155,6 +167,7 @@ mod tests {
             rect,
             ROI,
             calibration,
+            MotionModel::default(),
             0,
         )
         .unwrap()
@@ -240,6 +253,10 @@ mod tests {
             .contains("pixel 7's thresholds (0.2, NaN) are not finite values of at least 0.01"));
         assert!(bad(&|m| m.sums[3][0] = f64::INFINITY).contains("pixel 3's sums [inf, 0.0]"));
         assert!(bad(&|m| m.last.phi = f64::NAN).contains("its last motion"));
+        assert!(bad(&|m| m.filter = None).contains(
+            "it is of a tracker with a motion model where this one has none, or the other way \
+             round"
+        ));
         assert_eq!(
             t.memory(),
             memory,

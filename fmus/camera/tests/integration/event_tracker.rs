@@ -5,7 +5,9 @@
 //! for (docs/MODEL.md "Event tracker"): the per-pixel threshold asymmetry estimate against a
 //! tracker that takes every pixel's thresholds as nominal, and a reading that holds still when
 //! no event comes.
-use marths_camera::events::{sample_interval, DvsParams, DvsSensor, EventTracker, SamplingStats};
+use marths_camera::events::{
+    sample_interval, DvsParams, DvsSensor, EventTracker, MotionModel, SamplingStats,
+};
 use marths_camera::{
     Calibration, CameraError, CameraParams, Frame, Material, PixelRect, RayCaster, SceneBox,
     Tracker, TrackerMode,
@@ -87,11 +89,12 @@ impl Run {
 }
 
 /// `steps` instants of 1/1024 s of the coupler moving by `motion`, sensed by `sensor`, tracked
-/// by an event tracker that assumes `assumed` (and by the frame tracker).
+/// by an event tracker that assumes `assumed` with the motion model `model` (and by the frame
+/// tracker).
 fn run(
     rig: &Rig,
-    sensor: DvsParams,
-    assumed: DvsParams,
+    (sensor, assumed): (DvsParams, DvsParams),
+    model: MotionModel,
     steps: usize,
     motion: impl Fn(f64) -> (f64, f64),
 ) -> Run {
@@ -110,7 +113,8 @@ fn run(
     let grad = mean_log_gradient(&image, rig.window, rig.roi, sensor.eps);
     let mut dvs = DvsSensor::new(sensor, rig.window, &image, 0.0).unwrap();
     let mut tracker =
-        EventTracker::new(&assumed, &image, rig.window, rig.roi, calibration, 0).expect("tracker");
+        EventTracker::new(&assumed, &image, rig.window, rig.roi, calibration, model, 0)
+            .expect("tracker");
     let mut frames = Tracker::new(TrackerMode::Improved, rig.roi, calibration).unwrap();
     let mut frame = Frame {
         rect: rig.window,
@@ -179,7 +183,13 @@ const M_PER_PX: f64 = 0.375 / 923.365;
 fn the_event_tracker_follows_the_coupler_at_every_1024_hz_instant() {
     let dvs = DvsParams::default();
     let steps = 256; // a quarter second: one period of the 4 Hz motion
-    let r = run(&Rig::square(), dvs, dvs, steps, sway);
+    let r = run(
+        &Rig::square(),
+        (dvs, dvs),
+        MotionModel::default(),
+        steps,
+        sway,
+    );
     let per_step = |s: f64| 1e3 * s / steps as f64;
     println!(
         "per 1/1024 s step: renders {:.3} ms, DVS pixels {:.3} ms, event tracker {:.3} ms",
@@ -250,8 +260,9 @@ fn the_per_pixel_threshold_estimate_keeps_the_levels_of_swinging_pixels() {
         ..sensor
     };
     let steps = 1024; // four periods of the 4 Hz sway
-    let estimated = run(&Rig::plant(), sensor, sensor, steps, sway);
-    let taken = run(&Rig::plant(), sensor, nominal, steps, sway);
+    let model = MotionModel::default();
+    let estimated = run(&Rig::plant(), (sensor, sensor), model, steps, sway);
+    let taken = run(&Rig::plant(), (sensor, nominal), model, steps, sway);
     let resolution_m = sensor.threshold_on / estimated.grad * M_PER_PX;
     println!(
         "RMS error x: thresholds estimated {:.1} um, taken as nominal {:.1} um; theta {:.3} / {:.3} mrad; one threshold {:.1} um",
@@ -287,7 +298,13 @@ fn the_reading_holds_still_when_no_event_comes() {
     let moving = 256;
     let steps = moving + 128;
     let motion = |t: f64| sway(t.min(moving as f64 / 1024.0));
-    let r = run(&Rig::plant(), dvs, dvs, steps, motion);
+    let r = run(
+        &Rig::plant(),
+        (dvs, dvs),
+        MotionModel::default(),
+        steps,
+        motion,
+    );
     // the first instants after the stop still hold the events of the last render interval
     let quiet: Vec<usize> = (moving + 8..steps).collect();
     assert!(
@@ -318,6 +335,54 @@ fn the_reading_holds_still_when_no_event_comes() {
         (last.0 - r.truth[steps - 1].0).abs() <= 0.1 * resolution_m,
         "x at rest {} m off",
         last.0 - r.truth[steps - 1].0
+    );
+}
+
+/// The motion model (docs/MODEL.md "Event tracker") against none (each instant registered
+/// alone) on a free vibration dying out, as the bay's after the shaking: 3 mm at 3 Hz and 4
+/// mrad at 2.5 Hz, decaying as exp(-2 t), from dense events to sparse ones; sigma_a by its
+/// rule, the largest accelerations (1.07 m/s^2, 0.99 rad/s^2), as the default is the
+/// benchmark's. The prediction carries the motion between instants of few events: the
+/// displacement's error falls by more than a sixth, and the rotation's stays within a tenth of
+/// its error without the model.
+#[test]
+fn the_motion_model_carries_the_reading_between_sparse_events() {
+    let dvs = DvsParams::default();
+    let steps = 1024;
+    let tau = std::f64::consts::TAU;
+    let decay = |t: f64| {
+        let e = (-2.0 * t).exp();
+        (
+            3e-3 * e * (tau * 3.0 * t).sin(),
+            4e-3 * e * (tau * 2.5 * t).sin(),
+        )
+    };
+    let model = MotionModel {
+        acceleration: 3e-3 * (tau * 3.0).powi(2),
+        angular_acceleration: 4e-3 * (tau * 2.5).powi(2),
+    };
+    let with = run(&Rig::plant(), (dvs, dvs), model, steps, decay);
+    let without = run(&Rig::plant(), (dvs, dvs), MotionModel::OFF, steps, decay);
+    let events: usize = with.events.iter().sum();
+    let late: usize = with.events[768..].iter().sum();
+    println!(
+        "{events} events, {late} in the last quarter second; RMS error with the motion model: x {:.1} um, theta {:.3} mrad; without: x {:.1} um, theta {:.3} mrad",
+        with.rms(0) * 1e6,
+        with.rms(1) * 1e3,
+        without.rms(0) * 1e6,
+        without.rms(1) * 1e3
+    );
+    assert!(
+        with.rms(0) < 0.85 * without.rms(0),
+        "x RMS error {} m with the motion model against {} m without",
+        with.rms(0),
+        without.rms(0)
+    );
+    assert!(
+        with.rms(1) <= 1.1 * without.rms(1),
+        "theta RMS error {} rad with the motion model against {} rad without",
+        with.rms(1),
+        without.rms(1)
     );
 }
 

@@ -39,6 +39,7 @@ fn base_unit(name: &str) -> Option<md::BaseUnit> {
         "m/s" => (0, 1, -1, 0, None),
         "m/s2" => (0, 1, -2, 0, None),
         "rad/s" => (0, 0, -1, 1, None),
+        "rad/s2" => (0, 0, -2, 1, None),
         "1/s" => (0, 0, -1, 0, None),
         "mm2" => (0, 2, 0, 0, Some(1e-6)),
         "mm/s" => (0, 1, -1, 0, Some(1e-3)),

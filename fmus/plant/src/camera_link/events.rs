@@ -155,7 +155,8 @@ impl EventCamera {
         let mut image = Vec::new();
         caster.render(&scene, &mut image).map_err(err)?;
         let sensor = DvsSensor::new(dvs, window, &image, 0.0)?;
-        let tracker = EventTracker::new(&dvs, &image, window, roi, calibration, 0).map_err(err)?;
+        let tracker = EventTracker::new(&dvs, &image, window, roi, calibration, settings.motion, 0)
+            .map_err(err)?;
         let mut reference = Vec::new();
         EventReference {
             sensor: [params.width, params.height],

@@ -5,6 +5,7 @@
 
 use std::path::PathBuf;
 
+use marths_camera::events::MotionModel;
 use marths_camera::{PixelRect, RigidMotion, RoiLayout, TrackerMode};
 use marths_core::identified_plant::SAMPLE_TIME;
 use serde::{Deserialize, Serialize};
@@ -62,6 +63,9 @@ pub struct EventSettings {
     /// Least render rate [Hz] (`event_render_rate`): each camera interval is cut into
     /// ceil(event_render_rate / camera_rate) parts, each refined adaptively.
     pub render_rate_hz: f64,
+    /// The event tracker's motion model (`event_acceleration`, `event_angular_acceleration`).
+    #[serde(default)]
+    pub motion: MotionModel,
     /// The EVT 3.0 file of the events (`events_file`), None: none.
     pub file: Option<PathBuf>,
 }
@@ -74,6 +78,7 @@ impl Default for EventSettings {
             refractory_s: 100e-6,
             cutoff_hz: 0.0,
             render_rate_hz: DEFAULT_RATE_HZ,
+            motion: MotionModel::default(),
             file: None,
         }
     }
@@ -134,6 +139,7 @@ impl CameraSettings {
                     .replace("parameter `refractory`", "parameter `event_refractory`")
                     .replace("parameter `cutoff`", "parameter `event_cutoff`")
             })?;
+            e.motion.validate()?;
         }
         self.layout().validate()
     }
@@ -179,6 +185,19 @@ mod tests {
             s.pipelined = true
         })
         .contains("camera_pipeline = false"));
+        let bad_motion = |a: f64, alpha: f64| {
+            let mut s = CameraSettings {
+                events: Some(EventSettings::default()),
+                ..CameraSettings::default()
+            };
+            s.events.as_mut().unwrap().motion = MotionModel {
+                acceleration: a,
+                angular_acceleration: alpha,
+            };
+            s.validate().unwrap_err()
+        };
+        assert!(bad_motion(f64::INFINITY, 1.0).starts_with("event_acceleration = inf m/s^2"));
+        assert!(bad_motion(0.0, 3.0).contains("set both above 0"));
         CameraSettings::default().validate().unwrap();
     }
 }

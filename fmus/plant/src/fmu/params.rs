@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use marths_camera::events::MotionModel;
 use marths_camera::{PixelRect, TrackerMode};
 use marths_fmi::Values;
 use serde::{Deserialize, Serialize};
@@ -92,6 +93,10 @@ fn read_camera(vars: &Values) -> std::result::Result<CameraSettings, String> {
             refractory_s: vars.real(vr::EVENT_REFRACTORY),
             cutoff_hz: vars.real(vr::EVENT_CUTOFF),
             render_rate_hz: vars.real(vr::EVENT_RENDER_RATE),
+            motion: MotionModel {
+                acceleration: vars.real(vr::EVENT_ACCELERATION),
+                angular_acceleration: vars.real(vr::EVENT_ANGULAR_ACCELERATION),
+            },
             file: (!events_file.is_empty()).then(|| PathBuf::from(events_file)),
         })
     } else if !events_file.is_empty() {

@@ -116,6 +116,18 @@ marths_fmi::variables! {
             .min(0.0)
             .max(1.0)
             .doc("tracker = events: refractory period of a DVS pixel after each event (no events; its reference is taken at the end) [s]"),
+        EVENT_ACCELERATION: Real = "event_acceleration"
+            .parameter()
+            .start(marths_camera::events::MotionModel::default().acceleration)
+            .unit("m/s2")
+            .min(0.0)
+            .doc("tracker = events: the event tracker's motion model, the spread sigma_a of the node's acceleration along the face [m/s2] (constant-velocity Kalman filter, discrete white-noise acceleration; rule: about the largest acceleration of the node in the test, 0.5 a_max to a_max; docs/MODEL.md \"Event tracker\"); 0 with event_angular_acceleration 0: no motion model"),
+        EVENT_ANGULAR_ACCELERATION: Real = "event_angular_acceleration"
+            .parameter()
+            .start(marths_camera::events::MotionModel::default().angular_acceleration)
+            .unit("rad/s2")
+            .min(0.0)
+            .doc("tracker = events: the event tracker's motion model, the spread of the node's angular acceleration [rad/s2] (about its largest in the test); 0 with event_acceleration 0: no motion model"),
         EVENT_CUTOFF: Real = "event_cutoff"
             .parameter()
             .start(0.0)
