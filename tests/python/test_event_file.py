@@ -18,6 +18,7 @@ import os
 
 import aedat  # the independent decoder, scripts/requirements.txt
 import numpy as np
+import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi3 import FMU3Slave
 
@@ -147,5 +148,69 @@ def test_without_the_event_tracker_the_events_binary_is_the_count_0():
             assert s.getBinary([vr["events"]]) == [bytes(4)]
             assert s.getInt32([vr["events_on"], vr["events_off"]]) == [0, 0]
         s.terminate()
+    finally:
+        s.freeInstance()
+
+
+def _plant3_logged(**strings):
+    """_plant3 with the FMU's messages kept (the list returned beside it)."""
+    path = fmu3_path("plant")
+    md = read_model_description(path)
+    s = FMU3Slave(guid=md.guid, unzipDirectory=extract(path),
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
+    messages = []
+    s.instantiate(loggingOn=True, logMessage=lambda env, status, category, message:
+                  messages.append(message.decode()))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    for k, v in strings.items():
+        s.setString([vr[k]], [v])
+    s.enterInitializationMode(startTime=0.0)
+    s.exitInitializationMode()
+    return s, vr, messages
+
+
+def test_an_fmu_state_with_tracker_events_restores_bit_for_bit_and_is_refused_with_events_file(tmp_path):
+    """FMI 3.0 under fmpy: the plant with `tracker = events` (no events_file) saved after 96
+    steps of the sway, stepped 48 more recording the camera outputs, the counters and the
+    `events` Binary, set back and stepped again: the same, bit for bit; so does a second
+    instance given the serialized state. With events_file the state is refused by that name."""
+    os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
+    u = drive()
+
+    def step(s, vr, k):
+        s.setFloat64([vr["u1"], vr["u2"]], [u["u1"][k], u["u2"][k]])
+        s.doStep(k * H, H)
+        return (s.getFloat64([vr["x_camera"], vr["theta_camera"]]),
+                s.getInt32([vr["events_on"], vr["events_off"], vr["frame"]]),
+                s.getBinary([vr["events"]])[0])
+
+    s, vr = _plant3(mode="virtual", tracker="events")
+    other, _ = _plant3(mode="virtual", tracker="events")
+    try:
+        for k in range(96):
+            step(s, vr, k)
+        state = s.getFMUState()
+        serialized = s.serializeFMUState(state)
+        print(f"serialized FMU state with tracker = events: {len(serialized)} bytes")
+        on = [step(s, vr, k) for k in range(96, 144)]
+        assert on[-1][1][0] > on[0][1][0] and on[-1][0][0] != 0.0, on[-1]
+        s.setFMUState(state)
+        s.freeFMUState(state)
+        assert [step(s, vr, k) for k in range(96, 144)] == on
+        st = other.deserializeFMUState(serialized)
+        other.setFMUState(st)
+        other.freeFMUState(st)
+        assert [step(other, vr, k) for k in range(96, 144)] == on
+    finally:
+        s.freeInstance()
+        other.freeInstance()
+    path = tmp_path / "events.raw"
+    s, vr, messages = _plant3_logged(mode="virtual", tracker="events", events_file=str(path))
+    try:
+        step(s, vr, 0)
+        with pytest.raises(Exception):  # fmpy raises on fmi3Error
+            s.getFMUState()
+        assert any(f"events_file = {path} is not supported" in m
+                   and "leave events_file empty" in m for m in messages), messages
     finally:
         s.freeInstance()

@@ -130,8 +130,8 @@ def test_a_tracker_assuming_another_threshold_reads_otherwise(tmp_path):
 
 
 def test_a_restored_fmu_state_tracks_on_as_the_saved_tracker_and_its_size_does_not_grow(tmp_path):
-    """The tracker's FMU state (the plant refuses its own with tracker = events): get it after
-    128 steps, step on 128 steps recording the outputs, set it and take the same 128 steps'
+    """The tracker's FMU state (the plant's own, tracker = events: fmus/plant/tests): get it
+    after 128 steps, step on 128 steps recording the outputs, set it and take the same 128 steps'
     inputs again: the same outputs, bit for bit; so does a second instance given the serialized
     state. The serialized state's size, less the input packet it holds (the variables' values are
     part of it), does not grow with the instants tracked (the tracker's memory, not every packet:

@@ -7,7 +7,8 @@
 //! - [`DvsSensor`] (pixel.rs): the per-pixel state (filtered log intensity, reference level,
 //!   threshold, end of the refractory period) and the events between two intensity samples,
 //!   time-stamped by linear interpolation between them as ESIM does (Rebecq et al., CoRL 2018,
-//!   `uzh-rpg/rpg_esim`).
+//!   `uzh-rpg/rpg_esim`); [`DvsSensorMemory`] (sensor_memory.rs): what it carries from one
+//!   sample to the next, a value to save and restore.
 //! - [`sample_interval`] (sampling.rs): renders at the times a bisection picks so that no pixel's
 //!   log intensity moves by more than `max_thresholds_per_render` thresholds between two
 //!   renders (ESIM's adaptive sampling, as a refinement rather than a prediction).
@@ -39,6 +40,7 @@ mod packet;
 mod pixel;
 mod reference;
 mod sampling;
+mod sensor_memory;
 mod sink;
 #[cfg(test)]
 mod tests;
@@ -57,11 +59,14 @@ pub use reference::{
     is_no_reference, EventReference, NO_REFERENCE, REFERENCE_HEADER_LEN, REFERENCE_MAGIC,
 };
 pub use sampling::{sample_interval, SamplingStats};
+pub use sensor_memory::DvsSensorMemory;
 pub use tracker::EventTracker;
 pub use tracker_memory::EventTrackerMemory;
 
+use serde::{Deserialize, Serialize};
+
 /// One event: pixel (x, y) of the full sensor, time [us], polarity (true: ON, log intensity up).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Event {
     /// Time [us] from the start of the run.
     pub t_us: i64,

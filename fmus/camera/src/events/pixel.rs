@@ -21,26 +21,18 @@
 //! reset by it as by any event: its reference becomes the noise-free level of that moment, so the
 //! noise events come at the rate r and erase the pixel's sub-threshold change, as a real reset.
 
-use super::{normal, uniform, DvsParams, Event, MIN_THRESHOLD};
+use super::{normal, uniform, DvsParams, DvsSensorMemory, Event, MIN_THRESHOLD};
 use crate::frame::PixelRect;
 
-/// A DVS pixel array over a window of the sensor.
+/// A DVS pixel array over a window of the sensor: its parameters, window and per-pixel
+/// thresholds (fixed by the constructor's arguments) and what it carries from one sample to the
+/// next, [`DvsSensorMemory`] (sensor_memory.rs).
 pub struct DvsSensor {
     params: DvsParams,
     rect: PixelRect,
     threshold_on: Vec<f64>,
     threshold_off: Vec<f64>,
-    /// Unfiltered log intensity at the last sample.
-    input: Vec<f64>,
-    /// Filtered log intensity at the last sample.
-    filtered: Vec<f64>,
-    reference: Vec<f64>,
-    /// End of each pixel's refractory period [s].
-    ready_at: Vec<f64>,
-    t: f64,
-    rng: u64,
-    on: u64,
-    off: u64,
+    memory: DvsSensorMemory,
 }
 
 impl DvsSensor {
@@ -73,14 +65,16 @@ impl DvsSensor {
             rect,
             threshold_on,
             threshold_off,
-            filtered: input.clone(),
-            reference: input.clone(),
-            input,
-            ready_at: vec![f64::NEG_INFINITY; n],
-            t: t0,
-            rng,
-            on: 0,
-            off: 0,
+            memory: DvsSensorMemory {
+                filtered: input.clone(),
+                reference: input.clone(),
+                input,
+                ready_at: vec![f64::NEG_INFINITY; n],
+                t: t0,
+                rng,
+                on: 0,
+                off: 0,
+            },
         })
     }
 
@@ -96,12 +90,31 @@ impl DvsSensor {
 
     /// Time of the last sample [s].
     pub fn time(&self) -> f64 {
-        self.t
+        self.memory.t
     }
 
     /// ON and OFF events emitted so far.
     pub fn counts(&self) -> (u64, u64) {
-        (self.on, self.off)
+        (self.memory.on, self.memory.off)
+    }
+
+    /// What it carries to the next sample (see [`DvsSensorMemory`]).
+    pub fn memory(&self) -> DvsSensorMemory {
+        self.memory.clone()
+    }
+
+    /// Take up `memory` from [`DvsSensor::memory`] of a sensor built with the same arguments:
+    /// this sensor then samples on as that one, bit for bit. A memory that cannot be such a
+    /// sensor's (of another window's size, or with values it never holds) is refused by cause
+    /// and leaves the sensor as it was.
+    pub fn set_memory(&mut self, memory: &DvsSensorMemory) -> Result<(), String> {
+        if let Some(why) = memory.misfit(self.rect.width, self.rect.height) {
+            return Err(format!(
+                "event camera: the saved DVS sensor memory does not fit: {why}"
+            ));
+        }
+        self.memory = memory.clone();
+        Ok(())
     }
 
     /// Pixel `i`'s (row-major in the window) ON and OFF thresholds.
@@ -115,7 +128,7 @@ impl DvsSensor {
         let eps = self.params.eps;
         intensity
             .iter()
-            .zip(&self.input)
+            .zip(&self.memory.input)
             .map(|(&i, &u)| (log_of(i, eps) - u).abs())
             .fold(0.0, f64::max)
     }
@@ -128,8 +141,8 @@ impl DvsSensor {
         t1: f64,
         out: &mut Vec<Event>,
     ) -> Result<usize, String> {
-        check_len(intensity.len(), self.input.len())?;
-        let t0 = self.t;
+        check_len(intensity.len(), self.memory.input.len())?;
+        let t0 = self.memory.t;
         let dt = t1 - t0;
         if !(dt.is_finite() && dt > 0.0) {
             return Err(format!(
@@ -144,10 +157,11 @@ impl DvsSensor {
         let noise_p = 1.0 - (-p.shot_noise_hz * dt).exp();
         let first = out.len();
         let width = self.rect.width as usize;
+        let m = &mut self.memory;
         for (i, &level) in intensity.iter().enumerate() {
-            let u0 = self.input[i];
+            let u0 = m.input[i];
             let u1 = log_of(level, p.eps);
-            let f0 = self.filtered[i];
+            let f0 = m.filtered[i];
             let f1 = match filter {
                 // Exact for u linear in time: Lf(t1) = u1 - s tau + (Lf0 - u0 + s tau) e^(-dt/tau)
                 Some((tau, a)) => {
@@ -156,14 +170,14 @@ impl DvsSensor {
                 }
                 None => u1,
             };
-            self.input[i] = u1;
-            self.filtered[i] = f1;
+            m.input[i] = u1;
+            m.filtered[i] = f1;
             let (cp, cm) = (self.threshold_on[i], self.threshold_off[i]);
             let drift = p.leak_hz * cp;
             let (h0, h1) = (f0, f1 + drift * dt);
             let at = |t: f64| h0 + (h1 - h0) * (t - t0) / dt;
-            let mut reference = self.reference[i];
-            let mut ready = self.ready_at[i];
+            let mut reference = m.reference[i];
+            let mut ready = m.ready_at[i];
             let mut now = t0;
             let (x, y) = (
                 (self.rect.x as usize + i % width) as u16,
@@ -198,9 +212,9 @@ impl DvsSensor {
                     ready = te + p.refractory_s;
                 }
             }
-            if noise_p > 0.0 && uniform(&mut self.rng) < noise_p {
-                let te = t0 + dt * uniform(&mut self.rng);
-                let on = uniform(&mut self.rng) < 0.5;
+            if noise_p > 0.0 && uniform(&mut m.rng) < noise_p {
+                let te = t0 + dt * uniform(&mut m.rng);
+                let on = uniform(&mut m.rng) < 0.5;
                 if te >= ready {
                     out.push(Event {
                         t_us: (te * 1e6).round() as i64,
@@ -216,15 +230,15 @@ impl DvsSensor {
                 }
             }
             // Back to unshifted levels: the leak lowered the reference by drift dt.
-            self.reference[i] = reference - drift * dt;
-            self.ready_at[i] = ready;
+            m.reference[i] = reference - drift * dt;
+            m.ready_at[i] = ready;
         }
-        self.t = t1;
+        m.t = t1;
         let new = &mut out[first..];
         new.sort_by_key(|e| e.t_us);
         let on = new.iter().filter(|e| e.on).count() as u64;
-        self.on += on;
-        self.off += new.len() as u64 - on;
+        m.on += on;
+        m.off += new.len() as u64 - on;
         Ok(new.len())
     }
 }

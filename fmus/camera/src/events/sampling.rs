@@ -6,10 +6,12 @@
 //! renders (the linear interpolation of the timestamps is then within the bound the tests
 //! check); a still scene costs one render per call.
 
+use serde::{Deserialize, Serialize};
+
 use super::{DvsSensor, Event, EventError};
 
 /// What the sampling did (summed over calls).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SamplingStats {
     /// Renders asked for.
     pub renders: u64,

@@ -24,14 +24,15 @@ use std::path::Path;
 
 pub use marths_camera::events::{encode_packet, PACKET_EVENT_BYTES};
 use marths_camera::events::{
-    instant_us, sample_interval, Aedat4Writer, DvsParams, DvsSensor, Event, EventReference,
-    EventTracker, Evt3Writer, SamplingStats,
+    instant_us, sample_interval, Aedat4Writer, DvsParams, DvsSensor, DvsSensorMemory, Event,
+    EventReference, EventTracker, EventTrackerMemory, Evt3Writer, SamplingStats,
 };
 use marths_camera::{
     node_reading, Calibration, CameraError, CameraParams, Intrinsics, PixelRect, RayCaster,
     SceneBox,
 };
 use nalgebra::Isometry3;
+use serde::{Deserialize, Serialize};
 
 use super::patch::patch_half;
 use super::scene::fill_scene;
@@ -75,6 +76,26 @@ pub struct EventCamera {
     reference: Vec<u8>,
     stats: SamplingStats,
     file: Option<EventFile>,
+}
+
+/// What the event camera carries from one instant to the next (the part of the plant's FMU
+/// state that is the event camera's): the DVS sensor's memory (`DvsSensorMemory`: per pixel its
+/// levels, reference and refractory end; the time, the noise generator, the counts), the event
+/// tracker's (`EventTrackerMemory`, its motion model's filter included), the bodies' poses at
+/// the last instant (each body's centre and angle, which the renders interpolate from), the last
+/// instant's events, the events not yet output as a packet and the sampling's counts. The rule:
+/// an event camera built with the same settings for the same bay at rest and given this memory
+/// ([`EventCamera::set_memory`]) is that camera bit for bit. Not with `events_file`: a file
+/// written cannot be rewound, so the plant refuses FMU state with it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EventCameraMemory {
+    sensor: DvsSensorMemory,
+    tracker: EventTrackerMemory,
+    /// Per body: centre [m] and angle [rad] at the last instant.
+    prev: Vec<([f64; 3], f64)>,
+    events: Vec<Event>,
+    unsent: Vec<Event>,
+    stats: SamplingStats,
 }
 
 /// The `events_file` writer, by the file's extension.
@@ -218,6 +239,56 @@ impl EventCamera {
     /// Renders so far.
     pub fn renders(&self) -> u64 {
         self.stats.renders
+    }
+
+    /// What it carries to the next instant (see [`EventCameraMemory`]).
+    pub fn memory(&self) -> EventCameraMemory {
+        EventCameraMemory {
+            sensor: self.sensor.memory(),
+            tracker: self.tracker.memory(),
+            prev: self.prev.iter().map(|p| (p.translation, p.angle)).collect(),
+            events: self.events.clone(),
+            unsent: self.unsent.clone(),
+            stats: self.stats,
+        }
+    }
+
+    /// Take up `memory` of an event camera built with the same settings for the same bay at
+    /// rest, whose last instant was `frame`: this camera then takes the next instants as that
+    /// one, bit for bit. A memory that does not fit (another window or bay, or not of instant
+    /// `frame`) is refused by cause and leaves the camera as it was.
+    pub fn set_memory(&mut self, memory: &EventCameraMemory, frame: i32) -> Result<(), String> {
+        if memory.prev.len() != self.prev.len() {
+            return Err(format!(
+                "event camera: the saved memory holds {} bodies, but the bay has {}",
+                memory.prev.len(),
+                self.prev.len()
+            ));
+        }
+        let index = u64::try_from(frame).map_err(|_| format!("event camera: frame {frame}"))?;
+        let (t, t_us) = (index as f64 / self.rate_hz, instant_us(index, self.rate_hz));
+        if memory.sensor.time() != t || memory.tracker.t_last_us() != t_us {
+            return Err(format!(
+                "event camera: the saved memory is of the instants at {} s (sensor) and {} us \
+                 (tracker), not of the last frame {frame} at {t} s",
+                memory.sensor.time(),
+                memory.tracker.t_last_us()
+            ));
+        }
+        let before = self.sensor.memory();
+        self.sensor.set_memory(&memory.sensor)?;
+        if let Err(e) = self.tracker.set_memory(&memory.tracker) {
+            self.sensor.set_memory(&before)?;
+            return Err(err(e));
+        }
+        for (p, (translation, angle)) in self.prev.iter_mut().zip(&memory.prev) {
+            p.translation = *translation;
+            p.angle = *angle;
+        }
+        self.events.clone_from(&memory.events);
+        self.unsent.clone_from(&memory.unsent);
+        self.stats = memory.stats;
+        Ok(())
     }
 
     /// Frame `index` (> 0) of the bodies at `poses`, at `index / camera_rate`: the events since

@@ -56,7 +56,8 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 pub use events::{
-    encode_packet, event_window, EventCamera, EVENT_WINDOW_MARGIN_PX, PACKET_EVENT_BYTES,
+    encode_packet, event_window, EventCamera, EventCameraMemory, EVENT_WINDOW_MARGIN_PX,
+    PACKET_EVENT_BYTES,
 };
 pub use geometry::AIM_OFFSET_M;
 pub use marths_camera::WINDOW_MARGIN_PX;

@@ -37,8 +37,13 @@
 //! u16 y, i64 t [us], u8 polarity; the count 0 alone with another tracker) and, from
 //! initialization on, the Binary output `event_reference` the tracker's reference (the window's
 //! linear intensities at rest, `marths_camera::events::EventReference`; the header alone with
-//! another tracker), so an event tracker FMU can track them instead. Its FMU state is refused (an fmi2Error naming
-//! tracker = events): the per-pixel state is not saved. `camera_pipeline` is refused with it.
+//! another tracker), so an event tracker FMU can track them instead. Its FMU state holds the
+//! event camera's memory (`camera_link::EventCameraMemory`: the DVS pixels' levels, references
+//! and refractory ends, their time, noise generator and counts; the event tracker's memory with
+//! its motion model; the bodies' poses at the last instant; the last instant's events), so a
+//! restored plant steps on bit for bit; with `events_file` set it is refused (an fmi2Error
+//! naming events_file: a file written cannot be rewound; leave it empty to use FMU states).
+//! `camera_pipeline` is refused with it.
 //!
 //! Engines: [`crate::state_space`] (`mode = state-space`) and [`crate::virtual_plant`]
 //! (`mode = virtual`), with the camera of [`crate::camera_link`] in the loop when `camera` is
@@ -56,14 +61,14 @@
 //!
 //! FMU state: the parameters, the whole engine (the bay's rapier world included, and the
 //! camera's last reading), the clocks and the camera's memory (`CameraMemory`: its last two
-//! image motions and the tracker's memory; with `camera_pipeline`, after the frames in flight,
-//! and the reading in flight) are saved and restored bit-identically, so a run
-//! goes on after a restore exactly as it went on after the save, camera readings included. The
-//! camera's GPU state is not saved: the instance keeps its camera where it was built with the
-//! same settings for the same bay at rest, or builds one (whose reference frame is the bay at
-//! rest, like every camera's). A state saved before initialization (FMI 2.0 allows
-//! fmi2GetFMUstate in the instantiated state) holds no plant; the FMI layer restores it as
-//! such.
+//! image motions and the tracker's memory, or with `tracker = events` the event camera's; with
+//! `camera_pipeline`, after the frames in flight, and the reading in flight) are saved and
+//! restored bit-identically, so a run goes on after a restore exactly as it went on after the
+//! save, camera readings included. The camera's GPU state is not saved: the instance keeps its
+//! camera where it was built with the same settings for the same bay at rest, or builds one
+//! (whose reference frame is the bay at rest, like every camera's). A state saved before
+//! initialization (FMI 2.0 allows fmi2GetFMUstate in the instantiated state) holds no plant;
+//! the FMI layer restores it as such.
 
 mod clocks;
 mod engine;
@@ -80,7 +85,7 @@ use marths_core::hold_simulator::Hold;
 use marths_fmi::{Context, Error, FmuSpec, Model, Result, Values};
 use serde::{Deserialize, Serialize};
 
-use crate::camera_link::{CameraLink, CameraMemory, CameraReading, CameraSettings};
+use crate::camera_link::{CameraLink, CameraMemory, CameraReading};
 use crate::camera_pipeline::CameraPipeline;
 use crate::outputs::PlantOutputs;
 use crate::state_space::check_commands;
@@ -315,13 +320,14 @@ impl Model for Plant {
     }
 
     fn save_state(&self) -> Result<Vec<u8>> {
-        let events = |c: &CameraSettings| c.events.is_some();
-        if self.built.params.camera.as_ref().is_some_and(events) {
-            return Err(Error::new(
-                "FMU state with tracker = events is not supported: the event camera's pixel \
-                 and tracker state (several values per pixel of its window) and its events_file \
-                 are not saved; run without FMU states (or with another tracker)",
-            ));
+        let camera = self.built.params.camera.as_ref();
+        if let Some(path) = camera.and_then(|c| c.events.as_ref()?.file.as_ref()) {
+            return Err(Error::new(format!(
+                "FMU state with events_file = {} is not supported: the events already written \
+                 to the file cannot be rewound; leave events_file empty to use FMU states \
+                 (tracker = events saves its pixels and tracker then)",
+                path.display()
+            )));
         }
         let memory = match &self.camera {
             Some(c) => Some(c.memory().map_err(Error::new)?),

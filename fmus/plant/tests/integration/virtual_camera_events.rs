@@ -10,8 +10,10 @@
 //! error in x must stay within that (reading nothing would miss by the motion's RMS, checked to
 //! be several times larger).
 //!
-//! Also: the events are counted (events_on, events_off), the FMU state is refused with a
-//! message naming tracker = events, and events_file without tracker = events is an error.
+//! Also: the events are counted (events_on, events_off); an FMU state saved while the bay moves
+//! restores (into a fresh instance and into the one that saved it) to a plant that steps on bit
+//! for bit as the saved one, event counts and packets included; with events_file it is refused
+//! by that name; and events_file without tracker = events is an error.
 
 use crate::common;
 
@@ -79,8 +81,84 @@ fn the_event_tracker_follows_the_node_within_one_threshold() {
         rms_e <= RESOLUTION_M,
         "x RMS error {rms_e} m > one threshold of motion {RESOLUTION_M} m"
     );
+}
+
+/// Steps `from..from + n` under [`drive`]: every output after each step.
+fn run(p: &mut Plant, v: &mut marths_fmi::Values, from: usize, n: usize) -> Vec<Vec<String>> {
+    (from..from + n)
+        .map(|k| {
+            let u = drive(k);
+            v.set_real(vr::U1, u[0]);
+            v.set_real(vr::U2, u[1]);
+            p.advance(v, k as f64 * H, H)
+                .unwrap_or_else(|e| panic!("step {k}: {}", e.message));
+            vec![
+                format!("{:?}", v.real(vr::X_CAMERA).to_bits()),
+                format!("{:?}", v.real(vr::THETA_CAMERA).to_bits()),
+                format!("{}", v.integer(vr::EVENTS_ON)),
+                format!("{}", v.integer(vr::EVENTS_OFF)),
+                format!("{}", v.integer(vr::FRAME)),
+                format!("{:?}", v.real(vr::X_NODE).to_bits()),
+                format!("{v:?}"),
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn an_fmu_state_saved_while_the_bay_moves_restores_to_the_same_event_camera() {
+    // four renders an instant at least: the ones between the instants interpolate from the
+    // poses at the last instant, which the state must then hold
+    let (saved, n) = (96, 48);
+    let (mut p, mut vars) = ready("events", |v| v.set_real(vr::EVENT_RENDER_RATE, 4096.0));
+    run(&mut p, &mut vars, 0, saved);
+    let (on, off) = (vars.integer(vr::EVENTS_ON), vars.integer(vr::EVENTS_OFF));
+    assert!(on > 100 && off > 100, "the bay moved: {on} ON, {off} OFF");
+    assert!(
+        vars.real(vr::X_CAMERA).abs() > 1e-5,
+        "{}",
+        vars.real(vr::X_CAMERA)
+    );
+    let bytes = p.save_state().unwrap();
+    println!("FMU state with tracker = events: {} bytes", bytes.len());
+    let at_save = vars.clone();
+    let on_ = run(&mut p, &mut vars, saved, n);
+    let moved = |rows: &[Vec<String>]| rows.windows(2).filter(|w| w[0][2] != w[1][2]).count();
+    assert!(moved(&on_) > n / 2, "events keep coming after the save");
+    // into a fresh instance (a camera built for the saved parameters)
+    let mut fresh = Plant::restore(&bytes, None).unwrap();
+    let mut vf = at_save.clone();
+    assert_eq!(run(&mut fresh, &mut vf, saved, n), on_, "fresh instance");
+    // into the instance that saved it (its camera kept), after it stepped on
+    let mut kept = Plant::restore(&bytes, Some(p)).unwrap();
+    let mut vk = at_save.clone();
+    assert_eq!(
+        run(&mut kept, &mut vk, saved, n),
+        on_,
+        "the saving instance"
+    );
+    assert_eq!(kept.save_state().unwrap(), fresh.save_state().unwrap());
+}
+
+#[test]
+fn an_fmu_state_with_events_file_is_refused_by_that_name() {
+    let path = std::env::temp_dir().join(format!("marths_plant_state_{}.raw", std::process::id()));
+    let (mut p, mut vars) = ready("events", |v| {
+        v.set_string(vr::EVENTS_FILE, path.to_str().unwrap())
+    });
+    run(&mut p, &mut vars, 0, 4);
     let e = p.save_state().unwrap_err();
-    assert!(e.message.contains("tracker = events"), "{}", e.message);
+    drop(p);
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(
+        e.message,
+        format!(
+            "FMU state with events_file = {} is not supported: the events already written to \
+             the file cannot be rewound; leave events_file empty to use FMU states (tracker = \
+             events saves its pixels and tracker then)",
+            path.display()
+        )
+    );
 }
 
 #[test]
