@@ -41,6 +41,31 @@ pub const CAMERA: usize = 5;
 /// Steps `from..from + n` under [`drive`]: per step [stroke1, stroke2, x_node, theta_node, F27,
 /// x_camera, theta_camera, frame] (the physics before [`CAMERA`], the camera from it).
 pub fn steps(p: &mut Plant, v: &mut Values, from: usize, n: usize) -> Vec<Vec<f64>> {
+    driven(p, v, from, n, |v| {
+        [
+            vr::STROKE1,
+            vr::STROKE2,
+            vr::X_NODE,
+            vr::THETA_NODE,
+            vr::F27,
+            vr::X_CAMERA,
+            vr::THETA_CAMERA,
+        ]
+        .iter()
+        .map(|&r| v.real(r))
+        .chain([v.integer(vr::FRAME) as f64])
+        .collect()
+    })
+}
+
+/// Steps `from..from + n` under [`drive`]: `row` of the variables after each step.
+pub fn driven<T>(
+    p: &mut Plant,
+    v: &mut Values,
+    from: usize,
+    n: usize,
+    row: impl Fn(&Values) -> T,
+) -> Vec<T> {
     (from..from + n)
         .map(|k| {
             let u = drive(k);
@@ -48,19 +73,7 @@ pub fn steps(p: &mut Plant, v: &mut Values, from: usize, n: usize) -> Vec<Vec<f6
             v.set_real(vr::U2, u[1]);
             p.advance(v, k as f64 * H, H)
                 .unwrap_or_else(|e| panic!("step {k}: {}", e.message));
-            [
-                vr::STROKE1,
-                vr::STROKE2,
-                vr::X_NODE,
-                vr::THETA_NODE,
-                vr::F27,
-                vr::X_CAMERA,
-                vr::THETA_CAMERA,
-            ]
-            .iter()
-            .map(|&r| v.real(r))
-            .chain([v.integer(vr::FRAME) as f64])
-            .collect()
+            row(v)
         })
         .collect()
 }

@@ -17,7 +17,7 @@
 
 use crate::common;
 
-use common::{drive, ready, H};
+use common::{drive, driven, ready, H};
 use marths_fmi::Model;
 use plant::fmu::{vr, Plant};
 
@@ -85,24 +85,17 @@ fn the_event_tracker_follows_the_node_within_one_threshold() {
 
 /// Steps `from..from + n` under [`drive`]: every output after each step.
 fn run(p: &mut Plant, v: &mut marths_fmi::Values, from: usize, n: usize) -> Vec<Vec<String>> {
-    (from..from + n)
-        .map(|k| {
-            let u = drive(k);
-            v.set_real(vr::U1, u[0]);
-            v.set_real(vr::U2, u[1]);
-            p.advance(v, k as f64 * H, H)
-                .unwrap_or_else(|e| panic!("step {k}: {}", e.message));
-            vec![
-                format!("{:?}", v.real(vr::X_CAMERA).to_bits()),
-                format!("{:?}", v.real(vr::THETA_CAMERA).to_bits()),
-                format!("{}", v.integer(vr::EVENTS_ON)),
-                format!("{}", v.integer(vr::EVENTS_OFF)),
-                format!("{}", v.integer(vr::FRAME)),
-                format!("{:?}", v.real(vr::X_NODE).to_bits()),
-                format!("{v:?}"),
-            ]
-        })
-        .collect()
+    driven(p, v, from, n, |v| {
+        vec![
+            format!("{:?}", v.real(vr::X_CAMERA).to_bits()),
+            format!("{:?}", v.real(vr::THETA_CAMERA).to_bits()),
+            format!("{}", v.integer(vr::EVENTS_ON)),
+            format!("{}", v.integer(vr::EVENTS_OFF)),
+            format!("{}", v.integer(vr::FRAME)),
+            format!("{:?}", v.real(vr::X_NODE).to_bits()),
+            format!("{v:?}"),
+        ]
+    })
 }
 
 #[test]
