@@ -90,48 +90,34 @@ impl MotionModel {
     }
 }
 
-/// The constant-velocity filter of one tracker's motion (module doc), in px.
+/// The state of the constant-velocity filter of one tracker's motion (module doc), in px; the
+/// acceleration's variances `sigma_a^2` are the tracker's (its [`MotionModel`]), given to each
+/// prediction.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MotionFilter {
     /// (p, v) [px, px/s].
     s: Vector6<f64>,
     /// Its covariance.
     p: Matrix6<f64>,
-    /// sigma_a^2 per axis [px^2/s^4].
-    q: Vector3<f64>,
     /// The time of the state [us].
     t_us: i64,
 }
 
 impl MotionFilter {
-    /// At rest at `p0` [px] at `t_us`, known, with the accelerations' spreads `sigma_a`
-    /// [px/s^2].
-    pub fn new(p0: Vector3<f64>, t_us: i64, sigma_a: Vector3<f64>) -> Self {
+    /// At rest at `p0` [px] at `t_us`, known.
+    pub fn new(p0: Vector3<f64>, t_us: i64) -> Self {
         let mut s = Vector6::zeros();
         s.fixed_rows_mut::<3>(0).copy_from(&p0);
         Self {
             s,
             p: Matrix6::zeros(),
-            q: sigma_a.component_mul(&sigma_a),
             t_us,
         }
     }
 
-    /// The same filter at rest at `p0` at `t_us`, known.
-    pub fn restart(&mut self, p0: Vector3<f64>, t_us: i64) {
-        self.s = Vector6::zeros();
-        self.s.fixed_rows_mut::<3>(0).copy_from(&p0);
-        self.p = Matrix6::zeros();
-        self.t_us = t_us;
-    }
-
     /// Whether every value of the state and its covariance is finite.
     pub fn is_finite(&self) -> bool {
-        self.s
-            .iter()
-            .chain(self.p.iter())
-            .chain(self.q.iter())
-            .all(|v| v.is_finite())
+        self.s.iter().chain(self.p.iter()).all(|v| v.is_finite())
     }
 
     /// The position [px].
@@ -144,8 +130,9 @@ impl MotionFilter {
         self.p.fixed_view::<3, 3>(0, 0).into_owned()
     }
 
-    /// Move on to `t_us` (the module doc's `F`, `Q` over `dt` from the state's time).
-    pub fn predict_to(&mut self, t_us: i64) {
+    /// Move on to `t_us` (the module doc's `F`, `Q` over `dt` from the state's time), the
+    /// acceleration's variance per axis `sigma_a2` [px^2/s^4].
+    pub fn predict_to(&mut self, t_us: i64, sigma_a2: &Vector3<f64>) {
         let dt = (t_us - self.t_us) as f64 * 1e-6;
         self.t_us = t_us;
         let mut f = Matrix6::identity();
@@ -153,10 +140,10 @@ impl MotionFilter {
         let (g0, g1) = (0.5 * dt * dt, dt);
         for a in 0..3 {
             f[(a, a + 3)] = dt;
-            q[(a, a)] = self.q[a] * g0 * g0;
-            q[(a, a + 3)] = self.q[a] * g0 * g1;
-            q[(a + 3, a)] = self.q[a] * g0 * g1;
-            q[(a + 3, a + 3)] = self.q[a] * g1 * g1;
+            q[(a, a)] = sigma_a2[a] * g0 * g0;
+            q[(a, a + 3)] = sigma_a2[a] * g0 * g1;
+            q[(a + 3, a)] = sigma_a2[a] * g0 * g1;
+            q[(a + 3, a + 3)] = sigma_a2[a] * g1 * g1;
         }
         self.s = f * self.s;
         self.p = f * self.p * f.transpose() + q;
@@ -203,14 +190,15 @@ mod tests {
     fn a_steady_motion_is_tracked_with_less_error_than_its_measurements() {
         let dt = 1.0 / 1024.0;
         let v = Vector3::new(30.0, -10.0, 5.0);
-        let mut f = MotionFilter::new(Vector3::zeros(), 0, Vector3::repeat(50.0));
+        let q = Vector3::repeat(50.0f64.powi(2));
+        let mut f = MotionFilter::new(Vector3::zeros(), 0);
         let info = Matrix3::identity() / 0.05f64.powi(2); // measurements within 0.05 px
         let (mut e_meas, mut e_filt) = (0.0, 0.0);
         // a deterministic spread of noise in +-0.087 px (rms 0.05)
         let mut u = 0.5f64;
         for k in 1..=2048 {
             let truth = v * (k as f64 * dt);
-            f.predict_to((k as f64 * dt * 1e6).round() as i64);
+            f.predict_to((k as f64 * dt * 1e6).round() as i64, &q);
             let noise = Vector3::from_fn(|_, _| {
                 u = (u * 997.0 + 0.1234567).fract();
                 (u - 0.5) * 0.05 * 12f64.sqrt()
@@ -239,14 +227,14 @@ mod tests {
     /// Conditioning on the prediction itself moves nothing and shrinks the covariance.
     #[test]
     fn conditioning_on_the_prediction_leaves_the_state_and_shrinks_the_covariance() {
-        let mut f = MotionFilter::new(Vector3::new(1.0, 2.0, 3.0), 0, Vector3::repeat(100.0));
-        f.predict_to(1000);
+        let mut f = MotionFilter::new(Vector3::new(1.0, 2.0, 3.0), 0);
+        f.predict_to(1000, &Vector3::repeat(100.0f64.powi(2)));
         let (s, p) = (f.s, f.p);
         assert!(f.condition(f.position(), &(Matrix3::identity() * 1e6)));
         assert!((f.s - s).norm() < 1e-12);
         assert!(f.position_covariance().trace() < p.fixed_view::<3, 3>(0, 0).trace());
         // a filter that has not moved on has nothing to condition: P_pp = 0
-        let mut g = MotionFilter::new(Vector3::zeros(), 0, Vector3::repeat(1.0));
+        let mut g = MotionFilter::new(Vector3::zeros(), 0);
         assert!(!g.condition(Vector3::zeros(), &Matrix3::identity()));
     }
 

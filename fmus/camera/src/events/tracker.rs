@@ -122,6 +122,8 @@ pub struct EventTracker {
     /// The thresholds' mismatch sigma_C / sqrt(2): the spread of a level per net event.
     sigma: f64,
     metric: Tracker,
+    /// The motion model's acceleration variances sigma_a^2 in (tx, ty, r phi) [px^2/s^4].
+    sigma_a2: Vector3<f64>,
     /// The region's pixels (window indices).
     region_pixels: Vec<usize>,
     region: PixelRect,
@@ -204,20 +206,20 @@ impl EventTracker {
                 params,
                 n,
                 t0_us,
-                motion.is_on().then(|| {
-                    let px_per_m = |f: f64| f / calibration.distance_m;
-                    let (fx, fy) = (calibration.intrinsics.fx, calibration.intrinsics.fy);
-                    MotionFilter::new(
-                        Vector3::zeros(),
-                        t0_us,
-                        Vector3::new(
-                            motion.acceleration * px_per_m(fx),
-                            motion.acceleration * px_per_m(fy),
-                            motion.angular_acceleration * half_diagonal(&region),
-                        ),
-                    )
-                }),
+                motion
+                    .is_on()
+                    .then(|| MotionFilter::new(Vector3::zeros(), t0_us)),
             ),
+            sigma_a2: {
+                let px_per_m = |f: f64| f / calibration.distance_m;
+                let (fx, fy) = (calibration.intrinsics.fx, calibration.intrinsics.fy);
+                Vector3::new(
+                    motion.acceleration * px_per_m(fx),
+                    motion.acceleration * px_per_m(fy),
+                    motion.angular_acceleration * half_diagonal(&region),
+                )
+                .map(|a| a * a)
+            },
             c_on: params.threshold_on,
             c_off: params.threshold_off,
             prior,
@@ -325,14 +327,15 @@ impl EventTracker {
             // has stopped (module doc)
             if let Some(f) = self.memory.filter.as_mut() {
                 f.stop();
-                f.predict_to(t_us);
+                f.predict_to(t_us, &self.sigma_a2);
             }
             return Ok(self.measure(prev, t_us));
         }
         // the prior: the motion model's prediction, or a light damping towards the last motion
         let level_var = LEVEL_SIGMA * LEVEL_SIGMA;
+        let sigma_a2 = self.sigma_a2;
         let prior = self.memory.filter.as_mut().and_then(|f| {
-            f.predict_to(t_us);
+            f.predict_to(t_us, &sigma_a2);
             let to_p = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, reach));
             let weight = f.position_covariance().try_inverse()? * level_var;
             Some((from_px(&f.position(), reach), to_p * weight * to_p))
@@ -355,7 +358,7 @@ impl EventTracker {
         } else {
             self.memory.rejected += 1;
             if let Some(f) = self.memory.filter.as_mut() {
-                f.restart(to_px(&prev, reach), t_us);
+                *f = MotionFilter::new(to_px(&prev, reach), t_us);
             }
             prev
         };
