@@ -537,6 +537,8 @@ mod tests {
             EventTrackerFmu::new(&mut v).err().unwrap().message
         };
         assert!(bad(&|v| v.set_real(vr::EVENT_THRESHOLD, 0.0)).contains("event_threshold = 0"));
+        assert!(bad(&|v| v.set_real(vr::EVENT_REFRACTORY, -1e-6))
+            .contains("event_refractory = -0.000001 s"));
         assert!(bad(&|v| v.set_real(vr::CAMERA_RATE, 0.0)).contains("camera_rate"));
         assert!(bad(&|v| v.set_integer(vr::ROI_WIDTH, 400)).contains("roi_width"));
         assert!(bad(&|v| v.set_real(vr::FX, -1.0)).contains("fx"));

@@ -18,8 +18,9 @@
 //! before the reference, a packet whose length is not `4 + 13 n`, an event outside the
 //! reference's window, times going back or beyond `t_k` (crate::checks), a reference of the
 //! wrong size or of another sensor, or whose window does not hold the ROI. Parameters: the
-//! threshold the tracker assumes (`event_threshold`), `camera_rate` and the frame tracker's
-//! optics (`tracker::optics`: sensor, ROI, lens, distance, lever), all defaulting to the
+//! threshold and the refractory period the tracker assumes (`event_threshold`,
+//! `event_refractory`), its motion model (`event_acceleration`, `event_angular_acceleration`),
+//! `camera_rate` and the frame tracker's optics (`tracker::optics`: sensor, ROI, lens, distance, lever), all defaulting to the
 //! plant's default camera. Outputs: `x_camera` [m], `theta_camera` [rad], `events_used`.
 //!
 //! Why its own crate and not a `mode = events` of the tracker FMU: the two share the optics

@@ -1,6 +1,7 @@
 //! The parameters the event tracker is built from, read from the FMU's variables and checked:
-//! the optics (`tracker::optics`), the DVS threshold `event_threshold` the tracker assumes and
-//! the `camera_rate` that times the instants; and the tracker they build over a reference.
+//! the optics (`tracker::optics`), the DVS threshold `event_threshold` and refractory period
+//! `event_refractory` the tracker assumes, its motion model and the `camera_rate` that times
+//! the instants; and the tracker they build over a reference.
 
 use marths_camera::events::{DvsParams, EventReference, EventTracker, MotionModel};
 use marths_fmi::Values;
@@ -15,6 +16,8 @@ pub struct Settings {
     pub optics: Optics,
     /// Cp = Cm [log intensity].
     pub threshold: f64,
+    /// The pixels' refractory period T_ref [s].
+    pub refractory_s: f64,
     pub camera_rate_hz: f64,
     /// The motion model (`event_acceleration`, `event_angular_acceleration`).
     pub motion: MotionModel,
@@ -26,6 +29,7 @@ impl Settings {
         let s = Settings {
             optics: Optics::read(vars, &OPTICS)?,
             threshold: vars.real(vr::EVENT_THRESHOLD),
+            refractory_s: vars.real(vr::EVENT_REFRACTORY),
             camera_rate_hz: vars.real(vr::CAMERA_RATE),
             motion: MotionModel {
                 acceleration: vars.real(vr::EVENT_ACCELERATION),
@@ -33,9 +37,12 @@ impl Settings {
             },
         };
         s.motion.validate()?;
-        s.dvs()
-            .validate()
-            .map_err(|e| format!("event_threshold = {}: {e}", s.threshold))?;
+        s.dvs().validate().map_err(|e| {
+            format!(
+                "event_threshold = {}, event_refractory = {} s: {e}",
+                s.threshold, s.refractory_s
+            )
+        })?;
         if !(s.camera_rate_hz.is_finite() && s.camera_rate_hz > 0.0) {
             return Err(format!(
                 "camera_rate = {} Hz must be positive (the plant's camera_rate)",
@@ -45,13 +52,14 @@ impl Settings {
         Ok(s)
     }
 
-    /// The DVS parameters the tracker assumes: Cp = Cm = `event_threshold`, the rest the
-    /// model's defaults (the plant's: the tracker reads only the thresholds and the log
-    /// offset eps).
+    /// The DVS parameters the tracker assumes: Cp = Cm = `event_threshold`, T_ref =
+    /// `event_refractory`, the rest the model's defaults (the plant's: the tracker reads the
+    /// thresholds, their mismatch, the refractory period and the log offset eps).
     pub fn dvs(&self) -> DvsParams {
         DvsParams {
             threshold_on: self.threshold,
             threshold_off: self.threshold,
+            refractory_s: self.refractory_s,
             ..DvsParams::default()
         }
     }

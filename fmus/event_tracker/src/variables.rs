@@ -32,6 +32,13 @@ marths_fmi::variables! {
             .min(0.01)
             .max(5.0)
             .doc("contrast threshold Cp = Cm of the camera's DVS pixels that the tracker assumes [natural log of the intensity] (the plant's event_threshold)"),
+        EVENT_REFRACTORY: Real = "event_refractory"
+            .parameter()
+            .start(DvsParams::default().refractory_s)
+            .unit("s")
+            .min(0.0)
+            .max(1.0)
+            .doc("refractory period of the camera's DVS pixels that the tracker assumes [s] (the plant's event_refractory): a pixel's reference follows its log intensity for that long after each event"),
         EVENT_ACCELERATION: Real = "event_acceleration"
             .parameter()
             .start(MotionModel::default().acceleration)

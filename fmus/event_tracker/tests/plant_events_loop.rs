@@ -5,7 +5,8 @@
 //! events with the same code, so the FMU's x_camera, theta_camera must equal the plant's
 //! bit for bit at every step, at 1/1024 s steps (one camera instant each) and at 1/2048 s
 //! (an instant every other step; the tracker holds in between). The control: a tracker that
-//! assumes another threshold than the plant's camera reads otherwise at most instants.
+//! assumes another threshold, or another refractory period, than the plant's camera reads
+//! otherwise at most instants.
 //!
 //! These need a graphics adapter (a GPU, or Mesa's lavapipe / llvmpipe), like the plant's
 //! camera-loop tests (the plant opens its wgpu camera even with `tracker = events`).
@@ -88,6 +89,14 @@ fn the_event_tracker_fmu_reads_what_the_plants_event_tracker_reads() {
 fn a_tracker_that_assumes_another_threshold_reads_otherwise() {
     // the control of the test above: the comparison sees a wrong parameter
     let r = side_by_side(128, 1, |v| v.set_real(ev::EVENT_THRESHOLD, 0.25));
+    let differ = r.iter().filter(|(p, f, _)| p != f).count();
+    assert!(differ > 64, "{differ} of 128 instants differ");
+}
+
+#[test]
+fn a_tracker_that_assumes_no_refractory_period_reads_otherwise() {
+    // the plant's camera has its 100 us: the tracker's refractory drift is in the reading
+    let r = side_by_side(128, 1, |v| v.set_real(ev::EVENT_REFRACTORY, 0.0));
     let differ = r.iter().filter(|(p, f, _)| p != f).count();
     assert!(differ > 64, "{differ} of 128 instants differ");
 }

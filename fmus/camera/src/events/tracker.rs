@@ -1,16 +1,20 @@
 //! Event-based node tracker (docs/MODEL.md "Event camera"): registers the events against the
 //! reference render of the speckle, the known pattern, with each pixel's level kept absolute.
 //!
-//! Levels. A DVS pixel's reference after an event is its log intensity at the event, so from
-//! the rest level `T(x) = ln(I_ref(x) + eps)` (the reference render) the level of pixel `x`
-//! after `n_on` ON and `n_off` OFF events is
+//! Levels. A DVS pixel's reference after an event is its log intensity at the event, and
+//! through its refractory period `T_ref` it follows the log intensity (held in reset), so
+//! from the rest level `T(x) = ln(I_ref(x) + eps)` (the reference render) the level of pixel
+//! `x` after `n_on` ON and `n_off` OFF events is
 //!
 //! ```text
-//! l(x) = T(x) + n_on Cp_x - n_off Cm_x
+//! l(x) = T(x) + n_on Cp_x - n_off Cm_x + D_x,    D_x = sum_events L(t_e + T_ref) - L(t_e)
 //! ```
 //!
-//! with no pose in it: an error of the tracker does not enter the levels, and the tracker does
-//! not drift. The thresholds are `Cp_x = Cp + d_x / 2`, `Cm_x = Cm - d_x / 2`: the asymmetry
+//! with no pose in its counts: an error of the tracker does not enter them, and the tracker
+//! does not drift. The refractory drift `D_x` is the one term that takes the motion: after
+//! each instant, `T(W(x; p(t_e + T_ref))) - T(W(x; p(t_e)))` for each of its events along the
+//! instant's registered motion (taken on linearly past `t_k`), a difference over the `T_ref`
+//! of one event, so an error of the pose enters it only as an error of the velocity. The thresholds are `Cp_x = Cp + d_x / 2`, `Cm_x = Cm - d_x / 2`: the asymmetry
 //! `d_x` is estimated per pixel (below), because an oscillating pixel fires ON and OFF in turn
 //! and its level error `n_on (Cp_x - Cp) - n_off (Cm_x - Cm)` grows with the number of cycles
 //! by `d_x`; the common part of the mismatch errs in proportion to the net count
@@ -49,7 +53,8 @@
 //! than [`RELINEARISE_PX`].
 //!
 //! Thresholds. After the instant, each region event's level at its pose gives
-//! `z = T(W(x_e; p_e)) - T(x_e) - n_on Cp + n_off Cm = u d_x` with `u = (n_on + n_off) / 2`,
+//! `z = T(W(x_e; p_e)) - T(x_e) - n_on Cp + n_off Cm - D_x = u d_x` with
+//! `u = (n_on + n_off) / 2`,
 //! and `d_x = sum u z / (sum u^2 + lambda)`, the prior `d = 0` weighted by
 //! `lambda = (LEVEL_SIGMA / sigma_C)^2 / 2` (sigma_C = 0: `d_x = 0`).
 //!
@@ -65,7 +70,7 @@
 //! calibration as for the frame trackers (`Tracker::to_metric`).
 //!
 //! Memory. What the tracker carries from one instant to the next (the per-pixel counts, the
-//! thresholds' estimates and their sums, the last motion and its time, the events used, the
+//! thresholds' estimates and their sums, the refractory drifts, the last motion and its time, the events used, the
 //! instants refused) is one value, [`EventTrackerMemory`] (tracker_memory.rs):
 //! [`EventTracker::memory`] reads it, and [`EventTracker::set_memory`] gives it to a tracker
 //! built with the same arguments, which then tracks on as the first, bit for bit (the
@@ -121,6 +126,8 @@ pub struct EventTracker {
     prior: f64,
     /// The thresholds' mismatch sigma_C / sqrt(2): the spread of a level per net event.
     sigma: f64,
+    /// The pixels' refractory period T_ref [us].
+    refractory_us: f64,
     metric: Tracker,
     /// The motion model's acceleration variances sigma_a^2 in (tx, ty, r phi) [px^2/s^4].
     sigma_a2: Vector3<f64>,
@@ -224,6 +231,7 @@ impl EventTracker {
             c_off: params.threshold_off,
             prior,
             sigma: params.threshold_sigma * std::f64::consts::FRAC_1_SQRT_2,
+            refractory_us: params.refractory_s * 1e6,
             zones: Vec::new(),
             region_pixels: (region.y - rect.y..region.y - rect.y + region.height)
                 .flat_map(|y| {
@@ -353,7 +361,7 @@ impl EventTracker {
                 let per_px = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 1.0 / reach));
                 f.condition(to_px(&m, reach), &(per_px * data * per_px / level_var));
             }
-            self.calibrate(&prev, &m);
+            self.learn(&prev, &m, t_us);
             m
         } else {
             self.memory.rejected += 1;
@@ -415,10 +423,11 @@ impl EventTracker {
         Ok(())
     }
 
-    /// Pixel `i`'s level after `n` = [ON, OFF] events: `T(x) + n_on Cp_i - n_off Cm_i`.
+    /// Pixel `i`'s level after `n` = [ON, OFF] events:
+    /// `T(x) + n_on Cp_i - n_off Cm_i + D_i`, `D_i` its refractory drift.
     fn level(&self, i: usize, n: [i32; 2]) -> f64 {
         let [cp, cm] = self.memory.thresholds[i];
-        self.template[i] as f64 + n[0] as f64 * cp - n[1] as f64 * cm
+        self.template[i] as f64 + n[0] as f64 * cp - n[1] as f64 * cm + self.memory.refractory[i]
     }
 
     /// The instant's motion from the last one `prev` (module doc): Gauss-Newton from `start` on
@@ -578,13 +587,15 @@ impl EventTracker {
         self.zones = zones;
     }
 
-    /// Each region pixel that fired: its threshold asymmetry `d_i` from the levels at its events'
-    /// poses on the motion `prev` -> `m` (module doc).
-    fn calibrate(&mut self, prev: &RigidMotion, m: &RigidMotion) {
-        if !self.prior.is_finite() {
-            return;
-        }
+    /// What the instant's events teach, the motion `prev` -> `m` registered (module doc): each
+    /// region pixel that fired, its threshold asymmetry `d_i` from the levels at its events'
+    /// poses, and its refractory drift `D_i += T(W(x; p(t_e + T_ref))) - T(W(x; p(t_e)))`, the
+    /// motion taken on linearly past `t_us`.
+    fn learn(&mut self, prev: &RigidMotion, m: &RigidMotion, t_us: i64) {
         let w = self.rect.width as usize;
+        let span = (t_us - self.memory.t_last_us).max(1) as f64;
+        let ds = self.refractory_us / span;
+        let calibrate = self.prior.is_finite();
         for k in 0..self.scratch.len() {
             let (i, _, s, [on, off]) = self.scratch[k];
             let x = Vector2::new((i % w) as f64, (i / w) as f64);
@@ -592,17 +603,26 @@ impl EventTracker {
             let Some((t, _)) = self.sample(q.x, q.y) else {
                 continue;
             };
-            let (on, off) = (on as f64, off as f64);
-            let z = t - self.template[i] as f64 - on * self.c_on + off * self.c_off;
-            let u = 0.5 * (on + off);
-            let a = &mut self.memory.sums[i];
-            a[0] += u * u;
-            a[1] += u * z;
-            let d = a[1] / (a[0] + self.prior);
-            self.memory.thresholds[i] = [
-                (self.c_on + 0.5 * d).max(MIN_THRESHOLD),
-                (self.c_off - 0.5 * d).max(MIN_THRESHOLD),
-            ];
+            let drift = self.memory.refractory[i];
+            if calibrate {
+                let (on, off) = (on as f64, off as f64);
+                let z = t - self.template[i] as f64 - on * self.c_on + off * self.c_off - drift;
+                let u = 0.5 * (on + off);
+                let a = &mut self.memory.sums[i];
+                a[0] += u * u;
+                a[1] += u * z;
+                let d = a[1] / (a[0] + self.prior);
+                self.memory.thresholds[i] = [
+                    (self.c_on + 0.5 * d).max(MIN_THRESHOLD),
+                    (self.c_off - 0.5 * d).max(MIN_THRESHOLD),
+                ];
+            }
+            if ds > 0.0 {
+                let (q, _) = self.back(x, &lerp(prev, m, s + ds));
+                if let Some((t_end, _)) = self.sample(q.x, q.y) {
+                    self.memory.refractory[i] = drift + (t_end - t);
+                }
+            }
         }
     }
 }

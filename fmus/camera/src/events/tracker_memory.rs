@@ -1,9 +1,9 @@
 //! What an [`EventTracker`](super::EventTracker) has learnt from the events it tracked, as a
 //! value: per window pixel (row-major) its ON and OFF counts, its thresholds' estimate (Cp_x,
-//! Cm_x) and the two sums of their least squares; the motion at the last instant and that
-//! instant's time; the events used and the instants refused. Everything else in the tracker
-//! (the reference's log intensities, the region, the prior, the calibration) follows from its
-//! constructor's arguments, and its scratch from each call.
+//! Cm_x), the two sums of their least squares and its refractory drift; the motion at the last
+//! instant and that instant's time; the events used and the instants refused. Everything else
+//! in the tracker (the reference's log intensities, the region, the prior, the calibration)
+//! follows from its constructor's arguments, and its scratch from each call.
 //!
 //! The rule: a tracker built with the same arguments as the one whose memory this is, and
 //! given the memory (`EventTracker::set_memory`), is that tracker bit for bit: it tracks on to the
@@ -25,6 +25,9 @@ pub struct EventTrackerMemory {
     pub(super) thresholds: Vec<[f64; 2]>,
     /// Per window pixel: the sums (sum u^2, sum u z) of its thresholds' least squares.
     pub(super) sums: Vec<[f64; 2]>,
+    /// Per window pixel: how far its reference has followed the log intensity in its
+    /// refractory periods, `sum over its events of L(t_e + T_ref) - L(t_e)`.
+    pub(super) refractory: Vec<f64>,
     /// The motion at the last instant.
     pub(super) last: RigidMotion,
     /// The last instant's time [us].
@@ -50,6 +53,7 @@ impl EventTrackerMemory {
             counts: vec![[0; 2]; pixels],
             thresholds: vec![[params.threshold_on, params.threshold_off]; pixels],
             sums: vec![[0.0; 2]; pixels],
+            refractory: vec![0.0; pixels],
             last: RigidMotion::default(),
             t_last_us: t0_us,
             events: 0,
@@ -72,6 +76,7 @@ impl EventTrackerMemory {
             ("counts", self.counts.len()),
             ("thresholds", self.thresholds.len()),
             ("sums", self.sums.len()),
+            ("refractory drifts", self.refractory.len()),
         ] {
             if len != pixels {
                 return Some(format!(
@@ -99,6 +104,12 @@ impl EventTrackerMemory {
             return Some(format!(
                 "pixel {i}'s sums {:?} are not finite",
                 self.sums[i]
+            ));
+        }
+        if let Some(i) = self.refractory.iter().position(|v| !v.is_finite()) {
+            return Some(format!(
+                "pixel {i}'s refractory drift {} is not finite",
+                self.refractory[i]
             ));
         }
         let m = &self.last;
@@ -252,6 +263,12 @@ mod tests {
         assert!(bad(&|m| m.thresholds[7][1] = f64::NAN)
             .contains("pixel 7's thresholds (0.2, NaN) are not finite values of at least 0.01"));
         assert!(bad(&|m| m.sums[3][0] = f64::INFINITY).contains("pixel 3's sums [inf, 0.0]"));
+        assert!(bad(&|m| {
+            m.refractory.pop();
+        })
+        .contains("its refractory drifts are of 12095 pixels"));
+        assert!(bad(&|m| m.refractory[5] = f64::NAN)
+            .contains("pixel 5's refractory drift NaN is not finite"));
         assert!(bad(&|m| m.last.phi = f64::NAN).contains("its last motion"));
         assert!(bad(&|m| m.filter = None).contains(
             "it is of a tracker with a motion model where this one has none, or the other way \

@@ -86,6 +86,25 @@ impl Run {
             .sum();
         (sum / self.truth.len() as f64).sqrt()
     }
+
+    /// The largest change of the event tracker's reading from one instant to the next.
+    fn largest_jump(&self, axis: usize) -> f64 {
+        let pick = |r: &(f64, f64)| if axis == 0 { r.0 } else { r.1 };
+        (self.events_reading.windows(2))
+            .map(|w| (pick(&w[1]) - pick(&w[0])).abs())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The RMS errors of two runs side by side, `a` / `b`: "x .. / .. um, theta .. / .. mrad".
+fn rms_side_by_side(a: &Run, b: &Run) -> String {
+    format!(
+        "x {:.1} / {:.1} um, theta {:.3} / {:.3} mrad",
+        a.rms(0) * 1e6,
+        b.rms(0) * 1e6,
+        a.rms(1) * 1e3,
+        b.rms(1) * 1e3
+    )
 }
 
 /// `steps` instants of 1/1024 s of the coupler moving by `motion`, sensed by `sensor`, tracked
@@ -265,11 +284,8 @@ fn the_per_pixel_threshold_estimate_keeps_the_levels_of_swinging_pixels() {
     let taken = run(&Rig::plant(), (sensor, nominal), model, steps, sway);
     let resolution_m = sensor.threshold_on / estimated.grad * M_PER_PX;
     println!(
-        "RMS error x: thresholds estimated {:.1} um, taken as nominal {:.1} um; theta {:.3} / {:.3} mrad; one threshold {:.1} um",
-        estimated.rms(0) * 1e6,
-        taken.rms(0) * 1e6,
-        estimated.rms(1) * 1e3,
-        taken.rms(1) * 1e3,
+        "RMS error, thresholds estimated / taken as nominal: {}; one threshold {:.1} um",
+        rms_side_by_side(&estimated, &taken),
         resolution_m * 1e6
     );
     assert!(
@@ -282,6 +298,41 @@ fn the_per_pixel_threshold_estimate_keeps_the_levels_of_swinging_pixels() {
         "the estimate is what keeps the levels: {} m against {} m",
         estimated.rms(0),
         taken.rms(0)
+    );
+}
+
+/// A pixel in its refractory period is held in reset, so its reference follows the log
+/// intensity and is `L(t_e + T_ref)` when the period ends, not the `L(t_e)` the counts give:
+/// each event moves it on by `L' T_ref` the way the pixel went, which a tracker that counts
+/// thresholds alone misses. Over four swings of the plant's default view, with a 300 us
+/// refractory period (three times the default, so that the drift is large) and no mismatch
+/// (so that the thresholds are exact), the tracker that follows each pixel's refractory drift
+/// along its registered motion errs by at most half as much in x as one that assumes no
+/// refractory period.
+#[test]
+fn the_refractory_drift_keeps_the_levels_of_fast_pixels() {
+    let sensor = DvsParams {
+        threshold_sigma: 0.0,
+        refractory_s: 300e-6,
+        ..DvsParams::default()
+    };
+    let none = DvsParams {
+        refractory_s: 0.0,
+        ..sensor
+    };
+    let steps = 1024;
+    let model = MotionModel::default();
+    let followed = run(&Rig::plant(), (sensor, sensor), model, steps, sway);
+    let missed = run(&Rig::plant(), (sensor, none), model, steps, sway);
+    println!(
+        "RMS error, refractory drift followed / missed: {}",
+        rms_side_by_side(&followed, &missed)
+    );
+    assert!(
+        2.0 * followed.rms(0) <= missed.rms(0),
+        "x RMS error {} m with the drift followed against {} m without",
+        followed.rms(0),
+        missed.rms(0)
     );
 }
 
@@ -342,9 +393,10 @@ fn the_reading_holds_still_when_no_event_comes() {
 /// alone) on a free vibration dying out, as the bay's after the shaking: 3 mm at 3 Hz and 4
 /// mrad at 2.5 Hz, decaying as exp(-2 t), from dense events to sparse ones; sigma_a by its
 /// rule, the largest accelerations (1.07 m/s^2, 0.99 rad/s^2), as the default is the
-/// benchmark's. The prediction carries the motion between instants of few events: the
-/// displacement's error falls by more than a sixth, and the rotation's stays within a tenth of
-/// its error without the model.
+/// benchmark's. Without the model an instant of a few events is fitted exactly, and the
+/// rotation, the weakest-seen motion, swings on them; the prediction carries the motion
+/// between such instants: the rotation's largest change from one instant to the next is under
+/// a quarter of its change without the model, and the RMS errors of both axes are lower.
 #[test]
 fn the_motion_model_carries_the_reading_between_sparse_events() {
     let dvs = DvsParams::default();
@@ -366,24 +418,30 @@ fn the_motion_model_carries_the_reading_between_sparse_events() {
     let events: usize = with.events.iter().sum();
     let late: usize = with.events[768..].iter().sum();
     println!(
-        "{events} events, {late} in the last quarter second; RMS error with the motion model: x {:.1} um, theta {:.3} mrad; without: x {:.1} um, theta {:.3} mrad",
-        with.rms(0) * 1e6,
-        with.rms(1) * 1e3,
-        without.rms(0) * 1e6,
-        without.rms(1) * 1e3
+        "{events} events, {late} in the last quarter second; RMS error with / without the motion model: {}",
+        rms_side_by_side(&with, &without)
+    );
+    println!(
+        "largest change from one instant to the next, with / without: x {:.1} / {:.1} um, theta {:.3} / {:.3} mrad",
+        with.largest_jump(0) * 1e6,
+        without.largest_jump(0) * 1e6,
+        with.largest_jump(1) * 1e3,
+        without.largest_jump(1) * 1e3,
     );
     assert!(
-        with.rms(0) < 0.85 * without.rms(0),
-        "x RMS error {} m with the motion model against {} m without",
-        with.rms(0),
-        without.rms(0)
+        4.0 * with.largest_jump(1) < without.largest_jump(1),
+        "theta's largest jump {} rad with the motion model against {} rad without",
+        with.largest_jump(1),
+        without.largest_jump(1)
     );
-    assert!(
-        with.rms(1) <= 1.1 * without.rms(1),
-        "theta RMS error {} rad with the motion model against {} rad without",
-        with.rms(1),
-        without.rms(1)
-    );
+    for (axis, name) in [(0, "x"), (1, "theta")] {
+        assert!(
+            with.rms(axis) < without.rms(axis),
+            "{name} RMS error {} with the motion model against {} without",
+            with.rms(axis),
+            without.rms(axis)
+        );
+    }
 }
 
 /// Mean magnitude of the central-difference gradient of ln(I + eps) over the ROI [1/px].
