@@ -37,7 +37,7 @@
 //! counts, the thresholds' estimate and its sums; the last motion and its time); a restore
 //! (into a fresh instance too) builds the tracker from the settings and the reference and gives
 //! it the memory, which makes it the saved tracker bit for bit. Its size does not grow with the
-//! instants tracked (about 460 kB for the plant's 168 x 72 px window).
+//! instants tracked (about 557 kB for the plant's 168 x 72 px window).
 //!
 //! - variables.rs: the variable table ([`vr`]);
 //! - settings.rs: the parameters, read and checked, and the tracker they build;
