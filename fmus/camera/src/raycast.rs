@@ -228,7 +228,7 @@ impl RayCaster {
     fn bilinear(&self, u: f64, v: f64) -> f64 {
         let n = self.tile_n;
         let (su, sv) = (u * n as f64 - 0.5, v * n as f64 - 0.5);
-        let (fu, fv) = (su.floor(), sv.floor());
+        let (fu, fv) = (floor(su), floor(sv));
         let (au, av) = (su - fu, sv - fv);
         let wrap = |k: f64| (k as i64 & (n as i64 - 1)) as usize; // n is a power of two
         let (i0, j0) = (wrap(fu), wrap(fv));
@@ -280,4 +280,16 @@ fn slab_entry(eye: &Vector3<f64>, d: &Vector3<f64>, half: &[f64; 3]) -> Option<(
         exit = exit.min(far);
     }
     (enter <= exit && enter > 0.0).then_some((enter, face.0, face.1))
+}
+
+/// `x.floor()` for |x| < 2^63 (texture coordinates) without the call of `floor` that the
+/// baseline x86-64 target makes (no SSE4.1 rounding): the conversion truncates towards 0, one
+/// less where that rounded a negative value up.
+fn floor(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
 }

@@ -292,7 +292,8 @@ impl EventTracker {
         if !(u >= 2.0 && v >= 2.0 && u < (w - 3) as f64 && v < (h - 3) as f64) {
             return None;
         }
-        let (i, j) = (u.floor() as usize, v.floor() as usize);
+        // u, v >= 2: the conversion's truncation is the floor (and no call of floor)
+        let (i, j) = (u as usize, v as usize);
         let (wx, dx) = keys(u - i as f64);
         let (wy, dy) = keys(v - j as f64);
         let (mut t, mut gx, mut gy) = (0.0, 0.0, 0.0);
@@ -313,15 +314,20 @@ impl EventTracker {
     /// Reference point (window coordinates) of current pixel `x` (window coordinates) under
     /// motion `m`, and d(point)/d(tx, ty, phi).
     fn back(&self, x: Vector2<f64>, m: &RigidMotion) -> (Vector2<f64>, nalgebra::Matrix2x3<f64>) {
+        self.warp(m).back(x)
+    }
+
+    /// The warp `W(x; m)` of motion `m` about the ROI's centre, for many pixels.
+    fn warp(&self, m: &RigidMotion) -> Warp {
         let (cx, cy) = self.roi.centre();
         let c = Vector2::new(cx - self.rect.x as f64, cy - self.rect.y as f64);
-        let d = x - c - Vector2::new(m.tx, m.ty);
-        let (s, co) = m.phi.sin_cos();
-        // R(-phi) d and its derivatives
-        let q = c + Vector2::new(co * d.x + s * d.y, -s * d.x + co * d.y);
-        let dphi = Vector2::new(-s * d.x + co * d.y, -co * d.x - s * d.y);
-        let j = nalgebra::Matrix2x3::new(-co, -s, dphi.x, s, -co, dphi.y);
-        (q, j)
+        let (sin, cos) = m.phi.sin_cos();
+        Warp {
+            c,
+            t: Vector2::new(m.tx, m.ty),
+            sin,
+            cos,
+        }
     }
 
     /// The node's displacement and rotation at `t_us` from `events`, those since the last call
@@ -568,9 +574,10 @@ impl EventTracker {
         let w = self.rect.width as usize;
         let mut zones = std::mem::take(&mut self.zones);
         zones.clear();
+        let warp = self.warp(prev);
         for &i in &self.region_pixels {
             let x = Vector2::new((i % w) as f64, (i / w) as f64);
-            let (q, dq) = self.back(x, prev);
+            let (q, dq) = warp.back(x);
             let Some((t, grad)) = self.sample(q.x, q.y) else {
                 continue;
             };
@@ -624,6 +631,28 @@ impl EventTracker {
                 }
             }
         }
+    }
+}
+
+/// The warp of one motion (`EventTracker::warp`): the ROI's centre `c` in window coordinates,
+/// the translation `t` and the rotation's sine and cosine.
+struct Warp {
+    c: Vector2<f64>,
+    t: Vector2<f64>,
+    sin: f64,
+    cos: f64,
+}
+
+impl Warp {
+    /// `W(x) = c + R(-phi)(x - c - t)`, the reference point of pixel `x`, and its derivative
+    /// in (tx, ty, phi).
+    fn back(&self, x: Vector2<f64>) -> (Vector2<f64>, nalgebra::Matrix2x3<f64>) {
+        let (s, co) = (self.sin, self.cos);
+        let d = x - self.c - self.t;
+        let q = self.c + Vector2::new(co * d.x + s * d.y, -s * d.x + co * d.y);
+        let dphi = Vector2::new(-s * d.x + co * d.y, -co * d.x - s * d.y);
+        let j = nalgebra::Matrix2x3::new(-co, -s, dphi.x, s, -co, dphi.y);
+        (q, j)
     }
 }
 
