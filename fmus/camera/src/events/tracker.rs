@@ -49,8 +49,10 @@
 //! Gauss-Newton from `p_k-1`, [`ITERATIONS`] iterations, each step halved (down to
 //! [`MIN_STEP`]) until the cost falls: the dead zones are one-sided, and a full step out of
 //! one side's violations overshoots into the other side's. The dead zones are linearised in
-//! `p` about the pose where they were last evaluated, again when a corner has moved by more
-//! than [`RELINEARISE_PX`].
+//! `p` at the point of a [`LINEARISE_GRID_PX`] grid of (tx, ty, r phi) nearest the motion,
+//! again where the motion leaves that grid cell; the reference's samples at a grid point are
+//! kept from one instant to the next while the motion stays in its cell (only the levels are
+//! taken anew), so a still or slow motion does not resample the whole region each instant.
 //!
 //! Thresholds. After the instant, each region event's level at its pose gives
 //! `z = T(W(x_e; p_e)) - T(x_e) - n_on Cp + n_off Cm - D_x = u d_x` with
@@ -97,9 +99,10 @@ pub const ITERATIONS: usize = 4;
 /// (a Levenberg damping: it decides only where the events leave the motion free).
 pub const DAMPING: f64 = 1e-3;
 
-/// How far [px] a corner of the region may move from where the dead zones were linearised before they
-/// are linearised again.
-pub const RELINEARISE_PX: f64 = 0.05;
+/// The grid [px] of the motions (tx, ty, r phi) at which the dead zones are linearised: at the
+/// grid point nearest the motion, the reference sampled there kept while the motion stays in
+/// its cell.
+pub const LINEARISE_GRID_PX: f64 = 0.25;
 
 /// Largest move of a corner of the region [px] from the last instant's motion that an instant's
 /// registration may make; a larger one is taken as a false minimum and the motion holds.
@@ -136,6 +139,8 @@ pub struct EventTracker {
     region: PixelRect,
     /// Scratch: the dead zones of the region's pixels, linearised (`linearise_zones`).
     zones: Vec<(f64, f64, Vector3<f64>)>,
+    /// Scratch: the reference sampled for the dead zones at the last grid motion.
+    samples: ZoneSamples,
     /// Scratch: per region event (pixel index, level, s, counts after it).
     scratch: Vec<(usize, f64, f64, [i32; 2])>,
 }
@@ -233,6 +238,7 @@ impl EventTracker {
             sigma: params.threshold_sigma * std::f64::consts::FRAC_1_SQRT_2,
             refractory_us: params.refractory_s * 1e6,
             zones: Vec::new(),
+            samples: ZoneSamples::default(),
             region_pixels: (region.y - rect.y..region.y - rect.y + region.height)
                 .flat_map(|y| {
                     (region.x - rect.x..region.x - rect.x + region.width)
@@ -447,17 +453,15 @@ impl EventTracker {
         start: &RigidMotion,
         weight: &Matrix3<f64>,
     ) -> (RigidMotion, Matrix3<f64>) {
-        let reach = self.reach();
         let mut m = *start;
-        let mut base = *start;
+        let mut base = self.grid_point(start);
         self.linearise_zones(&base);
         for _ in 0..ITERATIONS {
-            // the zones relinearised where the motion moved a corner by more than RELINEARISE_PX
-            if (m.tx - base.tx).hypot(m.ty - base.ty) + (m.phi - base.phi).abs() * reach
-                > RELINEARISE_PX
-            {
-                self.linearise_zones(&m);
-                base = m;
+            // the zones linearised again where the motion left the grid cell
+            let nearest = self.grid_point(&m);
+            if nearest != base {
+                self.linearise_zones(&nearest);
+                base = nearest;
             }
             let (h, g) = self.normal_equations(prev, &m, &base);
             let h = h + weight;
@@ -567,31 +571,48 @@ impl EventTracker {
         cost
     }
 
-    /// The quiet pixels' dead zones (module doc) linearised at the motion `prev`: per region
-    /// pixel `(below, above, J)`, the zone of `J . (p_k - p_k-1)` (a sub-pixel step keeps the
-    /// linearisation of `T` within its cubic's accuracy, and the zone is a coarse constraint).
-    fn linearise_zones(&mut self, prev: &RigidMotion) {
+    /// The motion of [`LINEARISE_GRID_PX`]'s grid in (tx, ty, r phi) nearest `m`.
+    fn grid_point(&self, m: &RigidMotion) -> RigidMotion {
+        let reach = self.reach();
+        let snap = |v: f64| (v / LINEARISE_GRID_PX).round() * LINEARISE_GRID_PX;
+        RigidMotion {
+            tx: snap(m.tx),
+            ty: snap(m.ty),
+            phi: snap(m.phi * reach) / reach,
+        }
+    }
+
+    /// The quiet pixels' dead zones (module doc) linearised at the motion `base`: per region
+    /// pixel `(below, above, J)`, the zone of `J . (p - base)` (a step within a grid cell keeps
+    /// the linearisation of `T` within its cubic's accuracy, and the zone is a coarse
+    /// constraint). The reference's samples at `base` are kept for the next call at the same
+    /// `base` (they depend on nothing else), the levels taken anew.
+    fn linearise_zones(&mut self, base: &RigidMotion) {
         let w = self.rect.width as usize;
-        let mut zones = std::mem::take(&mut self.zones);
-        zones.clear();
-        let warp = self.warp(prev);
-        for &i in &self.region_pixels {
-            let x = Vector2::new((i % w) as f64, (i / w) as f64);
-            let (q, dq) = warp.back(x);
-            let Some((t, grad)) = self.sample(q.x, q.y) else {
-                continue;
-            };
+        let ZoneSamples { at, mut samples } = std::mem::take(&mut self.samples);
+        if at != Some(*base) {
+            samples.clear();
+            let warp = self.warp(base);
+            for &i in &self.region_pixels {
+                let x = Vector2::new((i % w) as f64, (i / w) as f64);
+                let (q, dq) = warp.back(x);
+                if let Some((t, grad)) = self.sample(q.x, q.y) {
+                    samples.push((i, t, (grad.transpose() * dq).transpose()));
+                }
+            }
+        }
+        self.zones.clear();
+        for &(i, t, jac) in &samples {
             let [cp, cm] = self.memory.thresholds[i];
             let [on, off] = self.memory.counts[i];
             let r0 = t - self.level(i, [on, off]);
             let wide = 2.0 * self.sigma * (on - off).unsigned_abs() as f64;
-            zones.push((
-                -cm - wide - r0,
-                cp + wide - r0,
-                (grad.transpose() * dq).transpose(),
-            ));
+            self.zones.push((-cm - wide - r0, cp + wide - r0, jac));
         }
-        self.zones = zones;
+        self.samples = ZoneSamples {
+            at: Some(*base),
+            samples,
+        };
     }
 
     /// What the instant's events teach, the motion `prev` -> `m` registered (module doc): each
@@ -632,6 +653,16 @@ impl EventTracker {
             }
         }
     }
+}
+
+/// The reference sampled for the dead zones at one grid motion (`linearise_zones`).
+#[derive(Default)]
+struct ZoneSamples {
+    /// The grid motion sampled at (None: none yet).
+    at: Option<RigidMotion>,
+    /// Per region pixel that samples the reference: (pixel, T(W(x; at)), its Jacobian in
+    /// (tx, ty, phi)).
+    samples: Vec<(usize, f64, Vector3<f64>)>,
 }
 
 /// The warp of one motion (`EventTracker::warp`): the ROI's centre `c` in window coordinates,
