@@ -20,8 +20,8 @@
 //! wrong size or of another sensor, or whose window does not hold the ROI. Parameters: the
 //! threshold and the refractory period the tracker assumes (`event_threshold`,
 //! `event_refractory`), its motion model (`event_acceleration`, `event_angular_acceleration`),
-//! `camera_rate` and the frame tracker's optics (`tracker::optics`: sensor, ROI, lens, distance, lever), all defaulting to the
-//! plant's default camera. Outputs: `x_camera` [m], `theta_camera` [rad], `events_used`.
+//! `camera_rate` and the frame tracker's optics (`tracker::optics`: sensor, ROI, lens,
+//! distance, lever), all defaulting to the plant's default camera. Outputs: `x_camera` [m], `theta_camera` [rad], `events_used`.
 //!
 //! Why its own crate and not a `mode = events` of the tracker FMU: the two share the optics
 //! and nothing else. The frame tracker reads `image`, tracks by `mode` and outputs the next
@@ -34,9 +34,10 @@
 //!
 //! FMU state: the settings, the reference's bytes, the last instant tracked and its reading,
 //! and the tracker's memory (`marths_camera::events::EventTrackerMemory`: per window pixel the
-//! counts, the thresholds' estimate and its sums; the last motion and its time); a restore
-//! (into a fresh instance too) builds the tracker from the settings and the reference and gives
-//! it the memory, which makes it the saved tracker bit for bit. Its size does not grow with the
+//! counts, the thresholds' estimate and its sums, the refractory drift; the last motion and its
+//! time, the motion model's filter); a restore (into a fresh instance too) builds the tracker
+//! from the settings and the reference and gives it the memory, which makes it the saved
+//! tracker bit for bit. Its size does not grow with the
 //! instants tracked (about 557 kB for the plant's 168 x 72 px window).
 //!
 //! - variables.rs: the variable table ([`vr`]);

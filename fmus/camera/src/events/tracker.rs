@@ -14,7 +14,8 @@
 //! does not drift. The refractory drift `D_x` is the one term that takes the motion: after
 //! each instant, `T(W(x; p(t_e + T_ref))) - T(W(x; p(t_e)))` for each of its events along the
 //! instant's registered motion (taken on linearly past `t_k`), a difference over the `T_ref`
-//! of one event, so an error of the pose enters it only as an error of the velocity. The thresholds are `Cp_x = Cp + d_x / 2`, `Cm_x = Cm - d_x / 2`: the asymmetry
+//! of one event, so an error of the pose enters it only as an error of the velocity. The
+//! thresholds are `Cp_x = Cp + d_x / 2`, `Cm_x = Cm - d_x / 2`: the asymmetry
 //! `d_x` is estimated per pixel (below), because an oscillating pixel fires ON and OFF in turn
 //! and its level error `n_on (Cp_x - Cp) - n_off (Cm_x - Cm)` grows with the number of cycles
 //! by `d_x`; the common part of the mismatch errs in proportion to the net count
@@ -72,8 +73,8 @@
 //! calibration as for the frame trackers (`Tracker::to_metric`).
 //!
 //! Memory. What the tracker carries from one instant to the next (the per-pixel counts, the
-//! thresholds' estimates and their sums, the refractory drifts, the last motion and its time, the events used, the
-//! instants refused) is one value, [`EventTrackerMemory`] (tracker_memory.rs):
+//! thresholds' estimates and their sums, the refractory drifts, the last motion and its time,
+//! the events used, the instants refused) is one value, [`EventTrackerMemory`] (tracker_memory.rs):
 //! [`EventTracker::memory`] reads it, and [`EventTracker::set_memory`] gives it to a tracker
 //! built with the same arguments, which then tracks on as the first, bit for bit (the
 //! event_tracker FMU's state).
@@ -409,7 +410,7 @@ impl EventTracker {
         let (r, region) = (self.rect, self.region);
         self.scratch.clear();
         let t_last = self.memory.t_last_us;
-        let span = (t_us - t_last).max(1) as f64;
+        let span = self.span_us(t_us);
         for e in events {
             let (x, y) = (e.x as u32, e.y as u32);
             if !r.contains_pixel(x, y) {
@@ -433,6 +434,12 @@ impl EventTracker {
         }
         self.memory.events += events.len() as u64;
         Ok(())
+    }
+
+    /// The step [us] from the last instant to `t_us` (at least 1), over which an event's place
+    /// `s` runs from 0 to 1.
+    fn span_us(&self, t_us: i64) -> f64 {
+        (t_us - self.memory.t_last_us).max(1) as f64
     }
 
     /// Pixel `i`'s level after `n` = [ON, OFF] events:
@@ -621,8 +628,7 @@ impl EventTracker {
     /// motion taken on linearly past `t_us`.
     fn learn(&mut self, prev: &RigidMotion, m: &RigidMotion, t_us: i64) {
         let w = self.rect.width as usize;
-        let span = (t_us - self.memory.t_last_us).max(1) as f64;
-        let ds = self.refractory_us / span;
+        let ds = self.refractory_us / self.span_us(t_us);
         let calibrate = self.prior.is_finite();
         for k in 0..self.scratch.len() {
             let (i, _, s, [on, off]) = self.scratch[k];
